@@ -1,0 +1,126 @@
+# unfurl top-level build. `make check` builds and runs every test, `make demo` runs the main job,
+# `make bench` runs the benchmarks. Every target that needs Debian packages runs tools/bootstrap
+# first (quiet when everything is installed). `make check SAN=1` builds with ASan+UBSan into
+# build-san/.
+
+SHELL := /bin/bash
+.DEFAULT_GOAL := all
+
+SAN ?= 0
+ifeq ($(SAN),1)
+  BUILD ?= build-san
+  SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+  OPTFLAGS := -O1 -g
+else
+  BUILD ?= build
+  SANFLAGS :=
+  OPTFLAGS := -O2 -g
+endif
+
+# The machine that builds is the machine that runs (robot PC, CI); override for a portable build.
+ARCHFLAGS ?= -march=native
+JOBS ?= 2
+
+CXX := g++
+PKG_CFLAGS = $(patsubst -I%,-isystem %,$(shell pkg-config --cflags eigen3 opencv4 yaml-cpp 2>/dev/null))
+PKG_LIBS = -lopencv_imgcodecs -lopencv_imgproc -lopencv_core $(shell pkg-config --libs yaml-cpp 2>/dev/null)
+# libsdpa-dev ships only a static library; its link line is in the make.inc of the sdpa package.
+SDPA_LIBS = $(shell sed -n 's/^SDPA_LIBS *= *//p' /usr/share/sdpa/make.inc 2>/dev/null)
+
+CPPFLAGS := -Iinclude -isystem /usr/include/suitesparse -MMD -MP
+CXXFLAGS := -std=c++20 $(OPTFLAGS) $(ARCHFLAGS) -fno-math-errno -Wall -Wextra -Werror -pthread \
+            $(SANFLAGS)
+LDFLAGS := -pthread $(SANFLAGS)
+LDLIBS = $(PKG_LIBS) -lcholmod -lamd -lcolamd -lsuitesparseconfig $(SDPA_LIBS) -lgmp -lmpfr
+
+# Modules in dependency order (a module may use only those before it); see docs/ARCHITECTURE.md.
+MODULES := core garment sim vision
+
+module_srcs = $(wildcard src/$(1)/*.cpp)
+module_objs = $(patsubst src/%.cpp,$(BUILD)/obj/%.o,$(call module_srcs,$(1)))
+LIBS := $(foreach m,$(MODULES),$(BUILD)/lib/libunfurl_$(m).a)
+LINK_LIBS = -Wl,--start-group $(LIBS) -Wl,--end-group
+
+TOOL_SRCS := $(wildcard tools/*.cpp)
+TOOLS := $(patsubst tools/%.cpp,$(BUILD)/bin/%,$(TOOL_SRCS))
+TEST_MODULES := $(notdir $(wildcard tests/*))
+TEST_MODULES := $(filter-out data,$(TEST_MODULES))
+TESTS := $(foreach m,$(TEST_MODULES),$(BUILD)/tests/$(m)_test)
+BENCH_SRCS := $(wildcard bench/*.cpp)
+BENCHES := $(patsubst bench/%.cpp,$(BUILD)/bench/%,$(BENCH_SRCS))
+
+.PHONY: all bootstrap check demo bench format format-check clean install
+all: $(TOOLS)
+
+bootstrap:
+	@tools/bootstrap
+
+# Everything compiled needs the packages; order-only so the stamp never forces a rebuild.
+$(BUILD)/obj/%.o: src/%.cpp | bootstrap
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(PKG_CFLAGS) $(CXXFLAGS) -c $< -o $@
+
+$(BUILD)/obj/tools/%.o: tools/%.cpp | bootstrap
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(PKG_CFLAGS) $(CXXFLAGS) -c $< -o $@
+
+$(BUILD)/obj/tests/%.o: tests/%.cpp | bootstrap
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(PKG_CFLAGS) $(CXXFLAGS) -c $< -o $@
+
+$(BUILD)/obj/bench/%.o: bench/%.cpp | bootstrap
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(PKG_CFLAGS) $(CXXFLAGS) -c $< -o $@
+
+define module_lib
+$(BUILD)/lib/libunfurl_$(1).a: $(call module_objs,$(1))
+	@mkdir -p $$(dir $$@)
+	@rm -f $$@
+	ar rcs $$@ $$^
+endef
+$(foreach m,$(MODULES),$(eval $(call module_lib,$(m))))
+
+$(BUILD)/bin/%: $(BUILD)/obj/tools/%.o $(LIBS)
+	@mkdir -p $(dir $@)
+	$(CXX) $(LDFLAGS) $< $(LINK_LIBS) $(LDLIBS) -o $@
+
+define test_bin
+$(BUILD)/tests/$(1)_test: $(patsubst tests/%.cpp,$(BUILD)/obj/tests/%.o,$(wildcard tests/$(1)/*.cpp)) $(LIBS)
+	@mkdir -p $$(dir $$@)
+	$(CXX) $(LDFLAGS) $$(filter %.o,$$^) $(LINK_LIBS) $(LDLIBS) -lgmock -lgtest_main -lgtest -o $$@
+endef
+$(foreach m,$(TEST_MODULES),$(eval $(call test_bin,$(m))))
+
+$(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(LIBS)
+	@mkdir -p $(dir $@)
+	$(CXX) $(LDFLAGS) $< $(LINK_LIBS) $(LDLIBS) -lbenchmark -o $@
+
+# Tests see the tools they drive through UNFURL_BIN.
+check: bootstrap
+	@$(MAKE) --no-print-directory -j$(JOBS) $(TESTS) $(TOOLS)
+	@UNFURL_BIN=$(abspath $(BUILD)/bin) tools/run-tests $(TESTS)
+
+demo: bootstrap
+	@$(MAKE) --no-print-directory -j$(JOBS) $(TOOLS)
+	@UNFURL_BIN=$(abspath $(BUILD)/bin) tools/demo out/demo
+
+bench: bootstrap
+	@$(MAKE) --no-print-directory -j$(JOBS) $(BENCHES) $(TOOLS)
+	@UNFURL_BIN=$(abspath $(BUILD)/bin) tools/run-bench $(BENCHES)
+
+FORMAT_FILES = $(shell git ls-files '*.cpp' '*.hpp')
+format:
+	clang-format -i $(FORMAT_FILES)
+format-check:
+	clang-format --dry-run -Werror $(FORMAT_FILES)
+
+PREFIX ?= /usr/local
+install: all
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/unfurl/garments
+	install -m 0755 $(TOOLS) $(DESTDIR)$(PREFIX)/bin/
+	cp -r garments/. $(DESTDIR)$(PREFIX)/share/unfurl/garments/
+
+clean:
+	rm -rf build build-san
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
