@@ -17,8 +17,10 @@ else
   OPTFLAGS := -O2 -g
 endif
 
-# The machine that builds is the machine that runs (robot PC, CI); override for a portable build.
-ARCHFLAGS ?= -march=native
+# AVX2/FMA (x86-64-v3). Not -march=native: with AVX-512, g++ 12 raises -Werror=uninitialized
+# inside its own avx512fintrin.h when compiling Eigen (GCC bug 105593). Code that wants AVX-512
+# enables it per function.
+ARCHFLAGS ?= -march=x86-64-v3 -mtune=native
 JOBS ?= 2
 
 CXX := g++
@@ -55,20 +57,26 @@ all: $(TOOLS)
 bootstrap:
 	@tools/bootstrap
 
+# Objects depend on the compiler flags: changing them (SAN, ARCHFLAGS) rebuilds everything, so
+# objects built with different ABIs (e.g. Eigen's alignment under AVX-512) never mix.
+FLAGS_STAMP := $(BUILD)/.flags
+CURRENT_FLAGS := $(CXX) $(CPPFLAGS) $(CXXFLAGS)
+$(shell mkdir -p $(BUILD); [ "$$(cat $(FLAGS_STAMP) 2>/dev/null)" = "$(CURRENT_FLAGS)" ] || echo "$(CURRENT_FLAGS)" > $(FLAGS_STAMP))
+
 # Everything compiled needs the packages; order-only so the stamp never forces a rebuild.
-$(BUILD)/obj/%.o: src/%.cpp | bootstrap
+$(BUILD)/obj/%.o: src/%.cpp $(FLAGS_STAMP) | bootstrap
 	@mkdir -p $(dir $@)
 	$(CXX) $(CPPFLAGS) $(PKG_CFLAGS) $(CXXFLAGS) -c $< -o $@
 
-$(BUILD)/obj/tools/%.o: tools/%.cpp | bootstrap
+$(BUILD)/obj/tools/%.o: tools/%.cpp $(FLAGS_STAMP) | bootstrap
 	@mkdir -p $(dir $@)
 	$(CXX) $(CPPFLAGS) $(PKG_CFLAGS) $(CXXFLAGS) -c $< -o $@
 
-$(BUILD)/obj/tests/%.o: tests/%.cpp | bootstrap
+$(BUILD)/obj/tests/%.o: tests/%.cpp $(FLAGS_STAMP) | bootstrap
 	@mkdir -p $(dir $@)
 	$(CXX) $(CPPFLAGS) $(PKG_CFLAGS) $(CXXFLAGS) -c $< -o $@
 
-$(BUILD)/obj/bench/%.o: bench/%.cpp | bootstrap
+$(BUILD)/obj/bench/%.o: bench/%.cpp $(FLAGS_STAMP) | bootstrap
 	@mkdir -p $(dir $@)
 	$(CXX) $(CPPFLAGS) $(PKG_CFLAGS) $(CXXFLAGS) -c $< -o $@
 

@@ -29,9 +29,15 @@ std::atomic<bool> g_prefix{prefix_from_env()};
 
 }  // namespace
 
-void set_level(Level new_level) { g_level = new_level; }
-Level level() { return g_level; }
-void set_prefix_levels(bool enabled) { g_prefix = enabled; }
+void set_level(Level new_level) {
+  g_level = new_level;
+}
+Level level() {
+  return g_level;
+}
+void set_prefix_levels(bool enabled) {
+  g_prefix = enabled;
+}
 
 void write(Level message_level, std::string_view message) {
   if (static_cast<int>(message_level) > static_cast<int>(g_level.load())) return;

@@ -14,9 +14,8 @@ namespace unfurl::garment {
 double Mesh::rest_area_m2() const {
   double area = 0;
   for (const auto& t : triangles) {
-    area += 0.5 * (rest_m.col(t[1]) - rest_m.col(t[0]))
-                      .cross(rest_m.col(t[2]) - rest_m.col(t[0]))
-                      .norm();
+    area += 0.5 *
+            (rest_m.col(t[1]) - rest_m.col(t[0])).cross(rest_m.col(t[2]) - rest_m.col(t[0])).norm();
   }
   return area;
 }
@@ -32,13 +31,13 @@ Status validate(const Mesh& mesh, const std::string& source) {
     const auto& t = mesh.triangles[e];
     for (int k = 0; k < 3; ++k) {
       if (t[k] < 0 || t[k] >= n) {
-        return Error{cat(source, ": triangle ", e, ": vertex id ", t[k], " out of range [0, ", n,
-                         ")")};
+        return Error{
+            cat(source, ": triangle ", e, ": vertex id ", t[k], " out of range [0, ", n, ")")};
       }
     }
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
-      return Error{cat(source, ": triangle ", e, ": repeats a vertex (", t[0], " ", t[1], " ",
-                       t[2], ")")};
+      return Error{
+          cat(source, ": triangle ", e, ": repeats a vertex (", t[0], " ", t[1], " ", t[2], ")")};
     }
     const Eigen::Vector3d e1 = mesh.rest_m.col(t[1]) - mesh.rest_m.col(t[0]);
     const Eigen::Vector3d e2 = mesh.rest_m.col(t[2]) - mesh.rest_m.col(t[0]);

@@ -16,7 +16,7 @@
 namespace unfurl::garment {
 
 struct Mesh {
-  Eigen::Matrix3Xd rest_m;                   // rest positions, one column per vertex
+  Eigen::Matrix3Xd rest_m;                    // rest positions, one column per vertex
   std::vector<std::array<int, 3>> triangles;  // vertex ids, counter-clockwise seen from outside
 
   int vertex_count() const { return static_cast<int>(rest_m.cols()); }

@@ -1,0 +1,62 @@
+// Our interior-point solver for the §V problem (see solver.hpp for the problem).
+//
+// Method: a primal log-barrier path-following method. Each triangle contributes the
+// self-concordant barrier −log det(σ²I₂ − F_eᵀF_e), which is the 5×5 LMI barrier of the paper's
+// SDP block [[σ²I₃, F_e],[F_eᵀ, I₂]] ⪰ 0 up to a constant (barrier parameter 4 per triangle: two
+// singular values, each bounded on both sides). Newton steps solve the sparse 3N×3N system with
+// one symbolic analysis per mesh (every vertex stays in the pattern; grasped vertices get
+// identity rows). Long-step path following: each step factors the Hessian once and solves for
+// H⁻¹c and H⁻¹∇φ, from which the Newton decrement at any t is a quadratic in t; once the iterate
+// is centred enough t grows by a fixed factor and the same factorisation gives the step.
+//
+// Phase I: when the grasps do not admit an obviously strictly feasible start, the same barrier
+// with a free bound s (minimise s subject to σ_max(F_e) ≤ s, the 5×5 LMI with s on its diagonal)
+// finds one, or certifies by its duality gap that min s > σ: the grasp is `infeasible`.
+//
+// Contract: bound to one ClothModel (which must outlive it); the factorisation pattern is built
+// in the constructor. Not thread-safe; one solver per thread.
+//
+// Example usage:
+//   auto model = ClothModel::create(mesh, 1.03).value();
+//   IpmSolver solver(model);
+//   SimResult r = solver.solve({{left, {0, 0.25, 1.0}}, {right, {0, -0.25, 1.0}}});
+//   if (r.optimal()) use(r.positions_m);
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "unfurl/sim/solver.hpp"
+#include "unfurl/sim/sparse_cholesky.hpp"
+
+namespace unfurl::sim {
+
+struct IpmOptions {
+  // Stop when the duality-gap bound is at most relative_gap · (1 + |Σz|).
+  double relative_gap = 1e-10;
+  int max_newton_steps = 400;
+  // Long steps: once the Newton decrement is at most `centred`, t grows by `growth` (both
+  // phases), reusing the factorisation for the step towards the new central point.
+  double centred = 2.0;
+  double growth = 10;
+  CholeskyBackend backend = CholeskyBackend::cholmod;
+};
+
+class IpmSolver final : public Solver {
+ public:
+  explicit IpmSolver(const ClothModel& model, IpmOptions options = {});
+  ~IpmSolver() override;
+  IpmSolver(const IpmSolver&) = delete;
+  IpmSolver& operator=(const IpmSolver&) = delete;
+
+  SimResult solve(const std::vector<GraspPoint>& grasps) override;
+  const char* name() const override { return "ipm"; }
+  const IpmOptions& options() const { return options_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  IpmOptions options_;
+};
+
+}  // namespace unfurl::sim

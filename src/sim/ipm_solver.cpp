@@ -1,0 +1,456 @@
+#include "unfurl/sim/ipm_solver.hpp"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "triangle_barrier.hpp"
+#include "unfurl/core/log.hpp"
+#include "unfurl/core/strings.hpp"
+
+namespace unfurl::sim {
+namespace {
+
+constexpr double kBarrierParameterPhase2 = 4.0;  // per triangle, see ipm_solver.hpp
+constexpr double kBarrierParameterPhase1 = 5.0;  // the 5×5 LMI with s on its diagonal
+
+double elapsed_ms(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& v) {
+  const Eigen::Vector3d trial =
+      std::abs(v.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return v.cross(trial).normalized();
+}
+
+}  // namespace
+
+struct IpmSolver::Impl {
+  const ClothModel& model;
+  int n = 0;  // 3 × vertices
+  // Upper triangle of the Newton matrix in CSC form; the pattern is the union of the 9×9
+  // triangle blocks and never changes.
+  std::vector<int> col_start, row_index;
+  std::vector<double> values;
+  std::vector<int> scatter;  // per triangle 81 entries: value index, or -1 (lower half)
+  std::vector<int> diagonal;
+  std::unique_ptr<SparseCholesky> cholesky;
+  std::vector<char> pinned;  // per vertex
+
+  // Scratch, sized once.
+  Eigen::VectorXd gradient, h_xs, u, w, step_x, trial_x;
+
+  explicit Impl(const ClothModel& m, CholeskyBackend backend) : model(m) {
+    n = 3 * model.vertex_count();
+    std::vector<std::vector<int>> rows_of_col(n);
+    for (const auto& t : model.triangles()) {
+      for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b) {
+          for (int r = 0; r < 3; ++r) {
+            for (int s = 0; s < 3; ++s) {
+              const int gi = 3 * t[a] + r, gj = 3 * t[b] + s;
+              if (gi <= gj) rows_of_col[gj].push_back(gi);
+            }
+          }
+        }
+      }
+    }
+    col_start.assign(n + 1, 0);
+    for (int j = 0; j < n; ++j) {
+      auto& rows = rows_of_col[j];
+      std::sort(rows.begin(), rows.end());
+      rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+      col_start[j + 1] = col_start[j] + static_cast<int>(rows.size());
+      row_index.insert(row_index.end(), rows.begin(), rows.end());
+    }
+    values.assign(row_index.size(), 0.0);
+    auto index_of = [&](int gi, int gj) {
+      const auto first = row_index.begin() + col_start[gj];
+      const auto last = row_index.begin() + col_start[gj + 1];
+      return static_cast<int>(std::lower_bound(first, last, gi) - row_index.begin());
+    };
+    diagonal.resize(n);
+    for (int j = 0; j < n; ++j) diagonal[j] = index_of(j, j);
+    scatter.resize(81 * model.triangle_count());
+    for (int e = 0; e < model.triangle_count(); ++e) {
+      const auto& t = model.triangles()[e];
+      for (int p = 0; p < 9; ++p) {
+        for (int q = 0; q < 9; ++q) {
+          const int gi = 3 * t[p / 3] + p % 3, gj = 3 * t[q / 3] + q % 3;
+          scatter[81 * e + 9 * p + q] = gi <= gj ? index_of(gi, gj) : -1;
+        }
+      }
+    }
+    cholesky = make_sparse_cholesky(backend);
+    cholesky->analyze(n, col_start.data(), row_index.data());
+    pinned.assign(model.vertex_count(), 0);
+    for (auto* v : {&gradient, &h_xs, &u, &w, &step_x, &trial_x}) v->setZero(n);
+  }
+
+  // Σ_e barrier at (x, bound); false when some triangle is not strictly inside. Phase I
+  // (`free_bound`) adds −log s per triangle (the 5×5 LMI barrier with s on its diagonal).
+  bool barrier_value(const Eigen::VectorXd& x, double bound, bool free_bound, double& value) const {
+    value = 0;
+    for (int e = 0; e < model.triangle_count(); ++e) {
+      double term;
+      if (!triangle_barrier_value(gradient_of(x, e), bound, term)) return false;
+      value += term;
+    }
+    if (free_bound) value -= model.triangle_count() * std::log(bound);
+    return true;
+  }
+
+  Eigen::Matrix<double, 3, 2> gradient_of(const Eigen::VectorXd& x, int e) const {
+    const auto& t = model.triangles()[e];
+    const auto& g = model.shape_gradients()[e];
+    Eigen::Matrix<double, 3, 2> f;
+    f.noalias() = x.segment<3>(3 * t[0]) * g.row(0);
+    f.noalias() += x.segment<3>(3 * t[1]) * g.row(1);
+    f.noalias() += x.segment<3>(3 * t[2]) * g.row(2);
+    return f;
+  }
+
+  // Gradient into `gradient`, Hessian values into `values` (pinned rows → identity). With
+  // `free_bound`, also ∂/∂s (grad_s), ∂²/∂s∂x (h_xs) and ∂²/∂s² (h_ss).
+  bool assemble(const Eigen::VectorXd& x, double bound, bool free_bound, double& grad_s,
+                double& h_ss) {
+    std::fill(values.begin(), values.end(), 0.0);
+    gradient.setZero();
+    if (free_bound) h_xs.setZero();
+    grad_s = 0;
+    h_ss = 0;
+    TriangleDerivatives d;
+    for (int e = 0; e < model.triangle_count(); ++e) {
+      const auto& t = model.triangles()[e];
+      if (!triangle_barrier_derivatives(gradient_of(x, e), model.shape_gradients()[e], bound,
+                                        free_bound, d)) {
+        return false;
+      }
+      const int* slot = &scatter[81 * e];
+      for (int p = 0; p < 9; ++p) {
+        const int vp = t[p / 3];
+        if (pinned[vp]) continue;
+        gradient[3 * vp + p % 3] += d.gradient[p];
+        if (free_bound) h_xs[3 * vp + p % 3] += d.cross_bound[p];
+        for (int q = 0; q < 9; ++q) {
+          if (slot[9 * p + q] < 0 || pinned[t[q / 3]]) continue;
+          values[slot[9 * p + q]] += d.hessian(p, q);
+        }
+      }
+      grad_s += d.gradient_bound;
+      h_ss += d.hessian_bound;
+    }
+    if (free_bound) {
+      const double m = model.triangle_count();
+      grad_s -= m / bound;
+      h_ss += m / (bound * bound);
+    }
+    for (int v = 0; v < model.vertex_count(); ++v) {
+      if (!pinned[v]) continue;
+      for (int r = 0; r < 3; ++r) values[diagonal[3 * v + r]] = 1.0;
+    }
+    return true;
+  }
+
+  Eigen::VectorXd initial_positions(const std::vector<GraspPoint>& grasps) const;
+
+  SimResult run(const std::vector<GraspPoint>& grasps, const IpmOptions& options);
+};
+
+Eigen::VectorXd IpmSolver::Impl::initial_positions(const std::vector<GraspPoint>& grasps) const {
+  // A similarity transform of the flat rest shape that puts the grasped vertices at (or near)
+  // the grippers with the cloth hanging below them; strain is then the scale, so for reachable
+  // grasps this start is strictly feasible and Phase I is skipped.
+  const Eigen::Matrix3Xd& rest = model.rest_m();
+  const Eigen::Vector3d centroid = rest.rowwise().mean();
+  const Eigen::Matrix3Xd centred = rest.colwise() - centroid;
+  Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred, Eigen::ComputeFullU);
+  const Eigen::Vector3d normal = svd.matrixU().col(2);
+  const double scale_cap = 0.95;  // strain of the start when nothing forces more
+  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d anchor_rest, anchor_world;
+  double scale = scale_cap;
+  const GraspPoint& first = grasps.front();
+  anchor_rest = rest.col(first.vertex);
+  anchor_world = first.position_m;
+  int second = -1;
+  for (size_t k = 1; k < grasps.size(); ++k) {
+    if ((rest.col(grasps[k].vertex) - anchor_rest).norm() > 1e-9) {
+      second = static_cast<int>(k);
+      break;
+    }
+  }
+  if (second < 0 || (grasps[second].position_m - anchor_world).norm() < 1e-12) {
+    // Hang the sheet vertically below the first grasp, towards its centroid.
+    Eigen::Vector3d in_plane = centroid - anchor_rest;
+    in_plane -= in_plane.dot(normal) * normal;
+    const Eigen::Vector3d a_rest =
+        in_plane.norm() > 1e-12 ? in_plane.normalized() : any_perpendicular(normal);
+    const Eigen::Vector3d h_rest = normal.cross(a_rest);
+    const Eigen::Vector3d a_world = down;
+    const Eigen::Vector3d h_world = Eigen::Vector3d::UnitX();
+    Eigen::Matrix3d from, to;
+    from << a_rest, h_rest, normal;
+    to << a_world, h_world, a_world.cross(h_world);
+    rotation = to * from.transpose();
+  } else {
+    // Map the first two grasped vertices' segment exactly, the rest of the sheet below it.
+    const Eigen::Vector3d seg_rest = rest.col(grasps[second].vertex) - anchor_rest;
+    const Eigen::Vector3d seg_world = grasps[second].position_m - anchor_world;
+    scale = seg_world.norm() / seg_rest.norm();
+    Eigen::Vector3d a_rest = seg_rest.normalized();
+    a_rest -= a_rest.dot(normal) * normal;
+    a_rest.normalize();
+    Eigen::Vector3d h_rest = normal.cross(a_rest);
+    if ((centroid - anchor_rest).dot(h_rest) < 0) h_rest = -h_rest;
+    const Eigen::Vector3d n_rest = a_rest.cross(h_rest);
+    const Eigen::Vector3d a_world = seg_world.normalized();
+    Eigen::Vector3d h_world = down - down.dot(a_world) * a_world;
+    h_world = h_world.norm() > 1e-9 ? h_world.normalized() : any_perpendicular(a_world);
+    Eigen::Matrix3d from, to;
+    from << a_rest, h_rest, n_rest;
+    to << a_world, h_world, a_world.cross(h_world);
+    rotation = to * from.transpose();
+  }
+  Eigen::VectorXd x(n);
+  for (int v = 0; v < model.vertex_count(); ++v) {
+    x.segment<3>(3 * v) = anchor_world + scale * rotation * (rest.col(v) - anchor_rest);
+  }
+  for (const auto& g : grasps) x.segment<3>(3 * g.vertex) = g.position_m;
+  return x;
+}
+
+SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmOptions& options) {
+  SimResult result;
+  std::fill(pinned.begin(), pinned.end(), 0);
+  for (const auto& g : grasps) pinned[g.vertex] = 1;
+  Eigen::VectorXd x = initial_positions(grasps);
+  Eigen::VectorXd cost = Eigen::VectorXd::Zero(n);  // ∂(Σz)/∂x on free coordinates
+  for (int v = 0; v < model.vertex_count(); ++v) {
+    if (!pinned[v]) cost[3 * v + 2] = 1.0;
+  }
+  const double sigma = model.sigma();
+  const double m = model.triangle_count();
+  int steps = 0;
+  const bool trace = log::level() == log::Level::debug;
+
+  auto finish = [&](SolveStatus status, std::string message) {
+    result.status = status;
+    result.message = std::move(message);
+    result.positions_m = Eigen::Map<const Eigen::Matrix3Xd>(x.data(), 3, model.vertex_count());
+    result.objective_m = result.positions_m.row(2).sum();
+    result.max_strain = model.max_strain(result.positions_m);
+    result.iterations = steps;
+    return result;
+  };
+
+  // Late in the path the barrier Hessian mixes curvatures 1e12 apart (active triangles against
+  // free swinging directions) and Cholesky can lose positive definiteness to rounding; a small
+  // diagonal shift then gives a slightly damped Newton step instead of a failure.
+  auto factor = [&]() -> bool {
+    FactorStatus status = cholesky->factorize(values.data());
+    if (status != FactorStatus::not_positive_definite) return status == FactorStatus::ok;
+    double largest = 0;
+    for (int j = 0; j < n; ++j) largest = std::max(largest, values[diagonal[j]]);
+    for (double shift = 1e-14 * largest; shift < 1e-6 * largest; shift *= 100) {
+      for (int j = 0; j < n; ++j) values[diagonal[j]] += shift;
+      status = cholesky->factorize(values.data());
+      if (status != FactorStatus::not_positive_definite) return status == FactorStatus::ok;
+    }
+    return false;
+  };
+
+  // Backtracking line search on f(x) = t·cᵀx + φ(x) (+ t·s in Phase I), feasibility first.
+  // Returns the accepted step length, 0 on failure.
+  auto line_search = [&](bool free_bound, double t, double& bound, double bound_step,
+                         double barrier_now, double slope, double decrement) -> double {
+    double alpha = 1.0;
+    for (int halvings = 0; halvings < 60; ++halvings, alpha *= 0.5) {
+      trial_x = x + alpha * step_x;
+      const double trial_bound = free_bound ? bound + alpha * bound_step : bound;
+      if (free_bound && !(trial_bound > 0)) continue;
+      double barrier_trial;
+      if (!barrier_value(trial_x, trial_bound, free_bound, barrier_trial)) continue;
+      const double linear = free_bound ? t * alpha * bound_step : t * alpha * cost.dot(step_x);
+      const double change = linear + (barrier_trial - barrier_now);
+      // Inside the region of quadratic convergence a full step is safe (self-concordance);
+      // rounding would otherwise make the Armijo test reject it at tiny decrements.
+      if (change <= 0.25 * alpha * slope || (alpha == 1.0 && decrement < 0.2)) {
+        x.swap(trial_x);
+        if (free_bound) bound = trial_bound;
+        return alpha;
+      }
+    }
+    return 0.0;
+  };
+
+  // ---- Phase I: find a strictly feasible start, or certify infeasibility. ----
+  double start_strain =
+      model.max_strain(Eigen::Map<const Eigen::Matrix3Xd>(x.data(), 3, model.vertex_count()));
+  const double comfortable = sigma - 0.25 * (sigma - 1.0);
+  if (!(start_strain < comfortable)) {
+    double s = 1.02 * start_strain + 1e-3;
+    double t = 1.0;
+    bool found = false;
+    while (steps < options.max_newton_steps) {
+      double grad_s, h_ss;
+      if (!assemble(x, s, true, grad_s, h_ss) || !factor()) {
+        return finish(SolveStatus::numerical_failure,
+                      cat("Phase I: Newton matrix not positive definite at step ", steps));
+      }
+      ++steps;
+      // Bordered system [[Hxx, h],[hᵀ, hss]]: y = Hxx⁻¹h, Schur complement hss − hᵀy.
+      step_x = h_xs;
+      cholesky->solve(step_x);
+      const double schur = h_ss - h_xs.dot(step_x);
+      if (!(schur > 0)) {
+        return finish(SolveStatus::numerical_failure, "Phase I: bordered system is singular");
+      }
+      // u = H⁻¹ e_s, w = H⁻¹ ∇ψ.
+      const double u_s = 1.0 / schur;
+      u = -step_x * u_s;
+      w = gradient;
+      cholesky->solve(w);
+      const double w_s = (grad_s - h_xs.dot(w)) / schur;
+      w -= step_x * w_s;
+      const double c_u = u_s, c_w = w_s, g_w = gradient.dot(w) + grad_s * w_s;
+      // λ(t)² = t²·cᵀu + 2t·cᵀw + gᵀw; long steps in t once centred, as in Phase II.
+      auto decrement_at = [&](double tt) {
+        return std::sqrt(std::max(0.0, tt * tt * c_u + 2 * tt * c_w + g_w));
+      };
+      if (steps == 1) t = std::max(1e-6, -c_w / c_u);
+      // The infeasibility certificate needs a well-centred iterate (λ ≤ 1): there the gap of the
+      // Phase I problem is at most (νm + 2λ√(νm))/t, so min s ≥ s − gap.
+      double decrement = decrement_at(t);
+      const double phase1_centred = std::min(options.centred, 1.0);
+      if (decrement <= phase1_centred) {
+        const double gap = (kBarrierParameterPhase1 * m + 2 * decrement * std::sqrt(5 * m)) / t;
+        if (s - gap > sigma) {
+          return finish(SolveStatus::infeasible,
+                        cat("grasps are infeasible: the cloth must stretch at least ", s - gap,
+                            " > sigma ", sigma, " (grippers farther apart than it reaches)"));
+        }
+        if (gap < 1e-9 * sigma && s >= sigma) {
+          return finish(SolveStatus::infeasible,
+                        cat("grasps are at the limit of reach: minimal strain ", s,
+                            " is not below sigma ", sigma));
+        }
+        t *= options.growth;
+        decrement = decrement_at(t);
+      }
+      const double decrement2 = decrement * decrement;
+      const double gap = kBarrierParameterPhase1 * m / t;
+      step_x = -(t * u + w);
+      const double step_s = -(t * u_s + w_s);
+      double barrier_now;
+      barrier_value(x, s, true, barrier_now);
+      const double alpha = line_search(true, t, s, step_s, barrier_now, -decrement2, decrement);
+      if (trace) {
+        log::debug(cat("ipm I step ", steps, " t ", t, " s ", s, " gap ", gap, " lambda ",
+                       decrement, " alpha ", alpha));
+      }
+      if (alpha == 0.0) {
+        return finish(SolveStatus::numerical_failure,
+                      cat("Phase I: line search failed at step ", steps));
+      }
+      if (s < sigma && (s <= comfortable || gap < 0.5 * (sigma - s))) {
+        found = true;
+        break;
+      }
+    }
+    if (!found) {
+      return finish(SolveStatus::iteration_limit,
+                    cat("Phase I found no strictly feasible start in ", steps, " Newton steps"));
+    }
+  }
+
+  // ---- Phase II: path following on t·Σz + Σ_e −log det(σ²I − FᵀF). ----
+  double t = 0;  // chosen from the first step's least-squares fit to the central path
+  int steps_at_final = 0;
+  while (steps < options.max_newton_steps) {
+    double unused_s, unused_ss;
+    if (!assemble(x, sigma, false, unused_s, unused_ss) || !factor()) {
+      return finish(SolveStatus::numerical_failure,
+                    cat("Newton matrix not positive definite at step ", steps));
+    }
+    ++steps;
+    u = cost;
+    cholesky->solve(u);
+    w = gradient;
+    cholesky->solve(w);
+    const double c_u = cost.dot(u), c_w = cost.dot(w), g_w = gradient.dot(w);
+    if (!(c_u > 0) || !std::isfinite(c_w) || !std::isfinite(g_w)) {
+      return finish(SolveStatus::numerical_failure, cat("non-finite Newton step at ", steps));
+    }
+    const double objective =
+        Eigen::Map<const Eigen::Matrix3Xd>(x.data(), 3, model.vertex_count()).row(2).sum();
+    const double t_final =
+        kBarrierParameterPhase2 * m / (options.relative_gap * (1.0 + std::abs(objective)));
+    if (t == 0) t = std::clamp(-c_w / c_u, 1e-6, t_final);  // argmin_t λ(t)
+    auto decrement_at = [&](double tt) {
+      return std::sqrt(std::max(0.0, tt * tt * c_u + 2 * tt * c_w + g_w));
+    };
+    double decrement = decrement_at(t);
+    // At t_final the decrement is computed from t·c + ∇φ, whose terms are up to 1/slack of the
+    // nearly active triangles, and rounding can keep it from falling below ~1; within the
+    // centring threshold (or after a few steps at t_final, when it is as centred as rounding
+    // allows) the gap is at most (νm + 2λ√(νm))/t, reported in the message.
+    // t_final moves with the objective; within 1% of it counts as there.
+    const bool at_final = t >= 0.99 * t_final;
+    if (at_final) ++steps_at_final;
+    if (at_final && (decrement <= options.centred || steps_at_final > 5)) {
+      const double gap =
+          (kBarrierParameterPhase2 * m + 2 * decrement * std::sqrt(kBarrierParameterPhase2 * m)) /
+          t;
+      return finish(SolveStatus::optimal, cat("optimal: duality gap <= ", gap, " m"));
+    }
+    // Close enough to the central point of t: move t on (long step), reusing this
+    // factorisation for the Newton step towards the new central point.
+    if (decrement <= options.centred && !at_final) {
+      t = std::min(t * options.growth, t_final);
+      decrement = decrement_at(t);
+    }
+    const double decrement2 = decrement * decrement;
+    step_x = -(t * u + w);
+    double barrier_now;
+    barrier_value(x, sigma, false, barrier_now);
+    double unused_bound = sigma;
+    const double alpha =
+        line_search(false, t, unused_bound, 0.0, barrier_now, -decrement2, decrement);
+    if (trace)
+      log::debug(cat("ipm II step ", steps, " t ", t, " lambda ", decrement, " alpha ", alpha));
+    if (alpha == 0.0) {
+      return finish(SolveStatus::numerical_failure, cat("line search failed at step ", steps));
+    }
+  }
+  return finish(SolveStatus::iteration_limit,
+                cat("no convergence in ", options.max_newton_steps, " Newton steps"));
+}
+
+IpmSolver::IpmSolver(const ClothModel& model, IpmOptions options)
+    : impl_(std::make_unique<Impl>(model, options.backend)), options_(options) {}
+
+IpmSolver::~IpmSolver() = default;
+
+SimResult IpmSolver::solve(const std::vector<GraspPoint>& grasps) {
+  const auto start = std::chrono::steady_clock::now();
+  if (auto status = impl_->model.check_grasps(grasps); !status) {
+    SimResult rejected;
+    rejected.status = SolveStatus::invalid_input;
+    rejected.message = status.error().message;
+    return rejected;
+  }
+  SimResult result = impl_->run(grasps, options_);
+  result.solve_ms = elapsed_ms(start);
+  return result;
+}
+
+}  // namespace unfurl::sim

@@ -1,0 +1,80 @@
+// The per-triangle barrier ψ(F, b) = −log det(b²I₂ − FᵀF) and its derivatives with respect to
+// the triangle's nine vertex coordinates (and the bound b in Phase I). Internal to sim.
+//
+// With G = b²I − FᵀF, W = G⁻¹, Q = F W (rows q_r), g the 3×2 shape gradients (rows g_v):
+//   ∂ψ/∂x_(v,r)            = 2 g_v·q_r
+//   ∂²ψ/∂x_(a,r)∂x_(b,s)   = 2 (g_aᵀ W g_b)(δ_rs + f_rᵀ W f_s) + 2 (g_a·q_s)(g_b·q_r)
+//   ∂ψ/∂b = −2b tr W,  ∂²ψ/∂b² = −2 tr W + 4b² tr W²,  ∂²ψ/∂b∂x_(v,r) = −4b g_v·(W q_r)
+// (from dψ = 2 tr(W Fᵀ dF) and dW = W (dFᵀF + FᵀdF) W).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+namespace unfurl::sim {
+
+struct TriangleDerivatives {
+  Eigen::Matrix<double, 9, 1> gradient;  // index 3·k + r: k-th vertex of the triangle, axis r
+  Eigen::Matrix<double, 9, 9> hessian;
+  Eigen::Matrix<double, 9, 1> cross_bound;  // Phase I only
+  double gradient_bound = 0;
+  double hessian_bound = 0;
+};
+
+// W = (b²I − FᵀF)⁻¹ and log det; false when the triangle is not strictly inside.
+inline bool strain_gram_inverse(const Eigen::Matrix<double, 3, 2>& f, double bound,
+                                Eigen::Matrix2d& w, double& log_det) {
+  const double b2 = bound * bound;
+  const double g00 = b2 - f.col(0).squaredNorm();
+  const double g11 = b2 - f.col(1).squaredNorm();
+  const double g01 = -f.col(0).dot(f.col(1));
+  const double det = g00 * g11 - g01 * g01;
+  if (!(g00 > 0) || !(det > 0)) return false;
+  w << g11 / det, -g01 / det, -g01 / det, g00 / det;
+  log_det = std::log(det);
+  return true;
+}
+
+inline bool triangle_barrier_value(const Eigen::Matrix<double, 3, 2>& f, double bound,
+                                   double& value) {
+  Eigen::Matrix2d w;
+  double log_det;
+  if (!strain_gram_inverse(f, bound, w, log_det)) return false;
+  value = -log_det;
+  return true;
+}
+
+inline bool triangle_barrier_derivatives(const Eigen::Matrix<double, 3, 2>& f,
+                                         const Eigen::Matrix<double, 3, 2>& g, double bound,
+                                         bool with_bound, TriangleDerivatives& out) {
+  Eigen::Matrix2d w;
+  double log_det;
+  if (!strain_gram_inverse(f, bound, w, log_det)) return false;
+  const Eigen::Matrix<double, 3, 2> q = f * w;
+  const Eigen::Matrix3d alpha = g * w * g.transpose();  // α_ab = g_aᵀ W g_b
+  const Eigen::Matrix3d coupling = q * f.transpose();   // f_rᵀ W f_s (symmetric)
+  const Eigen::Matrix3d beta = g * q.transpose();       // β_{a,r} = g_a·q_r
+  for (int a = 0; a < 3; ++a) {
+    for (int r = 0; r < 3; ++r) {
+      const int p = 3 * a + r;
+      out.gradient[p] = 2 * beta(a, r);
+      for (int b = 0; b < 3; ++b) {
+        for (int s = 0; s < 3; ++s) {
+          out.hessian(p, 3 * b + s) = 2 * alpha(a, b) * ((r == s ? 1.0 : 0.0) + coupling(r, s)) +
+                                      2 * beta(a, s) * beta(b, r);
+        }
+      }
+    }
+  }
+  if (with_bound) {
+    const Eigen::Matrix3d gamma = g * (q * w).transpose();  // g_v·(W q_r)
+    for (int a = 0; a < 3; ++a) {
+      for (int r = 0; r < 3; ++r) out.cross_bound[3 * a + r] = -4 * bound * gamma(a, r);
+    }
+    out.gradient_bound = -2 * bound * w.trace();
+    out.hessian_bound = -2 * w.trace() + 4 * bound * bound * (w * w).trace();
+  }
+  return true;
+}
+
+}  // namespace unfurl::sim
