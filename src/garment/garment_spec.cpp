@@ -101,11 +101,19 @@ bool valid_id(const std::string& id) {
 // Everything that does not need the YAML nodes: shared by parse_garment and make_variant.
 Status check_values(const GarmentSpec& spec) {
   const TypeInfo& type = info(spec.type);
+  // Unknown names first: a misspelt name is the likelier cause of a "missing" one.
+  for (const auto& [name, value] : spec.measurements_m) {
+    if (std::find(type.measurements.begin(), type.measurements.end(), name) ==
+        type.measurements.end()) {
+      return Error{cat(spec.source, ": measurements.", name, ": not a measurement of type ",
+                       type.name, " (it takes ", join(type.measurements), ")")};
+    }
+  }
   for (const auto& name : type.measurements) {
     const auto it = spec.measurements_m.find(name);
     if (it == spec.measurements_m.end()) {
-      return Error{cat(spec.source, ": measurements.", name, ": missing (a ", type.name, " needs ",
-                       join(type.measurements), ")")};
+      return Error{cat(spec.source, ": measurements.", name, ": missing (type ", type.name,
+                       " takes ", join(type.measurements), ")")};
     }
     const double value = it->second;
     if (!std::isfinite(value) || value <= 0) {
@@ -117,16 +125,9 @@ Status check_values(const GarmentSpec& spec) {
                        " m is not a garment measurement (values are metres; centimetres?)")};
     }
   }
-  for (const auto& [name, value] : spec.measurements_m) {
-    if (std::find(type.measurements.begin(), type.measurements.end(), name) ==
-        type.measurements.end()) {
-      return Error{cat(spec.source, ": measurements.", name, ": not a measurement of a ", type.name,
-                       " (it takes ", join(type.measurements), ")")};
-    }
-  }
   for (const auto& landmark : spec.desired) {
     if (std::find(type.landmarks.begin(), type.landmarks.end(), landmark) == type.landmarks.end()) {
-      return Error{cat(spec.source, ": desired: unknown landmark '", landmark, "' for a ",
+      return Error{cat(spec.source, ": desired: unknown landmark '", landmark, "' for type ",
                        type.name, " (valid: ", join(type.landmarks), ")")};
     }
   }
