@@ -3,11 +3,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"

@@ -105,6 +105,13 @@ TEST_F(TwoSidedTowel, SymmetricWithZeroDiagonal) {
   }
 }
 
+TEST_F(TwoSidedTowel, PoolGivesTheSerialResult) {
+  ThreadPool pool(2);
+  auto parallel = geodesic_distances(garment_->mesh, &pool);
+  ASSERT_TRUE(parallel) << parallel.error().message;
+  EXPECT_EQ(*parallel, *distances_);
+}
+
 TEST_F(TwoSidedTowel, TriangleInequalityOnRandomTriples) {
   const Eigen::MatrixXd& d = *distances_;
   std::mt19937 rng(42);
