@@ -108,48 +108,37 @@ Result<Outline> shirt_outline(const GarmentSpec& spec) {
                      to_string(spec.type))};
   }
 
-  PolygonBuilder b;
+  // The right half from the bottom up to the collar, each point with its landmark side name
+  // ("hem" → right_hem); the left half is its mirror image in reverse.
+  std::vector<std::pair<Vector2d, std::string>> right_half;
   if (bodysuit) {
     // Crotch flap at the bottom, leg openings as concave quarter-ellipses up to the side seams.
     const double flap = 0.36 * w;
-    b.add({0, 0}, "crotch");
-    b.add({flap / 2, 0});
-    const double rx = w / 2 - flap / 2, ry = hem_y;
+    right_half.push_back({{flap / 2, 0}, ""});
     for (int k = 1; k <= 3; ++k) {
       const double t = k * std::numbers::pi / 8;
-      b.add({w / 2 - rx * std::cos(t), ry * std::sin(t)});
+      right_half.push_back({{w / 2 - (w / 2 - flap / 2) * std::cos(t), hem_y * std::sin(t)}, ""});
     }
-    b.add({w / 2, hem_y}, "right_hem");
-  } else {
-    b.add({w / 2, 0}, "right_hem");
   }
-  b.add(armpit, "right_armpit");
-  b.add(cuff_under);
-  b.add(cuff, "right_cuff");
-  b.add(shoulder, "right_shoulder");
-  b.add(high_point);
   const double drop = p.neck_drop * w;
-  b.add({high_point.x() * std::cos(std::numbers::pi / 4),
-         length - drop * std::sin(std::numbers::pi / 4)});
+  right_half.insert(right_half.end(), {{{w / 2, hem_y}, "hem"},
+                                       {armpit, "armpit"},
+                                       {cuff_under, ""},
+                                       {cuff, "cuff"},
+                                       {shoulder, "shoulder"},
+                                       {high_point, ""},
+                                       // Halfway round the elliptical neckline.
+                                       {{high_point.x() * std::cos(std::numbers::pi / 4),
+                                         length - drop * std::sin(std::numbers::pi / 4)},
+                                        ""}});
+  PolygonBuilder b;
+  if (bodysuit) b.add({0, 0}, "crotch");
+  for (const auto& [point, name] : right_half) {
+    name.empty() ? b.add(point) : b.add(point, "right_" + name);
+  }
   b.add({0, length - drop}, "neck");
-  b.add(mirror({high_point.x() * std::cos(std::numbers::pi / 4),
-                length - drop * std::sin(std::numbers::pi / 4)}));
-  b.add(mirror(high_point));
-  b.add(mirror(shoulder), "left_shoulder");
-  b.add(mirror(cuff), "left_cuff");
-  b.add(mirror(cuff_under));
-  b.add(mirror(armpit), "left_armpit");
-  if (bodysuit) {
-    const double flap = 0.36 * w;
-    const double rx = w / 2 - flap / 2, ry = hem_y;
-    b.add(mirror({w / 2, hem_y}), "left_hem");
-    for (int k = 3; k >= 1; --k) {
-      const double t = k * std::numbers::pi / 8;
-      b.add(mirror({w / 2 - rx * std::cos(t), ry * std::sin(t)}));
-    }
-    b.add(mirror({flap / 2, 0}));
-  } else {
-    b.add(mirror({w / 2, 0}), "left_hem");
+  for (auto it = right_half.rbegin(); it != right_half.rend(); ++it) {
+    it->second.empty() ? b.add(mirror(it->first)) : b.add(mirror(it->first), "left_" + it->second);
   }
   return b.take();
 }
