@@ -44,7 +44,7 @@ struct IpmSolver::Impl {
   std::vector<char> pinned;  // per vertex
 
   // Scratch, sized once.
-  Eigen::VectorXd gradient, h_xs, u, w, step_x, trial_x;
+  Eigen::VectorXd gradient, h_xs, u, w, w_scratch, step_x, trial_x;
 
   explicit Impl(const ClothModel& m, CholeskyBackend backend) : model(m) {
     n = 3 * model.vertex_count();
@@ -90,7 +90,7 @@ struct IpmSolver::Impl {
     cholesky = make_sparse_cholesky(backend);
     cholesky->analyze(n, col_start.data(), row_index.data());
     pinned.assign(model.vertex_count(), 0);
-    for (auto* v : {&gradient, &h_xs, &u, &w, &step_x, &trial_x}) v->setZero(n);
+    for (auto* v : {&gradient, &h_xs, &u, &w, &w_scratch, &step_x, &trial_x}) v->setZero(n);
   }
 
   // Σ_e barrier at (x, bound); false when some triangle is not strictly inside. Phase I
@@ -157,6 +157,56 @@ struct IpmSolver::Impl {
     }
     return true;
   }
+
+  // Late in the path the Newton matrix mixes curvatures 1e12 apart (active triangles against
+  // free swinging directions) and Cholesky can lose positive definiteness to rounding; a small
+  // diagonal shift then gives a slightly damped Newton step instead of a failure.
+  bool factor() {
+    FactorStatus status = cholesky->factorize(values.data());
+    if (status != FactorStatus::not_positive_definite) return status == FactorStatus::ok;
+    double largest = 0;
+    for (int j = 0; j < n; ++j) largest = std::max(largest, values[diagonal[j]]);
+    for (double shift = 1e-14 * largest; shift < 1e-6 * largest; shift *= 100) {
+      for (int j = 0; j < n; ++j) values[diagonal[j]] += shift;
+      status = cholesky->factorize(values.data());
+      if (status != FactorStatus::not_positive_definite) return status == FactorStatus::ok;
+    }
+    return false;
+  }
+
+  // Adds a 9×9 triangle block (and nothing for grasped vertices) into `values`.
+  void scatter_block(int e, const Eigen::Matrix<double, 9, 9>& block) {
+    const auto& t = model.triangles()[e];
+    const int* slot = &scatter[81 * e];
+    for (int p = 0; p < 9; ++p) {
+      if (pinned[t[p / 3]]) continue;
+      for (int q = 0; q < 9; ++q) {
+        if (slot[9 * p + q] < 0 || pinned[t[q / 3]]) continue;
+        values[slot[9 * p + q]] += block(p, q);
+      }
+    }
+  }
+  void set_pinned_identity() {
+    for (int v = 0; v < model.vertex_count(); ++v) {
+      if (!pinned[v]) continue;
+      for (int r = 0; r < 3; ++r) values[diagonal[3 * v + r]] = 1.0;
+    }
+  }
+  // Adds 2·J_eᵀ vec(F_e P) (the x-gradient of ⟨P, F_eᵀF_e⟩) into `out`, skipping grasped vertices.
+  void add_gram_gradient(int e, const Eigen::Matrix<double, 3, 2>& f, const Eigen::Matrix2d& p,
+                         Eigen::VectorXd& out) const {
+    const auto& t = model.triangles()[e];
+    const Eigen::Matrix3d block = 2 * model.shape_gradients()[e] * (f * p).transpose();
+    for (int a = 0; a < 3; ++a) {
+      if (pinned[t[a]]) continue;
+      out.segment<3>(3 * t[a]) += block.row(a).transpose();
+    }
+  }
+
+  enum class PrimalDualOutcome { converged, stalled, failed };
+  PrimalDualOutcome primal_dual(Eigen::VectorXd& x, const Eigen::VectorXd& cost,
+                                const IpmOptions& options, int& steps, bool trace,
+                                std::string& message);
 
   Eigen::VectorXd initial_positions(const std::vector<GraspPoint>& grasps) const;
 
@@ -228,6 +278,259 @@ Eigen::VectorXd IpmSolver::Impl::initial_positions(const std::vector<GraspPoint>
   return x;
 }
 
+namespace {
+
+// Largest α ≤ cap with Λ + αΔΛ ≻ 0 (2×2): the first positive root of the quadratic det.
+double dual_step_limit(const Eigen::Matrix2d& l, const Eigen::Matrix2d& d, double cap) {
+  const double a = l.determinant();
+  const double b = l(0, 0) * d(1, 1) + l(1, 1) * d(0, 0) - 2 * l(0, 1) * d(0, 1);
+  const double c = d.determinant();
+  double limit = cap;
+  auto consider = [&](double root) {
+    if (root > 0 && root < limit) limit = root;
+  };
+  if (std::abs(c) < 1e-300) {
+    if (b < 0) consider(-a / b);
+  } else {
+    const double disc = b * b - 4 * a * c;
+    if (disc >= 0) {
+      const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+      consider(q / c);
+      if (q != 0) consider(a / q);
+    }
+  }
+  return limit;
+}
+
+bool strictly_inside(const Eigen::Matrix<double, 3, 2>& f, double sigma) {
+  Eigen::Matrix2d w;
+  double log_det;
+  return strain_gram_inverse(f, sigma, w, log_det);
+}
+
+// Largest α ≤ cap with σ_max(F + αD) < σ; ‖F + αD‖ is convex in α, so the admissible α form an
+// interval containing 0 and bisection finds its end.
+double primal_step_limit(const Eigen::Matrix<double, 3, 2>& f, const Eigen::Matrix<double, 3, 2>& d,
+                         double sigma, double cap) {
+  if (strictly_inside(f + cap * d, sigma)) return cap;
+  double lo = 0, hi = cap;
+  for (int k = 0; k < 50 && hi - lo > 1e-12 * cap; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (strictly_inside(f + mid * d, sigma) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+Eigen::Matrix2d symmetric_part(const Eigen::Matrix2d& m) {
+  return 0.5 * (m + m.transpose());
+}
+
+// Keeps Λ in a neighbourhood of the central path: the eigenvalues of G^½ Λ G^½ (all equal to μ
+// on the path) are clipped to [μ/κ, κμ] — the matrix form of IPOPT's κ_Σ safeguard. Without it
+// a few triangles' duals run to their boundary and the dual steps stall.
+Eigen::Matrix2d clip_to_neighbourhood(const Eigen::Matrix2d& lambda, const Eigen::Matrix2d& gram,
+                                      double mu, double kappa) {
+  const Eigen::LLT<Eigen::Matrix2d> llt(gram);
+  const Eigen::Matrix2d l = llt.matrixL();
+  const Eigen::Matrix2d scaled = l.transpose() * lambda * l;
+  const double half_trace = 0.5 * (scaled(0, 0) + scaled(1, 1));
+  const double radius = std::hypot(0.5 * (scaled(0, 0) - scaled(1, 1)), scaled(0, 1));
+  const double lo = mu / kappa, hi = mu * kappa;
+  if (half_trace - radius >= lo && half_trace + radius <= hi) return lambda;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(scaled);
+  const Eigen::Vector2d clipped = eigen.eigenvalues().cwiseMax(lo).cwiseMin(hi);
+  const Eigen::Matrix2d m =
+      eigen.eigenvectors() * clipped.asDiagonal() * eigen.eigenvectors().transpose();
+  const Eigen::Matrix2d l_inv = l.inverse();
+  return l_inv.transpose() * m * l_inv;
+}
+
+}  // namespace
+
+// Mehrotra predictor-corrector on the KKT conditions of min cᵀx s.t. G_e(x) = σ²I − F_eᵀF_e ⪰ 0
+// with 2×2 duals Λ_e: stationarity c + Σ_e ∇⟨Λ_e, F_eᵀF_e⟩ = 0 and Λ_e G_e = μI, linearised
+// with the HKM-type symmetrisation ΔΛ = μW − Λ − sym(Λ ΔG W). The x-system has the barrier
+// Hessian's pattern (triangle_primal_dual_hessian), so it reuses the symbolic factorisation;
+// the duality gap is exactly Σ⟨Λ_e, G_e⟩ once stationarity holds (L is convex in x).
+IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd& x,
+                                                                const Eigen::VectorXd& cost,
+                                                                const IpmOptions& options,
+                                                                int& steps, bool trace,
+                                                                std::string& message) {
+  const int m = model.triangle_count();
+  const double sigma = model.sigma();
+  std::vector<Eigen::Matrix<double, 3, 2>> f(m), df(m);
+  std::vector<Eigen::Matrix2d> w(m), lambda(m), dlambda_aff(m), dg_aff(m), correction(m);
+  Eigen::VectorXd residual(n), rhs(n), dx_aff(n);
+  auto update_primal = [&]() -> bool {
+    for (int e = 0; e < m; ++e) {
+      f[e] = gradient_of(x, e);
+      double log_det;
+      if (!strain_gram_inverse(f[e], sigma, w[e], log_det)) return false;
+    }
+    return true;
+  };
+  auto gram_change = [&](int e, const Eigen::Matrix<double, 3, 2>& d) -> Eigen::Matrix2d {
+    return -(d.transpose() * f[e] + f[e].transpose() * d);  // ΔG, linear part
+  };
+  if (!update_primal()) {
+    message = "primal-dual start is not strictly feasible";
+    return PrimalDualOutcome::failed;
+  }
+  // Initial duals on the central path of the barrier at the start: Λ = μ₀W with the μ₀ that
+  // best fits stationarity (least squares in the Newton metric).
+  {
+    double unused_s, unused_ss;
+    if (!assemble(x, sigma, false, unused_s, unused_ss) || !factor()) {
+      message = "Newton matrix at the start is not positive definite";
+      return PrimalDualOutcome::failed;
+    }
+    ++steps;
+    u = cost;
+    cholesky->solve(u);
+    w_scratch = gradient;
+    cholesky->solve(w_scratch);
+    const double t0 = std::max(1e-6, -cost.dot(w_scratch) / cost.dot(u));
+    for (int e = 0; e < m; ++e) lambda[e] = w[e] / t0;
+  }
+  // The best iterate whose gap is small, for when the end game stalls on the last digits of
+  // stationarity (rounding in the near-singular Newton matrix).
+  double best_residual = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best_x;
+  std::string best_message;
+  auto best_or = [&](PrimalDualOutcome outcome, std::string why) {
+    if (best_residual <= options.dual_residual_fallback) {
+      x = best_x;
+      message = best_message;
+      return PrimalDualOutcome::converged;
+    }
+    message = std::move(why);
+    return outcome;
+  };
+  for (int iteration = 0; steps < options.max_newton_steps; ++iteration) {
+    // Gap, residual, convergence.
+    double gap = 0;
+    residual = cost;
+    for (int e = 0; e < m; ++e) {
+      const Eigen::Matrix2d g_e =
+          sigma * sigma * Eigen::Matrix2d::Identity() - f[e].transpose() * f[e];
+      gap += (lambda[e].array() * g_e.array()).sum();
+      add_gram_gradient(e, f[e], lambda[e], residual);
+    }
+    const double objective =
+        Eigen::Map<const Eigen::Matrix3Xd>(x.data(), 3, model.vertex_count()).row(2).sum();
+    const double residual_norm = residual.lpNorm<Eigen::Infinity>();
+    if (trace) {
+      log::debug(cat("ipm PD step ", steps, " gap ", gap, " residual ", residual_norm, " obj ",
+                     objective));
+    }
+    const double gap_target = options.relative_gap * (1.0 + std::abs(objective));
+    if (gap <= gap_target && residual_norm <= options.dual_residual) {
+      message = cat("optimal: duality gap ", gap, " m, dual residual ", residual_norm);
+      return PrimalDualOutcome::converged;
+    }
+    if (gap <= gap_target && residual_norm < best_residual) {
+      best_residual = residual_norm;
+      best_x = x;
+      best_message = cat("optimal: duality gap ", gap, " m, dual residual ", residual_norm);
+    }
+    const double mu = gap / (2.0 * m);
+    // Newton matrix.
+    std::fill(values.begin(), values.end(), 0.0);
+    Eigen::Matrix<double, 9, 9> block;
+    for (int e = 0; e < m; ++e) {
+      triangle_primal_dual_hessian(f[e], model.shape_gradients()[e], w[e], lambda[e], block);
+      scatter_block(e, block);
+    }
+    set_pinned_identity();
+    if (!factor()) {
+      return best_or(PrimalDualOutcome::failed,
+                     cat("primal-dual Newton matrix not positive definite at step ", steps));
+    }
+    ++steps;
+    // Predictor (affine scaling, μ = 0): M Δx = −c.
+    dx_aff = -cost;
+    cholesky->solve(dx_aff);
+    double alpha_p = 1.0, alpha_d = 1.0;
+    for (int e = 0; e < m; ++e) {
+      const auto& t = model.triangles()[e];
+      const auto& g = model.shape_gradients()[e];
+      df[e] = dx_aff.segment<3>(3 * t[0]) * g.row(0) + dx_aff.segment<3>(3 * t[1]) * g.row(1) +
+              dx_aff.segment<3>(3 * t[2]) * g.row(2);
+      dg_aff[e] = gram_change(e, df[e]);
+      dlambda_aff[e] = -lambda[e] - symmetric_part(lambda[e] * dg_aff[e] * w[e]);
+      alpha_p = primal_step_limit(f[e], df[e], sigma, alpha_p);
+      alpha_d = dual_step_limit(lambda[e], dlambda_aff[e], alpha_d);
+    }
+    double gap_aff = 0;
+    for (int e = 0; e < m; ++e) {
+      const Eigen::Matrix<double, 3, 2> f_new = f[e] + alpha_p * df[e];
+      const Eigen::Matrix2d g_new =
+          sigma * sigma * Eigen::Matrix2d::Identity() - f_new.transpose() * f_new;
+      gap_aff += ((lambda[e] + alpha_d * dlambda_aff[e]).array() * g_new.array()).sum();
+    }
+    // Mehrotra's centring; once the gap is small enough only stationarity is left to fix, and
+    // shrinking μ further would only push the duals into their boundary.
+    const bool gap_done = gap <= gap_target;
+    const double centring = gap_done ? 1.0 : std::clamp(std::pow(gap_aff / gap, 3), 0.0, 1.0);
+    // Corrector: target σμ and cancel the second-order term ΔΛ_aff ΔG_aff.
+    rhs = -cost;
+    Eigen::VectorXd& barrier_gradient = w_scratch;
+    barrier_gradient.setZero();
+    for (int e = 0; e < m; ++e) {
+      // Second-order terms of the predictor: the product ΔΛ·ΔG (Mehrotra) and, since G is
+      // quadratic in x, ΔG's own second-order part −ΔFᵀΔF.
+      correction[e] = symmetric_part(dlambda_aff[e] * dg_aff[e] * w[e]) -
+                      symmetric_part(lambda[e] * (df[e].transpose() * df[e]) * w[e]);
+      add_gram_gradient(e, f[e], correction[e], rhs);
+      add_gram_gradient(e, f[e], w[e], barrier_gradient);
+    }
+    rhs -= centring * mu * barrier_gradient;
+    cholesky->solve(rhs);
+    const Eigen::VectorXd& dx = rhs;
+    alpha_p = 1.0 / 0.99;
+    alpha_d = 1.0 / 0.99;
+    for (int e = 0; e < m; ++e) {
+      const auto& t = model.triangles()[e];
+      const auto& g = model.shape_gradients()[e];
+      df[e] = dx.segment<3>(3 * t[0]) * g.row(0) + dx.segment<3>(3 * t[1]) * g.row(1) +
+              dx.segment<3>(3 * t[2]) * g.row(2);
+      const Eigen::Matrix2d dg = gram_change(e, df[e]);
+      dlambda_aff[e] =
+          centring * mu * w[e] - lambda[e] - symmetric_part(lambda[e] * dg * w[e]) - correction[e];
+      alpha_p = primal_step_limit(f[e], df[e], sigma, alpha_p);
+      alpha_d = dual_step_limit(lambda[e], dlambda_aff[e], alpha_d);
+    }
+    alpha_p = std::min(1.0, 0.99 * alpha_p);
+    alpha_d = std::min(1.0, 0.99 * alpha_d);
+    if (trace) {
+      log::debug(cat("ipm PD   sigma ", centring, " alpha_p ", alpha_p, " alpha_d ", alpha_d));
+    }
+    if (alpha_p < 1e-10 && alpha_d < 1e-10) {
+      return best_or(PrimalDualOutcome::stalled, cat("primal-dual steps vanished at step ", steps));
+    }
+    x += alpha_p * dx;
+    for (int e = 0; e < m; ++e) lambda[e] += alpha_d * dlambda_aff[e];
+    if (!update_primal()) {
+      return best_or(PrimalDualOutcome::failed,
+                     cat("primal-dual step left the feasible set at step ", steps));
+    }
+    double new_gap = 0;
+    for (int e = 0; e < m; ++e) {
+      const Eigen::Matrix2d g_e =
+          sigma * sigma * Eigen::Matrix2d::Identity() - f[e].transpose() * f[e];
+      new_gap += (lambda[e].array() * g_e.array()).sum();
+    }
+    for (int e = 0; e < m; ++e) {
+      const Eigen::Matrix2d g_e =
+          sigma * sigma * Eigen::Matrix2d::Identity() - f[e].transpose() * f[e];
+      lambda[e] = clip_to_neighbourhood(lambda[e], g_e, new_gap / (2.0 * m), options.neighbourhood);
+    }
+  }
+  return best_or(PrimalDualOutcome::stalled,
+                 cat("primal-dual: no convergence in ", options.max_newton_steps, " Newton steps"));
+}
+
 SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmOptions& options) {
   SimResult result;
   std::fill(pinned.begin(), pinned.end(), 0);
@@ -250,22 +553,6 @@ SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmO
     result.max_strain = model.max_strain(result.positions_m);
     result.iterations = steps;
     return result;
-  };
-
-  // Late in the path the barrier Hessian mixes curvatures 1e12 apart (active triangles against
-  // free swinging directions) and Cholesky can lose positive definiteness to rounding; a small
-  // diagonal shift then gives a slightly damped Newton step instead of a failure.
-  auto factor = [&]() -> bool {
-    FactorStatus status = cholesky->factorize(values.data());
-    if (status != FactorStatus::not_positive_definite) return status == FactorStatus::ok;
-    double largest = 0;
-    for (int j = 0; j < n; ++j) largest = std::max(largest, values[diagonal[j]]);
-    for (double shift = 1e-14 * largest; shift < 1e-6 * largest; shift *= 100) {
-      for (int j = 0; j < n; ++j) values[diagonal[j]] += shift;
-      status = cholesky->factorize(values.data());
-      if (status != FactorStatus::not_positive_definite) return status == FactorStatus::ok;
-    }
-    return false;
   };
 
   // Backtracking line search on f(x) = t·cᵀx + φ(x) (+ t·s in Phase I), feasibility first.
@@ -372,7 +659,18 @@ SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmO
     }
   }
 
-  // ---- Phase II: path following on t·Σz + Σ_e −log det(σ²I − FᵀF). ----
+  // ---- Phase II ----
+  if (options.method == IpmMethod::primal_dual) {
+    const Eigen::VectorXd feasible_start = x;
+    std::string message;
+    const auto outcome = primal_dual(x, cost, options, steps, trace, message);
+    if (outcome == PrimalDualOutcome::converged) return finish(SolveStatus::optimal, message);
+    // A stalled or failed primal-dual run falls back to the barrier method, which is slower
+    // but monotone (every step decreases its merit function).
+    if (trace) log::debug(cat("ipm PD gave up (", message, "); barrier from the start"));
+    x = feasible_start;
+  }
+  // Barrier path following on t·Σz + Σ_e −log det(σ²I − FᵀF).
   double t = 0;  // chosen from the first step's least-squares fit to the central path
   int steps_at_final = 0;
   while (steps < options.max_newton_steps) {
@@ -435,6 +733,37 @@ SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmO
                 cat("no convergence in ", options.max_newton_steps, " Newton steps"));
 }
 
+namespace {
+
+// When every gripper lies on one vertical line (one grasp) or in one vertical plane, the problem
+// is symmetric under rotations about that line / reflection through that plane, and projecting
+// an optimum onto it keeps it optimal (z is unchanged) and feasible (σ_max(PF) ≤ σ_max(F) for
+// an orthogonal projection P). The projected optimum is the symmetric one a central-path method
+// converges to, so the result does not depend on which optimum the iterations ended near.
+void project_onto_symmetry(const std::vector<GraspPoint>& grasps, Eigen::Matrix3Xd& positions) {
+  const Eigen::Vector2d origin = grasps.front().position_m.head<2>();
+  Eigen::Vector2d direction = Eigen::Vector2d::Zero();
+  for (const auto& g : grasps) {
+    const Eigen::Vector2d d = g.position_m.head<2>() - origin;
+    if (d.norm() > direction.norm()) direction = d;
+  }
+  if (direction.norm() < 1e-9) {
+    positions.topRows<2>().colwise() = origin;
+    return;
+  }
+  direction.normalize();
+  const Eigen::Vector2d normal(-direction.y(), direction.x());
+  for (const auto& g : grasps) {
+    if (std::abs((g.position_m.head<2>() - origin).dot(normal)) > 1e-9) return;  // no plane
+  }
+  for (Eigen::Index v = 0; v < positions.cols(); ++v) {
+    const double off = (positions.col(v).head<2>() - origin).dot(normal);
+    positions.col(v).head<2>() -= off * normal;
+  }
+}
+
+}  // namespace
+
 IpmSolver::IpmSolver(const ClothModel& model, IpmOptions options)
     : impl_(std::make_unique<Impl>(model, options.backend)), options_(options) {}
 
@@ -449,6 +778,10 @@ SimResult IpmSolver::solve(const std::vector<GraspPoint>& grasps) {
     return rejected;
   }
   SimResult result = impl_->run(grasps, options_);
+  if (result.optimal()) {
+    project_onto_symmetry(grasps, result.positions_m);
+    result.max_strain = impl_->model.max_strain(result.positions_m);
+  }
   result.solve_ms = elapsed_ms(start);
   return result;
 }

@@ -78,3 +78,39 @@ inline bool triangle_barrier_derivatives(const Eigen::Matrix<double, 3, 2>& f,
 }
 
 }  // namespace unfurl::sim
+
+namespace unfurl::sim {
+
+// The primal-dual (HKM-type) Newton matrix of one triangle for the constraint
+// G(F) = σ²I − FᵀF ⪰ 0 with dual Λ ⪰ 0 and W = G⁻¹: with S(dF) = dFᵀF + FᵀdF,
+//   H[dF, dF'] = 2 tr(Λ dFᵀdF') + ½[tr(S Λ S' W) + tr(S W S' Λ)],
+// the Hessian of the Lagrangian plus the symmetrised linearisation of Λ G = μI. With Λ = μW it
+// is μ times the barrier Hessian above. In vertex coordinates (dF = e_r g_aᵀ, f_r the rows of F)
+// the second term expands into 3×3 products of g, F, Λ and W (see T below).
+inline void triangle_primal_dual_hessian(const Eigen::Matrix<double, 3, 2>& f,
+                                         const Eigen::Matrix<double, 3, 2>& g,
+                                         const Eigen::Matrix2d& w, const Eigen::Matrix2d& lambda,
+                                         Eigen::Matrix<double, 9, 9>& out) {
+  const Eigen::Matrix3d a_l = g * lambda * g.transpose();  // g_aᵀ Λ g_b
+  const Eigen::Matrix3d a_w = g * w * g.transpose();
+  const Eigen::Matrix3d b_l = g * lambda * f.transpose();  // (a, r): g_aᵀ Λ f_r
+  const Eigen::Matrix3d b_w = g * w * f.transpose();
+  const Eigen::Matrix3d q_l = f * lambda * f.transpose();  // f_rᵀ Λ f_s
+  const Eigen::Matrix3d q_w = f * w * f.transpose();
+  // T(P,Q)[(a,r),(b,s)] = B_P(b,r)B_Q(a,s) + Q_P(r,s)A_Q(a,b) + A_P(a,b)Q_Q(r,s) + B_P(a,s)B_Q(b,r)
+  for (int a = 0; a < 3; ++a) {
+    for (int r = 0; r < 3; ++r) {
+      for (int b = 0; b < 3; ++b) {
+        for (int s = 0; s < 3; ++s) {
+          const double t_lw = b_l(b, r) * b_w(a, s) + q_l(r, s) * a_w(a, b) +
+                              a_l(a, b) * q_w(r, s) + b_l(a, s) * b_w(b, r);
+          const double t_wl = b_w(b, r) * b_l(a, s) + q_w(r, s) * a_l(a, b) +
+                              a_w(a, b) * q_l(r, s) + b_w(a, s) * b_l(b, r);
+          out(3 * a + r, 3 * b + s) = (r == s ? 2 * a_l(a, b) : 0.0) + 0.5 * (t_lw + t_wl);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace unfurl::sim

@@ -18,6 +18,7 @@ std::unique_ptr<Solver> make_backend(const std::string& name, const ClothModel& 
   if (name == "sdpa") return std::make_unique<SdpaSolver>(model);
   IpmOptions options;
   options.backend = name == "ipm_eigen" ? CholeskyBackend::eigen : CholeskyBackend::cholmod;
+  if (name == "ipm_barrier") options.method = IpmMethod::barrier;
   return std::make_unique<IpmSolver>(model, options);
 }
 
@@ -83,7 +84,7 @@ TEST_P(SolverTest, BadGraspsAreRejectedWithAReason) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, SolverTest,
-                         ::testing::Values("ipm_cholmod", "ipm_eigen", "sdpa"));
+                         ::testing::Values("ipm_cholmod", "ipm_eigen", "ipm_barrier", "sdpa"));
 
 TEST(ClothModel, RejectsBadMeshesAndSigma) {
   auto mesh = testing::flat_grid(0.3, 0.2, 3, 2);

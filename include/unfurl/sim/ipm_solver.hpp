@@ -31,14 +31,28 @@
 
 namespace unfurl::sim {
 
+enum class IpmMethod {
+  primal_dual,  // Mehrotra predictor-corrector on the 2×2 complementarity (default)
+  barrier,      // long-step primal log-barrier path following
+};
+
 struct IpmOptions {
-  // Stop when the duality-gap bound is at most relative_gap · (1 + |Σz|).
+  IpmMethod method = IpmMethod::primal_dual;
+  // Stop when the duality gap (bound) is at most relative_gap · (1 + |Σz|) and, for the
+  // primal-dual method, the stationarity residual ‖c + Σ∇⟨Λ, FᵀF⟩‖∞ is at most dual_residual
+  // (c has unit entries: one per free vertex height).
   double relative_gap = 1e-10;
+  double dual_residual = 1e-7;
+  // If the end game stalls, the best iterate with a small gap is accepted when its residual is
+  // at most this.
+  double dual_residual_fallback = 1e-6;
   int max_newton_steps = 400;
   // Long steps: once the Newton decrement is at most `centred`, t grows by `growth` (both
   // phases), reusing the factorisation for the step towards the new central point.
   double centred = 2.0;
   double growth = 10;
+  // Primal-dual: eigenvalues of G^½ΛG^½ are kept within [μ/κ, κμ], κ = neighbourhood.
+  double neighbourhood = 1e3;
   CholeskyBackend backend = CholeskyBackend::cholmod;
 };
 

@@ -3,8 +3,10 @@
 //
 // Two backends solve the identical problem: our interior-point method (ipm_solver.hpp) and SDPA
 // (sdpa_solver.hpp), the reference. The optimal energy is unique, the optimal positions are not
-// (a one-point hang may swing sideways at no cost); see docs/ARCHITECTURE.md for what callers
-// may rely on.
+// (a one-point hang may swing sideways at no cost). What callers may rely on: when all grippers
+// lie on one vertical line (one grasp) the optimal positions lie exactly on it; when they lie in
+// one vertical plane (two grasps) the positions lie in that plane — the symmetric optimum, which
+// is what a central-path method returns and what SDPA returns too.
 #pragma once
 
 #include <Eigen/Core>
