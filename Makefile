@@ -106,7 +106,8 @@ $(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(LIBS)
 # Tests see the tools they drive through UNFURL_BIN.
 check: bootstrap
 	@$(MAKE) --no-print-directory -j$(JOBS) $(TESTS) $(TOOLS)
-	@UNFURL_BIN=$(abspath $(BUILD)/bin) tools/run-tests $(TESTS)
+	@UNFURL_SOURCE_DIR=$(CURDIR) UNFURL_BIN=$(abspath $(BUILD)/bin) OPENBLAS_NUM_THREADS=1 \
+	  tools/run-tests $(TESTS)
 
 demo: bootstrap
 	@$(MAKE) --no-print-directory -j$(JOBS) $(TOOLS)

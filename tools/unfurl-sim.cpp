@@ -2,8 +2,12 @@
 //
 //   unfurl-sim --mesh FILE.obj [--sigma 1.03] --grasp V=X,Y,Z [--grasp ...]
 //              [--backend ipm|sdpa] [--out OUT.obj] --json
+//   unfurl-sim --garment FILE.yaml --grasp-landmark NAME [--grasp-landmark NAME --sep-m 0.5]
+//              [--area-cm2 15 | --triangles N] ...
 //
-// Vertex ids are 0-based in OBJ order; the OBJ's positions are the rest shape. Prints one JSON
+// Vertex ids are 0-based in OBJ order; the OBJ's positions are the rest shape. In the garment
+// form the grippers are at equal height z = 0, the first landmark at y = +sep/2 and the second at
+// y = −sep/2 (the paper's §IV two-point view), a single landmark at the origin. Prints one JSON
 // object (status, message, objective_m, max_strain, iterations, solve_ms, ...). Exit status: 0
 // when the problem was decided (optimal or infeasible), 1 otherwise (bad input, iteration limit,
 // numerical failure), 2 on usage errors.
@@ -12,6 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "unfurl/core/strings.hpp"
+#include "unfurl/garment/garment_mesh.hpp"
+#include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/garment/mesh.hpp"
 #include "unfurl/sim/ipm_solver.hpp"
 #include "unfurl/sim/sdpa_solver.hpp"
@@ -56,10 +62,24 @@ int main(int argc, char** argv) {
   double sigma = 1.03;
   std::vector<std::string> grasp_args;
   bool json = false;
-  app.add_option("--mesh", mesh_path, "rest-shape mesh (OBJ, triangles)")->required();
+  std::string garment_path;
+  std::vector<std::string> landmarks;
+  double sep_m = 0, area_cm2 = 15;
+  int triangles = 0;
+  auto* mesh_option = app.add_option("--mesh", mesh_path, "rest-shape mesh (OBJ, triangles)");
+  auto* garment_option = app.add_option("--garment", garment_path, "garment file (YAML)");
+  mesh_option->excludes(garment_option);
   app.add_option("--sigma", sigma, "strain limit σ (max singular value of F), >= 1");
-  app.add_option("--grasp", grasp_args, "VERTEX=X,Y,Z: a grasped vertex and its gripper point")
-      ->required();
+  auto* grasp_option =
+      app.add_option("--grasp", grasp_args, "VERTEX=X,Y,Z: a grasped vertex and its gripper point");
+  auto* landmark_option =
+      app.add_option("--grasp-landmark", landmarks, "garment landmark to grasp (one or two)")
+          ->needs(garment_option);
+  grasp_option->excludes(landmark_option);
+  app.add_option("--sep-m", sep_m, "gripper separation for two landmarks, metres");
+  auto* area_option = app.add_option("--area-cm2", area_cm2, "garment mesh: max triangle area");
+  app.add_option("--triangles", triangles, "garment mesh: about this many triangles")
+      ->excludes(area_option);
   app.add_option("--backend", backend, "ipm (ours) or sdpa (reference)")
       ->check(CLI::IsMember({"ipm", "sdpa"}));
   app.add_option("--cholesky", cholesky, "ipm factorisation: cholmod or eigen")
@@ -68,16 +88,49 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "print the result as JSON");
   CLI11_PARSE(app, argc, argv);
 
-  auto mesh = unfurl::garment::read_obj(mesh_path);
-  if (!mesh) return fail(json, mesh.error().message);
+  if (mesh_path.empty() == garment_path.empty()) {
+    std::cerr << "unfurl-sim: give exactly one of --mesh and --garment\n";
+    return 2;
+  }
+  std::vector<unfurl::sim::GraspPoint> grasps;
+  Result<unfurl::garment::Mesh> mesh = Error{""};
+  if (!garment_path.empty()) {
+    auto spec = unfurl::garment::load_garment(garment_path);
+    if (!spec) return fail(json, spec.error().message);
+    auto garment = triangles > 0 ? unfurl::garment::build_garment_mesh_near(*spec, triangles)
+                                 : unfurl::garment::build_garment_mesh(*spec, area_cm2 * 1e-4);
+    if (!garment) return fail(json, garment.error().message);
+    if (landmarks.empty() || landmarks.size() > 2) {
+      return fail(json, "--garment needs one or two --grasp-landmark");
+    }
+    if (landmarks.size() == 2 && !(sep_m > 0)) {
+      return fail(json, cat("--sep-m: two landmarks need a positive separation, got ", sep_m));
+    }
+    for (size_t k = 0; k < landmarks.size(); ++k) {
+      const auto it = garment->landmarks.find(landmarks[k]);
+      if (it == garment->landmarks.end()) {
+        std::string known;
+        for (const auto& [name, id] : garment->landmarks) known += " " + name;
+        return fail(
+            json, cat(garment_path, ": unknown landmark '", landmarks[k], "' (known:", known, ")"));
+      }
+      const double y = landmarks.size() == 1 ? 0.0 : (k == 0 ? sep_m / 2 : -sep_m / 2);
+      grasps.push_back({it->second, Eigen::Vector3d(0, y, 0)});
+    }
+    mesh = garment->mesh;
+    mesh_path = garment_path;
+  } else {
+    mesh = unfurl::garment::read_obj(mesh_path);
+    if (!mesh) return fail(json, mesh.error().message);
+    for (const auto& arg : grasp_args) {
+      auto grasp = parse_grasp(arg);
+      if (!grasp) return fail(json, grasp.error().message);
+      grasps.push_back(*grasp);
+    }
+    if (grasps.empty()) return fail(json, "--mesh needs at least one --grasp");
+  }
   auto model = unfurl::sim::ClothModel::create(*mesh, sigma, mesh_path);
   if (!model) return fail(json, model.error().message);
-  std::vector<unfurl::sim::GraspPoint> grasps;
-  for (const auto& arg : grasp_args) {
-    auto grasp = parse_grasp(arg);
-    if (!grasp) return fail(json, grasp.error().message);
-    grasps.push_back(*grasp);
-  }
   std::unique_ptr<unfurl::sim::Solver> solver;
   if (backend == "sdpa") {
     solver = std::make_unique<unfurl::sim::SdpaSolver>(*model);

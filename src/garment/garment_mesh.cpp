@@ -1,5 +1,6 @@
 #include "unfurl/garment/garment_mesh.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "unfurl/core/strings.hpp"
@@ -70,6 +71,23 @@ Result<GarmentMesh> build_garment_mesh(const GarmentSpec& spec, double max_trian
     throw std::logic_error(status.error().message);
   }
   return garment;
+}
+
+Result<GarmentMesh> build_garment_mesh_near(const GarmentSpec& spec, int target_triangles) {
+  if (target_triangles < 8) {
+    return Error{cat(spec.source, ": target triangle count ", target_triangles, " is below 8")};
+  }
+  auto outline = make_outline(spec);
+  if (!outline) return outline.error();
+  auto clamp_area = [](double a) { return std::clamp(a, 1e-4, 1.0); };
+  // Two sheets of the outline, triangles averaging half the bound.
+  double bound = clamp_area(4.0 * outline->area_m2() / target_triangles);
+  auto first = build_garment_mesh(spec, bound);
+  if (!first) return first.error();
+  const double ratio = double(first->mesh.triangle_count()) / target_triangles;
+  if (ratio > 0.87 && ratio < 1.15) return first;
+  bound = clamp_area(bound * ratio);
+  return build_garment_mesh(spec, bound);
 }
 
 }  // namespace unfurl::garment

@@ -94,25 +94,17 @@ SimResult SdpaSolver::solve(const std::vector<GraspPoint>& grasps) {
   result.iterations = sdpa.getIteration();
   char phase[64] = {0};
   sdpa.getPhaseString(phase);
-  switch (sdpa.getPhaseValue()) {
-    case SDPA::pdOPT:
-      result.status = SolveStatus::optimal;
-      break;
-    case SDPA::pINF_dFEAS:
-    case SDPA::dUNBD:
-    case SDPA::pdINF:
-      result.status = SolveStatus::infeasible;
-      break;
-    case SDPA::pFEAS:
-    case SDPA::dFEAS:
-    case SDPA::pdFEAS:
-    case SDPA::noINFO:
-      result.status = result.iterations >= options_.max_iterations ? SolveStatus::iteration_limit
-                                                                   : SolveStatus::numerical_failure;
-      break;
-    default:
-      result.status = SolveStatus::numerical_failure;
-      break;
+  // Translate SDPA's phase at this boundary. SDPA's "primal" is our problem (x and X = S(x));
+  // dUNBD / pINF_dFEAS mean the grasp admits no admissible configuration.
+  const std::string phase_name(trim(phase));
+  if (phase_name == "pdOPT") {
+    result.status = SolveStatus::optimal;
+  } else if (phase_name == "pINF_dFEAS" || phase_name == "dUNBD" || phase_name == "pdINF") {
+    result.status = SolveStatus::infeasible;
+  } else if (result.iterations >= options_.max_iterations) {
+    result.status = SolveStatus::iteration_limit;
+  } else {
+    result.status = SolveStatus::numerical_failure;  // pFEAS, dFEAS, pdFEAS, noINFO, pUNBD
   }
   result.message =
       cat("SDPA phase ", phase, ", primal ", sdpa.getPrimalObj(), ", dual ", sdpa.getDualObj());

@@ -78,6 +78,12 @@ struct GarmentMesh {
 Result<GarmentMesh> build_garment_mesh(const GarmentSpec& spec,
                                        double max_triangle_area_m2 = kDefaultMaxTriangleArea_m2);
 
+// The mesh whose triangle count is near `target_triangles` (within ~15%): the area bound is
+// derived from the outline's area (the mesher's triangles average about half the bound) and
+// corrected once from the first result. For the paper's problem size (~300 triangles), which an
+// adult garment reaches at ~50–60 cm², not at 15 cm².
+Result<GarmentMesh> build_garment_mesh_near(const GarmentSpec& spec, int target_triangles);
+
 // The two-sided mesh of a planar mesh, laid out as described above (for tests and tools that
 // start from a polygon rather than a spec).
 GarmentMesh make_two_sided(const PlanarMesh& planar);
