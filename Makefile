@@ -111,7 +111,7 @@ check: bootstrap
 
 demo: bootstrap
 	@$(MAKE) --no-print-directory -j$(JOBS) $(TOOLS)
-	@UNFURL_BIN=$(abspath $(BUILD)/bin) tools/demo out/demo
+	@OPENBLAS_NUM_THREADS=1 $(BUILD)/bin/unfurl-demo --out out/demo
 
 bench: bootstrap
 	@$(MAKE) --no-print-directory -j$(JOBS) $(BENCHES) $(TOOLS)
