@@ -52,6 +52,8 @@ BENCH_SRCS := $(wildcard bench/*.cpp)
 BENCHES := $(patsubst bench/%.cpp,$(BUILD)/bench/%,$(BENCH_SRCS))
 
 .PHONY: all bootstrap check demo bench format format-check clean install
+# Keep object files that only chained rules produce (tools, benchmarks).
+.SECONDARY:
 all: $(TOOLS)
 
 bootstrap:
@@ -115,7 +117,7 @@ demo: bootstrap
 
 bench: bootstrap
 	@$(MAKE) --no-print-directory -j$(JOBS) $(BENCHES) $(TOOLS)
-	@UNFURL_BIN=$(abspath $(BUILD)/bin) tools/run-bench $(BENCHES)
+	@UNFURL_BIN=$(abspath $(BUILD)/bin) OPENBLAS_NUM_THREADS=1 tools/run-bench $(BENCHES)
 
 FORMAT_FILES = $(shell git ls-files '*.cpp' '*.hpp')
 format:
