@@ -12,7 +12,7 @@ namespace {
 // A 0.4 × 0.3 m square in the vertical plane x = 0 (two triangles), seen along −x.
 Eigen::Matrix3Xd square() {
   Eigen::Matrix3Xd p(3, 4);
-  p << 0, 0, 0, 0,  //
+  p << 0, 0, 0, 0,           //
       -0.2, 0.2, 0.2, -0.2,  //
       0.0, 0.0, 0.3, 0.3;
   return p;
