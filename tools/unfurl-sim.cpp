@@ -62,8 +62,8 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--backend", backend, "ipm (ours) or sdpa (reference)")
       ->check(CLI::IsMember({"ipm", "sdpa"}));
-  app.add_option("--cholesky", cholesky, "ipm factorisation: cholmod or eigen")
-      ->check(CLI::IsMember({"cholmod", "eigen"}));
+  app.add_option("--cholesky", cholesky, "ipm factorisation: cholmod, eigen or supernodal")
+      ->check(CLI::IsMember({"cholmod", "eigen", "supernodal"}));
   app.add_option("--out", out_path, "write the simulated configuration as OBJ");
   app.add_flag("--json", json, "print the result as JSON");
   CLI11_PARSE(app, argc, argv);

@@ -1,5 +1,7 @@
 #include "unfurl/sim/sparse_cholesky.hpp"
 
+#include "unfurl/sim/block_cholesky.hpp"
+
 #include <cholmod.h>
 
 #include <Eigen/OrderingMethods>
@@ -14,6 +16,8 @@ std::string to_string(CholeskyBackend backend) {
       return "cholmod";
     case CholeskyBackend::eigen:
       return "eigen";
+    case CholeskyBackend::supernodal:
+      return "supernodal";
   }
   return "unknown";
 }
@@ -23,6 +27,8 @@ bool parse_cholesky_backend(const std::string& name, CholeskyBackend& out) {
     out = CholeskyBackend::cholmod;
   } else if (name == "eigen") {
     out = CholeskyBackend::eigen;
+  } else if (name == "supernodal") {
+    out = CholeskyBackend::supernodal;
   } else {
     return false;
   }
@@ -156,6 +162,8 @@ std::unique_ptr<SparseCholesky> make_sparse_cholesky(CholeskyBackend backend) {
       return std::make_unique<CholmodCholesky>();
     case CholeskyBackend::eigen:
       return std::make_unique<EigenCholesky>();
+    case CholeskyBackend::supernodal:
+      return std::make_unique<BlockCholesky>();
   }
   throw std::invalid_argument("unknown Cholesky backend");
 }

@@ -1,4 +1,5 @@
-// Every backend (IPM on CHOLMOD, IPM on Eigen, SDPA) against the same expectations.
+// Every backend (IPM on CHOLMOD, Eigen or our supernodal Cholesky, SDPA) against the same
+// expectations.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -17,7 +18,9 @@ constexpr double kSigma = 1.03;
 std::unique_ptr<Solver> make_backend(const std::string& name, const ClothModel& model) {
   if (name == "sdpa") return std::make_unique<SdpaSolver>(model);
   IpmOptions options;
-  options.backend = name == "ipm_eigen" ? CholeskyBackend::eigen : CholeskyBackend::cholmod;
+  options.backend = name == "ipm_eigen"        ? CholeskyBackend::eigen
+                    : name == "ipm_supernodal" ? CholeskyBackend::supernodal
+                                               : CholeskyBackend::cholmod;
   return std::make_unique<IpmSolver>(model, options);
 }
 
@@ -83,7 +86,7 @@ TEST_P(SolverTest, BadGraspsAreRejectedWithAReason) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, SolverTest,
-                         ::testing::Values("ipm_cholmod", "ipm_eigen", "sdpa"));
+                         ::testing::Values("ipm_cholmod", "ipm_eigen", "ipm_supernodal", "sdpa"));
 
 TEST(ClothModel, RejectsBadMeshesAndSigma) {
   auto mesh = testing::flat_grid(0.3, 0.2, 3, 2);

@@ -1,7 +1,7 @@
 // Sparse Cholesky of the solver's 3N×3N Newton matrices, behind one interface with two
 // backends: CHOLMOD (simplicial; Debian's supernodal CHOLMOD forces 4 OpenMP threads, which is
 // slower on 2 cores and fights the solver pool, see ../shared/MEASURED.md) and Eigen's
-// SimplicialLLT. Both use an AMD ordering.
+// SimplicialLLT, plus our supernodal one (block_cholesky.hpp). All use an AMD ordering.
 //
 // Contract: analyze() once per sparsity pattern (per mesh: every vertex stays in the pattern,
 // pinned ones get identity rows), then factorize()/solve() any number of times with new values.
@@ -15,7 +15,8 @@
 
 namespace unfurl::sim {
 
-enum class CholeskyBackend { cholmod, eigen };
+// supernodal: our own (block_cholesky.hpp), dense AVX2 kernels on 3×3-block supernodes.
+enum class CholeskyBackend { cholmod, eigen, supernodal };
 std::string to_string(CholeskyBackend backend);
 bool parse_cholesky_backend(const std::string& name, CholeskyBackend& out);
 
