@@ -65,49 +65,112 @@ bool is_three_blocked(int n, const int* col_start, const int* row_index) {
   return true;
 }
 
-// Dense Cholesky of a w-column panel (column-major, leading dimension ld, a multiple of 4): the
-// diagonal block becomes L₁₁ and the rows below become L₂₁ = A₂₁L₁₁⁻ᵀ. Left-looking by column,
-// four previous columns at a time. Rows above the diagonal are scratch (never read as L).
-bool factor_panel(double* panel, int w, int ld) {
-  for (int j = 0; j < w; ++j) {
-    double* col = panel + static_cast<long>(j) * ld;
-    const int r0 = j & ~3;
-    int p = 0;
 #ifdef UNFURL_BLOCK_CHOLESKY_AVX2
-    for (; p + 4 <= j; p += 4) {
-      const double* c0 = panel + static_cast<long>(p) * ld;
-      const double* c1 = c0 + ld;
-      const double* c2 = c1 + ld;
-      const double* c3 = c2 + ld;
-      const __m256d b0 = _mm256_set1_pd(c0[j]), b1 = _mm256_set1_pd(c1[j]);
-      const __m256d b2 = _mm256_set1_pd(c2[j]), b3 = _mm256_set1_pd(c3[j]);
-      for (int r = r0; r < ld; r += 4) {
-        __m256d v = _mm256_loadu_pd(col + r);
-        v = _mm256_fnmadd_pd(_mm256_loadu_pd(c0 + r), b0, v);
-        v = _mm256_fnmadd_pd(_mm256_loadu_pd(c1 + r), b1, v);
-        v = _mm256_fnmadd_pd(_mm256_loadu_pd(c2 + r), b2, v);
-        v = _mm256_fnmadd_pd(_mm256_loadu_pd(c3 + r), b3, v);
-        _mm256_storeu_pd(col + r, v);
+// Columns j .. j+Q (j a multiple of 4) minus Σ_{p<j} col_p · col_p[j+q], over rows j .. ld.
+template <int Q>
+void update_columns(double* panel, int ld, int j) {
+  double* out = panel + static_cast<long>(j) * ld;
+  int r = j;
+  for (; r + 8 <= ld; r += 8) {
+    __m256d lo[Q], hi[Q];
+    for (int q = 0; q < Q; ++q) {
+      lo[q] = _mm256_loadu_pd(out + q * ld + r);
+      hi[q] = _mm256_loadu_pd(out + q * ld + r + 4);
+    }
+    const double* cp = panel;
+    for (int p = 0; p < j; ++p, cp += ld) {
+      const __m256d a = _mm256_loadu_pd(cp + r), b = _mm256_loadu_pd(cp + r + 4);
+      for (int q = 0; q < Q; ++q) {
+        const __m256d f = _mm256_broadcast_sd(cp + j + q);
+        lo[q] = _mm256_fnmadd_pd(a, f, lo[q]);
+        hi[q] = _mm256_fnmadd_pd(b, f, hi[q]);
+      }
+    }
+    for (int q = 0; q < Q; ++q) {
+      _mm256_storeu_pd(out + q * ld + r, lo[q]);
+      _mm256_storeu_pd(out + q * ld + r + 4, hi[q]);
+    }
+  }
+  if (r < ld) {
+    __m256d lo[Q];
+    for (int q = 0; q < Q; ++q) lo[q] = _mm256_loadu_pd(out + q * ld + r);
+    const double* cp = panel;
+    for (int p = 0; p < j; ++p, cp += ld) {
+      const __m256d a = _mm256_loadu_pd(cp + r);
+      for (int q = 0; q < Q; ++q) lo[q] = _mm256_fnmadd_pd(a, _mm256_broadcast_sd(cp + j + q), lo[q]);
+    }
+    for (int q = 0; q < Q; ++q) _mm256_storeu_pd(out + q * ld + r, lo[q]);
+  }
+}
+#endif
+
+// Dense Cholesky of a w-column panel (column-major, leading dimension ld, a multiple of 4): the
+// diagonal block becomes L₁₁ and the rows below become L₂₁ = A₂₁L₁₁⁻ᵀ. Left-looking over blocks
+// of four columns (one register-blocked update from all previous columns), right-looking inside
+// a block. Rows above the diagonal are scratch (never read as L).
+__attribute__((noinline)) bool factor_panel(double* panel, int w, int ld) {
+  for (int j = 0; j < w; j += 4) {
+    const int width = std::min(4, w - j);
+#ifdef UNFURL_BLOCK_CHOLESKY_AVX2
+    if (j > 0) {
+      switch (width) {
+        case 4:
+          update_columns<4>(panel, ld, j);
+          break;
+        case 3:
+          update_columns<3>(panel, ld, j);
+          break;
+        case 2:
+          update_columns<2>(panel, ld, j);
+          break;
+        default:
+          update_columns<1>(panel, ld, j);
+      }
+    }
+#else
+    for (int q = 0; q < width; ++q) {
+      double* col = panel + static_cast<long>(j + q) * ld;
+      for (int p = 0; p < j; ++p) {
+        const double* c = panel + static_cast<long>(p) * ld;
+        const double b = c[j + q];
+        for (int r = j; r < ld; ++r) col[r] -= c[r] * b;
       }
     }
 #endif
-    for (; p < j; ++p) {
-      const double* c = panel + static_cast<long>(p) * ld;
-      const double b = c[j];
-      for (int r = r0; r < ld; ++r) col[r] -= c[r] * b;
+    for (int q = 0; q < width; ++q) {
+      const int c = j + q;
+      double* col = panel + static_cast<long>(c) * ld;
+      for (int p = j; p < c; ++p) {
+        const double* prev = panel + static_cast<long>(p) * ld;
+        const double b = prev[c];
+        int r = j;
+#ifdef UNFURL_BLOCK_CHOLESKY_AVX2
+        const __m256d f = _mm256_set1_pd(b);
+        for (; r < ld; r += 4) {
+          _mm256_storeu_pd(col + r,
+                           _mm256_fnmadd_pd(_mm256_loadu_pd(prev + r), f, _mm256_loadu_pd(col + r)));
+        }
+#endif
+        for (; r < ld; ++r) col[r] -= prev[r] * b;
+      }
+      const double d = col[c];
+      if (!(d > 0) || !std::isfinite(d)) return false;
+      const double diag = std::sqrt(d), inv = 1.0 / diag;
+      int r = j;
+#ifdef UNFURL_BLOCK_CHOLESKY_AVX2
+      const __m256d f = _mm256_set1_pd(inv);
+      for (; r < ld; r += 4) _mm256_storeu_pd(col + r, _mm256_mul_pd(_mm256_loadu_pd(col + r), f));
+#endif
+      for (; r < ld; ++r) col[r] *= inv;
+      col[c] = diag;
     }
-    const double d = col[j];
-    if (!(d > 0) || !std::isfinite(d)) return false;
-    const double diag = std::sqrt(d), inv = 1.0 / diag;
-    for (int r = j + 1; r < ld; ++r) col[r] *= inv;
-    col[j] = diag;
   }
   return true;
 }
 
 // c (mp × mp, lower part, leading dimension mp) = a aᵀ for a of mp rows (mp a multiple of 4,
 // padding rows zero) and w columns with leading dimension lda.
-void syrk_lower(const double* a, int lda, int w, int mp, double* c) {
+__attribute__((noinline)) void syrk_lower(const double* a, int lda, int w, int mp, double* c) {
 #ifdef UNFURL_BLOCK_CHOLESKY_AVX2
   for (int jt = 0; jt < mp; jt += 4) {
     int it = jt;
@@ -167,7 +230,7 @@ void syrk_lower(const double* a, int lda, int w, int mp, double* c) {
 }
 
 // dst[i] -= src[i], i < count.
-void subtract(double* dst, const double* src, int count) {
+__attribute__((noinline)) void subtract(double* dst, const double* src, int count) {
   int i = 0;
 #ifdef UNFURL_BLOCK_CHOLESKY_AVX2
   for (; i + 4 <= count; i += 4) {
@@ -175,6 +238,100 @@ void subtract(double* dst, const double* src, int count) {
   }
 #endif
   for (; i < count; ++i) dst[i] -= src[i];
+}
+
+// t[k] = Σ_j a[j·lda + k] x[j] for k < mp (a multiple of 4).
+void gemv(const double* a, int lda, int w, int mp, const double* x, double* t) {
+  int k = 0;
+#ifdef UNFURL_BLOCK_CHOLESKY_AVX2
+  for (; k + 8 <= mp; k += 8) {
+    __m256d s0 = _mm256_setzero_pd(), s1 = s0;
+    const double* ap = a + k;
+    for (int j = 0; j < w; ++j, ap += lda) {
+      const __m256d f = _mm256_broadcast_sd(x + j);
+      s0 = _mm256_fmadd_pd(_mm256_loadu_pd(ap), f, s0);
+      s1 = _mm256_fmadd_pd(_mm256_loadu_pd(ap + 4), f, s1);
+    }
+    _mm256_storeu_pd(t + k, s0);
+    _mm256_storeu_pd(t + k + 4, s1);
+  }
+#endif
+  for (; k < mp; ++k) {
+    double sum = 0;
+    for (int j = 0; j < w; ++j) sum += a[static_cast<long>(j) * lda + k] * x[j];
+    t[k] = sum;
+  }
+}
+
+// x[j] -= Σ_k a[j·lda + k] t[k] for j < w, k < mp (a multiple of 4).
+void gemv_transposed(const double* a, int lda, int w, int mp, const double* t, double* x) {
+  int j = 0;
+#ifdef UNFURL_BLOCK_CHOLESKY_AVX2
+  for (; j + 4 <= w; j += 4) {
+    const double* a0 = a + static_cast<long>(j) * lda;
+    const double* a1 = a0 + lda;
+    const double* a2 = a1 + lda;
+    const double* a3 = a2 + lda;
+    __m256d s0 = _mm256_setzero_pd(), s1 = s0, s2 = s0, s3 = s0;
+    for (int k = 0; k < mp; k += 4) {
+      const __m256d v = _mm256_loadu_pd(t + k);
+      s0 = _mm256_fmadd_pd(_mm256_loadu_pd(a0 + k), v, s0);
+      s1 = _mm256_fmadd_pd(_mm256_loadu_pd(a1 + k), v, s1);
+      s2 = _mm256_fmadd_pd(_mm256_loadu_pd(a2 + k), v, s2);
+      s3 = _mm256_fmadd_pd(_mm256_loadu_pd(a3 + k), v, s3);
+    }
+    // Horizontal sums of the four accumulators, in one vector.
+    const __m256d h01 = _mm256_hadd_pd(s0, s1), h23 = _mm256_hadd_pd(s2, s3);
+    const __m256d sums = _mm256_add_pd(_mm256_permute2f128_pd(h01, h23, 0x20),
+                                       _mm256_permute2f128_pd(h01, h23, 0x31));
+    _mm256_storeu_pd(x + j, _mm256_sub_pd(_mm256_loadu_pd(x + j), sums));
+  }
+#endif
+  for (; j < w; ++j) {
+    const double* aj = a + static_cast<long>(j) * lda;
+    double sum = 0;
+    for (int k = 0; k < mp; ++k) sum += aj[k] * t[k];
+    x[j] -= sum;
+  }
+}
+
+// Forward substitution with the w × w lower triangle of a panel: x = L₁₁⁻¹x.
+void lower_solve(const double* panel, int ld, int w, double* x) {
+  for (int j = 0; j < w; ++j) {
+    const double* col = panel + static_cast<long>(j) * ld;
+    const double xj = x[j] / col[j];
+    x[j] = xj;
+    int r = j + 1;
+#ifdef UNFURL_BLOCK_CHOLESKY_AVX2
+    const __m256d f = _mm256_set1_pd(xj);
+    for (; r + 4 <= w; r += 4) {
+      _mm256_storeu_pd(x + r,
+                       _mm256_fnmadd_pd(_mm256_loadu_pd(col + r), f, _mm256_loadu_pd(x + r)));
+    }
+#endif
+    for (; r < w; ++r) x[r] -= col[r] * xj;
+  }
+}
+
+// Back substitution with its transpose: x = L₁₁⁻ᵀx.
+void lower_transposed_solve(const double* panel, int ld, int w, double* x) {
+  for (int j = w - 1; j >= 0; --j) {
+    const double* col = panel + static_cast<long>(j) * ld;
+    double sum = x[j];
+    int r = j + 1;
+#ifdef UNFURL_BLOCK_CHOLESKY_AVX2
+    if (r + 4 <= w) {
+      __m256d acc = _mm256_setzero_pd();
+      for (; r + 4 <= w; r += 4) {
+        acc = _mm256_fmadd_pd(_mm256_loadu_pd(col + r), _mm256_loadu_pd(x + r), acc);
+      }
+      const __m128d half = _mm_add_pd(_mm256_castpd256_pd128(acc), _mm256_extractf128_pd(acc, 1));
+      sum -= _mm_cvtsd_f64(_mm_add_sd(half, _mm_unpackhi_pd(half, half)));
+    }
+#endif
+    for (; r < w; ++r) sum -= col[r] * x[r];
+    x[j] = sum / col[j];
+  }
 }
 
 }  // namespace
@@ -404,7 +561,7 @@ void BlockCholesky::analyze(int n, const int* col_start, const int* row_index) {
   }
 
   groups_.clear();
-  rel_.clear();
+  runs_.clear();
   sn_groups_.assign(ns + 1, 0);
   for (int s = 0; s < ns; ++s) {
     const int* rows = rows_.data() + sn_rows_[s];
@@ -413,11 +570,16 @@ void BlockCholesky::analyze(int n, const int* col_start, const int* row_index) {
       const int t = col_to_sn[rows[k]];
       int count = 0;
       while (k + count < m && rows[k + count] < sn_first_[t + 1]) ++count;
-      Group g{t, k, count, static_cast<int>(rel_.size()), true};
+      Group g{t, k, count, static_cast<int>(runs_.size()), 0};
       for (int q = k; q < m; ++q) {
-        rel_.push_back(position(t, rows[q]));
-        if (q > k && rel_.back() != rel_[rel_.size() - 2] + 1) g.contiguous = false;
+        const int row = position(t, rows[q]);
+        if (q > k && runs_.back().row + runs_.back().length == row) {
+          ++runs_.back().length;
+        } else {
+          runs_.push_back({q, 1, row});
+        }
       }
+      g.run_end = static_cast<int>(runs_.size());
       groups_.push_back(g);
       k += count;
     }
@@ -451,16 +613,16 @@ FactorStatus BlockCholesky::factorize(const double* values) {
       const Group& g = groups_[gi];
       double* target = factor + sn_offset_[g.target];
       const int ldt = sn_ld_[g.target];
-      const int* rel = rel_.data() + g.rel - g.begin;  // indexed by below-row
+      const Run* run = runs_.data() + g.run_begin;
+      const Run* end = runs_.data() + g.run_end;
       for (int c = g.begin; c < g.begin + g.count; ++c) {
-        // rel[c] < the target's width: it is also the column offset.
-        double* dst = target + static_cast<long>(rel[c]) * ldt;
+        while (run->k + run->length <= c) ++run;
+        // Row c of the update is a column of the target: its row there is its column offset.
+        const int skip = c - run->k, col = run->row + skip;
+        double* dst = target + static_cast<long>(col) * ldt;
         const double* src = update + static_cast<long>(c) * mp;
-        if (g.contiguous) {
-          subtract(dst + rel[c], src + c, m - c);
-        } else {
-          for (int k = c; k < m; ++k) dst[rel[k]] -= src[k];
-        }
+        subtract(dst + col, src + c, run->length - skip);
+        for (const Run* r = run + 1; r != end; ++r) subtract(dst + r->row, src + r->k, r->length);
       }
     }
   }
@@ -481,19 +643,9 @@ void BlockCholesky::solve(Eigen::VectorXd& rhs) {
     const double* panel = factor + sn_offset_[s];
     const int w = sn_first_[s + 1] - sn_first_[s], ld = sn_ld_[s], m = sn_below_[s];
     double* x = y + sn_first_[s];
-    for (int j = 0; j < w; ++j) {
-      const double* col = panel + static_cast<long>(j) * ld;
-      const double xj = x[j] / col[j];
-      x[j] = xj;
-      for (int r = j + 1; r < w; ++r) x[r] -= col[r] * xj;
-    }
+    lower_solve(panel, ld, w, x);
     if (m == 0) continue;
-    std::fill(t, t + m, 0.0);
-    for (int j = 0; j < w; ++j) {
-      const double* col = panel + static_cast<long>(j) * ld + w;
-      const double xj = x[j];
-      for (int k = 0; k < m; ++k) t[k] += col[k] * xj;
-    }
+    gemv(panel + w, ld, w, round_up4(m), x, t);
     const int* rows = rows_.data() + sn_rows_[s];
     for (int k = 0; k < m; ++k) y[rows[k]] -= t[k];
   }
@@ -503,20 +655,12 @@ void BlockCholesky::solve(Eigen::VectorXd& rhs) {
     double* x = y + sn_first_[s];
     if (m > 0) {
       const int* rows = rows_.data() + sn_rows_[s];
+      const int mp = round_up4(m);
       for (int k = 0; k < m; ++k) t[k] = y[rows[k]];
-      for (int j = 0; j < w; ++j) {
-        const double* col = panel + static_cast<long>(j) * ld + w;
-        double sum = 0;
-        for (int k = 0; k < m; ++k) sum += col[k] * t[k];
-        x[j] -= sum;
-      }
+      for (int k = m; k < mp; ++k) t[k] = 0;
+      gemv_transposed(panel + w, ld, w, mp, t, x);
     }
-    for (int j = w - 1; j >= 0; --j) {
-      const double* col = panel + static_cast<long>(j) * ld;
-      double sum = x[j];
-      for (int r = j + 1; r < w; ++r) sum -= col[r] * x[r];
-      x[j] = sum / col[j];
-    }
+    lower_transposed_solve(panel, ld, w, x);
   }
   for (int k = 0; k < n_; ++k) rhs[perm_[k]] = y[k];
 }

@@ -52,12 +52,14 @@ class BlockCholesky final : public SparseCholesky {
   double factor_flops() const { return flops_; }
 
  private:
-  struct Group {      // consecutive below-rows of a supernode whose columns belong to one target
-    int target;       // supernode
-    int begin;        // first below-row (index into the source's below rows)
-    int count;        // below-rows that are columns of the target (not necessarily consecutive)
-    int rel;          // offset into rel_ of the target rows for below-rows begin..m
-    bool contiguous;  // those target rows are consecutive
+  struct Group {  // consecutive below-rows of a supernode whose columns belong to one target
+    int target;   // supernode
+    int begin;    // first below-row (index into the source's below rows)
+    int count;    // below-rows that are columns of the target (not necessarily consecutive)
+    int run_begin, run_end;  // runs_ covering below-rows begin .. m
+  };
+  struct Run {  // below-rows k .. k+length map to consecutive target rows from `row`
+    int k, length, row;
   };
 
   BlockCholeskyOptions options_;
@@ -69,7 +71,7 @@ class BlockCholesky final : public SparseCholesky {
   std::vector<long> sn_offset_;
   std::vector<int> rows_;
   std::vector<Group> groups_;
-  std::vector<int> rel_;
+  std::vector<Run> runs_;
   std::vector<long> value_dest_;  // input value index → index into L
   long factor_size_ = 0, factor_nonzeros_ = 0;
   double flops_ = 0;
