@@ -97,7 +97,8 @@ void update_columns(double* panel, int ld, int j) {
     const double* cp = panel;
     for (int p = 0; p < j; ++p, cp += ld) {
       const __m256d a = _mm256_loadu_pd(cp + r);
-      for (int q = 0; q < Q; ++q) lo[q] = _mm256_fnmadd_pd(a, _mm256_broadcast_sd(cp + j + q), lo[q]);
+      for (int q = 0; q < Q; ++q)
+        lo[q] = _mm256_fnmadd_pd(a, _mm256_broadcast_sd(cp + j + q), lo[q]);
     }
     for (int q = 0; q < Q; ++q) _mm256_storeu_pd(out + q * ld + r, lo[q]);
   }
@@ -108,7 +109,8 @@ void update_columns(double* panel, int ld, int j) {
 // diagonal block becomes L₁₁ and the rows below become L₂₁ = A₂₁L₁₁⁻ᵀ. Left-looking over blocks
 // of four columns (one register-blocked update from all previous columns), right-looking inside
 // a block. Rows above the diagonal are scratch (never read as L).
-__attribute__((noinline)) bool factor_panel(double* panel, int w, int ld) {
+__attribute__((noinline)) bool factor_panel(double* panel, int w, int ld,
+                                            double* inverse_diagonal) {
   for (int j = 0; j < w; j += 4) {
     const int width = std::min(4, w - j);
 #ifdef UNFURL_BLOCK_CHOLESKY_AVX2
@@ -147,8 +149,8 @@ __attribute__((noinline)) bool factor_panel(double* panel, int w, int ld) {
 #ifdef UNFURL_BLOCK_CHOLESKY_AVX2
         const __m256d f = _mm256_set1_pd(b);
         for (; r < ld; r += 4) {
-          _mm256_storeu_pd(col + r,
-                           _mm256_fnmadd_pd(_mm256_loadu_pd(prev + r), f, _mm256_loadu_pd(col + r)));
+          _mm256_storeu_pd(
+              col + r, _mm256_fnmadd_pd(_mm256_loadu_pd(prev + r), f, _mm256_loadu_pd(col + r)));
         }
 #endif
         for (; r < ld; ++r) col[r] -= prev[r] * b;
@@ -163,6 +165,7 @@ __attribute__((noinline)) bool factor_panel(double* panel, int w, int ld) {
 #endif
       for (; r < ld; ++r) col[r] *= inv;
       col[c] = diag;
+      inverse_diagonal[c] = inv;
     }
   }
   return true;
@@ -296,10 +299,10 @@ void gemv_transposed(const double* a, int lda, int w, int mp, const double* t, d
 }
 
 // Forward substitution with the w × w lower triangle of a panel: x = L₁₁⁻¹x.
-void lower_solve(const double* panel, int ld, int w, double* x) {
+void lower_solve(const double* panel, int ld, int w, const double* inverse_diagonal, double* x) {
   for (int j = 0; j < w; ++j) {
     const double* col = panel + static_cast<long>(j) * ld;
-    const double xj = x[j] / col[j];
+    const double xj = x[j] * inverse_diagonal[j];
     x[j] = xj;
     int r = j + 1;
 #ifdef UNFURL_BLOCK_CHOLESKY_AVX2
@@ -314,7 +317,8 @@ void lower_solve(const double* panel, int ld, int w, double* x) {
 }
 
 // Back substitution with its transpose: x = L₁₁⁻ᵀx.
-void lower_transposed_solve(const double* panel, int ld, int w, double* x) {
+void lower_transposed_solve(const double* panel, int ld, int w, const double* inverse_diagonal,
+                            double* x) {
   for (int j = w - 1; j >= 0; --j) {
     const double* col = panel + static_cast<long>(j) * ld;
     double sum = x[j];
@@ -330,7 +334,7 @@ void lower_transposed_solve(const double* panel, int ld, int w, double* x) {
     }
 #endif
     for (; r < w; ++r) sum -= col[r] * x[r];
-    x[j] = sum / col[j];
+    x[j] = sum * inverse_diagonal[j];
   }
 }
 
@@ -587,6 +591,7 @@ void BlockCholesky::analyze(int n, const int* col_start, const int* row_index) {
   }
 
   for (auto& f : factor_) f.assign(factor_size_, 0.0);
+  for (auto& d : inverse_diagonal_) d.assign(n, 0.0);
   update_.assign(static_cast<size_t>(max_update_) * max_update_, 0.0);
   work_.assign(n, 0.0);
   gather_.assign(max_update_, 0.0);
@@ -595,6 +600,7 @@ void BlockCholesky::analyze(int n, const int* col_start, const int* row_index) {
 FactorStatus BlockCholesky::factorize(const double* values) {
   const int buffer = active_ == 0 ? 1 : 0;
   double* factor = factor_[buffer].data();
+  double* inverse_diagonal = inverse_diagonal_[buffer].data();
   std::memset(factor, 0, sizeof(double) * factor_size_);
   const long nnz = static_cast<long>(value_dest_.size());
   const long* dest = value_dest_.data();
@@ -605,7 +611,9 @@ FactorStatus BlockCholesky::factorize(const double* values) {
   for (int s = 0; s < ns; ++s) {
     double* panel = factor + sn_offset_[s];
     const int w = sn_first_[s + 1] - sn_first_[s], ld = sn_ld_[s], m = sn_below_[s];
-    if (!factor_panel(panel, w, ld)) return FactorStatus::not_positive_definite;
+    if (!factor_panel(panel, w, ld, inverse_diagonal + sn_first_[s])) {
+      return FactorStatus::not_positive_definite;
+    }
     if (m == 0) continue;
     const int mp = round_up4(m);
     syrk_lower(panel + w, ld, w, mp, update);
@@ -635,6 +643,7 @@ void BlockCholesky::solve(Eigen::VectorXd& rhs) {
   if (n_ == 0) return;
   if (active_ < 0) throw std::logic_error("BlockCholesky::solve: no successful factorisation");
   const double* factor = factor_[active_].data();
+  const double* inverse_diagonal = inverse_diagonal_[active_].data();
   double* y = work_.data();
   double* t = gather_.data();
   for (int k = 0; k < n_; ++k) y[k] = rhs[perm_[k]];
@@ -643,7 +652,7 @@ void BlockCholesky::solve(Eigen::VectorXd& rhs) {
     const double* panel = factor + sn_offset_[s];
     const int w = sn_first_[s + 1] - sn_first_[s], ld = sn_ld_[s], m = sn_below_[s];
     double* x = y + sn_first_[s];
-    lower_solve(panel, ld, w, x);
+    lower_solve(panel, ld, w, inverse_diagonal + sn_first_[s], x);
     if (m == 0) continue;
     gemv(panel + w, ld, w, round_up4(m), x, t);
     const int* rows = rows_.data() + sn_rows_[s];
@@ -660,7 +669,7 @@ void BlockCholesky::solve(Eigen::VectorXd& rhs) {
       for (int k = m; k < mp; ++k) t[k] = 0;
       gemv_transposed(panel + w, ld, w, mp, t, x);
     }
-    lower_transposed_solve(panel, ld, w, x);
+    lower_transposed_solve(panel, ld, w, inverse_diagonal + sn_first_[s], x);
   }
   for (int k = 0; k < n_; ++k) rhs[perm_[k]] = y[k];
 }

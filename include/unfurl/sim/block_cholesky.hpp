@@ -76,7 +76,7 @@ class BlockCholesky final : public SparseCholesky {
   long factor_size_ = 0, factor_nonzeros_ = 0;
   double flops_ = 0;
   int max_update_ = 0;  // leading dimension of the update scratch (padded rows)
-  std::vector<double> factor_[2];
+  std::vector<double> factor_[2], inverse_diagonal_[2];
   int active_ = -1;  // buffer with the last successful factorisation
   std::vector<double> update_, work_, gather_;
 };
