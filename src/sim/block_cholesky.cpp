@@ -594,6 +594,11 @@ void BlockCholesky::analyze(int n, const int* col_start, const int* row_index) {
   for (auto& d : inverse_diagonal_) d.assign(n, 0.0);
   update_.assign(static_cast<size_t>(max_update_) * max_update_, 0.0);
   work_.assign(n, 0.0);
+  rhs_.assign(n, 0.0);
+  residual_.assign(n, 0.0);
+  csc_start_.assign(col_start, col_start + n + 1);
+  csc_rows_.assign(row_index, row_index + col_start[n]);
+  for (auto& v : values_) v.assign(col_start[n], 0.0);
   gather_.assign(max_update_, 0.0);
 }
 
@@ -605,6 +610,7 @@ FactorStatus BlockCholesky::factorize(const double* values) {
   const long nnz = static_cast<long>(value_dest_.size());
   const long* dest = value_dest_.data();
   for (long p = 0; p < nnz; ++p) factor[dest[p]] = values[p];
+  if (options_.refine_steps > 0) std::copy(values, values + nnz, values_[buffer].data());
 
   double* update = update_.data();
   const int ns = supernode_count();
@@ -642,6 +648,34 @@ void BlockCholesky::solve(Eigen::VectorXd& rhs) {
   if (rhs.size() != n_) throw std::invalid_argument("BlockCholesky::solve: wrong size");
   if (n_ == 0) return;
   if (active_ < 0) throw std::logic_error("BlockCholesky::solve: no successful factorisation");
+  if (options_.refine_steps == 0) {
+    substitute(rhs.data());
+    return;
+  }
+  // Iterative refinement against the factored matrix: x += A⁻¹(b − Ax).
+  double* b = rhs_.data();
+  double* r = residual_.data();
+  const double* values = values_[active_].data();
+  std::copy(rhs.data(), rhs.data() + n_, b);
+  substitute(rhs.data());
+  for (int step = 0; step < options_.refine_steps; ++step) {
+    std::copy(b, b + n_, r);
+    for (int j = 0; j < n_; ++j) {
+      const double xj = rhs[j];
+      double sum = 0;
+      for (int p = csc_start_[j]; p < csc_start_[j + 1]; ++p) {
+        const int i = csc_rows_[p];
+        r[i] -= values[p] * xj;
+        if (i != j) sum += values[p] * rhs[i];
+      }
+      r[j] -= sum;
+    }
+    substitute(r);
+    for (int k = 0; k < n_; ++k) rhs[k] += r[k];
+  }
+}
+
+void BlockCholesky::substitute(double* rhs) const {
   const double* factor = factor_[active_].data();
   const double* inverse_diagonal = inverse_diagonal_[active_].data();
   double* y = work_.data();

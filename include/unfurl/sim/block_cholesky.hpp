@@ -31,6 +31,10 @@ struct BlockCholeskyOptions {
   int always_columns = 4;
   int relax_columns[2] = {16, 48};
   double relax_zeros[3] = {0.8, 0.1, 0.05};  // the last applies to any width
+  // Steps of iterative refinement in solve() against the factored values (kept as a copy): the
+  // IPM's late Newton matrices mix curvatures ~1e12 apart, where one step recovers the accuracy
+  // that rounding in a different elimination order loses.
+  int refine_steps = 1;
   // Force 1×1 blocks even for 3×3-blocked patterns (tests).
   bool force_scalar = false;
 };
@@ -62,6 +66,8 @@ class BlockCholesky final : public SparseCholesky {
     int k, length, row;
   };
 
+  void substitute(double* rhs) const;  // x = A⁻¹b in place, one forward/back substitution
+
   BlockCholeskyOptions options_;
   int n_ = 0, block_ = 1;
   std::vector<int> perm_;  // new scalar index → old
@@ -78,7 +84,10 @@ class BlockCholesky final : public SparseCholesky {
   int max_update_ = 0;  // leading dimension of the update scratch (padded rows)
   std::vector<double> factor_[2], inverse_diagonal_[2];
   int active_ = -1;  // buffer with the last successful factorisation
-  std::vector<double> update_, work_, gather_;
+  mutable std::vector<double> work_, gather_;
+  std::vector<double> update_, rhs_, residual_;
+  std::vector<int> csc_start_, csc_rows_;  // copies of the pattern, for refinement
+  std::vector<double> values_[2];          // the factored values, per factor buffer
 };
 
 }  // namespace unfurl::sim
