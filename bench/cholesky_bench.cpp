@@ -6,6 +6,9 @@
 // the IPM does for grasped vertices.
 //
 //   build/bench/cholesky_bench [--benchmark_repetitions=5 --benchmark_report_aggregates_only]
+//
+// Names are mode:backend/size with size 0 = two_sided_grid(0.6, 0.4, 10, 7) (n = 426) and
+// 1 = two_sided_grid(1.2, 0.8, 20, 14) (n = 1686); the speed-ups compare within a mode and size.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
@@ -81,9 +84,22 @@ const Problem& problem(int size) {
 }
 
 std::unique_ptr<SparseCholesky> make(const std::string& name) {
-  if (name == "supernodal_fundamental") {
+  if (name == "supernodal_relaxed") {  // CHOLMOD's amalgamation rule
     BlockCholeskyOptions options;
-    options.relax = false;
+    options.relax = true;
+    return std::make_unique<BlockCholesky>(options);
+  }
+  if (name == "supernodal_light") {  // gentler amalgamation
+    BlockCholeskyOptions options;
+    options.relax = true;
+    options.relax_zeros[0] = 0.3;
+    options.relax_zeros[1] = 0.05;
+    options.relax_zeros[2] = 0.01;
+    return std::make_unique<BlockCholesky>(options);
+  }
+  if (name == "supernodal_norefine") {
+    BlockCholeskyOptions options;
+    options.refine_steps = 0;
     return std::make_unique<BlockCholesky>(options);
   }
   if (name == "supernodal_scalar") {
@@ -96,18 +112,22 @@ std::unique_ptr<SparseCholesky> make(const std::string& name) {
   return unfurl::sim::make_sparse_cholesky(backend);
 }
 
-void factorize_solve(benchmark::State& state, const std::string& name) {
+// mode: 0 factorize + solve, 1 factorize only, 2 solve only.
+void run(benchmark::State& state, const std::string& name, int mode) {
   const Problem& p = problem(static_cast<int>(state.range(0)));
   auto cholesky = make(name);
   cholesky->analyze(p.n, p.col_start.data(), p.row_index.data());
   Eigen::VectorXd x(p.n);
+  if (cholesky->factorize(p.values.data()) != FactorStatus::ok) {
+    state.SkipWithError("factorisation failed");
+    return;
+  }
   for (auto _ : state) {
-    if (cholesky->factorize(p.values.data()) != FactorStatus::ok) {
-      state.SkipWithError("factorisation failed");
-      break;
+    if (mode != 2) cholesky->factorize(p.values.data());
+    if (mode != 1) {
+      x = p.rhs;
+      cholesky->solve(x);
     }
-    x = p.rhs;
-    cholesky->solve(x);
     benchmark::DoNotOptimize(x.data());
   }
   state.counters["n"] = p.n;
@@ -124,17 +144,16 @@ class Reporter : public benchmark::ConsoleReporter {
     ConsoleReporter::ReportRuns(runs);
     for (const auto& run : runs) {
       if (run.run_type == Run::RT_Aggregate && run.aggregate_name != "median") continue;
-      std::string name = run.run_name.function_name + "/" + run.run_name.args;
+      const std::string name = run.run_name.function_name + "/" + run.run_name.args;
       times_[name] = run.GetAdjustedRealTime();
     }
   }
   void print_speedups() const {
-    std::printf("\nspeed-up vs cholmod (factorize+solve, real time%s):\n",
-                times_.empty() ? "" : ", median when repeated");
+    std::printf("\nspeed-up vs cholmod (real time, median when repeated):\n");
     for (const auto& [name, time] : times_) {
-      const auto slash = name.find('/');
-      const std::string args = name.substr(slash);
-      const auto reference = times_.find("cholmod" + args);
+      const auto colon = name.find(':'), slash = name.find('/');
+      const std::string reference_name = name.substr(0, colon + 1) + "cholmod" + name.substr(slash);
+      const auto reference = times_.find(reference_name);
       if (reference == times_.end()) continue;
       std::printf("  %-32s %9.1f us  %5.2fx\n", name.c_str(), time, reference->second / time);
     }
@@ -147,12 +166,17 @@ class Reporter : public benchmark::ConsoleReporter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (const char* name :
-       {"cholmod", "eigen", "supernodal", "supernodal_fundamental", "supernodal_scalar"}) {
-    benchmark::RegisterBenchmark(name, [name](benchmark::State& s) { factorize_solve(s, name); })
-        ->Arg(0)
-        ->Arg(1)
-        ->Unit(benchmark::kMicrosecond);
+  const char* modes[] = {"factorize+solve:", "factorize:", "solve:"};
+  for (int mode = 0; mode < 3; ++mode) {
+    for (const char* name : {"cholmod", "eigen", "supernodal", "supernodal_relaxed",
+                             "supernodal_light", "supernodal_scalar", "supernodal_norefine"}) {
+      if (mode > 0 && std::string(name).find('_') != std::string::npos) continue;
+      benchmark::RegisterBenchmark((std::string(modes[mode]) + name).c_str(),
+                                   [name, mode](benchmark::State& s) { run(s, name, mode); })
+          ->Arg(0)
+          ->Arg(1)
+          ->Unit(benchmark::kMicrosecond);
+    }
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -52,7 +52,7 @@ int fail(bool json, const std::string& message) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Simulate a strain-limited cloth held at given points (convex, paper §V)"};
-  std::string mesh_path, backend = "ipm", out_path, cholesky = "cholmod";
+  std::string mesh_path, backend = "ipm", out_path, cholesky = "supernodal";
   double sigma = 1.03;
   std::vector<std::string> grasp_args;
   bool json = false;

@@ -269,14 +269,17 @@ TEST(BlockCholesky, AlmostBlockedPatternFallsBackToScalarBlocks) {
 TEST(BlockCholesky, OptionsDoNotChangeTheAnswer) {
   std::mt19937 rng(8);
   const TestMatrix m = mesh_matrix(testing::two_sided_grid(0.6, 0.4, 10, 7), rng, 0.5);
-  BlockCholeskyOptions fundamental;
-  fundamental.relax = false;
+  BlockCholeskyOptions amalgamate;
+  amalgamate.relax = true;
   BlockCholeskyOptions scalar;
   scalar.force_scalar = true;
-  BlockCholesky relaxed, plain(fundamental), scalar_blocks(scalar);
+  BlockCholeskyOptions unrefined;
+  unrefined.refine_steps = 0;
+  BlockCholesky relaxed(amalgamate), plain, scalar_blocks(scalar), single_pass(unrefined);
   expect_matches_cholmod(relaxed, m, rng);
   expect_matches_cholmod(plain, m, rng);
   expect_matches_cholmod(scalar_blocks, m, rng);
+  expect_matches_cholmod(single_pass, m, rng);
   EXPECT_EQ(scalar_blocks.block_size(), 1);
   EXPECT_LT(relaxed.supernode_count(), plain.supernode_count());
   EXPECT_GE(relaxed.factor_nonzeros(), plain.factor_nonzeros());

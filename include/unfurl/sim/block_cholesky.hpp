@@ -3,7 +3,7 @@
 //
 // Symbolic phase (analyze): detect the 3×3 block structure (falling back to 1×1 blocks for any
 // other pattern), order the block graph with SuiteSparse AMD, build the block elimination tree
-// (postordered), the block structure of L, fundamental supernodes and relaxed amalgamation, then
+// (postordered), the block structure of L, fundamental supernodes (optionally relaxed), then
 // expand to scalar supernodes with dense column-major panels and precompute every index map the
 // numeric phase needs (where each input value goes, where each update entry goes).
 //
@@ -26,8 +26,10 @@ namespace unfurl::sim {
 struct BlockCholeskyOptions {
   // Relaxed supernode amalgamation (CHOLMOD's rule on scalar column counts): merge a child into
   // its parent when the merged supernode has at most relax_columns[k] columns and at most a
-  // fraction relax_zeros[k] of explicit zeros, for some k; always when ≤ always_columns.
-  bool relax = true;
+  // fraction relax_zeros[k] of explicit zeros, for some k; always when ≤ always_columns. Off by
+  // default: on the IPM's matrices the 3×3-block fundamental supernodes are already ≥ 3 wide and
+  // amalgamation measured slower (bench/cholesky_bench, supernodal_relaxed).
+  bool relax = false;
   int always_columns = 4;
   int relax_columns[2] = {16, 48};
   double relax_zeros[3] = {0.8, 0.1, 0.05};  // the last applies to any width

@@ -39,7 +39,8 @@ struct IpmOptions {
   // phases), reusing the factorisation for the step towards the new central point.
   double centred = 2.0;
   double growth = 10;
-  CholeskyBackend backend = CholeskyBackend::cholmod;
+  // supernodal: 3-5x faster than CHOLMOD simplicial per factorize+solve (bench/cholesky_bench).
+  CholeskyBackend backend = CholeskyBackend::supernodal;
 };
 
 class IpmSolver final : public Solver {
