@@ -58,7 +58,7 @@ int fail(bool json, const std::string& message) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Simulate a strain-limited cloth held at given points (convex, paper §V)"};
-  std::string mesh_path, backend = "ipm", out_path, cholesky = "cholmod";
+  std::string mesh_path, backend = "ipm", out_path, cholesky = "supernodal";
   double sigma = 1.03;
   std::vector<std::string> grasp_args;
   bool json = false;
@@ -82,8 +82,8 @@ int main(int argc, char** argv) {
       ->excludes(area_option);
   app.add_option("--backend", backend, "ipm (ours) or sdpa (reference)")
       ->check(CLI::IsMember({"ipm", "sdpa"}));
-  app.add_option("--cholesky", cholesky, "ipm factorisation: cholmod or eigen")
-      ->check(CLI::IsMember({"cholmod", "eigen"}));
+  app.add_option("--cholesky", cholesky, "ipm factorisation: cholmod, eigen or supernodal")
+      ->check(CLI::IsMember({"cholmod", "eigen", "supernodal"}));
   app.add_option("--out", out_path, "write the simulated configuration as OBJ");
   app.add_flag("--json", json, "print the result as JSON");
   CLI11_PARSE(app, argc, argv);

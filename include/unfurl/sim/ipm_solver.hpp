@@ -53,7 +53,8 @@ struct IpmOptions {
   double growth = 10;
   // Primal-dual: eigenvalues of G^½ΛG^½ are kept within [μ/κ, κμ], κ = neighbourhood.
   double neighbourhood = 1e3;
-  CholeskyBackend backend = CholeskyBackend::cholmod;
+  // supernodal: 3-5x faster than CHOLMOD simplicial per factorize+solve (bench/cholesky_bench).
+  CholeskyBackend backend = CholeskyBackend::supernodal;
 };
 
 class IpmSolver final : public Solver {
