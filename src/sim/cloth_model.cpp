@@ -71,7 +71,8 @@ double ClothModel::max_strain(const Eigen::Matrix3Xd& positions) const {
     const Eigen::Matrix2d c = f.transpose() * f;
     // Largest eigenvalue of the 2×2 Gram matrix, in closed form.
     const double half_trace = 0.5 * (c(0, 0) + c(1, 1));
-    const double radius = std::hypot(0.5 * (c(0, 0) - c(1, 1)), c(0, 1));
+    const double half_difference = 0.5 * (c(0, 0) - c(1, 1));
+    const double radius = std::sqrt(half_difference * half_difference + c(0, 1) * c(0, 1));
     worst = std::max(worst, std::sqrt(half_trace + radius));
   }
   return worst;

@@ -302,12 +302,6 @@ double dual_step_limit(const Eigen::Matrix2d& l, const Eigen::Matrix2d& d, doubl
   return limit;
 }
 
-bool strictly_inside(const Eigen::Matrix<double, 3, 2>& f, double sigma) {
-  Eigen::Matrix2d w;
-  double log_det;
-  return strain_gram_inverse(f, sigma, w, log_det);
-}
-
 // Largest α ≤ cap with σ_max(F + αD) < σ; ‖F + αD‖ is convex in α, so the admissible α form an
 // interval containing 0 and bisection finds its end.
 double primal_step_limit(const Eigen::Matrix<double, 3, 2>& f, const Eigen::Matrix<double, 3, 2>& d,
@@ -334,7 +328,8 @@ Eigen::Matrix2d clip_to_neighbourhood(const Eigen::Matrix2d& lambda, const Eigen
   const Eigen::Matrix2d l = llt.matrixL();
   const Eigen::Matrix2d scaled = l.transpose() * lambda * l;
   const double half_trace = 0.5 * (scaled(0, 0) + scaled(1, 1));
-  const double radius = std::hypot(0.5 * (scaled(0, 0) - scaled(1, 1)), scaled(0, 1));
+  const double half_difference = 0.5 * (scaled(0, 0) - scaled(1, 1));
+  const double radius = std::sqrt(half_difference * half_difference + scaled(0, 1) * scaled(0, 1));
   const double lo = mu / kappa, hi = mu * kappa;
   if (half_trace - radius >= lo && half_trace + radius <= hi) return lambda;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(scaled);
@@ -365,8 +360,7 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
   auto update_primal = [&]() -> bool {
     for (int e = 0; e < m; ++e) {
       f[e] = gradient_of(x, e);
-      double log_det;
-      if (!strain_gram_inverse(f[e], sigma, w[e], log_det)) return false;
+      if (!strain_gram_inverse(f[e], sigma, w[e])) return false;
     }
     return true;
   };
@@ -411,11 +405,14 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
     // Gap, residual, convergence.
     double gap = 0;
     residual = cost;
+    Eigen::VectorXd& barrier_gradient = w_scratch;
+    barrier_gradient.setZero();
     for (int e = 0; e < m; ++e) {
       const Eigen::Matrix2d g_e =
           sigma * sigma * Eigen::Matrix2d::Identity() - f[e].transpose() * f[e];
       gap += (lambda[e].array() * g_e.array()).sum();
       add_gram_gradient(e, f[e], lambda[e], residual);
+      add_gram_gradient(e, f[e], w[e], barrier_gradient);
     }
     const double objective =
         Eigen::Map<const Eigen::Matrix3Xd>(x.data(), 3, model.vertex_count()).row(2).sum();
@@ -475,15 +472,12 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
     const double centring = gap_done ? 1.0 : std::clamp(std::pow(gap_aff / gap, 3), 0.0, 1.0);
     // Corrector: target σμ and cancel the second-order term ΔΛ_aff ΔG_aff.
     rhs = -cost;
-    Eigen::VectorXd& barrier_gradient = w_scratch;
-    barrier_gradient.setZero();
     for (int e = 0; e < m; ++e) {
       // Second-order terms of the predictor: the product ΔΛ·ΔG (Mehrotra) and, since G is
       // quadratic in x, ΔG's own second-order part −ΔFᵀΔF.
       correction[e] = symmetric_part(dlambda_aff[e] * dg_aff[e] * w[e]) -
                       symmetric_part(lambda[e] * (df[e].transpose() * df[e]) * w[e]);
       add_gram_gradient(e, f[e], correction[e], rhs);
-      add_gram_gradient(e, f[e], w[e], barrier_gradient);
     }
     rhs -= centring * mu * barrier_gradient;
     cholesky->solve(rhs);

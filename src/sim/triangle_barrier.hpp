@@ -21,15 +21,36 @@ struct TriangleDerivatives {
   double hessian_bound = 0;
 };
 
-// W = (b²I − FᵀF)⁻¹ and log det; false when the triangle is not strictly inside.
+// G = b²I − FᵀF as (g00, g11, g01) and whether it is positive definite (strictly inside).
+inline bool strain_gram(const Eigen::Matrix<double, 3, 2>& f, double bound, double& g00,
+                        double& g11, double& g01, double& det) {
+  const double b2 = bound * bound;
+  g00 = b2 - f.col(0).squaredNorm();
+  g11 = b2 - f.col(1).squaredNorm();
+  g01 = -f.col(0).dot(f.col(1));
+  det = g00 * g11 - g01 * g01;
+  return g00 > 0 && det > 0;
+}
+
+inline bool strictly_inside(const Eigen::Matrix<double, 3, 2>& f, double bound) {
+  double g00, g11, g01, det;
+  return strain_gram(f, bound, g00, g11, g01, det);
+}
+
+// W = (b²I − FᵀF)⁻¹; false when the triangle is not strictly inside.
+inline bool strain_gram_inverse(const Eigen::Matrix<double, 3, 2>& f, double bound,
+                                Eigen::Matrix2d& w) {
+  double g00, g11, g01, det;
+  if (!strain_gram(f, bound, g00, g11, g01, det)) return false;
+  w << g11 / det, -g01 / det, -g01 / det, g00 / det;
+  return true;
+}
+
+// The same with log det G (the barrier's value).
 inline bool strain_gram_inverse(const Eigen::Matrix<double, 3, 2>& f, double bound,
                                 Eigen::Matrix2d& w, double& log_det) {
-  const double b2 = bound * bound;
-  const double g00 = b2 - f.col(0).squaredNorm();
-  const double g11 = b2 - f.col(1).squaredNorm();
-  const double g01 = -f.col(0).dot(f.col(1));
-  const double det = g00 * g11 - g01 * g01;
-  if (!(g00 > 0) || !(det > 0)) return false;
+  double g00, g11, g01, det;
+  if (!strain_gram(f, bound, g00, g11, g01, det)) return false;
   w << g11 / det, -g01 / det, -g01 / det, g00 / det;
   log_det = std::log(det);
   return true;
@@ -37,10 +58,9 @@ inline bool strain_gram_inverse(const Eigen::Matrix<double, 3, 2>& f, double bou
 
 inline bool triangle_barrier_value(const Eigen::Matrix<double, 3, 2>& f, double bound,
                                    double& value) {
-  Eigen::Matrix2d w;
-  double log_det;
-  if (!strain_gram_inverse(f, bound, w, log_det)) return false;
-  value = -log_det;
+  double g00, g11, g01, det;
+  if (!strain_gram(f, bound, g00, g11, g01, det)) return false;
+  value = -std::log(det);
   return true;
 }
 
@@ -98,17 +118,18 @@ inline void triangle_primal_dual_hessian(const Eigen::Matrix<double, 3, 2>& f,
   const Eigen::Matrix3d q_l = f * lambda * f.transpose();  // f_rᵀ Λ f_s
   const Eigen::Matrix3d q_w = f * w * f.transpose();
   // T(P,Q)[(a,r),(b,s)] = B_P(b,r)B_Q(a,s) + Q_P(r,s)A_Q(a,b) + A_P(a,b)Q_Q(r,s) + B_P(a,s)B_Q(b,r)
-  for (int a = 0; a < 3; ++a) {
-    for (int r = 0; r < 3; ++r) {
-      for (int b = 0; b < 3; ++b) {
-        for (int s = 0; s < 3; ++s) {
-          const double t_lw = b_l(b, r) * b_w(a, s) + q_l(r, s) * a_w(a, b) +
-                              a_l(a, b) * q_w(r, s) + b_l(a, s) * b_w(b, r);
-          const double t_wl = b_w(b, r) * b_l(a, s) + q_w(r, s) * a_l(a, b) +
-                              a_w(a, b) * q_l(r, s) + b_w(a, s) * b_l(b, r);
-          out(3 * a + r, 3 * b + s) = (r == s ? 2 * a_l(a, b) : 0.0) + 0.5 * (t_lw + t_wl);
-        }
-      }
+  // The matrix is symmetric: compute the upper half and mirror it.
+  for (int p = 0; p < 9; ++p) {
+    const int a = p / 3, r = p % 3;
+    for (int q = p; q < 9; ++q) {
+      const int b = q / 3, s = q % 3;
+      const double t_lw = b_l(b, r) * b_w(a, s) + q_l(r, s) * a_w(a, b) + a_l(a, b) * q_w(r, s) +
+                          b_l(a, s) * b_w(b, r);
+      const double t_wl = b_w(b, r) * b_l(a, s) + q_w(r, s) * a_l(a, b) + a_w(a, b) * q_l(r, s) +
+                          b_w(a, s) * b_l(b, r);
+      const double value = (r == s ? 2 * a_l(a, b) : 0.0) + 0.5 * (t_lw + t_wl);
+      out(p, q) = value;
+      out(q, p) = value;
     }
   }
 }
