@@ -666,7 +666,8 @@ SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmO
   }
   // Barrier path following on t·Σz + Σ_e −log det(σ²I − FᵀF).
   double t = 0;  // chosen from the first step's least-squares fit to the central path
-  int steps_at_final = 0;
+  int steps_at_final = 0, stalled_steps = 0;
+  double last_decrement = std::numeric_limits<double>::infinity();
   while (steps < options.max_newton_steps) {
     double unused_s, unused_ss;
     if (!assemble(x, sigma, false, unused_s, unused_ss) || !factor()) {
@@ -698,7 +699,13 @@ SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmO
     // t_final moves with the objective; within 1% of it counts as there.
     const bool at_final = t >= 0.99 * t_final;
     if (at_final) ++steps_at_final;
-    if (at_final && (decrement <= options.centred || steps_at_final > 5)) {
+    // The same rounding floor can appear before t_final: a decrement that no longer falls
+    // (< 5% per step, three steps running) is as centred as this t allows.
+    stalled_steps = decrement > 0.95 * last_decrement ? stalled_steps + 1 : 0;
+    last_decrement = decrement;
+    const bool centred =
+        decrement <= options.centred || (stalled_steps >= 3 && decrement <= 4 * options.centred);
+    if (at_final && (centred || steps_at_final > 5)) {
       const double gap =
           (kBarrierParameterPhase2 * m + 2 * decrement * std::sqrt(kBarrierParameterPhase2 * m)) /
           t;
@@ -706,9 +713,11 @@ SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmO
     }
     // Close enough to the central point of t: move t on (long step), reusing this
     // factorisation for the Newton step towards the new central point.
-    if (decrement <= options.centred && !at_final) {
+    if (centred && !at_final) {
       t = std::min(t * options.growth, t_final);
       decrement = decrement_at(t);
+      stalled_steps = 0;
+      last_decrement = std::numeric_limits<double>::infinity();
     }
     const double decrement2 = decrement * decrement;
     step_x = -(t * u + w);
