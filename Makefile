@@ -14,7 +14,9 @@ ifeq ($(SAN),1)
 else
   BUILD ?= build
   SANFLAGS :=
-  OPTFLAGS := -O2 -g
+  # Eigen's bounds assertions cost ~2x in the solver's small fixed-size kernels; the sanitizer
+  # build keeps them. Our own assert()s stay on in both.
+  OPTFLAGS := -O2 -g -DEIGEN_NO_DEBUG
 endif
 
 # AVX2/FMA (x86-64-v3). Not -march=native: with AVX-512, g++ 12 raises -Werror=uninitialized

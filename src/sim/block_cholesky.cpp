@@ -648,7 +648,7 @@ void BlockCholesky::solve(Eigen::VectorXd& rhs) {
   if (rhs.size() != n_) throw std::invalid_argument("BlockCholesky::solve: wrong size");
   if (n_ == 0) return;
   if (active_ < 0) throw std::logic_error("BlockCholesky::solve: no successful factorisation");
-  if (options_.refine_steps == 0) {
+  if (options_.refine_steps == 0 || !refine_enabled_) {
     substitute(rhs.data());
     return;
   }

@@ -324,14 +324,17 @@ Eigen::Matrix2d symmetric_part(const Eigen::Matrix2d& m) {
 // a few triangles' duals run to their boundary and the dual steps stall.
 Eigen::Matrix2d clip_to_neighbourhood(const Eigen::Matrix2d& lambda, const Eigen::Matrix2d& gram,
                                       double mu, double kappa) {
+  // G^½ Λ G^½ is similar to ΛG, whose 2×2 trace and determinant give the eigenvalues directly;
+  // the factorisation is needed only for the (rare) triangles outside the neighbourhood.
+  const double lo = mu / kappa, hi = mu * kappa;
+  const Eigen::Matrix2d product = lambda * gram;
+  const double half_trace = 0.5 * product.trace();
+  const double radius =
+      std::sqrt(std::max(0.0, half_trace * half_trace - lambda.determinant() * gram.determinant()));
+  if (half_trace - radius >= lo && half_trace + radius <= hi) return lambda;
   const Eigen::LLT<Eigen::Matrix2d> llt(gram);
   const Eigen::Matrix2d l = llt.matrixL();
   const Eigen::Matrix2d scaled = l.transpose() * lambda * l;
-  const double half_trace = 0.5 * (scaled(0, 0) + scaled(1, 1));
-  const double half_difference = 0.5 * (scaled(0, 0) - scaled(1, 1));
-  const double radius = std::sqrt(half_difference * half_difference + scaled(0, 1) * scaled(0, 1));
-  const double lo = mu / kappa, hi = mu * kappa;
-  if (half_trace - radius >= lo && half_trace + radius <= hi) return lambda;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(scaled);
   const Eigen::Vector2d clipped = eigen.eigenvalues().cwiseMax(lo).cwiseMin(hi);
   const Eigen::Matrix2d m =
@@ -354,6 +357,13 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
                                                                 std::string& message) {
   const int m = model.triangle_count();
   const double sigma = model.sigma();
+  // The primal-dual Newton matrices stay far better conditioned than the barrier's late ones
+  // (the duals carry the scaling), so plain substitution is accurate enough here.
+  struct RefinementOff {
+    SparseCholesky& cholesky;
+    explicit RefinementOff(SparseCholesky& c) : cholesky(c) { cholesky.set_refinement(false); }
+    ~RefinementOff() { cholesky.set_refinement(true); }
+  } refinement_off(*cholesky);
   std::vector<Eigen::Matrix<double, 3, 2>> f(m), df(m);
   std::vector<Eigen::Matrix2d> w(m), lambda(m), dlambda_aff(m), dg_aff(m), correction(m);
   Eigen::VectorXd residual(n), rhs(n), dx_aff(n);

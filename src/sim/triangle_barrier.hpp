@@ -123,11 +123,11 @@ inline void triangle_primal_dual_hessian(const Eigen::Matrix<double, 3, 2>& f,
     const int a = p / 3, r = p % 3;
     for (int q = p; q < 9; ++q) {
       const int b = q / 3, s = q % 3;
+      // T(Λ,W) and T(W,Λ) have the same four products (pairwise swapped), so the
+      // symmetrisation ½[T(Λ,W) + T(W,Λ)] is T(Λ,W) itself.
       const double t_lw = b_l(b, r) * b_w(a, s) + q_l(r, s) * a_w(a, b) + a_l(a, b) * q_w(r, s) +
                           b_l(a, s) * b_w(b, r);
-      const double t_wl = b_w(b, r) * b_l(a, s) + q_w(r, s) * a_l(a, b) + a_w(a, b) * q_l(r, s) +
-                          b_w(a, s) * b_l(b, r);
-      const double value = (r == s ? 2 * a_l(a, b) : 0.0) + 0.5 * (t_lw + t_wl);
+      const double value = (r == s ? 2 * a_l(a, b) : 0.0) + t_lw;
       out(p, q) = value;
       out(q, p) = value;
     }

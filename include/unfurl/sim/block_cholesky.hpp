@@ -48,6 +48,7 @@ class BlockCholesky final : public SparseCholesky {
   void analyze(int n, const int* col_start, const int* row_index) override;
   FactorStatus factorize(const double* values) override;
   void solve(Eigen::VectorXd& rhs_then_solution) override;
+  void set_refinement(bool enabled) override { refine_enabled_ = enabled; }
   const char* name() const override { return "supernodal"; }
   // Stored entries of L's lower trapezoids (true nonzeros plus amalgamation zeros).
   long factor_nonzeros() const override { return factor_nonzeros_; }
@@ -89,7 +90,8 @@ class BlockCholesky final : public SparseCholesky {
   mutable std::vector<double> work_, gather_;
   std::vector<double> update_, rhs_, residual_;
   std::vector<int> csc_start_, csc_rows_;  // copies of the pattern, for refinement
-  std::vector<double> values_[2];          // the factored values, per factor buffer
+  bool refine_enabled_ = true;
+  std::vector<double> values_[2];  // the factored values, per factor buffer
 };
 
 }  // namespace unfurl::sim

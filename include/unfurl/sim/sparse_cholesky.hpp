@@ -35,6 +35,9 @@ class SparseCholesky {
   virtual FactorStatus factorize(const double* values) = 0;
   // Solves in place with the last successful factorisation.
   virtual void solve(Eigen::VectorXd& rhs_then_solution) = 0;
+  // Backends that refine their solutions iteratively (supernodal) may skip it for systems the
+  // caller knows to be well conditioned; a no-op elsewhere.
+  virtual void set_refinement(bool enabled) { (void)enabled; }
   virtual const char* name() const = 0;
   // Nonzeros of the factor (for reports).
   virtual long factor_nonzeros() const = 0;
