@@ -10,6 +10,18 @@
 #include "unfurl/core/strings.hpp"
 
 namespace unfurl::vision {
+namespace {
+
+void draw_marker(cv::Mat& image, cv::Point2f at, const Marker& marker, const cv::Scalar& rim) {
+  cv::circle(image, at, 7, marker.colour_bgr, cv::FILLED, cv::LINE_AA);
+  cv::circle(image, at, 7, rim, 1, cv::LINE_AA);
+  if (!marker.label.empty()) {
+    cv::putText(image, marker.label, at + cv::Point2f(10, -8), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
+}
+
+}  // namespace
 
 cv::Mat render_view(const Eigen::Matrix3Xd& positions_m,
                     const std::vector<std::array<int, 3>>& triangles,
@@ -62,15 +74,7 @@ cv::Mat render_view(const Eigen::Matrix3Xd& positions_m,
     cv::polylines(image, std::vector<cv::Point>(corners, corners + 3), true,
                   cv::Scalar(120 * shade, 110 * shade, 150 * shade), 1, cv::LINE_AA);
   }
-  for (const auto& m : markers) {
-    const cv::Point2f p = pixel(m.position_m);
-    cv::circle(image, p, 7, m.colour_bgr, cv::FILLED, cv::LINE_AA);
-    cv::circle(image, p, 7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    if (!m.label.empty()) {
-      cv::putText(image, m.label, p + cv::Point2f(10, -8), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                  cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-    }
-  }
+  for (const auto& m : markers) draw_marker(image, pixel(m.position_m), m, cv::Scalar(0, 0, 0));
   // Scale bar: 10 cm.
   const int bar_px = int(std::lround(0.1 * scale));
   const cv::Point bar0(12, options.height_px - 14), bar1(12 + bar_px, options.height_px - 14);
@@ -115,13 +119,7 @@ cv::Mat render_value_map(const Eigen::Matrix3Xd& rest_m,
                        cv::LINE_AA);
   }
   for (const auto& m : markers) {
-    const cv::Point p = pixel(m.position_m);
-    cv::circle(image, p, 7, m.colour_bgr, cv::FILLED, cv::LINE_AA);
-    cv::circle(image, p, 7, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-    if (!m.label.empty()) {
-      cv::putText(image, m.label, p + cv::Point(10, -8), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                  cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-    }
+    draw_marker(image, pixel(m.position_m), m, cv::Scalar(255, 255, 255));
   }
   const int x0 = width_px - bar_w + 5, y0 = 50, y1 = height_px - 30;
   for (int y = y0; y <= y1; ++y) {

@@ -1,13 +1,19 @@
 // Our interior-point solver for the §V problem (see solver.hpp for the problem).
 //
-// Method: a primal log-barrier path-following method. Each triangle contributes the
-// self-concordant barrier −log det(σ²I₂ − F_eᵀF_e), which is the 5×5 LMI barrier of the paper's
-// SDP block [[σ²I₃, F_e],[F_eᵀ, I₂]] ⪰ 0 up to a constant (barrier parameter 4 per triangle: two
-// singular values, each bounded on both sides). Newton steps solve the sparse 3N×3N system with
-// one symbolic analysis per mesh (every vertex stays in the pattern; grasped vertices get
-// identity rows). Long-step path following: each step factors the Hessian once and solves for
-// H⁻¹c and H⁻¹∇φ, from which the Newton decrement at any t is a quadratic in t; once the iterate
-// is centred enough t grows by a fixed factor and the same factorisation gives the step.
+// Default method (Phase II): a primal-dual interior-point method with Mehrotra's predictor-
+// corrector on the KKT conditions of min Σz s.t. G_e(x) = σ²I₂ − F_eᵀF_e ⪰ 0, with a 2×2 dual
+// Λ_e per triangle and the HKM-type symmetrisation of Λ_e G_e = μI. (G_e ⪰ 0 is the paper's
+// 5×5 LMI [[σ²I₃, F_e],[F_eᵀ, I₂]] ⪰ 0 by a Schur complement; working with the 2×2 form keeps
+// every per-triangle operation 2×2.) The x-system has the pattern of the barrier Hessian, so one
+// symbolic analysis per mesh serves every solve (every vertex stays in the pattern; grasped
+// vertices get identity rows). Its duality gap is Σ⟨Λ_e, G_e⟩ once stationarity holds.
+//
+// Fallback and option (IpmMethod::barrier): a long-step primal log-barrier method on
+// −log det(σ²I₂ − F_eᵀF_e), the 5×5 LMI barrier up to a constant. Each step factors the Hessian
+// once and solves for H⁻¹c and H⁻¹∇φ, from which the Newton decrement at any t is a quadratic
+// in t; once the iterate is centred t grows by a fixed factor and the same factorisation gives
+// the step. Slower (~50 steps against ~20) but monotone; a stalled primal-dual run falls back
+// to it.
 //
 // Phase I: when the grasps do not admit an obviously strictly feasible start, the same barrier
 // with a free bound s (minimise s subject to σ_max(F_e) ≤ s, the 5×5 LMI with s on its diagonal)
