@@ -47,8 +47,9 @@ int main(int argc, char** argv) {
   }
   std::printf("IPM (ours, 1 thread) vs SDPA 7.3 (1 thread) on %d two-point problems per garment\n",
               problems);
-  std::printf("| garment | triangles | IPM sims/s | SDPA sims/s | ratio | IPM Newton steps (mean) "
-              "| worst rel. objective diff | status disagreements |\n");
+  std::printf(
+      "| garment | triangles | IPM sims/s | SDPA sims/s | ratio | IPM Newton steps (mean) "
+      "| worst rel. objective diff | status disagreements |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   double total_ipm_s = 0, total_sdpa_s = 0, worst_overall = 0;
   int total_problems = 0;
@@ -120,8 +121,9 @@ int main(int argc, char** argv) {
                 threads > 1 ? "s" : "", seconds_since(start));
   }
   const char* bin = std::getenv("UNFURL_BIN");
-  const std::string command = cat(bin ? bin : "build/bin", "/unfurl-tables --garment ", path,
-                                  " --triangles ", triangles, " --threads 2 --out /tmp/unfurl-bench-tables 2>/dev/null");
+  const std::string command =
+      cat(bin ? bin : "build/bin", "/unfurl-tables --garment ", path, " --triangles ", triangles,
+          " --threads 2 --out /tmp/unfurl-bench-tables 2>/dev/null");
   const auto start = Clock::now();
   FILE* pipe = popen(command.c_str(), "r");
   std::string output;
@@ -133,10 +135,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto summary = nlohmann::json::parse(output);
-  std::printf("unfurl-tables --triangles %d --threads 2, %s: %zu pairs in %.1f s wall "
-              "(pairs %.1f s; total incl. geodesics and single-point table %.1f s)\n",
-              triangles, spec->id.c_str(), summary["pairs"]["in_shard"].get<size_t>(),
-              seconds_since(start), summary["pairs"]["wall_s"].get<double>(),
-              summary["wall_s"].get<double>());
+  std::printf(
+      "unfurl-tables --triangles %d --threads 2, %s: %zu pairs in %.1f s wall "
+      "(pairs %.1f s; total incl. geodesics and single-point table %.1f s)\n",
+      triangles, spec->id.c_str(), summary["pairs"]["in_shard"].get<size_t>(), seconds_since(start),
+      summary["pairs"]["wall_s"].get<double>(), summary["wall_s"].get<double>());
   return 0;
 }
