@@ -623,7 +623,9 @@ SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmO
       double decrement = decrement_at(t);
       const double phase1_centred = std::min(options.centred, 1.0);
       if (decrement <= phase1_centred) {
-        const double gap = (kBarrierParameterPhase1 * m + 2 * decrement * std::sqrt(5 * m)) / t;
+        const double gap =
+            (kBarrierParameterPhase1 * m + 2 * decrement * std::sqrt(kBarrierParameterPhase1 * m)) /
+            t;
         if (s - gap > sigma) {
           return finish(SolveStatus::infeasible,
                         cat("grasps are infeasible: the cloth must stretch at least ", s - gap,
