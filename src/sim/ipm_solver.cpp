@@ -23,6 +23,12 @@ double elapsed_ms(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
+// λ(t) = √((tc + g)ᵀH⁻¹(tc + g)) from c_u = cᵀH⁻¹c, c_w = cᵀH⁻¹g, g_w = gᵀH⁻¹g: one
+// factorisation gives the decrement for every t.
+double newton_decrement(double t, double c_u, double c_w, double g_w) {
+  return std::sqrt(std::max(0.0, t * t * c_u + 2 * t * c_w + g_w));
+}
+
 Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& v) {
   const Eigen::Vector3d trial =
       std::abs(v.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
@@ -106,6 +112,11 @@ struct IpmSolver::Impl {
     return true;
   }
 
+  Eigen::Map<const Eigen::Matrix3Xd> positions_of(const Eigen::VectorXd& x) const {
+    return {x.data(), 3, model.vertex_count()};
+  }
+  double objective_of(const Eigen::VectorXd& x) const { return positions_of(x).row(2).sum(); }
+
   Eigen::Matrix<double, 3, 2> gradient_of(const Eigen::VectorXd& x, int e) const {
     const auto& t = model.triangles()[e];
     const auto& g = model.shape_gradients()[e];
@@ -132,17 +143,13 @@ struct IpmSolver::Impl {
                                         free_bound, d)) {
         return false;
       }
-      const int* slot = &scatter[81 * e];
       for (int p = 0; p < 9; ++p) {
         const int vp = t[p / 3];
         if (pinned[vp]) continue;
         gradient[3 * vp + p % 3] += d.gradient[p];
         if (free_bound) h_xs[3 * vp + p % 3] += d.cross_bound[p];
-        for (int q = 0; q < 9; ++q) {
-          if (slot[9 * p + q] < 0 || pinned[t[q / 3]]) continue;
-          values[slot[9 * p + q]] += d.hessian(p, q);
-        }
       }
+      scatter_block(e, d.hessian);
       grad_s += d.gradient_bound;
       h_ss += d.hessian_bound;
     }
@@ -151,10 +158,7 @@ struct IpmSolver::Impl {
       grad_s -= m / bound;
       h_ss += m / (bound * bound);
     }
-    for (int v = 0; v < model.vertex_count(); ++v) {
-      if (!pinned[v]) continue;
-      for (int r = 0; r < 3; ++r) values[diagonal[3 * v + r]] = 1.0;
-    }
+    set_pinned_identity();
     return true;
   }
 
@@ -319,6 +323,16 @@ Eigen::Matrix2d symmetric_part(const Eigen::Matrix2d& m) {
   return 0.5 * (m + m.transpose());
 }
 
+// G = σ²I − FᵀF, the 2×2 constraint matrix of one triangle.
+Eigen::Matrix2d strain_gram_matrix(const Eigen::Matrix<double, 3, 2>& f, double sigma) {
+  return sigma * sigma * Eigen::Matrix2d::Identity() - f.transpose() * f;
+}
+
+// ⟨Λ, G⟩: one triangle's share of the duality gap.
+double pair_product(const Eigen::Matrix2d& lambda, const Eigen::Matrix2d& gram) {
+  return (lambda.array() * gram.array()).sum();
+}
+
 // Keeps Λ in a neighbourhood of the central path: the eigenvalues of G^½ Λ G^½ (all equal to μ
 // on the path) are clipped to [μ/κ, κμ] — the matrix form of IPOPT's κ_Σ safeguard. Without it
 // a few triangles' duals run to their boundary and the dual steps stall.
@@ -365,12 +379,14 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
     ~RefinementOff() { cholesky.set_refinement(true); }
   } refinement_off(*cholesky);
   std::vector<Eigen::Matrix<double, 3, 2>> f(m), df(m);
-  std::vector<Eigen::Matrix2d> w(m), lambda(m), dlambda_aff(m), dg_aff(m), correction(m);
+  // dlambda holds the predictor's ΔΛ, then the corrector's.
+  std::vector<Eigen::Matrix2d> gram(m), w(m), lambda(m), dlambda(m), dg_aff(m), correction(m);
   Eigen::VectorXd residual(n), rhs(n), dx_aff(n);
   auto update_primal = [&]() -> bool {
     for (int e = 0; e < m; ++e) {
       f[e] = gradient_of(x, e);
       if (!strain_gram_inverse(f[e], sigma, w[e])) return false;
+      gram[e] = strain_gram_matrix(f[e], sigma);
     }
     return true;
   };
@@ -418,14 +434,11 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
     Eigen::VectorXd& barrier_gradient = w_scratch;
     barrier_gradient.setZero();
     for (int e = 0; e < m; ++e) {
-      const Eigen::Matrix2d g_e =
-          sigma * sigma * Eigen::Matrix2d::Identity() - f[e].transpose() * f[e];
-      gap += (lambda[e].array() * g_e.array()).sum();
+      gap += pair_product(lambda[e], gram[e]);
       add_gram_gradient(e, f[e], lambda[e], residual);
       add_gram_gradient(e, f[e], w[e], barrier_gradient);
     }
-    const double objective =
-        Eigen::Map<const Eigen::Matrix3Xd>(x.data(), 3, model.vertex_count()).row(2).sum();
+    const double objective = objective_of(x);
     const double residual_norm = residual.lpNorm<Eigen::Infinity>();
     if (trace) {
       log::debug(cat("ipm PD step ", steps, " gap ", gap, " residual ", residual_norm, " obj ",
@@ -460,21 +473,16 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
     cholesky->solve(dx_aff);
     double alpha_p = 1.0, alpha_d = 1.0;
     for (int e = 0; e < m; ++e) {
-      const auto& t = model.triangles()[e];
-      const auto& g = model.shape_gradients()[e];
-      df[e] = dx_aff.segment<3>(3 * t[0]) * g.row(0) + dx_aff.segment<3>(3 * t[1]) * g.row(1) +
-              dx_aff.segment<3>(3 * t[2]) * g.row(2);
+      df[e] = gradient_of(dx_aff, e);  // ΔF is linear in Δx, as F is in x
       dg_aff[e] = gram_change(e, df[e]);
-      dlambda_aff[e] = -lambda[e] - symmetric_part(lambda[e] * dg_aff[e] * w[e]);
+      dlambda[e] = -lambda[e] - symmetric_part(lambda[e] * dg_aff[e] * w[e]);
       alpha_p = primal_step_limit(f[e], df[e], sigma, alpha_p);
-      alpha_d = dual_step_limit(lambda[e], dlambda_aff[e], alpha_d);
+      alpha_d = dual_step_limit(lambda[e], dlambda[e], alpha_d);
     }
     double gap_aff = 0;
     for (int e = 0; e < m; ++e) {
-      const Eigen::Matrix<double, 3, 2> f_new = f[e] + alpha_p * df[e];
-      const Eigen::Matrix2d g_new =
-          sigma * sigma * Eigen::Matrix2d::Identity() - f_new.transpose() * f_new;
-      gap_aff += ((lambda[e] + alpha_d * dlambda_aff[e]).array() * g_new.array()).sum();
+      gap_aff += pair_product(lambda[e] + alpha_d * dlambda[e],
+                              strain_gram_matrix(f[e] + alpha_p * df[e], sigma));
     }
     // Mehrotra's centring; once the gap is small enough only stationarity is left to fix, and
     // shrinking μ further would only push the duals into their boundary.
@@ -485,7 +493,7 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
     for (int e = 0; e < m; ++e) {
       // Second-order terms of the predictor: the product ΔΛ·ΔG (Mehrotra) and, since G is
       // quadratic in x, ΔG's own second-order part −ΔFᵀΔF.
-      correction[e] = symmetric_part(dlambda_aff[e] * dg_aff[e] * w[e]) -
+      correction[e] = symmetric_part(dlambda[e] * dg_aff[e] * w[e]) -
                       symmetric_part(lambda[e] * (df[e].transpose() * df[e]) * w[e]);
       add_gram_gradient(e, f[e], correction[e], rhs);
     }
@@ -495,15 +503,12 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
     alpha_p = 1.0 / 0.99;
     alpha_d = 1.0 / 0.99;
     for (int e = 0; e < m; ++e) {
-      const auto& t = model.triangles()[e];
-      const auto& g = model.shape_gradients()[e];
-      df[e] = dx.segment<3>(3 * t[0]) * g.row(0) + dx.segment<3>(3 * t[1]) * g.row(1) +
-              dx.segment<3>(3 * t[2]) * g.row(2);
+      df[e] = gradient_of(dx, e);
       const Eigen::Matrix2d dg = gram_change(e, df[e]);
-      dlambda_aff[e] =
+      dlambda[e] =
           centring * mu * w[e] - lambda[e] - symmetric_part(lambda[e] * dg * w[e]) - correction[e];
       alpha_p = primal_step_limit(f[e], df[e], sigma, alpha_p);
-      alpha_d = dual_step_limit(lambda[e], dlambda_aff[e], alpha_d);
+      alpha_d = dual_step_limit(lambda[e], dlambda[e], alpha_d);
     }
     alpha_p = std::min(1.0, 0.99 * alpha_p);
     alpha_d = std::min(1.0, 0.99 * alpha_d);
@@ -514,21 +519,16 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
       return best_or(PrimalDualOutcome::stalled, cat("primal-dual steps vanished at step ", steps));
     }
     x += alpha_p * dx;
-    for (int e = 0; e < m; ++e) lambda[e] += alpha_d * dlambda_aff[e];
+    for (int e = 0; e < m; ++e) lambda[e] += alpha_d * dlambda[e];
     if (!update_primal()) {
       return best_or(PrimalDualOutcome::failed,
                      cat("primal-dual step left the feasible set at step ", steps));
     }
     double new_gap = 0;
+    for (int e = 0; e < m; ++e) new_gap += pair_product(lambda[e], gram[e]);
     for (int e = 0; e < m; ++e) {
-      const Eigen::Matrix2d g_e =
-          sigma * sigma * Eigen::Matrix2d::Identity() - f[e].transpose() * f[e];
-      new_gap += (lambda[e].array() * g_e.array()).sum();
-    }
-    for (int e = 0; e < m; ++e) {
-      const Eigen::Matrix2d g_e =
-          sigma * sigma * Eigen::Matrix2d::Identity() - f[e].transpose() * f[e];
-      lambda[e] = clip_to_neighbourhood(lambda[e], g_e, new_gap / (2.0 * m), options.neighbourhood);
+      lambda[e] =
+          clip_to_neighbourhood(lambda[e], gram[e], new_gap / (2.0 * m), options.neighbourhood);
     }
   }
   return best_or(PrimalDualOutcome::stalled,
@@ -552,7 +552,7 @@ SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmO
   auto finish = [&](SolveStatus status, std::string message) {
     result.status = status;
     result.message = std::move(message);
-    result.positions_m = Eigen::Map<const Eigen::Matrix3Xd>(x.data(), 3, model.vertex_count());
+    result.positions_m = positions_of(x);
     result.objective_m = result.positions_m.row(2).sum();
     result.max_strain = model.max_strain(result.positions_m);
     result.iterations = steps;
@@ -584,8 +584,7 @@ SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmO
   };
 
   // ---- Phase I: find a strictly feasible start, or certify infeasibility. ----
-  double start_strain =
-      model.max_strain(Eigen::Map<const Eigen::Matrix3Xd>(x.data(), 3, model.vertex_count()));
+  double start_strain = model.max_strain(positions_of(x));
   const double comfortable = sigma - 0.25 * (sigma - 1.0);
   if (!(start_strain < comfortable)) {
     double s = 1.02 * start_strain + 1e-3;
@@ -614,9 +613,7 @@ SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmO
       w -= step_x * w_s;
       const double c_u = u_s, c_w = w_s, g_w = gradient.dot(w) + grad_s * w_s;
       // λ(t)² = t²·cᵀu + 2t·cᵀw + gᵀw; long steps in t once centred, as in Phase II.
-      auto decrement_at = [&](double tt) {
-        return std::sqrt(std::max(0.0, tt * tt * c_u + 2 * tt * c_w + g_w));
-      };
+      auto decrement_at = [&](double tt) { return newton_decrement(tt, c_u, c_w, g_w); };
       if (steps == 1) t = std::max(1e-6, -c_w / c_u);
       // The infeasibility certificate needs a well-centred iterate (λ ≤ 1): there the gap of the
       // Phase I problem is at most (νm + 2λ√(νm))/t, so min s ≥ s − gap.
@@ -695,14 +692,11 @@ SimResult IpmSolver::Impl::run(const std::vector<GraspPoint>& grasps, const IpmO
     if (!(c_u > 0) || !std::isfinite(c_w) || !std::isfinite(g_w)) {
       return finish(SolveStatus::numerical_failure, cat("non-finite Newton step at ", steps));
     }
-    const double objective =
-        Eigen::Map<const Eigen::Matrix3Xd>(x.data(), 3, model.vertex_count()).row(2).sum();
+    const double objective = objective_of(x);
     const double t_final =
         kBarrierParameterPhase2 * m / (options.relative_gap * (1.0 + std::abs(objective)));
     if (t == 0) t = std::clamp(-c_w / c_u, 1e-6, t_final);  // argmin_t λ(t)
-    auto decrement_at = [&](double tt) {
-      return std::sqrt(std::max(0.0, tt * tt * c_u + 2 * tt * c_w + g_w));
-    };
+    auto decrement_at = [&](double tt) { return newton_decrement(tt, c_u, c_w, g_w); };
     double decrement = decrement_at(t);
     // At t_final the decrement is computed from t·c + ∇φ, whose terms are up to 1/slack of the
     // nearly active triangles, and rounding can keep it from falling below ~1; within the

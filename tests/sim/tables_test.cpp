@@ -51,12 +51,21 @@ TEST(HangingTable, DepthsAreConsistentAndBoundedByTheStrainLimit) {
   EXPECT_GT(table.depth(corner, opposite), 0.95 * kSigma * rest_distance(model, corner, opposite));
 }
 
-TEST(PairTable, ShardsAreDisjointAndTheirUnionIsTheWholeTable) {
-  auto model = ClothModel::create(testing::two_sided_grid(0.2, 0.2, 2, 2), kSigma).value();
-  ThreadPool pool(2);
-  const auto factory = ipm_solver_factory();
-  const HangingTable hanging = compute_hanging_table(pool, model, factory);
-  auto geodesic = [&](int i, int j) { return rest_distance(model, i, j) + 0.2; };
+// A small two-sided sheet with its hanging table, for the pair-table tests. The geodesic is
+// replaced by a generous bound (rest distance + 0.2 m): these tests are about sharding and
+// files, not about where the separation is clipped.
+class SmallSheet : public ::testing::Test {
+ protected:
+  ClothModel model = ClothModel::create(testing::two_sided_grid(0.2, 0.2, 2, 2), kSigma).value();
+  ThreadPool pool{2};
+  SolverFactory factory = ipm_solver_factory();
+  HangingTable hanging = compute_hanging_table(pool, model, factory);
+  std::function<double(int, int)> geodesic = [this](int i, int j) {
+    return rest_distance(model, i, j) + 0.2;
+  };
+};
+
+TEST_F(SmallSheet, ShardsAreDisjointAndTheirUnionIsTheWholeTable) {
   const PairTable whole = compute_pair_table(pool, model, factory, hanging, geodesic, {0, 1});
   ASSERT_EQ(whole.records.size(), pair_count(model.vertex_count()));
   std::set<std::pair<int, int>> seen;
@@ -88,12 +97,7 @@ TEST(PairTable, ShardsAreDisjointAndTheirUnionIsTheWholeTable) {
   }
 }
 
-TEST(TableFile, RoundTripsAndRejectsCorruptionAndOtherMeshes) {
-  auto model = ClothModel::create(testing::two_sided_grid(0.2, 0.2, 2, 2), kSigma).value();
-  ThreadPool pool(2);
-  const auto factory = ipm_solver_factory();
-  const HangingTable hanging = compute_hanging_table(pool, model, factory);
-  auto geodesic = [&](int i, int j) { return rest_distance(model, i, j) + 0.2; };
+TEST_F(SmallSheet, TableFilesRoundTripAndRejectCorruptionAndOtherMeshes) {
   const PairTable pairs = compute_pair_table(pool, model, factory, hanging, geodesic, {1, 2});
   const std::string dir = temp_dir();
   const std::string hanging_path = dir + "/a.hanging.tbl", pairs_path = dir + "/a.pairs.tbl";
