@@ -1,0 +1,64 @@
+// Reach test for a grasp (issue #3 §2; the paper's main failure, §VII-C: 9 of 30 runs could not
+// reach a planned grasp point): is there an IK solution for the grasp pose within the joint
+// limits whose link capsules stay clear of the table and of the other arm? The answer says why
+// not, with the link that collides.
+#pragma once
+
+#include <string>
+
+#include "unfurl/robot/ik.hpp"
+#include "unfurl/robot/robot_model.hpp"
+
+namespace unfurl::robot {
+
+enum class ReachFailure {
+  none,
+  no_ik_solution,           // the pose is beyond the arm even with its limits ignored
+  out_of_joint_limits,      // reachable only past a joint limit
+  collides_with_table,      // every IK solution found puts a link into the table
+  collides_with_other_arm,  // ... or into the other arm (at the configuration given)
+};
+const char* to_string(ReachFailure failure);
+
+struct ReachAnswer {
+  bool reachable = false;
+  ReachFailure failure = ReachFailure::no_ik_solution;
+  std::string reason;               // one sentence for logs and the planner's explanation
+  ArmJoints q = ArmJoints::Zero();  // the solution (reachable) or the best attempt
+  // Reach margins of q: the smallest distance of a revolute joint to its limit, and the smallest
+  // clearance of the arm's capsules to the table and the other arm (negative: penetration).
+  double joint_limit_margin_rad = 0;
+  double clearance_m = 0;
+  std::string colliding_link;  // joint name of the link that collides (collision failures)
+  std::string other_link;      // the other arm's link it collides with (collides_with_other_arm)
+};
+
+// A table grasp: the tool points straight down (tool z = -world z) at `point`, the closing
+// direction (tool x) at `yaw_rad` in the world's xy plane.
+Eigen::Isometry3d grasp_pose_from_above(const Eigen::Vector3d& point, double yaw_rad);
+// A grasp in the air: the tool approaches `point` horizontally, forward and 20° inward (towards
+// the robot's midline from the arm's side, so the two grippers approach a point between them
+// from different directions), closing horizontally.
+Eigen::Isometry3d grasp_pose_sideways(const Eigen::Vector3d& point, Side side);
+
+struct ReachOptions {
+  IkOptions ik;
+  // A collision-free solution with at least this clearance ends the search early.
+  double good_clearance_m = 0.02;
+};
+
+// `other_arm_q` may be null: then the other arm is not checked.
+ReachAnswer check_reach(const RobotModel& model, Side side, const Eigen::Isometry3d& target,
+                        const ArmJoints* other_arm_q, const ReachOptions& options = {});
+
+// The clearance of one arm configuration against the table and (when given) the other arm.
+struct ArmClearance {
+  double table_m = 0;  // smallest clearance to the table (negative: penetration)
+  int table_link = -1;
+  double other_arm_m = std::numeric_limits<double>::infinity();
+  int own_link = -1, other_link = -1;  // the closest pair to the other arm
+};
+ArmClearance arm_clearance(const RobotModel& model, Side side, const ArmJoints& q,
+                           const ArmJoints* other_arm_q);
+
+}  // namespace unfurl::robot

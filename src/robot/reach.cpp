@@ -1,0 +1,222 @@
+#include "unfurl/robot/reach.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <optional>
+
+#include "unfurl/core/strings.hpp"
+#include "unfurl/robot/collision.hpp"
+
+namespace unfurl::robot {
+
+namespace {
+
+constexpr double kInwardYawRad = 20.0 * std::numbers::pi / 180.0;
+
+struct Candidate {
+  ArmJoints q;
+  ArmClearance clearance;
+  double worst_m() const { return std::min(clearance.table_m, clearance.other_arm_m); }
+};
+
+// The 2pi-equivalent of every revolute angle that lies in (or nearest to) its range: a
+// limit-free solution may sit a full turn away from an admissible one.
+ArmJoints wrap_towards_limits(const RobotModel& model, Side side, const ArmJoints& q) {
+  ArmJoints out = q;
+  for (int i = 0; i < kArmDof; ++i) {
+    const Joint& joint = model.arm(side).joints[i];
+    if (!joint.limited()) continue;
+    const double mid = (joint.lower_rad + joint.upper_rad) / 2;
+    out[i] = mid + std::remainder(q[i] - mid, 2 * std::numbers::pi);
+  }
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(ReachFailure failure) {
+  switch (failure) {
+    case ReachFailure::none:
+      return "reachable";
+    case ReachFailure::no_ik_solution:
+      return "no IK solution";
+    case ReachFailure::out_of_joint_limits:
+      return "out of joint limits";
+    case ReachFailure::collides_with_table:
+      return "collides with the table";
+    case ReachFailure::collides_with_other_arm:
+      return "collides with the other arm";
+  }
+  return "?";
+}
+
+Eigen::Isometry3d grasp_pose_from_above(const Eigen::Vector3d& point, double yaw_rad) {
+  const Eigen::Vector3d z(0, 0, -1);
+  const Eigen::Vector3d x(std::cos(yaw_rad), std::sin(yaw_rad), 0);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear().col(0) = x;
+  pose.linear().col(1) = z.cross(x);
+  pose.linear().col(2) = z;
+  pose.translation() = point;
+  return pose;
+}
+
+Eigen::Isometry3d grasp_pose_sideways(const Eigen::Vector3d& point, Side side) {
+  // Inward: the left arm (y > 0) turns towards -y, the right arm towards +y.
+  const double yaw = side == Side::left ? -kInwardYawRad : kInwardYawRad;
+  const Eigen::Vector3d z(std::cos(yaw), std::sin(yaw), 0);
+  const Eigen::Vector3d x(-std::sin(yaw), std::cos(yaw), 0);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear().col(0) = x;
+  pose.linear().col(1) = z.cross(x);  // world up
+  pose.linear().col(2) = z;
+  pose.translation() = point;
+  return pose;
+}
+
+ArmClearance arm_clearance(const RobotModel& model, Side side, const ArmJoints& q,
+                           const ArmJoints* other_arm_q) {
+  ArmClearance out;
+  out.table_m = std::numeric_limits<double>::infinity();
+  const auto own = model.arm_capsules(side, q);
+  for (const auto& piece : own) {
+    const Contact contact = capsule_box_contact(piece.capsule, model.table);
+    if (contact.clearance_m < out.table_m) {
+      out.table_m = contact.clearance_m;
+      out.table_link = piece.link;
+    }
+  }
+  if (other_arm_q) {
+    const auto other = model.arm_capsules(other_side(side), *other_arm_q);
+    for (const auto& mine : own) {
+      for (const auto& theirs : other) {
+        const Contact contact = capsule_capsule_contact(mine.capsule, theirs.capsule);
+        if (contact.clearance_m < out.other_arm_m) {
+          out.other_arm_m = contact.clearance_m;
+          out.own_link = mine.link;
+          out.other_link = theirs.link;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+ReachAnswer check_reach(const RobotModel& model, Side side, const Eigen::Isometry3d& target,
+                        const ArmJoints* other_arm_q, const ReachOptions& options) {
+  const ArmModel& arm = model.arm(side);
+  const auto seeds = ik_seeds(model, side, nullptr, options.ik);
+  std::optional<Candidate> best_free, best_colliding;
+  IkAttempt closest;  // the attempt nearest the target, for the no-solution message
+  closest.position_error_m = std::numeric_limits<double>::infinity();
+
+  const auto consider = [&](const ArmJoints& q) {
+    Candidate candidate{q, arm_clearance(model, side, q, other_arm_q)};
+    std::optional<Candidate>& slot = candidate.worst_m() > 0 ? best_free : best_colliding;
+    if (!slot || candidate.worst_m() > slot->worst_m()) slot = candidate;
+  };
+  for (const ArmJoints& seed : seeds) {
+    const IkAttempt attempt = solve_ik_from(model, side, target, seed, options.ik);
+    if (!attempt.converged) {
+      if (attempt.position_error_m < closest.position_error_m) closest = attempt;
+      continue;
+    }
+    consider(attempt.q);
+    if (best_free && best_free->worst_m() >= options.good_clearance_m) break;
+  }
+
+  // No admissible solution: is the pose reachable with the limits ignored?
+  std::optional<ArmJoints> past_limits;
+  if (!best_free && !best_colliding) {
+    IkOptions relaxed = options.ik;
+    relaxed.respect_limits = false;
+    for (const ArmJoints& seed : seeds) {
+      const IkAttempt attempt = solve_ik_from(model, side, target, seed, relaxed);
+      if (!attempt.converged) continue;
+      const ArmJoints wrapped = wrap_towards_limits(model, side, attempt.q);
+      if (model.within_limits(side, wrapped)) {
+        // An admissible solution a turn away that the constrained starts missed.
+        const IkAttempt polished = solve_ik_from(model, side, target, wrapped, options.ik);
+        if (polished.converged) {
+          consider(polished.q);
+          continue;
+        }
+      }
+      if (!past_limits || model.joint_limit_margin_rad(side, wrapped) >
+                              model.joint_limit_margin_rad(side, *past_limits)) {
+        past_limits = wrapped;
+      }
+    }
+  }
+
+  ReachAnswer answer;
+  const auto fill_margins = [&](const Candidate& candidate) {
+    answer.q = candidate.q;
+    answer.joint_limit_margin_rad = model.joint_limit_margin_rad(side, candidate.q);
+    answer.clearance_m = candidate.worst_m();
+  };
+  if (best_free) {
+    answer.reachable = true;
+    answer.failure = ReachFailure::none;
+    fill_margins(*best_free);
+    answer.reason =
+        cat(to_string(side), " arm reaches the pose with ", answer.clearance_m, " m clearance and ",
+            answer.joint_limit_margin_rad, " rad to the nearest joint limit");
+    return answer;
+  }
+  if (best_colliding) {
+    fill_margins(*best_colliding);
+    const ArmClearance& c = best_colliding->clearance;
+    if (c.table_m <= c.other_arm_m) {
+      answer.failure = ReachFailure::collides_with_table;
+      answer.colliding_link = arm.joints[c.table_link].name;
+      answer.reason =
+          cat(to_string(side), " arm: every IK solution found collides; the best ",
+              "puts the link of ", answer.colliding_link, " ", -c.table_m, " m into the table");
+    } else {
+      answer.failure = ReachFailure::collides_with_other_arm;
+      answer.colliding_link = arm.joints[c.own_link].name;
+      answer.other_link = model.arm(other_side(side)).joints[c.other_link].name;
+      answer.reason = cat(to_string(side), " arm: every IK solution found collides; the best ",
+                          "puts the link of ", answer.colliding_link, " ", -c.other_arm_m,
+                          " m into the link of ", answer.other_link, " of the other arm");
+    }
+    return answer;
+  }
+  if (past_limits) {
+    answer.failure = ReachFailure::out_of_joint_limits;
+    answer.q = *past_limits;
+    answer.joint_limit_margin_rad = model.joint_limit_margin_rad(side, *past_limits);
+    int worst = 0;
+    double worst_excess = -std::numeric_limits<double>::infinity();
+    for (int i = 0; i < kArmDof; ++i) {
+      const Joint& joint = arm.joints[i];
+      if (!joint.limited()) continue;
+      const double excess =
+          std::max(joint.lower_rad - (*past_limits)[i], (*past_limits)[i] - joint.upper_rad);
+      if (excess > worst_excess) {
+        worst_excess = excess;
+        worst = i;
+      }
+    }
+    answer.colliding_link.clear();
+    answer.reason =
+        cat(to_string(side),
+            " arm reaches the pose only past its joint limits: ", arm.joints[worst].name,
+            " would need ", (*past_limits)[worst], " rad (limits [", arm.joints[worst].lower_rad,
+            ", ", arm.joints[worst].upper_rad, "])");
+    return answer;
+  }
+  answer.failure = ReachFailure::no_ik_solution;
+  answer.q = closest.q;
+  answer.joint_limit_margin_rad = model.joint_limit_margin_rad(side, closest.q);
+  answer.clearance_m = 0;
+  answer.reason =
+      cat("no IK solution for the ", to_string(side), " arm: the best of ", seeds.size(),
+          " starts ends ", closest.position_error_m, " m and ", closest.orientation_error_rad,
+          " rad from the target at (", target.translation().x(), ", ", target.translation().y(),
+          ", ", target.translation().z(), ")");
+  return answer;
+}
+
+}  // namespace unfurl::robot
