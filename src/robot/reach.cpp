@@ -32,6 +32,17 @@ ArmJoints wrap_towards_limits(const RobotModel& model, Side side, const ArmJoint
   return out;
 }
 
+// URDF names the child link of x_joint x_link.
+std::string link_name(const Joint& joint) {
+  const std::string suffix = "_joint";
+  const std::string& name = joint.name;
+  if (name.size() > suffix.size() &&
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    return name.substr(0, name.size() - suffix.size()) + "_link";
+  }
+  return name + " link";
+}
+
 }  // namespace
 
 const char* to_string(ReachFailure failure) {
@@ -110,10 +121,26 @@ ReachAnswer check_reach(const RobotModel& model, Side side, const Eigen::Isometr
   IkAttempt closest;  // the attempt nearest the target, for the no-solution message
   closest.position_error_m = std::numeric_limits<double>::infinity();
 
+  // Colliding solutions compete on depth. Free ones on clearance up to good_clearance_m (a table
+  // grasp never has more than a few millimetres), then on their distance to the joint limits,
+  // which is what lets an executed grasp absorb a little error.
+  const auto better_free = [&](const Candidate& a, const Candidate& b) {
+    const double capped_a = std::min(a.worst_m(), options.good_clearance_m);
+    const double capped_b = std::min(b.worst_m(), options.good_clearance_m);
+    if (std::abs(capped_a - capped_b) > 1e-3) return capped_a > capped_b;
+    return model.joint_limit_margin_rad(side, a.q) > model.joint_limit_margin_rad(side, b.q);
+  };
   const auto consider = [&](const ArmJoints& q) {
     Candidate candidate{q, arm_clearance(model, side, q, other_arm_q)};
-    std::optional<Candidate>& slot = candidate.worst_m() > 0 ? best_free : best_colliding;
-    if (!slot || candidate.worst_m() > slot->worst_m()) slot = candidate;
+    if (candidate.worst_m() > 0) {
+      if (!best_free || better_free(candidate, *best_free)) best_free = candidate;
+    } else if (!best_colliding || candidate.worst_m() > best_colliding->worst_m()) {
+      best_colliding = candidate;
+    }
+  };
+  const auto good_enough = [&](const Candidate& c) {
+    return c.worst_m() >= std::min(options.good_clearance_m, c.clearance.table_m) &&
+           model.joint_limit_margin_rad(side, c.q) >= options.good_limit_margin_rad;
   };
   for (const ArmJoints& seed : seeds) {
     const IkAttempt attempt = solve_ik_from(model, side, target, seed, options.ik);
@@ -122,7 +149,7 @@ ReachAnswer check_reach(const RobotModel& model, Side side, const Eigen::Isometr
       continue;
     }
     consider(attempt.q);
-    if (best_free && best_free->worst_m() >= options.good_clearance_m) break;
+    if (best_free && good_enough(*best_free)) break;
   }
 
   // No admissible solution: is the pose reachable with the limits ignored?
@@ -169,17 +196,16 @@ ReachAnswer check_reach(const RobotModel& model, Side side, const Eigen::Isometr
     const ArmClearance& c = best_colliding->clearance;
     if (c.table_m <= c.other_arm_m) {
       answer.failure = ReachFailure::collides_with_table;
-      answer.colliding_link = arm.joints[c.table_link].name;
-      answer.reason =
-          cat(to_string(side), " arm: every IK solution found collides; the best ",
-              "puts the link of ", answer.colliding_link, " ", -c.table_m, " m into the table");
+      answer.colliding_link = link_name(arm.joints[c.table_link]);
+      answer.reason = cat(to_string(side), " arm: every IK solution found collides; the best ",
+                          "puts ", answer.colliding_link, " ", -c.table_m, " m into the table");
     } else {
       answer.failure = ReachFailure::collides_with_other_arm;
-      answer.colliding_link = arm.joints[c.own_link].name;
-      answer.other_link = model.arm(other_side(side)).joints[c.other_link].name;
+      answer.colliding_link = link_name(arm.joints[c.own_link]);
+      answer.other_link = link_name(model.arm(other_side(side)).joints[c.other_link]);
       answer.reason = cat(to_string(side), " arm: every IK solution found collides; the best ",
-                          "puts the link of ", answer.colliding_link, " ", -c.other_arm_m,
-                          " m into the link of ", answer.other_link, " of the other arm");
+                          "puts ", answer.colliding_link, " ", -c.other_arm_m, " m into ",
+                          answer.other_link, " of the other arm");
     }
     return answer;
   }
@@ -199,7 +225,6 @@ ReachAnswer check_reach(const RobotModel& model, Side side, const Eigen::Isometr
         worst = i;
       }
     }
-    answer.colliding_link.clear();
     answer.reason =
         cat(to_string(side),
             " arm reaches the pose only past its joint limits: ", arm.joints[worst].name,

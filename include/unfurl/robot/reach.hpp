@@ -29,8 +29,10 @@ struct ReachAnswer {
   // clearance of the arm's capsules to the table and the other arm (negative: penetration).
   double joint_limit_margin_rad = 0;
   double clearance_m = 0;
-  std::string colliding_link;  // joint name of the link that collides (collision failures)
-  std::string other_link;      // the other arm's link it collides with (collides_with_other_arm)
+  // The link that collides (collision failures) and the other arm's link it collides with
+  // (collides_with_other_arm), by URDF link name, e.g. l_wrist_roll_link.
+  std::string colliding_link;
+  std::string other_link;
 };
 
 // A table grasp: the tool points straight down (tool z = -world z) at `point`, the closing
@@ -43,8 +45,11 @@ Eigen::Isometry3d grasp_pose_sideways(const Eigen::Vector3d& point, Side side);
 
 struct ReachOptions {
   IkOptions ik;
-  // A collision-free solution with at least this clearance ends the search early.
+  // A collision-free solution with this clearance (or the table's, if that is less: a table grasp
+  // comes within millimetres of it) and this distance to every joint limit ends the search;
+  // otherwise every seed is tried and the best solution kept.
   double good_clearance_m = 0.02;
+  double good_limit_margin_rad = 0.1;
 };
 
 // `other_arm_q` may be null: then the other arm is not checked.
