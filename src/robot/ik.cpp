@@ -1,7 +1,9 @@
 #include "unfurl/robot/ik.hpp"
 
 #include <Eigen/Cholesky>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -62,12 +64,20 @@ IkAttempt solve_ik_from(const RobotModel& model, Side side, const Eigen::Isometr
   Vector6d error = pose_error(model.tool_pose(side, attempt.q), target);
   double cost = weighted_cost(error, w);
   double damping = 1e-2;
+  // A descent that has stopped making progress (a local minimum, or a target out of reach) is
+  // abandoned: less than 0.1% lower cost over the last 10 iterations.
+  constexpr int kStallWindow = 10;
+  std::array<double, kStallWindow> recent_costs;
+  recent_costs.fill(std::numeric_limits<double>::infinity());
   for (; attempt.iterations < options.max_iterations; ++attempt.iterations) {
     if (error.head<3>().norm() <= options.position_tolerance_m &&
         error.tail<3>().norm() <= options.orientation_tolerance_rad) {
       attempt.converged = true;
       break;
     }
+    double& cost_window_ago = recent_costs[attempt.iterations % kStallWindow];
+    if (cost > 0.999 * cost_window_ago) break;
+    cost_window_ago = cost;
     Jacobian jacobian = model.tool_jacobian(side, attempt.q);
     jacobian.bottomRows<3>() *= w;
     Vector6d weighted_error = error;
@@ -147,6 +157,14 @@ std::vector<ArmJoints> ik_seeds(const RobotModel& model, Side side, const ArmJoi
 
 Result<ArmJoints> solve_ik(const RobotModel& model, Side side, const Eigen::Isometry3d& target,
                            const ArmJoints* guess, const IkOptions& options) {
+  const double distance_m = (target.translation() - model.shoulder_position(side)).norm();
+  if (distance_m > model.reach_bound_m(side) + options.position_tolerance_m) {
+    return Error{cat("no IK solution for the ", to_string(side), " arm: the target at (",
+                     target.translation().x(), ", ", target.translation().y(), ", ",
+                     target.translation().z(), ") is ", distance_m,
+                     " m from the shoulder, beyond the arm's reach of ", model.reach_bound_m(side),
+                     " m")};
+  }
   IkAttempt best;
   bool have_best = false;
   const auto seeds = ik_seeds(model, side, guess, options);

@@ -116,6 +116,19 @@ ArmClearance arm_clearance(const RobotModel& model, Side side, const ArmJoints& 
 ReachAnswer check_reach(const RobotModel& model, Side side, const Eigen::Isometry3d& target,
                         const ArmJoints* other_arm_q, const ReachOptions& options) {
   const ArmModel& arm = model.arm(side);
+  ReachAnswer answer;
+  const double distance_m = (target.translation() - model.shoulder_position(side)).norm();
+  if (distance_m > model.reach_bound_m(side) + options.ik.position_tolerance_m) {
+    answer.failure = ReachFailure::no_ik_solution;
+    answer.q = model.mid_range(side);
+    answer.joint_limit_margin_rad = model.joint_limit_margin_rad(side, answer.q);
+    answer.reason =
+        cat("no IK solution for the ", to_string(side), " arm: the target at (",
+            target.translation().x(), ", ", target.translation().y(), ", ",
+            target.translation().z(), ") is ", distance_m,
+            " m from the shoulder, beyond the arm's reach of ", model.reach_bound_m(side), " m");
+    return answer;
+  }
   const auto seeds = ik_seeds(model, side, nullptr, options.ik);
   std::optional<Candidate> best_free, best_colliding;
   IkAttempt closest;  // the attempt nearest the target, for the no-solution message
@@ -176,7 +189,6 @@ ReachAnswer check_reach(const RobotModel& model, Side side, const Eigen::Isometr
     }
   }
 
-  ReachAnswer answer;
   const auto fill_margins = [&](const Candidate& candidate) {
     answer.q = candidate.q;
     answer.joint_limit_margin_rad = model.joint_limit_margin_rad(side, candidate.q);

@@ -454,6 +454,17 @@ std::vector<RobotModel::WorldCapsule> RobotModel::arm_capsules(Side side,
   return out;
 }
 
+Eigen::Vector3d RobotModel::shoulder_position(Side side) const {
+  return (torso_in_world() * arm(side).mount * arm(side).joints[0].origin).translation();
+}
+
+double RobotModel::reach_bound_m(Side side) const {
+  const ArmModel& model = arm(side);
+  double bound = model.tool.translation().norm();
+  for (int i = 1; i < kArmDof; ++i) bound += model.joints[i].origin.translation().norm();
+  return bound;
+}
+
 Eigen::Isometry3d RobotModel::head_camera_pose(double pan_rad, double tilt_rad,
                                                StereoEye eye) const {
   return torso_in_world() * head.mount * head.pan.transform(pan_rad) *

@@ -97,8 +97,24 @@ TEST(Ik, PoseTwoMetresAwayIsReportedUnreachable) {
   ASSERT_FALSE(q);
   EXPECT_NE(q.error().message.find("no IK solution for the left arm"), std::string::npos)
       << q.error().message;
-  // The closest approach is the straight arm's tip, 2 m short.
-  EXPECT_NE(q.error().message.find("ends 2"), std::string::npos) << q.error().message;
+  // Refused before any descent: 3.001 m from the shoulder, the arm's links sum to 1.001 m.
+  EXPECT_NE(q.error().message.find("is 3.001 m from the shoulder, beyond the arm's reach of "
+                                   "1.001 m"),
+            std::string::npos)
+      << q.error().message;
+}
+
+TEST(Ik, PoseWithinTheReachBoundButNotReachableFailsAfterTheDescents) {
+  // 0.95 m straight ahead of the shoulder is within the links' 1.001 m, but pointing back at the
+  // robot puts the wrist 0.18 m farther out, beyond the 0.821 m it can reach.
+  const RobotModel& model = pr2();
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+  target.linear() << 0, 0, -1, 0, 1, 0, 1, 0, 0;  // tool z = -x
+  target.translation() = model.shoulder_position(Side::right) + Eigen::Vector3d(0.95, 0, 0);
+  auto q = solve_ik(model, Side::right, target);
+  ASSERT_FALSE(q);
+  EXPECT_NE(q.error().message.find("the best of 16 starts ends"), std::string::npos)
+      << q.error().message;
 }
 
 }  // namespace

@@ -78,6 +78,17 @@ TEST(Reach, PoseTwoMetresAwayHasNoIkSolution) {
   EXPECT_NE(answer.reason.find("no IK solution"), std::string::npos) << answer.reason;
 }
 
+TEST(Reach, WristBeyondReachHasNoIkSolutionEvenPastTheLimits) {
+  const RobotModel& model = pr2();
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+  target.linear() << 0, 0, -1, 0, 1, 0, 1, 0, 0;  // pointing back at the robot
+  target.translation() = model.shoulder_position(Side::left) + Eigen::Vector3d(0.95, 0, 0);
+  const ReachAnswer answer = check_reach(model, Side::left, target, nullptr);
+  EXPECT_FALSE(answer.reachable);
+  EXPECT_EQ(answer.failure, ReachFailure::no_ik_solution) << answer.reason;
+  EXPECT_NE(answer.reason.find("the best of 16 starts"), std::string::npos) << answer.reason;
+}
+
 TEST(Reach, BehindTheOtherShoulderIsOutOfJointLimits) {
   // Within the arm's length of the left shoulder, but behind the robot's right side: the shoulder
   // pan would have to turn past its limit.

@@ -107,6 +107,12 @@ struct RobotModel {
   };
   std::vector<WorldCapsule> arm_capsules(Side side, const ArmJoints& q) const;
 
+  // The shoulder: the first joint's origin in the world (it does not move with the arm's joints).
+  Eigen::Vector3d shoulder_position(Side side) const;
+  // No configuration puts the tool origin farther than this from shoulder_position (the sum of the
+  // link offsets after the first joint and the tool's): a cheap test for hopeless targets.
+  double reach_bound_m(Side side) const;
+
   // The optical frame of one head camera (OpenCV: z out of the lens, x right, y down) in the
   // world for the given head angles. Angles are not clamped; see head_angles_within_limits.
   Eigen::Isometry3d head_camera_pose(double pan_rad, double tilt_rad, StereoEye eye) const;
