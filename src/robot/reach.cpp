@@ -1,5 +1,6 @@
 #include "unfurl/robot/reach.hpp"
 
+#include <cassert>
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -115,6 +116,9 @@ ArmClearance arm_clearance(const RobotModel& model, Side side, const ArmJoints& 
 
 ReachAnswer check_reach(const RobotModel& model, Side side, const Eigen::Isometry3d& target,
                         const ArmJoints* other_arm_q, const ReachOptions& options) {
+  // Joint values come from our own code (the planner, the drive states already checked by hw):
+  // a non-finite one is a programmer error.
+  assert(!other_arm_q || other_arm_q->allFinite());
   const ArmModel& arm = model.arm(side);
   ReachAnswer answer;
   const double distance_m = (target.translation() - model.shoulder_position(side)).norm();

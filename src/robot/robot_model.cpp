@@ -529,7 +529,8 @@ Result<RobotModel> parse_robot_model(const std::string& yaml_text, const std::st
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    return Error{cat(source, ":", e.mark.line + 1, ": not valid YAML: ", e.msg)};
+    return Error{cat(source, e.mark.line >= 0 ? cat(":", e.mark.line + 1) : "",
+                     ": not valid YAML: ", e.msg)};
   }
   if (!root || !root.IsMap()) {
     return Error{cat(source, ": expected a mapping with format, base, torso, table, arms, head")};
@@ -538,7 +539,7 @@ Result<RobotModel> parse_robot_model(const std::string& yaml_text, const std::st
     return Reader(source).model(root);
   } catch (const YAML::Exception& e) {
     // yaml-cpp throws on some malformed shapes (e.g. a mapping key that is itself a list).
-    return Error{cat(source, ":", e.mark.line + 1, ": ", e.msg)};
+    return Error{cat(source, e.mark.line >= 0 ? cat(":", e.mark.line + 1) : "", ": ", e.msg)};
   }
 }
 
