@@ -476,6 +476,53 @@ bool RobotModel::head_angles_within_limits(double pan_rad, double tilt_rad) cons
          tilt_rad >= head.tilt.lower_rad && tilt_rad <= head.tilt.upper_rad;
 }
 
+Result<RobotModel::HeadAngles> RobotModel::head_angles_to_look_at(const Eigen::Vector3d& point,
+                                                                  StereoEye eye) const {
+  // Gauss-Newton on the point's normalised image coordinates (x/z, y/z), which the optical axis
+  // zeroes; pan moves mostly x, tilt mostly y. Central differences: two angles, cheap.
+  const auto in_camera = [&](const HeadAngles& angles) -> Eigen::Vector3d {
+    return head_camera_pose(angles.pan_rad, angles.tilt_rad, eye).inverse() * point;
+  };
+  const Eigen::Vector3d from_pan =
+      (torso_in_world() * head.mount * head.pan.origin).inverse() * point;
+  HeadAngles angles{std::atan2(from_pan.y(), from_pan.x()),
+                    std::atan2(-from_pan.z(), std::hypot(from_pan.x(), from_pan.y()))};
+  for (int iteration = 0; iteration < 30; ++iteration) {
+    const Eigen::Vector3d local = in_camera(angles);
+    if (local.z() <= 0) break;  // behind the camera: the start was hopeless
+    const Eigen::Vector2d r(local.x() / local.z(), local.y() / local.z());
+    if (r.norm() < 1e-9) break;
+    Eigen::Matrix2d jacobian;
+    constexpr double h = 1e-6;
+    for (int k = 0; k < 2; ++k) {
+      HeadAngles plus = angles, minus = angles;
+      (k == 0 ? plus.pan_rad : plus.tilt_rad) += h;
+      (k == 0 ? minus.pan_rad : minus.tilt_rad) -= h;
+      const Eigen::Vector3d a = in_camera(plus), b = in_camera(minus);
+      jacobian.col(k) = (Eigen::Vector2d(a.x() / a.z(), a.y() / a.z()) -
+                         Eigen::Vector2d(b.x() / b.z(), b.y() / b.z())) /
+                        (2 * h);
+    }
+    const Eigen::Vector2d step = jacobian.colPivHouseholderQr().solve(-r);
+    if (!step.allFinite()) break;
+    angles.pan_rad += step[0];
+    angles.tilt_rad += step[1];
+  }
+  const Eigen::Vector3d local = in_camera(angles);
+  const double off_axis_rad = std::atan2(local.head<2>().norm(), local.z());
+  if (!(off_axis_rad < 1e-6)) {
+    return Error{cat("the head cannot look at (", point.x(), ", ", point.y(), ", ", point.z(),
+                     "): the closest view leaves it ", off_axis_rad, " rad off the optical axis")};
+  }
+  if (!head_angles_within_limits(angles.pan_rad, angles.tilt_rad)) {
+    return Error{cat("the head cannot look at (", point.x(), ", ", point.y(), ", ", point.z(),
+                     "): it needs pan ", angles.pan_rad, " rad, tilt ", angles.tilt_rad,
+                     " rad (limits pan [", head.pan.lower_rad, ", ", head.pan.upper_rad,
+                     "], tilt [", head.tilt.lower_rad, ", ", head.tilt.upper_rad, "])")};
+  }
+  return angles;
+}
+
 bool RobotModel::within_limits(Side side, const ArmJoints& q, double tolerance_rad) const {
   const ArmModel& model = arm(side);
   for (int i = 0; i < kArmDof; ++i) {

@@ -112,6 +112,30 @@ TEST(Pr2Model, HeadCamerasLookForwardAndFollowPanAndTilt) {
   EXPECT_FALSE(model.head_angles_within_limits(0, 1.5));
 }
 
+TEST(Pr2Model, HeadLooksAtTheTableAndTheHangingCloth) {
+  const RobotModel& model = pr2();
+  for (const Eigen::Vector3d& point : {Eigen::Vector3d(0.6, 0.0, 0.72),  // the table
+                                       Eigen::Vector3d(0.5, -0.2, 1.1),  // a held garment
+                                       Eigen::Vector3d(0.4, 0.5, 0.9)}) {
+    for (StereoEye eye : {StereoEye::left, StereoEye::right}) {
+      auto angles = model.head_angles_to_look_at(point, eye);
+      ASSERT_TRUE(angles) << angles.error().message;
+      const Eigen::Vector3d local =
+          model.head_camera_pose(angles->pan_rad, angles->tilt_rad, eye).inverse() * point;
+      EXPECT_GT(local.z(), 0);
+      EXPECT_LT(local.head<2>().norm() / local.z(), 1e-6);  // on the optical axis
+    }
+  }
+  auto table = model.head_angles_to_look_at({0.6, 0.0, 0.72}, StereoEye::left);
+  ASSERT_TRUE(table);
+  EXPECT_GT(table->tilt_rad, 0.5);  // well down
+  // Just in front of the base, low down: more than the tilt's 1.396 rad.
+  auto below = model.head_angles_to_look_at({0.05, 0.0, 0.2}, StereoEye::left);
+  ASSERT_FALSE(below);
+  EXPECT_NE(below.error().message.find("tilt [-0.471238, 1.39626]"), std::string::npos)
+      << below.error().message;
+}
+
 TEST(Pr2Model, CapsulesFollowTheLinks) {
   const RobotModel& model = pr2();
   const auto capsules = model.arm_capsules(Side::left, ArmJoints::Zero());

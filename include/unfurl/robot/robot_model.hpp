@@ -117,6 +117,13 @@ struct RobotModel {
   // world for the given head angles. Angles are not clamped; see head_angles_within_limits.
   Eigen::Isometry3d head_camera_pose(double pan_rad, double tilt_rad, StereoEye eye) const;
   bool head_angles_within_limits(double pan_rad, double tilt_rad) const;
+  // Pan and tilt that put `point` (world) on the optical axis of `eye`, within the head's limits;
+  // an Error when it cannot be centred (outside the pan or tilt range, or on the pan axis).
+  struct HeadAngles {
+    double pan_rad = 0;
+    double tilt_rad = 0;
+  };
+  Result<HeadAngles> head_angles_to_look_at(const Eigen::Vector3d& point, StereoEye eye) const;
 
   // True when every revolute joint is within [lower - tolerance, upper + tolerance].
   bool within_limits(Side side, const ArmJoints& q, double tolerance_rad = 1e-9) const;
