@@ -33,20 +33,31 @@ inline std::vector<Eigen::Vector2d> resample(const std::function<Eigen::Vector2d
   return out;
 }
 
-// A towel-like silhouette in pixels (image y down is ignored: y up): from the left gripper at
-// (−150, 0) down a rounded-rectangle outline to (0, −400) and up to the right gripper at
-// (150, 0); `warp_px` bends it by warp·sin(3πu) vertically and 0.5·warp·sin(2πu) sideways,
-// keeping the grippers fixed.
-inline Eigen::Vector2d towel(double u, double warp_px = 0) {
+// An open silhouette hanging between two grippers at (∓half_width, 0), in pixels (y up): a
+// superellipse half-outline down to (0, −depth) — `roundness` 1 is an ellipse, towards 0 a
+// rectangle with sharp corners — bent by warp·sin(3πu) vertically and 0.5·warp·sin(2πu)
+// sideways, which keeps the grippers fixed.
+struct Outline {
+  double half_width_px = 150;
+  double depth_px = 400;
+  double roundness = 0.4;
+};
+
+inline Eigen::Vector2d outline_point(const Outline& o, double u, double warp_px = 0) {
   const double t = M_PI * (1 + u);
   const double c = std::cos(t), s = std::sin(t);
-  const double x = 150 * std::copysign(std::pow(std::abs(c), 0.4), c);
-  const double y = 400 * std::copysign(std::pow(std::abs(s), 0.4), s);
+  const double x = o.half_width_px * std::copysign(std::pow(std::abs(c), o.roundness), c);
+  const double y = o.depth_px * std::copysign(std::pow(std::abs(s), o.roundness), s);
   return {x + 0.5 * warp_px * std::sin(2 * M_PI * u), y + warp_px * std::sin(3 * M_PI * u)};
 }
 
+inline std::vector<Eigen::Vector2d> outline_contour(const Outline& o, int m, double warp_px = 0) {
+  return resample([&](double u) { return outline_point(o, u, warp_px); }, m);
+}
+
+// The default outline: a towel 300 px wide hanging 400 px.
 inline std::vector<Eigen::Vector2d> towel_contour(int m, double warp_px = 0) {
-  return resample([warp_px](double u) { return towel(u, warp_px); }, m);
+  return outline_contour(Outline{}, m, warp_px);
 }
 
 // Seeded Gaussian pixel jitter on every point but the two grippers.
