@@ -1,7 +1,8 @@
 // DTW throughput of issue #4 §5 (target ≥ 1 G cells/s per core without early abandoning): the
-// anti-diagonal float kernels against the plain row-by-row double DTW (dtw_reference.hpp) in the
-// same run, one thread, on garment-like contours of M points; and best_match over 32
-// candidates with and without early abandoning (effective rate = 32·M² cells / time).
+// row-strip float kernels (and the scalar float one) against the plain row-by-row double DTW
+// (dtw_reference.hpp) in the same run, one thread, on garment-like contours of M points; and
+// best_match over 32 candidates with and without early abandoning (effective rate = 32·M² cells /
+// time).
 //
 //   build/bench/dtw_bench [--benchmark_repetitions=5 --benchmark_report_aggregates_only]
 //

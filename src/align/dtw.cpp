@@ -14,11 +14,11 @@ struct DtwWorkspaceAccess {
     thread_local DtwWorkspace own;
     return workspace ? *workspace : own;
   }
-  static std::vector<float>& rows(DtwWorkspace& w) { return w.rows_; }
   static std::vector<float>& b_reversed(DtwWorkspace& w) { return w.b_reversed_; }
-  static std::vector<int>& lo(DtwWorkspace& w) { return w.diagonal_lo_; }
-  static std::vector<int>& hi(DtwWorkspace& w) { return w.diagonal_hi_; }
   static std::vector<float>& matrix(DtwWorkspace& w) { return w.matrix_; }
+  static std::vector<float>& boundary(DtwWorkspace& w) { return w.boundary_; }
+  static std::vector<int>& row_lo(DtwWorkspace& w) { return w.row_lo_; }
+  static std::vector<int>& row_hi(DtwWorkspace& w) { return w.row_hi_; }
 };
 
 namespace {
@@ -56,26 +56,6 @@ int64_t ceil_div(int64_t num, int64_t den) {
   return -floor_div(-num, den);
 }
 
-// Range of i on every anti-diagonal k: the matrix, intersected with the band. Both ends are
-// non-decreasing in k and rise by at most 1 (the band's centre i = k(m−1)/(m+n−2) moves by
-// ≤ 1), as the kernels require.
-void diagonal_ranges(int m, int n, int band, std::vector<int>& lo, std::vector<int>& hi) {
-  const int diagonals = m + n - 1;
-  grow(lo, diagonals);
-  grow(hi, diagonals);
-  const int64_t limit = band_limit(m, n, band);
-  const int64_t s = m + n - 2;
-  for (int k = 0; k < diagonals; ++k) {
-    int64_t first = std::max(0, k - n + 1), end = std::min(m - 1, k);
-    if (limit >= 0) {
-      first = std::max(first, ceil_div(int64_t(k) * (m - 1) - limit, s));
-      end = std::min(end, floor_div(int64_t(k) * (m - 1) + limit, s));
-    }
-    lo[k] = static_cast<int>(first);
-    hi[k] = static_cast<int>(end);
-  }
-}
-
 DtwKernel resolve(DtwKernel kernel) {
   if (kernel == DtwKernel::best) {
     return detail::cpu_has_avx512() ? DtwKernel::avx512 : DtwKernel::avx2;
@@ -85,6 +65,24 @@ DtwKernel resolve(DtwKernel kernel) {
                                 " is not supported by this CPU");
   }
   return kernel;
+}
+
+// Column range of every row i within the band (row_lo > row_hi for the kVectorSlack padding
+// rows past the end).
+void row_ranges(int m, int n, int band, std::vector<int>& lo, std::vector<int>& hi) {
+  grow(lo, m + kVectorSlack);
+  grow(hi, m + kVectorSlack);
+  const int64_t limit = band_limit(m, n, band);
+  for (int i = 0; i < m; ++i) {
+    int64_t first = 0, end = n - 1;
+    if (limit >= 0 && m > 1) {
+      first = std::max(first, ceil_div(int64_t(i) * (n - 1) - limit, m - 1));
+      end = std::min(end, floor_div(int64_t(i) * (n - 1) + limit, m - 1));
+    }
+    lo[i] = static_cast<int>(first);
+    hi[i] = static_cast<int>(end);
+  }
+  for (int i = m; i < m + kVectorSlack; ++i) lo[i] = n, hi[i] = -1;
 }
 
 }  // namespace
@@ -119,29 +117,29 @@ double dtw_cost(const ContourFeatures& a, const ContourFeatures& b, const DtwOpt
   const DtwKernel kernel = resolve(options.kernel);
   DtwWorkspace& w = DtwWorkspaceAccess::get(workspace);
   const int m = a.point_count, n = b.point_count;
-
-  auto& reversed = DtwWorkspaceAccess::b_reversed(w);
-  const size_t stride = static_cast<size_t>(n) + kVectorSlack;
-  grow(reversed, kFeatures * stride);
   detail::DtwKernelArgs args;
-  for (int f = 0; f < kFeatures; ++f) {
-    float* out = reversed.data() + f * stride;
-    std::reverse_copy(b.feature(f), b.feature(f) + n, out);
-    std::fill(out + n, out + stride, 0.0f);
-    args.b_reversed[f] = out;
-    args.a[f] = a.feature(f);
-  }
-  auto& rows = DtwWorkspaceAccess::rows(w);
-  const size_t row_size = static_cast<size_t>(m) + 2 + kVectorSlack;
-  grow(rows, 3 * row_size);
-  for (int r = 0; r < 3; ++r) args.rows[r] = rows.data() + r * row_size;
-  auto& lo = DtwWorkspaceAccess::lo(w);
-  auto& hi = DtwWorkspaceAccess::hi(w);
-  diagonal_ranges(m, n, options.band, lo, hi);
   args.m = m;
   args.n = n;
-  args.lo = lo.data();
-  args.hi = hi.data();
+
+  auto& reversed = DtwWorkspaceAccess::b_reversed(w);
+  const size_t stride = static_cast<size_t>(n) + 2 * kVectorSlack;
+  grow(reversed, kFeatures * stride);
+  for (int f = 0; f < kFeatures; ++f) {
+    float* out = reversed.data() + f * stride;
+    std::fill(out, out + kVectorSlack, 0.0f);
+    std::reverse_copy(b.feature(f), b.feature(f) + n, out + kVectorSlack);
+    std::fill(out + kVectorSlack + n, out + stride, 0.0f);
+    args.b_reversed[f] = out + kVectorSlack;
+    args.a[f] = a.feature(f);
+  }
+  auto& boundary = DtwWorkspaceAccess::boundary(w);
+  grow(boundary, 2 * static_cast<size_t>(n + 1) + 3 * kVectorSlack);
+  args.boundary = boundary.data() + 2 * kVectorSlack;
+  auto& lo = DtwWorkspaceAccess::row_lo(w);
+  auto& hi = DtwWorkspaceAccess::row_hi(w);
+  row_ranges(m, n, options.band, lo, hi);
+  args.row_lo = lo.data();
+  args.row_hi = hi.data();
   // Abandon only on float costs strictly above the double bound: rounding the bound to the
   // nearest float keeps "float cost > bound" equivalent (float rounding is monotone).
   args.abandon_above = static_cast<float>(options.abandon_above);
@@ -158,8 +156,8 @@ double dtw_cost(const ContourFeatures& a, const ContourFeatures& b, const DtwOpt
       cost = detail::dtw_kernel_scalar(args);
       break;
   }
-  // A cost above the bound that was not caught on the way (the last two diagonals) is reported
-  // the same way, so that +inf means exactly "above the bound".
+  // A cost above the bound that no row revealed on the way (the last row's minimum can lie
+  // below the final cell) is reported the same way: +inf means exactly "above the bound".
   return cost > args.abandon_above ? INFINITY : cost;
 }
 

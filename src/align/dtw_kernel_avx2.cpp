@@ -1,4 +1,4 @@
-// The anti-diagonal recurrence of dtw_kernel.hpp, 8 cells per AVX2 register (the build's
+// The row-strip recurrence of dtw_kernel.hpp with 8 rows per AVX2 register (the build's
 // baseline ISA, -march=x86-64-v3).
 #include <immintrin.h>
 
@@ -9,74 +9,71 @@
 namespace unfurl::align::detail {
 namespace {
 
-// Cells i .. i+7 of one anti-diagonal; returns their D values (the caller masks lanes past hi).
-inline __m256 cells8(const DtwKernelArgs& args, int i, int b_offset, const float* previous,
-                     const float* before) {
-  __m256 d = _mm256_sub_ps(_mm256_loadu_ps(args.a[0] + i),
-                           _mm256_loadu_ps(args.b_reversed[0] + b_offset + i));
-  __m256 s = _mm256_mul_ps(d, d);
-  for (int f = 1; f < kFeatures; ++f) {
-    d = _mm256_sub_ps(_mm256_loadu_ps(args.a[f] + i),
-                      _mm256_loadu_ps(args.b_reversed[f] + b_offset + i));
-    s = _mm256_fmadd_ps(d, d, s);
-  }
-  const __m256 up = _mm256_loadu_ps(previous + i);
-  const __m256 left = _mm256_loadu_ps(previous + i + 1);
-  const __m256 diagonal = _mm256_loadu_ps(before + i);
-  return _mm256_add_ps(_mm256_sqrt_ps(s), _mm256_min_ps(_mm256_min_ps(up, left), diagonal));
-}
-
-inline float horizontal_min(__m256 v) {
-  __m128 x = _mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
-  x = _mm_min_ps(x, _mm_movehl_ps(x, x));
-  x = _mm_min_ss(x, _mm_shuffle_ps(x, x, 1));
-  return _mm_cvtss_f32(x);
-}
-
 template <bool kAbandon>
-float run(const DtwKernelArgs& args) {
-  const int m = args.m, n = args.n, last = m + n - 2;
-  for (float* row : args.rows) std::fill(row, row + m + 2 + kVectorSlack, INFINITY);
-  args.rows[0][1] = cell_cost(args.a, 0, args.b_reversed, n - 1);
-  float previous_min = args.rows[0][1];
+float strips(const DtwKernelArgs& args) {
+  constexpr int L = 8;
+  const int m = args.m, n = args.n;
+  float* boundary = args.boundary;
+  std::fill(boundary - 2 * kVectorSlack, boundary + n + kVectorSlack, INFINITY);
   const __m256 infinity = _mm256_set1_ps(INFINITY);
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  for (int k = 1; k <= last; ++k) {
-    float* current = args.rows[k % 3];
-    const float* previous = args.rows[(k + 2) % 3];
-    const float* before = args.rows[(k + 1) % 3];
-    const int lo = args.lo[k], hi = args.hi[k], b_offset = n - 1 - k;
-    __m256 minimum = infinity;
-    int i = lo;
-    for (; i + 8 <= hi + 1; i += 8) {
-      const __m256 d = cells8(args, i, b_offset, previous, before);
-      _mm256_storeu_ps(current + i + 1, d);
-      if constexpr (kAbandon) minimum = _mm256_min_ps(minimum, d);
-    }
-    if (i <= hi) {
-      const __m256 d = cells8(args, i, b_offset, previous, before);
-      _mm256_storeu_ps(current + i + 1, d);
-      if constexpr (kAbandon) {
-        const __m256 valid =
-            _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(hi + 1 - i), lane));
-        minimum = _mm256_min_ps(minimum, _mm256_blendv_ps(infinity, d, valid));
+  const __m256i shift_up = _mm256_setr_epi32(0, 0, 1, 2, 3, 4, 5, 6);
+  const __m256i last_lane_only = _mm256_setr_epi32(0, 0, 0, 0, 0, 0, 0, -1);
+  const __m256i one = _mm256_set1_epi32(1);
+  const __m256 bound = _mm256_set1_ps(args.abandon_above);
+  __m256 last = infinity;
+  for (int i0 = 0; i0 < m; i0 += L) {
+    __m256 a[kFeatures];
+    for (int f = 0; f < kFeatures; ++f) a[f] = _mm256_loadu_ps(args.a[f] + i0);
+    const __m256i lo = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(args.row_lo + i0));
+    const __m256i hi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(args.row_hi + i0));
+    const int last_lane = std::min(L, m - i0) - 1;
+    const int t_begin = args.row_lo[i0];
+    const int t_end = args.row_hi[i0 + last_lane] + last_lane;
+    // Lane 0 of the diagonal neighbour at t_begin is D(i0 − 1, t_begin − 1); for the first
+    // strip the virtual D(−1, −1) = 0 that starts the path.
+    const float corner = i0 == 0 ? 0.0f : t_begin > 0 ? boundary[t_begin - 1] : INFINITY;
+    __m256 up_previous = _mm256_blend_ps(infinity, _mm256_set1_ps(corner), 0x01);
+    __m256 previous = infinity;
+    __m256 row_min = infinity;
+    __m256i column = _mm256_sub_epi32(_mm256_set1_epi32(t_begin), lane);
+    for (int t = t_begin; t <= t_end; ++t) {
+      const int offset = n - 1 - t;
+      __m256 d = _mm256_sub_ps(a[0], _mm256_loadu_ps(args.b_reversed[0] + offset));
+      __m256 s = _mm256_mul_ps(d, d);
+      for (int f = 1; f < kFeatures; ++f) {
+        d = _mm256_sub_ps(a[f], _mm256_loadu_ps(args.b_reversed[f] + offset));
+        s = _mm256_fmadd_ps(d, d, s);
       }
+      const __m256i outside =
+          _mm256_or_si256(_mm256_cmpgt_epi32(lo, column), _mm256_cmpgt_epi32(column, hi));
+      const __m256 c = _mm256_blendv_ps(_mm256_sqrt_ps(s), infinity, _mm256_castsi256_ps(outside));
+      const __m256 up = _mm256_blend_ps(_mm256_permutevar8x32_ps(previous, shift_up),
+                                        _mm256_broadcast_ss(boundary + t), 0x01);
+      const __m256 value =
+          _mm256_add_ps(c, _mm256_min_ps(_mm256_min_ps(up, previous), up_previous));
+      // Lane L − 1 is D(i0 + L − 1, t − L + 1), the next strip's row above.
+      _mm256_maskstore_ps(boundary + t - 2 * L + 2, last_lane_only, value);
+      if constexpr (kAbandon) row_min = _mm256_min_ps(row_min, value);
+      up_previous = up;
+      previous = value;
+      column = _mm256_add_epi32(column, one);
     }
-    current[lo] = INFINITY;
-    current[hi + 2] = INFINITY;
+    last = previous;
     if constexpr (kAbandon) {
-      const float diagonal_min = horizontal_min(minimum);
-      if (diagonal_min > args.abandon_above && previous_min > args.abandon_above) return INFINITY;
-      previous_min = diagonal_min;
+      const int rows = (1 << (last_lane + 1)) - 1;
+      if (_mm256_movemask_ps(_mm256_cmp_ps(row_min, bound, _CMP_GT_OQ)) & rows) return INFINITY;
     }
   }
-  return args.rows[last % 3][m];
+  alignas(32) float lanes[L];
+  _mm256_store_ps(lanes, last);
+  return lanes[(m - 1) % L];
 }
 
 }  // namespace
 
 float dtw_kernel_avx2(const DtwKernelArgs& args) {
-  return args.abandon_above < INFINITY ? run<true>(args) : run<false>(args);
+  return args.abandon_above < INFINITY ? strips<true>(args) : strips<false>(args);
 }
 
 }  // namespace unfurl::align::detail

@@ -1,4 +1,4 @@
-// The anti-diagonal recurrence of dtw_kernel.hpp, 16 cells per AVX-512 register. AVX-512 is
+// The row-strip recurrence of dtw_kernel.hpp with 16 rows per AVX-512 register. AVX-512 is
 // enabled per function (the build targets x86-64-v3) and chosen at run time by
 // cpu_has_avx512(); this translation unit includes no Eigen (see dtw_kernel.hpp).
 //
@@ -21,64 +21,66 @@
 namespace unfurl::align::detail {
 namespace {
 
-UNFURL_AVX512 inline __m512 cells16(const DtwKernelArgs& args, int i, int b_offset,
-                                    const float* previous, const float* before) {
-  __m512 d = _mm512_sub_ps(_mm512_loadu_ps(args.a[0] + i),
-                           _mm512_loadu_ps(args.b_reversed[0] + b_offset + i));
-  __m512 s = _mm512_mul_ps(d, d);
-  for (int f = 1; f < kFeatures; ++f) {
-    d = _mm512_sub_ps(_mm512_loadu_ps(args.a[f] + i),
-                      _mm512_loadu_ps(args.b_reversed[f] + b_offset + i));
-    s = _mm512_fmadd_ps(d, d, s);
-  }
-  const __m512 up = _mm512_loadu_ps(previous + i);
-  const __m512 left = _mm512_loadu_ps(previous + i + 1);
-  const __m512 diagonal = _mm512_loadu_ps(before + i);
-  return _mm512_add_ps(_mm512_sqrt_ps(s), _mm512_min_ps(_mm512_min_ps(up, left), diagonal));
-}
-
 template <bool kAbandon>
-UNFURL_AVX512 float run(const DtwKernelArgs& args) {
-  const int m = args.m, n = args.n, last = m + n - 2;
-  for (float* row : args.rows) std::fill(row, row + m + 2 + kVectorSlack, INFINITY);
-  args.rows[0][1] = cell_cost(args.a, 0, args.b_reversed, n - 1);
-  float previous_min = args.rows[0][1];
+UNFURL_AVX512 float strips(const DtwKernelArgs& args) {
+  constexpr int L = 16;
+  const int m = args.m, n = args.n;
+  float* boundary = args.boundary;
+  std::fill(boundary - 2 * kVectorSlack, boundary + n + kVectorSlack, INFINITY);
   const __m512 infinity = _mm512_set1_ps(INFINITY);
-  for (int k = 1; k <= last; ++k) {
-    float* current = args.rows[k % 3];
-    const float* previous = args.rows[(k + 2) % 3];
-    const float* before = args.rows[(k + 1) % 3];
-    const int lo = args.lo[k], hi = args.hi[k], b_offset = n - 1 - k;
-    __m512 minimum = infinity;
-    int i = lo;
-    for (; i + 16 <= hi + 1; i += 16) {
-      const __m512 d = cells16(args, i, b_offset, previous, before);
-      _mm512_storeu_ps(current + i + 1, d);
-      if constexpr (kAbandon) minimum = _mm512_min_ps(minimum, d);
-    }
-    if (i <= hi) {
-      const __m512 d = cells16(args, i, b_offset, previous, before);
-      _mm512_storeu_ps(current + i + 1, d);
-      if constexpr (kAbandon) {
-        const __mmask16 valid = static_cast<__mmask16>((1u << (hi + 1 - i)) - 1u);
-        minimum = _mm512_mask_min_ps(minimum, valid, minimum, d);
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512 bound = _mm512_set1_ps(args.abandon_above);
+  __m512 last = infinity;
+  for (int i0 = 0; i0 < m; i0 += L) {
+    __m512 a[kFeatures];
+    for (int f = 0; f < kFeatures; ++f) a[f] = _mm512_loadu_ps(args.a[f] + i0);
+    const __m512i lo = _mm512_loadu_si512(args.row_lo + i0);
+    const __m512i hi = _mm512_loadu_si512(args.row_hi + i0);
+    const int last_lane = std::min(L, m - i0) - 1;
+    const int t_begin = args.row_lo[i0];
+    const int t_end = args.row_hi[i0 + last_lane] + last_lane;
+    __m512 previous = infinity;
+    float before_first = i0 == 0 ? 0.0f : t_begin > 0 ? boundary[t_begin - 1] : INFINITY;
+    __m512 up_previous = _mm512_mask_mov_ps(infinity, 1, _mm512_set1_ps(before_first));
+    __m512 row_min = infinity;
+    __m512i column = _mm512_sub_epi32(_mm512_set1_epi32(t_begin), lane);
+    const __m512i one = _mm512_set1_epi32(1);
+    for (int t = t_begin; t <= t_end; ++t) {
+      const int offset = n - 1 - t;
+      __m512 d = _mm512_sub_ps(a[0], _mm512_loadu_ps(args.b_reversed[0] + offset));
+      __m512 s = _mm512_mul_ps(d, d);
+      for (int f = 1; f < kFeatures; ++f) {
+        d = _mm512_sub_ps(a[f], _mm512_loadu_ps(args.b_reversed[f] + offset));
+        s = _mm512_fmadd_ps(d, d, s);
       }
+      const __mmask16 valid =
+          _mm512_cmpge_epi32_mask(column, lo) & _mm512_cmple_epi32_mask(column, hi);
+      const __m512 c = _mm512_mask_blend_ps(valid, infinity, _mm512_sqrt_ps(s));
+      const __m512 up = _mm512_castsi512_ps(_mm512_alignr_epi32(
+          _mm512_castps_si512(previous), _mm512_castps_si512(_mm512_set1_ps(boundary[t])), 15));
+      const __m512 value =
+          _mm512_add_ps(c, _mm512_min_ps(_mm512_min_ps(up, previous), up_previous));
+      _mm512_mask_storeu_ps(boundary + t - 2 * L + 2, static_cast<__mmask16>(1u << (L - 1)), value);
+      if constexpr (kAbandon) row_min = _mm512_min_ps(row_min, value);
+      up_previous = up;
+      previous = value;
+      column = _mm512_add_epi32(column, one);
     }
-    current[lo] = INFINITY;
-    current[hi + 2] = INFINITY;
+    last = previous;
     if constexpr (kAbandon) {
-      const float diagonal_min = _mm512_reduce_min_ps(minimum);
-      if (diagonal_min > args.abandon_above && previous_min > args.abandon_above) return INFINITY;
-      previous_min = diagonal_min;
+      const __mmask16 rows = static_cast<__mmask16>((1u << (last_lane + 1)) - 1u);
+      if (_mm512_mask_cmp_ps_mask(rows, row_min, bound, _CMP_GT_OQ)) return INFINITY;
     }
   }
-  return args.rows[last % 3][m];
+  alignas(64) float lanes[L];
+  _mm512_store_ps(lanes, last);
+  return lanes[(m - 1) % L];
 }
 
 }  // namespace
 
 UNFURL_AVX512 float dtw_kernel_avx512(const DtwKernelArgs& args) {
-  return args.abandon_above < INFINITY ? run<true>(args) : run<false>(args);
+  return args.abandon_above < INFINITY ? strips<true>(args) : strips<false>(args);
 }
 
 bool cpu_has_avx512() {

@@ -1,5 +1,5 @@
-// The anti-diagonal recurrence of dtw_kernel.hpp one cell at a time: the kernels' common
-// specification in float, and the fallback for short diagonals' benefit of nothing.
+// The recurrence of dtw_kernel.hpp row by row, one cell at a time, in float: the vector
+// kernels' bit-exact specification (the double version is dtw_reference.cpp).
 #include <algorithm>
 
 #include "dtw_kernel.hpp"
@@ -7,28 +7,28 @@
 namespace unfurl::align::detail {
 
 float dtw_kernel_scalar(const DtwKernelArgs& args) {
-  const int m = args.m, n = args.n, last = m + n - 2;
-  for (float* row : args.rows) std::fill(row, row + m + 2 + kVectorSlack, INFINITY);
-  args.rows[0][1] = cell_cost(args.a, 0, args.b_reversed, n - 1);
-  float previous_min = args.rows[0][1];
-  for (int k = 1; k <= last; ++k) {
-    float* current = args.rows[k % 3];
-    const float* previous = args.rows[(k + 2) % 3];
-    const float* before = args.rows[(k + 1) % 3];
-    const int lo = args.lo[k], hi = args.hi[k], b_offset = n - 1 - k;
-    float diagonal_min = INFINITY;
-    for (int i = lo; i <= hi; ++i) {
-      const float c = cell_cost(args.a, i, args.b_reversed, b_offset + i);
-      const float d = c + std::min(std::min(previous[i], previous[i + 1]), before[i]);
-      current[i + 1] = d;
-      diagonal_min = std::min(diagonal_min, d);
+  const int m = args.m, n = args.n;
+  // D(i, j) at row[j + 1]; index 0 stands for j = −1. Before row 0, above[0] is D(−1, −1) = 0.
+  float* above = args.boundary;
+  float* row = args.boundary + n + 1;
+  std::fill(above, above + 2 * (n + 1), INFINITY);
+  above[0] = 0;
+  for (int i = 0; i < m; ++i) {
+    const int lo = args.row_lo[i], hi = args.row_hi[i];
+    // Indices below lo are never read again (ranges only move right); above hi + 1 they still
+    // hold +inf from the start, as the rows two back ended no further right.
+    row[lo] = INFINITY;
+    float left = INFINITY, row_min = INFINITY;
+    for (int j = lo; j <= hi; ++j) {
+      const float c = cell_cost(args.a, i, args.b_reversed, n - 1 - j);
+      left = c + std::min(std::min(above[j + 1], left), above[j]);
+      row[j + 1] = left;
+      row_min = std::min(row_min, left);
     }
-    current[lo] = INFINITY;
-    current[hi + 2] = INFINITY;
-    if (diagonal_min > args.abandon_above && previous_min > args.abandon_above) return INFINITY;
-    previous_min = diagonal_min;
+    if (row_min > args.abandon_above) return INFINITY;
+    std::swap(above, row);
   }
-  return args.rows[last % 3][m];
+  return above[n];
 }
 
 }  // namespace unfurl::align::detail

@@ -3,14 +3,15 @@
 // (1,1), of the sum over the path's cells of ‖θ(p) − θ(q)‖ (Euclidean norm of the weighted
 // feature difference, contour_features.hpp).
 //
-// Speed: the cost is computed in float, anti-diagonal by anti-diagonal (cells of one
-// anti-diagonal are independent, so they fill AVX2 / AVX-512 registers), three rolling buffers
-// of M + 2 + padding floats, nothing allocated per call once the workspace has grown. O(M·M')
-// time, O(M) memory; with a band O(M·band). The AVX-512 kernel is chosen at run time when the
-// CPU has it.
+// Speed: the cost is computed in float on strips of 16 (AVX-512) or 8 (AVX2) rows at once, one
+// row per register lane advancing as a skewed wavefront, so that the first contour's features
+// stay in registers and memory traffic per step is the second contour's features and one
+// boundary value (src/align/dtw_kernel.hpp). Buffers of O(M') floats live in a workspace that
+// only grows: nothing is allocated per call once it has grown. O(M·M') time (O(M·band) with a
+// band), O(M + M') memory. The AVX-512 kernel is chosen at run time when the CPU has it.
 //
 // Exactness: every kernel (scalar, AVX2, AVX-512) and dtw_align's row-by-row pass perform the
-// same float operations per cell in the same order (no FMA contraction), so they return
+// same float operations per cell in the same order (explicit FMAs, dtw_kernel.hpp), so they return
 // bit-identical costs; dtw_cost_reference (double) agrees to float rounding.
 //
 // Threading: the functions are reentrant; without a caller's workspace each thread uses its own
@@ -37,7 +38,7 @@ enum class DtwKernel {
   best,    // AVX-512 when the CPU supports it, else AVX2
   avx512,  // requires dtw_kernel_supported(DtwKernel::avx512)
   avx2,    // the build's baseline (-march=x86-64-v3)
-  scalar,  // the same anti-diagonal recurrence one cell at a time
+  scalar,  // the same recurrence one cell at a time, row by row
 };
 const char* to_string(DtwKernel kernel);
 bool dtw_kernel_supported(DtwKernel kernel);
@@ -50,8 +51,9 @@ struct DtwOptions {
   // band ≥ min(M, M') − 1 covers the whole matrix and gives exactly the full-matrix result.
   // < 0: the full matrix.
   int band = -1;
-  // Early abandoning: once every cell of two consecutive anti-diagonals exceeds this (every
-  // path crosses one of them and costs only grow along a path), the cost is returned as +inf.
+  // Early abandoning: once every cell of a row exceeds this (every path visits every row and
+  // costs only grow along a path), the cost is returned as +inf. The vector kernels check once
+  // per strip of 8 or 16 rows.
   // The result is +inf exactly when the (float) cost exceeds the bound.
   double abandon_above = std::numeric_limits<double>::infinity();
   DtwKernel kernel = DtwKernel::best;
@@ -64,10 +66,10 @@ class DtwWorkspace {
 
  private:
   friend struct DtwWorkspaceAccess;
-  std::vector<float> rows_;        // three rolling anti-diagonals
-  std::vector<float> b_reversed_;  // the second contour's features, reversed
-  std::vector<int> diagonal_lo_, diagonal_hi_;
-  std::vector<float> matrix_;  // dtw_align's full cost table
+  std::vector<float> b_reversed_;     // the second contour's features, reversed
+  std::vector<float> boundary_;       // the kernels' row buffer(s)
+  std::vector<int> row_lo_, row_hi_;  // the band's column range per row
+  std::vector<float> matrix_;         // dtw_align's full cost table
 };
 
 // The DTW cost of §IV-C, or +inf when it exceeds options.abandon_above. Both contours
