@@ -220,21 +220,41 @@ DtwAlignment dtw_align(const ContourFeatures& a, const ContourFeatures& b,
   return alignment;
 }
 
-BestMatch best_match(const ContourFeatures& observed, std::span<const ContourFeatures> candidates,
-                     const DtwOptions& options, DtwWorkspace* workspace) {
+namespace {
+
+template <class Candidates, class Get>
+BestMatch best_of(const ContourFeatures& observed, const Candidates& candidates, Get get,
+                  const DtwOptions& options, DtwWorkspace* workspace) {
   BestMatch best;
   DtwOptions bounded = options;
   for (size_t k = 0; k < candidates.size(); ++k) {
     bounded.abandon_above = std::min(options.abandon_above, best.cost);
-    const double cost = dtw_cost(candidates[k], observed, bounded, workspace);
+    const double cost = dtw_cost(get(candidates[k]), observed, bounded, workspace);
     // Strictly lower: a tie with the best so far is never abandoned (abandoning needs cost >
     // bound), so the first of equal candidates wins as in a full scan.
-    if (cost < best.cost && cost <= options.abandon_above) {
+    if (cost < best.cost) {
       best.index = static_cast<int>(k);
       best.cost = cost;
     }
   }
   return best;
+}
+
+}  // namespace
+
+BestMatch best_match(const ContourFeatures& observed, std::span<const ContourFeatures> candidates,
+                     const DtwOptions& options, DtwWorkspace* workspace) {
+  return best_of(
+      observed, candidates, [](const ContourFeatures& c) -> const ContourFeatures& { return c; },
+      options, workspace);
+}
+
+BestMatch best_match(const ContourFeatures& observed,
+                     std::span<const ContourFeatures* const> candidates, const DtwOptions& options,
+                     DtwWorkspace* workspace) {
+  return best_of(
+      observed, candidates, [](const ContourFeatures* c) -> const ContourFeatures& { return *c; },
+      options, workspace);
 }
 
 }  // namespace unfurl::align

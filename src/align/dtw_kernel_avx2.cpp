@@ -18,7 +18,6 @@ float strips(const DtwKernelArgs& args) {
   const __m256 infinity = _mm256_set1_ps(INFINITY);
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256i shift_up = _mm256_setr_epi32(0, 0, 1, 2, 3, 4, 5, 6);
-  const __m256i last_lane_only = _mm256_setr_epi32(0, 0, 0, 0, 0, 0, 0, -1);
   const __m256i one = _mm256_set1_epi32(1);
   const __m256 bound = _mm256_set1_ps(args.abandon_above);
   __m256 last = infinity;
@@ -53,7 +52,9 @@ float strips(const DtwKernelArgs& args) {
       const __m256 value =
           _mm256_add_ps(c, _mm256_min_ps(_mm256_min_ps(up, previous), up_previous));
       // Lane L − 1 is D(i0 + L − 1, t − L + 1), the next strip's row above.
-      _mm256_maskstore_ps(boundary + t - 2 * L + 2, last_lane_only, value);
+      // (A masked store would do, but vmaskmovps stores are microcoded and slow on AMD.)
+      const __m128 upper = _mm256_extractf128_ps(value, 1);
+      _mm_store_ss(boundary + t - L + 1, _mm_shuffle_ps(upper, upper, 3));
       if constexpr (kAbandon) row_min = _mm256_min_ps(row_min, value);
       up_previous = up;
       previous = value;

@@ -60,7 +60,8 @@ UNFURL_AVX512 float strips(const DtwKernelArgs& args) {
           _mm512_castps_si512(previous), _mm512_castps_si512(_mm512_set1_ps(boundary[t])), 15));
       const __m512 value =
           _mm512_add_ps(c, _mm512_min_ps(_mm512_min_ps(up, previous), up_previous));
-      _mm512_mask_storeu_ps(boundary + t - 2 * L + 2, static_cast<__mmask16>(1u << (L - 1)), value);
+      const __m128 upper = _mm512_extractf32x4_ps(value, 3);
+      _mm_store_ss(boundary + t - L + 1, _mm_shuffle_ps(upper, upper, 3));
       if constexpr (kAbandon) row_min = _mm512_min_ps(row_min, value);
       up_previous = up;
       previous = value;

@@ -200,7 +200,12 @@ TEST_P(DtwKernels, BestMatchPicksTheWinnerOfAFullScan) {
   EXPECT_GE(banded.cost, winning);
   EXPECT_EQ(best_match(observed, candidates, options(-1, winning * 0.5)).index, -1);
   EXPECT_EQ(best_match(observed, candidates, options(-1, winning)).index, winner);
-  EXPECT_EQ(best_match(observed, {}, options()).index, -1);
+  EXPECT_EQ(best_match(observed, std::span<const ContourFeatures>{}, options()).index, -1);
+  std::vector<const ContourFeatures*> pointers;
+  for (const auto& c : candidates) pointers.push_back(&c);
+  const auto by_pointer = best_match(observed, pointers, options());
+  EXPECT_EQ(by_pointer.index, winner);
+  EXPECT_EQ(by_pointer.cost, winning);
 }
 
 // ---- Alignment path --------------------------------------------------------------------------

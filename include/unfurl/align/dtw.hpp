@@ -100,6 +100,10 @@ struct BestMatch {
 // cost are those of scoring every candidate fully; ties go to the lowest index.
 BestMatch best_match(const ContourFeatures& observed, std::span<const ContourFeatures> candidates,
                      const DtwOptions& options = {}, DtwWorkspace* workspace = nullptr);
+// The same over candidates held elsewhere (e.g. a cache of predicted contours); none may be null.
+BestMatch best_match(const ContourFeatures& observed,
+                     std::span<const ContourFeatures* const> candidates,
+                     const DtwOptions& options = {}, DtwWorkspace* workspace = nullptr);
 
 // Whether cell (i, j) of an m×n matrix lies inside DtwOptions::band (band < 0: always).
 bool dtw_cell_in_band(int i, int j, int m, int n, int band);
