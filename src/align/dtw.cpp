@@ -39,6 +39,15 @@ void check_sizes(const ContourFeatures& a, const ContourFeatures& b, const char*
                                 std::to_string(a.point_count) + " and " +
                                 std::to_string(b.point_count) + ")");
   }
+  // The kernels read whole registers past the last point.
+  for (const ContourFeatures* c : {&a, &b}) {
+    if (c->stride < c->point_count + ContourFeatures::kPadding ||
+        c->values.size() < static_cast<size_t>(ContourFeatures::kFeatureCount) * c->stride) {
+      throw std::invalid_argument(std::string(who) +
+                                  ": ContourFeatures without its padding (build it with "
+                                  "compute_features or from_rows)");
+    }
+  }
 }
 
 // The band's half-width W in units of i·(n − 1) − j·(m − 1) (see DtwOptions::band), or −1 for

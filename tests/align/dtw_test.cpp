@@ -307,6 +307,9 @@ TEST(Dtw, RefusesEmptyContours) {
   const ContourFeatures empty;
   EXPECT_THROW(dtw_cost(empty, line({1})), std::invalid_argument);
   EXPECT_THROW(dtw_align(line({1}), empty), std::invalid_argument);
+  ContourFeatures unpadded = line({1, 2});
+  unpadded.stride = 2;
+  EXPECT_THROW(dtw_cost(unpadded, line({1})), std::invalid_argument);
 }
 
 TEST(DtwReference, HandCase) {
