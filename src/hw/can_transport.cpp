@@ -9,7 +9,7 @@
 namespace unfurl::hw {
 
 uint32_t default_error_mask() {
-  return CAN_ERR_TX_TIMEOUT | CAN_ERR_BUSOFF | CAN_ERR_CRTL | CAN_ERR_RESTARTED;
+  return CAN_ERR_TX_TIMEOUT | CAN_ERR_BUSOFF;
 }
 
 std::string describe_error_frame(const CanFrame& frame) {

@@ -137,7 +137,7 @@ struct DriveFault {
   uint8_t node = 0;
   FaultCode code = FaultCode::heartbeat_lost;
   bool active = true;
-  uint16_t detail = 0;  // code-specific (over-limit: the rejected target's frame id)
+  uint16_t detail = 0;  // over-limit and bad command: the refused frame's id
   bool operator==(const DriveFault&) const = default;
 };
 

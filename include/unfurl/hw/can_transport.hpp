@@ -36,8 +36,9 @@ class CanTransport {
   virtual std::string name() const = 0;
 };
 
-// The error classes both transports select by default (CAN_ERR_TX_TIMEOUT | CAN_ERR_BUSOFF |
-// CAN_ERR_CRTL | CAN_ERR_RESTARTED).
+// The error classes both transports select by default: CAN_ERR_TX_TIMEOUT | CAN_ERR_BUSOFF, the
+// ones after which the bus cannot be trusted (warnings and error counters are not selected, so
+// every error receive() returns is one the caller must treat as a bus fault).
 uint32_t default_error_mask();
 
 // "can0: error frame: bus off; controller problem (rx overflow)" for an error frame.
