@@ -124,9 +124,9 @@ Status CameraStreamReceiver::read_exactly(uint8_t* bytes, size_t size, int timeo
 
 Result<std::optional<StereoFrame>> CameraStreamReceiver::receive(int timeout_ms,
                                                                  int frame_timeout_ms) {
-  if (failure_) return *failure_;
+  if (!failure_.empty()) return Error{failure_};
   auto fail = [&](Error error) -> Result<std::optional<StereoFrame>> {
-    failure_ = error;
+    failure_ = error.message;
     return error;
   };
   auto ready = wait_readable(socket_.get(), timeout_ms);

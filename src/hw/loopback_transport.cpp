@@ -46,7 +46,8 @@ Status LoopbackTransport::send(const CanFrame& frame) {
     const ssize_t n = ::send(socket_.get(), bytes, size, MSG_NOSIGNAL);
     if (n == static_cast<ssize_t>(size)) return {};
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0 && errno == EPIPE) return Error{cat(name_, ": send: peer closed the bus")};
+    if (n < 0 && (errno == EPIPE || errno == ECONNRESET))
+      return Error{cat(name_, ": send: peer closed the bus")};
     if (n < 0) return Error{cat(name_, ": send: ", std::strerror(errno))};
     return Error{cat(name_, ": send: short write of ", n, " of ", size, " bytes")};
   }
@@ -69,8 +70,11 @@ Result<std::optional<CanFrame>> LoopbackTransport::receive(int timeout_ms) {
     // One datagram per frame; MSG_TRUNC reports a longer datagram's real size.
     const ssize_t n = ::recv(socket_.get(), bytes, sizeof bytes, MSG_TRUNC | MSG_DONTWAIT);
     if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
+    // A peer that dies with frames unread in its queue resets the connection instead of
+    // closing it; both mean the same here.
+    if (n == 0 || (n < 0 && errno == ECONNRESET))
+      return Error{cat(name_, ": receive: peer closed the bus")};
     if (n < 0) return Error{cat(name_, ": receive: ", std::strerror(errno))};
-    if (n == 0) return Error{cat(name_, ": receive: peer closed the bus")};
     if (static_cast<size_t>(n) > CANFD_MTU)
       return Error{cat(name_, ": receive: datagram of ", n, " bytes is not a CAN frame")};
     auto frame = frame_from_wire_bytes(bytes, static_cast<size_t>(n));

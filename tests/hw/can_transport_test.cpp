@@ -176,6 +176,14 @@ TYPED_TEST(CanTransportSuite, ArmReachesItsTargetThroughTheEmulatedDrives) {
         drives, *this->b_, steady_now_ns, [&] { return running.load(); }, 1);
     EXPECT_TRUE(served) << served.error().message;
   });
+  struct JoinOnExit {  // also on an early ASSERT return
+    std::atomic<bool>& running;
+    std::thread& thread;
+    ~JoinOnExit() {
+      running = false;
+      if (thread.joinable()) thread.join();
+    }
+  } join_on_exit{running, drive_thread};
   {
     CanBus bus(std::move(this->a_));
     ASSERT_TRUE(bus.start());
@@ -207,10 +215,11 @@ TYPED_TEST(CanTransportSuite, ArmReachesItsTargetThroughTheEmulatedDrives) {
     EXPECT_TRUE(reached) << "arm did not reach its target within 3 s";
     EXPECT_TRUE(arm.health()) << arm.health().error().message;
     EXPECT_GT(bus.heartbeats_sent(), 0u);
+    // Drives first: closing the bus under them would end their loop with "peer closed".
+    running = false;
+    drive_thread.join();
     bus.stop();
   }
-  running = false;
-  drive_thread.join();
 }
 
 // Loopback-only: error frames can be injected by the peer (a SocketCAN peer cannot send them).

@@ -52,7 +52,8 @@ class CameraStreamReceiver {
   Status read_exactly(uint8_t* bytes, size_t size, int timeout_ms, const char* what);
 
   UniqueFd socket_;
-  std::optional<Error> failure_;
+  std::string failure_;  // empty while the stream is good (an optional<Error> here trips
+                         // g++ 12's -Wmaybe-uninitialized at -O1)
 };
 
 class CameraStreamServer {
