@@ -1,18 +1,11 @@
 #include "unfurl/hw/can_bus.hpp"
 
 #include <algorithm>
-#include <chrono>
 
 #include "unfurl/core/log.hpp"
 #include "unfurl/core/strings.hpp"
 
 namespace unfurl::hw {
-
-int64_t steady_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 CanBus::CanBus(std::unique_ptr<CanTransport> transport, CanBusOptions options, NowNs now_ns)
     : transport_(std::move(transport)),

@@ -1,11 +1,9 @@
 #include "unfurl/hw/can_frame.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <cstring>
 
 #include "unfurl/core/strings.hpp"
-#include "unfurl/hw/can_log.hpp"
 
 namespace unfurl::hw {
 
@@ -136,10 +134,6 @@ Result<CanFrame> frame_from_wire_bytes(const void* bytes, size_t size) {
   }
   return Error{cat("wire frame of ", size, " bytes: expected ", CAN_MTU, " (can_frame) or ",
                    CANFD_MTU, " (canfd_frame)")};
-}
-
-std::string to_string(const CanFrame& frame) {
-  return format_frame(frame);
 }
 
 }  // namespace unfurl::hw

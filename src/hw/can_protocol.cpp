@@ -72,7 +72,7 @@ struct Encoder {
                              -kMaxJointPositionRad, kMaxJointPositionRad);
     if (!position) return position.error();
     auto velocity = quantize("joint target", "velocity_limit_rad_s", m.velocity_limit_rad_s,
-                             kVelocityPerRadS, 0, 65.535);
+                             kVelocityPerRadS, 0, kMaxVelocityLimitRadS);
     if (!velocity) return velocity.error();
     CanFrame f = standard(kJointTargetBase + m.node, kJointTargetLen);
     put_u32(f, 0, static_cast<uint32_t>(static_cast<int32_t>(*position)));

@@ -1,8 +1,7 @@
 #include "unfurl/hw/stream_stereo_camera.hpp"
 
-#include <chrono>
-
 #include "unfurl/core/strings.hpp"
+#include "unfurl/hw/clock.hpp"
 
 namespace unfurl::hw {
 
@@ -17,17 +16,11 @@ StreamStereoCamera::~StreamStereoCamera() {
   if (thread_.joinable()) thread_.join();
 }
 
-int64_t StreamStereoCamera::now_ns() const {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
 Status StreamStereoCamera::on_activate() {
   {
     std::lock_guard lock(mutex_);
     if (failure_) return *failure_;
-    last_frame_ns_ = now_ns();
+    last_frame_ns_ = steady_now_ns();
   }
   stop_ = false;
   thread_ = std::thread([this] { thread_main(); });
@@ -51,7 +44,7 @@ void StreamStereoCamera::thread_main() {
     }
     if (*frame) {
       latest_ = std::move(**frame);
-      last_frame_ns_ = now_ns();
+      last_frame_ns_ = steady_now_ns();
       ++frames_received_;
     }
   }
@@ -69,7 +62,7 @@ Status StreamStereoCamera::health() const {
   if (lifecycle_state() != LifecycleState::active) return {};
   std::lock_guard lock(mutex_);
   if (failure_) return Error{cat(name(), ": ", failure_->message)};
-  const int64_t silent_ms = (now_ns() - last_frame_ns_) / 1'000'000;
+  const int64_t silent_ms = (steady_now_ns() - last_frame_ns_) / 1'000'000;
   if (silent_ms > stale_after_ms_)
     return Error{
         cat(name(), ": no frame for ", silent_ms, " ms (deadline ", stale_after_ms_, " ms)")};

@@ -19,6 +19,7 @@
 #include "unfurl/core/result.hpp"
 #include "unfurl/hw/can_protocol.hpp"
 #include "unfurl/hw/can_transport.hpp"
+#include "unfurl/hw/clock.hpp"
 
 namespace unfurl::hw {
 
@@ -26,9 +27,6 @@ struct CanBusOptions {
   int heartbeat_period_ms = 10;
   int state_deadline_ms = 100;  // a watched drive silent this long is faulted
 };
-
-// CLOCK_MONOTONIC in nanoseconds (the default clock).
-int64_t steady_now_ns();
 
 class CanBus {
  public:

@@ -6,7 +6,6 @@
 
 #include <array>
 #include <cstdint>
-#include <string>
 
 #include "unfurl/core/result.hpp"
 
@@ -47,8 +46,5 @@ Result<CanFrame> from_canfd_frame(const struct canfd_frame& wire);
 // Reads a frame from exactly CAN_MTU (classic) or CANFD_MTU (FD) bytes, as a raw CAN socket
 // with CAN_RAW_FD_FRAMES delivers them; other sizes are an error naming the size.
 Result<CanFrame> frame_from_wire_bytes(const void* bytes, size_t size);
-
-// "123#DEADBEEF"-style text (candump's compact form), for messages and logs.
-std::string to_string(const CanFrame& frame);
 
 }  // namespace unfurl::hw

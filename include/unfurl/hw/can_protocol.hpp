@@ -48,6 +48,7 @@ inline constexpr uint8_t kEStopResetKey = 0xA5;
 
 // Ranges the decoder accepts (and the encoder refuses beyond).
 inline constexpr double kMaxJointPositionRad = 100.0;  // continuous joints may wind a few turns
+inline constexpr double kMaxVelocityLimitRadS = 65.535;
 inline constexpr double kMaxJointVelocityRadS = 32.767;
 inline constexpr double kMaxJointEffortNm = 40.94;
 inline constexpr double kMaxGripperForceN = 500.0;

@@ -22,7 +22,7 @@ inline constexpr int kJointNodeCount = 16;  // nodes 1..16
 struct DriveJointLimits {
   double lower_rad = -kMaxJointPositionRad;
   double upper_rad = kMaxJointPositionRad;
-  double max_velocity_rad_s = 65.535;
+  double max_velocity_rad_s = kMaxVelocityLimitRadS;
 };
 
 struct DriveEmulatorOptions {

@@ -26,7 +26,6 @@ class StreamStereoCamera final : public StereoCamera {
   Status on_activate() override;
   Status on_deactivate() override;
   void thread_main();
-  int64_t now_ns() const;
 
   CameraStreamReceiver receiver_;
   int stale_after_ms_;
