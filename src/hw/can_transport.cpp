@@ -21,14 +21,17 @@ std::string describe_error_frame(const CanFrame& frame) {
   if (id & CAN_ERR_CRTL) {
     const uint8_t c = byte(1);
     std::string detail;
-    if (c & CAN_ERR_CRTL_RX_OVERFLOW) detail += " rx overflow";
-    if (c & CAN_ERR_CRTL_TX_OVERFLOW) detail += " tx overflow";
-    if (c & CAN_ERR_CRTL_RX_WARNING) detail += " rx warning";
-    if (c & CAN_ERR_CRTL_TX_WARNING) detail += " tx warning";
-    if (c & CAN_ERR_CRTL_RX_PASSIVE) detail += " rx error-passive";
-    if (c & CAN_ERR_CRTL_TX_PASSIVE) detail += " tx error-passive";
-    if (c & CAN_ERR_CRTL_ACTIVE) detail += " back to error-active";
-    parts.push_back(cat("controller problem (", detail.empty() ? " unspecified" : detail, " )"));
+    auto add = [&](uint8_t bit, const char* text) {
+      if (c & bit) detail += cat(detail.empty() ? "" : ", ", text);
+    };
+    add(CAN_ERR_CRTL_RX_OVERFLOW, "rx overflow");
+    add(CAN_ERR_CRTL_TX_OVERFLOW, "tx overflow");
+    add(CAN_ERR_CRTL_RX_WARNING, "rx warning");
+    add(CAN_ERR_CRTL_TX_WARNING, "tx warning");
+    add(CAN_ERR_CRTL_RX_PASSIVE, "rx error-passive");
+    add(CAN_ERR_CRTL_TX_PASSIVE, "tx error-passive");
+    add(CAN_ERR_CRTL_ACTIVE, "back to error-active");
+    parts.push_back(cat("controller problem (", detail.empty() ? "unspecified" : detail, ")"));
   }
   if (id & CAN_ERR_PROT) parts.push_back(cat("protocol violation (type ", int(byte(2)), ")"));
   if (id & CAN_ERR_TRX) parts.push_back("transceiver problem");

@@ -90,6 +90,16 @@ TEST(DriveProcess, CommandsBecomeJointStatesAndAKilledDriveProcessIsAFault) {
   EXPECT_EQ(grip->opening_m, 0.03);
   EXPECT_TRUE(arm.health()) << arm.health().error().message;
 
+  // A stalled drive process: its reports stop, and past the 100 ms deadline that is a fault.
+  ASSERT_EQ(kill(child, SIGSTOP), 0);
+  ASSERT_TRUE(wait_until([&] { return !arm.health().ok(); }, 2000)) << "no fault while stopped";
+  const std::string stalled = arm.health().error().message;
+  EXPECT_NE(stalled.find("no state report for"), std::string::npos) << stalled;
+  EXPECT_FALSE(arm.joint_states());
+  ASSERT_EQ(kill(child, SIGCONT), 0);
+  EXPECT_TRUE(wait_until([&] { return arm.health().ok(); }, 2000))
+      << "no recovery after the drives resumed: " << arm.health().error().message;
+
   ASSERT_EQ(kill(child, SIGKILL), 0);
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);

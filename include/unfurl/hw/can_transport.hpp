@@ -41,7 +41,7 @@ class CanTransport {
 // every error receive() returns is one the caller must treat as a bus fault).
 uint32_t default_error_mask();
 
-// "error frame: bus off; controller problem ( rx overflow )" for an error frame.
+// "error frame: bus off; controller problem (rx overflow)" for an error frame.
 std::string describe_error_frame(const CanFrame& frame);
 
 }  // namespace unfurl::hw
