@@ -234,6 +234,19 @@ std::vector<CanFilter> DriveEmulator::listen_filters() {
   };
 }
 
+Status pump_drive_emulator(DriveEmulator& emulator, CanTransport& transport, int64_t now_ns) {
+  while (true) {
+    auto frame = transport.receive(0);
+    if (!frame) return frame.error();
+    if (!*frame) break;
+    (void)emulator.handle(**frame, now_ns);  // malformed: counted, fault report queued
+  }
+  emulator.tick(now_ns);
+  for (const CanFrame& out : emulator.take_outgoing())
+    if (Status ok = transport.send(out); !ok) return ok;
+  return {};
+}
+
 Status serve_drive_emulator(DriveEmulator& emulator, CanTransport& transport,
                             const std::function<int64_t()>& now_ns,
                             const std::function<bool()>& keep_running, int tick_period_ms) {
@@ -245,14 +258,12 @@ Status serve_drive_emulator(DriveEmulator& emulator, CanTransport& transport,
     const int wait_ms = static_cast<int>(std::max<int64_t>(0, (wait_ns + 999'999) / 1'000'000));
     auto frame = transport.receive(wait_ms);
     if (!frame) return frame.error();
-    if (*frame) (void)emulator.handle(**frame, now_ns());  // malformed: counted, fault sent
+    if (*frame) (void)emulator.handle(**frame, now_ns());
     const int64_t now = now_ns();
     if (now >= next_tick_ns) {
-      emulator.tick(now);
+      if (Status ok = pump_drive_emulator(emulator, transport, now); !ok) return ok;
       next_tick_ns = std::max(next_tick_ns + period_ns, now);
     }
-    for (const CanFrame& out : emulator.take_outgoing())
-      if (Status ok = transport.send(out); !ok) return ok;
   }
   return {};
 }

@@ -7,6 +7,7 @@
 
 #include "unfurl/hw/can_arm.hpp"
 #include "unfurl/hw/can_gripper.hpp"
+#include "unfurl/hw/drive_emulator.hpp"
 #include "unfurl/hw/loopback_transport.hpp"
 
 namespace unfurl::hw {
@@ -235,6 +236,40 @@ TEST(CanGripper, OpenCloseAndHoldingState) {
   EXPECT_EQ(state->opening_m, 0.015);
   CanGripper wrong_node(*rig.bus, "x", 3);
   EXPECT_FALSE(wrong_node.configure());
+}
+
+// The world's way of running the drives (pump_drive_emulator in its own loop) and the daemon's
+// bus on one shared, hand-advanced clock: the whole exchange is deterministic, so positions are
+// exact functions of time.
+TEST(CanBus, LockstepWithPumpedDrivesIsDeterministic) {
+  auto run = [](int steps_ms) {
+    Rig rig;
+    DriveEmulator drives;
+    CanArm arm(*rig.bus, "left arm", CanArm::arm_nodes(Side::left), arm_limits());
+    EXPECT_TRUE(arm.configure());
+    EXPECT_TRUE(arm.activate());
+    std::vector<double> trace;
+    for (int ms = 0; ms < steps_ms; ++ms) {
+      EXPECT_TRUE(rig.bus->run_once(0));
+      EXPECT_TRUE(pump_drive_emulator(drives, *rig.drives_end, rig.now_ns));
+      if (ms == 20) {
+        EXPECT_TRUE(arm.set_joint_targets(std::vector<double>(kArmJointCount, 0.5),
+                                          std::vector<double>(kArmJointCount, 1.0)));
+      }
+      if (auto state = arm.joint_states()) trace.push_back(state->joints[3].position_rad);
+      rig.now_ns += kMs;
+    }
+    EXPECT_EQ(drives.arm_positions(Side::left)[3], drives.joint_position(kLeftArmFirstNode + 3));
+    return std::pair{trace, drives.arm_positions(Side::left)};
+  };
+  const auto [trace, final_positions] = run(700);
+  const auto [trace_again, final_again] = run(700);
+  EXPECT_EQ(trace, trace_again);
+  EXPECT_EQ(final_positions, final_again);
+  for (double p : final_positions) EXPECT_EQ(p, 0.5);
+  // Targets sent at 20 ms reach the drives at the next pump; 1 rad/s for 0.5 rad is 500 ms.
+  ASSERT_GT(trace.size(), 300u);
+  EXPECT_NEAR(trace[300], std::min(0.5, (300 - 21) * 1e-3), 0.011);
 }
 
 }  // namespace

@@ -99,9 +99,14 @@ class DriveEmulator {
   std::vector<CanFrame> outgoing_;
 };
 
-// Runs the emulator on a transport: receives, handles, ticks every tick_period_ms, sends the
-// replies, until keep_running() is false (ok) or the transport fails (its error). Malformed
-// frames are counted, not fatal.
+// One step for a loop that owns its clock (the world's physics loop): handles every frame already
+// received, ticks to now_ns, sends what the drives emitted. Never waits. Malformed frames are
+// counted, not fatal; a transport failure is returned.
+Status pump_drive_emulator(DriveEmulator& emulator, CanTransport& transport, int64_t now_ns);
+
+// Runs the emulator on a transport by itself: waits for frames, pumps every tick_period_ms,
+// until keep_running() is false (ok) or the transport fails (its error). Call
+// transport.set_filters(DriveEmulator::listen_filters()) first where the bus is shared.
 Status serve_drive_emulator(DriveEmulator& emulator, CanTransport& transport,
                             const std::function<int64_t()>& now_ns,
                             const std::function<bool()>& keep_running, int tick_period_ms = 2);
