@@ -1,6 +1,7 @@
 #include "unfurl/hw/can_protocol.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "unfurl/core/strings.hpp"
 
