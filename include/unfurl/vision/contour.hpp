@@ -1,0 +1,49 @@
+// From a garment mask to the contour the §IV-C alignment compares. Observed frames (through
+// segment_garment) and predicted silhouettes (through render_silhouette) both come here, so
+// both contours are made the same way.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+#include "unfurl/core/result.hpp"
+
+namespace unfurl::vision {
+
+// Pixel coordinates (u, v), pixel centres at integers.
+using Contour = std::vector<Eigen::Vector2d>;
+
+struct ContourOptions {
+  int points = 100;  // M, the number of samples
+  // The left gripper's image point: the contour is opened at the contour point nearest to it.
+  Eigen::Vector2d start_px = Eigen::Vector2d::Zero();
+  // The right gripper's image point, when it holds the garment too: the contour then ends at
+  // the contour point nearest to it.
+  std::optional<Eigen::Vector2d> end_px;
+};
+
+// The outer contour of the mask's largest blob (cv::findContours), resampled to M points
+// uniformly in arc length.
+//
+// Orientation rule: the contour runs counter-clockwise as seen in the image (x right, y down),
+// i.e. from the left gripper down the garment's image-left side, along the bottom and up its
+// image-right side. The robot's left gripper is on the image's left (the head looks forward),
+// so with both grippers holding at the top this is the hanging part of the outline from the
+// left gripper to the right one, and the top edge between the grippers is left out.
+// - With `end_px`: point 0 is at the left gripper, point M−1 at the right one, spacing L/(M−1).
+// - Without: the closed outline, point 0 at the left gripper, spacing L/M, so the point after
+//   M−1 would be point 0 again.
+// Errors: an empty mask or one without a region, fewer than 3 points asked for, both gripper
+// points at the same contour point.
+Result<Contour> extract_contour(const cv::Mat1b& mask, const ContourOptions& options);
+
+// The lowest garment pixel (largest v; the middle of the lowest row's garment pixels), or
+// nothing for an empty mask.
+std::optional<Eigen::Vector2d> lowest_mask_point(const cv::Mat1b& mask);
+
+// Length of a contour as a polyline (open: first to last point).
+double contour_length(const Contour& contour);
+
+}  // namespace unfurl::vision

@@ -1,0 +1,51 @@
+// Image regions to leave out of the garment mask: the grippers and arms, whose image positions
+// are known from the robot's pose (the caller projects them; project_ball / project_capsule
+// help with the usual shapes).
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <span>
+#include <variant>
+#include <vector>
+
+#include "unfurl/vision/camera_model.hpp"
+
+namespace unfurl::vision {
+
+struct CircleRegion {
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
+  double radius_px = 0;
+};
+
+// All points within radius_px of the segment a–b (an arm link seen from the side).
+struct CapsuleRegion {
+  Eigen::Vector2d a_px = Eigen::Vector2d::Zero(), b_px = Eigen::Vector2d::Zero();
+  double radius_px = 0;
+};
+
+// A simple polygon (convex or not), corners in order.
+struct PolygonRegion {
+  std::vector<Eigen::Vector2d> corners_px;
+};
+
+using MaskRegion = std::variant<CircleRegion, CapsuleRegion, PolygonRegion>;
+
+// Sets the pixels of every region to `value` (regions may reach outside the image).
+void paint_regions(cv::Mat1b& mask, std::span<const MaskRegion> regions, uchar value);
+
+// The image of a ball (a gripper) as a circle that covers it: nothing when its centre is not in
+// front of the camera. The radius is the exact angular radius at the centre's depth (a ball
+// off the optical axis images as a slightly larger ellipse, hence `margin_px`).
+std::optional<CircleRegion> project_ball(const PinholeCamera& camera,
+                                         const Eigen::Vector3d& centre_m, double radius_m,
+                                         double margin_px = 2);
+
+// The image of a capsule (an arm link between two points) as a 2D capsule around the projected
+// axis, with the radius of the nearer end. Nothing when an end is not in front of the camera.
+std::optional<CapsuleRegion> project_capsule(const PinholeCamera& camera,
+                                             const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m,
+                                             double radius_m, double margin_px = 2);
+
+}  // namespace unfurl::vision

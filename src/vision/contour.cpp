@@ -1,0 +1,135 @@
+#include "unfurl/vision/contour.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "unfurl/core/strings.hpp"
+
+namespace unfurl::vision {
+
+namespace {
+
+// A closed polyline with its cumulative arc length: cumulative[i] is the length from point 0
+// to point i, cumulative[n] the whole perimeter.
+struct ClosedPolyline {
+  std::vector<Eigen::Vector2d> points;
+  std::vector<double> cumulative;
+
+  double perimeter() const { return cumulative.back(); }
+
+  explicit ClosedPolyline(std::vector<Eigen::Vector2d> input) : points(std::move(input)) {
+    cumulative.resize(points.size() + 1, 0.0);
+    for (size_t i = 0; i < points.size(); ++i) {
+      cumulative[i + 1] = cumulative[i] + (next(i) - points[i]).norm();
+    }
+  }
+
+  const Eigen::Vector2d& next(size_t i) const { return points[(i + 1) % points.size()]; }
+
+  // The arc length of the polyline point nearest to `target` (brute force over the segments:
+  // contours have a few thousand points and this runs once or twice per contour).
+  double nearest_arc_length(const Eigen::Vector2d& target) const {
+    double best_distance = INFINITY, best_s = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector2d a = points[i], ab = next(i) - a;
+      const double length2 = ab.squaredNorm();
+      const double t = length2 > 0 ? std::clamp((target - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
+      const double distance = (a + t * ab - target).squaredNorm();
+      if (distance < best_distance) {
+        best_distance = distance;
+        best_s = cumulative[i] + t * (cumulative[i + 1] - cumulative[i]);
+      }
+    }
+    return best_s;
+  }
+
+  Eigen::Vector2d at(double s) const {
+    s = std::fmod(s, perimeter());
+    if (s < 0) s += perimeter();
+    // The segment i with cumulative[i] <= s < cumulative[i + 1].
+    const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), s);
+    const size_t i =
+        std::min(static_cast<size_t>(std::max<std::ptrdiff_t>(it - cumulative.begin() - 1, 0)),
+                 points.size() - 1);
+    const double length = cumulative[i + 1] - cumulative[i];
+    const double t = length > 0 ? (s - cumulative[i]) / length : 0.0;
+    return points[i] + t * (next(i) - points[i]);
+  }
+};
+
+// Twice the signed area in image coordinates; negative = counter-clockwise on screen (y down).
+double signed_area2(const std::vector<cv::Point>& contour) {
+  double sum = 0;
+  for (size_t i = 0; i < contour.size(); ++i) {
+    const cv::Point& a = contour[i];
+    const cv::Point& b = contour[(i + 1) % contour.size()];
+    sum += static_cast<double>(a.x) * b.y - static_cast<double>(b.x) * a.y;
+  }
+  return sum;
+}
+
+}  // namespace
+
+Result<Contour> extract_contour(const cv::Mat1b& mask, const ContourOptions& options) {
+  if (options.points < 3) {
+    return Error{cat("extract_contour: points: need at least 3, got ", options.points)};
+  }
+  if (mask.empty()) return Error{"extract_contour: the mask is empty (no image)"};
+  std::vector<std::vector<cv::Point>> contours;
+  cv::Mat1b binary = mask > 0;  // findContours wants 0/1 semantics; also copies
+  cv::findContours(binary, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  const std::vector<cv::Point>* outer = nullptr;
+  double outer_area = 0;
+  for (const auto& contour : contours) {
+    const double area = std::abs(signed_area2(contour));
+    if (!outer || area > outer_area) outer = &contour, outer_area = area;
+  }
+  if (!outer || outer->size() < 2) {
+    return Error{
+        cat("extract_contour: no garment region in the ", mask.cols, "×", mask.rows, " mask")};
+  }
+  std::vector<Eigen::Vector2d> points;
+  points.reserve(outer->size());
+  for (const auto& p : *outer) points.emplace_back(p.x, p.y);
+  if (signed_area2(*outer) > 0) std::reverse(points.begin(), points.end());
+  const ClosedPolyline polyline(std::move(points));
+
+  const int m = options.points;
+  const double start = polyline.nearest_arc_length(options.start_px);
+  Contour out;
+  out.reserve(m);
+  if (options.end_px) {
+    double length = polyline.nearest_arc_length(*options.end_px) - start;
+    if (length < 0) length += polyline.perimeter();
+    if (length < 1e-9) {
+      return Error{cat("extract_contour: the left gripper (", options.start_px.transpose(),
+                       ") and the right gripper (", options.end_px->transpose(),
+                       ") are nearest to the same contour point")};
+    }
+    for (int k = 0; k < m; ++k) out.push_back(polyline.at(start + length * k / (m - 1)));
+  } else {
+    for (int k = 0; k < m; ++k) out.push_back(polyline.at(start + polyline.perimeter() * k / m));
+  }
+  return out;
+}
+
+std::optional<Eigen::Vector2d> lowest_mask_point(const cv::Mat1b& mask) {
+  for (int row = mask.rows - 1; row >= 0; --row) {
+    const uchar* pixels = mask.ptr<uchar>(row);
+    long sum = 0, count = 0;
+    for (int col = 0; col < mask.cols; ++col) {
+      if (pixels[col]) sum += col, ++count;
+    }
+    if (count > 0) return Eigen::Vector2d(static_cast<double>(sum) / count, row);
+  }
+  return std::nullopt;
+}
+
+double contour_length(const Contour& contour) {
+  double length = 0;
+  for (size_t i = 1; i < contour.size(); ++i) length += (contour[i] - contour[i - 1]).norm();
+  return length;
+}
+
+}  // namespace unfurl::vision

@@ -1,0 +1,83 @@
+#include "unfurl/vision/mask_region.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace unfurl::vision {
+
+namespace {
+
+// cv drawing takes fixed-point coordinates with this many fractional bits.
+constexpr int kShift = 4;
+constexpr double kScale = 1 << kShift;
+// Keeps far-off coordinates inside cv's int range (they are clipped to the image anyway).
+constexpr double kLimitPx = 1e6;
+
+cv::Point fixed(const Eigen::Vector2d& p) {
+  return {static_cast<int>(std::lround(std::clamp(p.x(), -kLimitPx, kLimitPx) * kScale)),
+          static_cast<int>(std::lround(std::clamp(p.y(), -kLimitPx, kLimitPx) * kScale))};
+}
+
+int fixed_length(double px) {
+  return static_cast<int>(std::lround(std::clamp(px, 0.0, kLimitPx) * kScale));
+}
+
+struct Painter {
+  cv::Mat1b& mask;
+  uchar value;
+
+  void operator()(const CircleRegion& circle) const {
+    if (!(circle.radius_px > 0)) return;
+    cv::circle(mask, fixed(circle.centre_px), fixed_length(circle.radius_px), cv::Scalar(value),
+               cv::FILLED, cv::LINE_8, kShift);
+  }
+  void operator()(const CapsuleRegion& capsule) const {
+    if (!(capsule.radius_px > 0)) return;
+    // A thick line has round caps in OpenCV: exactly a capsule. Its thickness is an integer.
+    const int thickness = std::max(1, static_cast<int>(std::ceil(2 * capsule.radius_px)));
+    cv::line(mask, fixed(capsule.a_px), fixed(capsule.b_px), cv::Scalar(value), thickness,
+             cv::LINE_8, kShift);
+    (*this)(CircleRegion{capsule.a_px, capsule.radius_px});
+    (*this)(CircleRegion{capsule.b_px, capsule.radius_px});
+  }
+  void operator()(const PolygonRegion& polygon) const {
+    if (polygon.corners_px.size() < 3) return;
+    std::vector<cv::Point> corners;
+    for (const auto& corner : polygon.corners_px) corners.push_back(fixed(corner));
+    const std::vector<std::vector<cv::Point>> polygons{corners};
+    cv::fillPoly(mask, polygons, cv::Scalar(value), cv::LINE_8, kShift);
+  }
+};
+
+}  // namespace
+
+void paint_regions(cv::Mat1b& mask, std::span<const MaskRegion> regions, uchar value) {
+  for (const auto& region : regions) std::visit(Painter{mask, value}, region);
+}
+
+std::optional<CircleRegion> project_ball(const PinholeCamera& camera,
+                                         const Eigen::Vector3d& centre_m, double radius_m,
+                                         double margin_px) {
+  const Eigen::Vector3d in_camera = camera.world_from_camera.inverse(Eigen::Isometry) * centre_m;
+  const auto centre = camera.project_camera(in_camera);
+  if (!centre) return std::nullopt;
+  const double distance = in_camera.norm();
+  // Inside the ball: it fills the view.
+  if (distance <= radius_m) return CircleRegion{*centre, 1e6};
+  const double angular_radius = std::asin(radius_m / distance);
+  return CircleRegion{*centre, std::max(camera.fx, camera.fy) * std::tan(angular_radius) *
+                                       (distance / in_camera.z()) +
+                                   margin_px};
+}
+
+std::optional<CapsuleRegion> project_capsule(const PinholeCamera& camera,
+                                             const Eigen::Vector3d& a_m, const Eigen::Vector3d& b_m,
+                                             double radius_m, double margin_px) {
+  const auto a = project_ball(camera, a_m, radius_m, margin_px);
+  const auto b = project_ball(camera, b_m, radius_m, margin_px);
+  if (!a || !b) return std::nullopt;
+  return CapsuleRegion{a->centre_px, b->centre_px, std::max(a->radius_px, b->radius_px)};
+}
+
+}  // namespace unfurl::vision
