@@ -89,9 +89,15 @@ Result<Contour> extract_contour(const cv::Mat1b& mask, const ContourOptions& opt
     return Error{
         cat("extract_contour: no garment region in the ", mask.cols, "×", mask.rows, " mask")};
   }
+  std::vector<cv::Point2f> chain;
+  if (options.simplify_px > 0 && outer->size() > 2) {
+    cv::approxPolyDP(*outer, chain, options.simplify_px, true);
+  } else {
+    chain.assign(outer->begin(), outer->end());
+  }
   std::vector<Eigen::Vector2d> points;
-  points.reserve(outer->size());
-  for (const auto& p : *outer) points.emplace_back(p.x, p.y);
+  points.reserve(chain.size());
+  for (const auto& p : chain) points.emplace_back(p.x, p.y);
   if (signed_area2(*outer) > 0) std::reverse(points.begin(), points.end());
   const ClosedPolyline polyline(std::move(points));
 

@@ -63,12 +63,17 @@ std::optional<CircleRegion> project_ball(const PinholeCamera& camera,
   const auto centre = camera.project_camera(in_camera);
   if (!centre) return std::nullopt;
   const double distance = in_camera.norm();
-  // Inside the ball: it fills the view.
-  if (distance <= radius_m) return CircleRegion{*centre, 1e6};
+  // Inside the ball, or a ball reaching past 90° off the axis: it covers everything.
+  constexpr double kEverywherePx = 1e6;
+  if (distance <= radius_m) return CircleRegion{*centre, kEverywherePx};
   const double angular_radius = std::asin(radius_m / distance);
-  return CircleRegion{*centre, std::max(camera.fx, camera.fy) * std::tan(angular_radius) *
-                                       (distance / in_camera.z()) +
-                                   margin_px};
+  const double off_axis = std::acos(std::clamp(in_camera.z() / distance, -1.0, 1.0));
+  if (off_axis + angular_radius >= M_PI / 2 - 1e-6) return CircleRegion{*centre, kEverywherePx};
+  // Off the axis the ball images as an ellipse stretched away from the principal point; its far
+  // end, at tan(off_axis + angular_radius), is the farthest point from the projected centre.
+  const double reach_px =
+      std::max(camera.fx, camera.fy) * (std::tan(off_axis + angular_radius) - std::tan(off_axis));
+  return CircleRegion{*centre, reach_px + margin_px};
 }
 
 std::optional<CapsuleRegion> project_capsule(const PinholeCamera& camera,

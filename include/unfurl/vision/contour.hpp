@@ -22,6 +22,11 @@ struct ContourOptions {
   // The right gripper's image point, when it holds the garment too: the contour then ends at
   // the contour point nearest to it.
   std::optional<Eigen::Vector2d> end_px;
+  // The pixel chain is first simplified to a polygon within this distance (cv::approxPolyDP;
+  // 0 = off). A staircase of pixel steps is up to 8% longer than the edge it approximates, and
+  // more so on diagonals, so arc length along the raw chain is not uniform along the garment's
+  // edge; the simplified polygon keeps corners and measures length right.
+  double simplify_px = 1.0;
 };
 
 // The outer contour of the mask's largest blob (cv::findContours), resampled to M points

@@ -36,8 +36,8 @@ using MaskRegion = std::variant<CircleRegion, CapsuleRegion, PolygonRegion>;
 void paint_regions(cv::Mat1b& mask, std::span<const MaskRegion> regions, uchar value);
 
 // The image of a ball (a gripper) as a circle that covers it: nothing when its centre is not in
-// front of the camera. The radius is the exact angular radius at the centre's depth (a ball
-// off the optical axis images as a slightly larger ellipse, hence `margin_px`).
+// front of the camera. The radius reaches the far end of the ball's elliptic image (a covering
+// circle, a little larger than the ball off the optical axis), plus `margin_px`.
 std::optional<CircleRegion> project_ball(const PinholeCamera& camera,
                                          const Eigen::Vector3d& centre_m, double radius_m,
                                          double margin_px = 2);
