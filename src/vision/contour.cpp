@@ -77,8 +77,8 @@ Result<Contour> extract_contour(const cv::Mat1b& mask, const ContourOptions& opt
   }
   if (mask.empty()) return Error{"extract_contour: the mask is empty (no image)"};
   std::vector<std::vector<cv::Point>> contours;
-  cv::Mat1b binary = mask > 0;  // findContours wants 0/1 semantics; also copies
-  cv::findContours(binary, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  // Any non-zero pixel counts; the mask is not modified (OpenCV ≥ 3.2).
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   const std::vector<cv::Point>* outer = nullptr;
   double outer_area = 0;
   for (const auto& contour : contours) {

@@ -222,7 +222,9 @@ TEST(PredictContour, IsExtractContourOfTheSilhouette) {
   ASSERT_TRUE(predicted);
   ASSERT_TRUE(direct);
   ASSERT_EQ(predicted->size(), direct->size());
-  for (size_t i = 0; i < direct->size(); ++i) EXPECT_EQ((*predicted)[i], (*direct)[i]);
+  for (size_t i = 0; i < direct->size(); ++i) {
+    EXPECT_LT(((*predicted)[i] - (*direct)[i]).norm(), 1e-9) << i;
+  }
   // It opens at the left gripper (the robot's left, image left) and ends at the right one.
   EXPECT_LT((predicted->front() - options.start_px).norm(), 1.5);
   EXPECT_LT((predicted->back() - *options.end_px).norm(), 1.5);

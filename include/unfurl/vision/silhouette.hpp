@@ -14,14 +14,20 @@
 
 namespace unfurl::vision {
 
+// Nearest depth rasterised (camera z): nearer parts of triangles are cut off.
+inline constexpr double kSilhouetteNearM = 0.01;
+
 // A camera.width × camera.height mask, 255 where any triangle covers the pixel centre. The
 // parts of triangles closer than `near_m` to the camera (or behind it) are clipped away, so a
 // mesh that reaches behind the camera still rasterises correctly. Triangles with an index out
 // of range are a programmer error (asserted).
 cv::Mat1b render_silhouette(const PinholeCamera& camera, const Eigen::Matrix3Xd& positions_m,
-                            std::span<const std::array<int, 3>> triangles, double near_m = 0.01);
+                            std::span<const std::array<int, 3>> triangles,
+                            double near_m = kSilhouetteNearM);
 
-// render_silhouette, then extract_contour.
+// extract_contour(render_silhouette(camera, positions_m, triangles), options), computed on the
+// mesh's bounding box only (the same contour, a few times faster; the §IV-C update calls this
+// for every live grasp state).
 Result<Contour> predict_contour(const PinholeCamera& camera, const Eigen::Matrix3Xd& positions_m,
                                 std::span<const std::array<int, 3>> triangles,
                                 const ContourOptions& options);
