@@ -26,25 +26,28 @@ int fixed_length(double px) {
 struct Painter {
   cv::Mat1b& mask;
   uchar value;
+  Eigen::Vector2d origin_px;
+
+  cv::Point at(const Eigen::Vector2d& p) const { return fixed(p - origin_px); }
 
   void operator()(const CircleRegion& circle) const {
     if (!(circle.radius_px > 0)) return;
-    cv::circle(mask, fixed(circle.centre_px), fixed_length(circle.radius_px), cv::Scalar(value),
+    cv::circle(mask, at(circle.centre_px), fixed_length(circle.radius_px), cv::Scalar(value),
                cv::FILLED, cv::LINE_8, kShift);
   }
   void operator()(const CapsuleRegion& capsule) const {
     if (!(capsule.radius_px > 0)) return;
     // A thick line has round caps in OpenCV: exactly a capsule. Its thickness is an integer.
     const int thickness = std::max(1, static_cast<int>(std::ceil(2 * capsule.radius_px)));
-    cv::line(mask, fixed(capsule.a_px), fixed(capsule.b_px), cv::Scalar(value), thickness,
-             cv::LINE_8, kShift);
+    cv::line(mask, at(capsule.a_px), at(capsule.b_px), cv::Scalar(value), thickness, cv::LINE_8,
+             kShift);
     (*this)(CircleRegion{capsule.a_px, capsule.radius_px});
     (*this)(CircleRegion{capsule.b_px, capsule.radius_px});
   }
   void operator()(const PolygonRegion& polygon) const {
     if (polygon.corners_px.size() < 3) return;
     std::vector<cv::Point> corners;
-    for (const auto& corner : polygon.corners_px) corners.push_back(fixed(corner));
+    for (const auto& corner : polygon.corners_px) corners.push_back(at(corner));
     const std::vector<std::vector<cv::Point>> polygons{corners};
     cv::fillPoly(mask, polygons, cv::Scalar(value), cv::LINE_8, kShift);
   }
@@ -52,8 +55,9 @@ struct Painter {
 
 }  // namespace
 
-void paint_regions(cv::Mat1b& mask, std::span<const MaskRegion> regions, uchar value) {
-  for (const auto& region : regions) std::visit(Painter{mask, value}, region);
+void paint_regions(cv::Mat1b& mask, std::span<const MaskRegion> regions, uchar value,
+                   const Eigen::Vector2d& origin_px) {
+  for (const auto& region : regions) std::visit(Painter{mask, value, origin_px}, region);
 }
 
 std::optional<CircleRegion> project_ball(const PinholeCamera& camera,

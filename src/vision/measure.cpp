@@ -105,6 +105,13 @@ Result<HeightMeasurement> measure_hanging_height(const PinholeCamera& camera, co
   if (mask.empty() || cv::countNonZero(mask) == 0) {
     return Error{"measure_hanging_height: no garment in the mask"};
   }
+  // A garment cut off by the bottom of the frame has its lowest point out of view: its height
+  // would come out short, so it is refused rather than reported low.
+  if (cv::countNonZero(mask.row(mask.rows - 1)) > 0) {
+    return Error{
+        "measure_hanging_height: the garment reaches the bottom of the image, so its "
+        "lowest point is out of view"};
+  }
   Eigen::Vector3d towards_camera = camera.centre_m() - gripper_m;
   towards_camera.z() = 0;
   if (towards_camera.norm() < 1e-6) {

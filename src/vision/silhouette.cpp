@@ -78,18 +78,21 @@ void rasterise(const PinholeCamera& camera, const Eigen::Matrix3Xd& in_camera,
 }  // namespace
 
 cv::Mat1b render_silhouette(const PinholeCamera& camera, const Eigen::Matrix3Xd& positions_m,
-                            std::span<const std::array<int, 3>> triangles, double near_m) {
+                            std::span<const std::array<int, 3>> triangles,
+                            std::span<const MaskRegion> exclude, double near_m) {
   cv::Mat1b mask = cv::Mat1b::zeros(camera.height, camera.width);
   const Eigen::Matrix3Xd in_camera =
       camera.world_from_camera.inverse(Eigen::Isometry) * positions_m;
   rasterise(camera, in_camera, triangles, near_m, cv::Rect(0, 0, camera.width, camera.height),
             mask);
+  paint_regions(mask, exclude, 0);
   return mask;
 }
 
 Result<Contour> predict_contour(const PinholeCamera& camera, const Eigen::Matrix3Xd& positions_m,
                                 std::span<const std::array<int, 3>> triangles,
-                                const ContourOptions& options) {
+                                const ContourOptions& options,
+                                std::span<const MaskRegion> exclude) {
   const Eigen::Matrix3Xd in_camera =
       camera.world_from_camera.inverse(Eigen::Isometry) * positions_m;
   const cv::Rect image(0, 0, camera.width, camera.height);
@@ -116,6 +119,7 @@ Result<Contour> predict_contour(const PinholeCamera& camera, const Eigen::Matrix
   cv::Mat1b mask = cv::Mat1b::zeros(region.height, region.width);
   rasterise(camera, in_camera, triangles, kSilhouetteNearM, region, mask);
   const Eigen::Vector2d origin(region.x, region.y);
+  paint_regions(mask, exclude, 0, origin);
   ContourOptions local = options;
   local.start_px -= origin;
   if (local.end_px) *local.end_px -= origin;

@@ -209,6 +209,51 @@ TEST(HangingHeight, EmptyMaskAndGarmentAboveTheGripperAreErrors) {
   EXPECT_NE(above.error().message.find("not below the gripper"), std::string::npos);
 }
 
+TEST(HangingHeight, GarmentCutOffByTheFrameIsRefused) {
+  // 1.45 m long from z = 1.45, down to the floor: 67° below the camera, out of the bottom of the
+  // image (the lower edge of the view is 65° down).
+  const PinholeCamera& camera = head_calibration().stereo.left;
+  const Eigen::Vector3d gripper(0.6, 0, 1.45);
+  const Grid grid = rectangle(gripper + Eigen::Vector3d(0, 0.15, 0), Eigen::Vector3d(0, -0.3, 0),
+                              Eigen::Vector3d(0, 0, -1.45), 4);
+  auto height = measure_hanging_height(
+      camera, render_silhouette(camera, grid.positions_m, grid.triangles), gripper);
+  ASSERT_FALSE(height);
+  EXPECT_NE(height.error().message.find("out of view"), std::string::npos);
+}
+
+TEST(Silhouette, ExclusionRegionsAreClearedAsInSegmentation) {
+  const PinholeCamera& camera = head_calibration().stereo.left;
+  const Eigen::Vector3d left_gripper(0.6, 0.2, 1.4), right_gripper(0.6, -0.2, 1.4);
+  const Grid grid =
+      rectangle(left_gripper, right_gripper - left_gripper, Eigen::Vector3d(0, 0, -0.5), 6);
+  const std::vector<MaskRegion> exclude = {*project_ball(camera, left_gripper, 0.04),
+                                           *project_ball(camera, right_gripper, 0.04)};
+  const cv::Mat1b plain = render_silhouette(camera, grid.positions_m, grid.triangles);
+  const cv::Mat1b cleared = render_silhouette(camera, grid.positions_m, grid.triangles, exclude);
+  cv::Mat1b regions = cv::Mat1b::zeros(plain.size());
+  paint_regions(regions, exclude, 255);
+  EXPECT_GT(cv::countNonZero(plain & regions), 500);
+  EXPECT_EQ(cv::countNonZero(cleared & regions), 0);
+  EXPECT_EQ(cv::countNonZero(cleared), cv::countNonZero(plain) - cv::countNonZero(plain & regions));
+  // predict_contour (bounding box) clears the same pixels as the full frame.
+  ContourOptions options;
+  options.start_px = *camera.project(left_gripper);
+  options.end_px = *camera.project(right_gripper);
+  auto predicted = predict_contour(camera, grid.positions_m, grid.triangles, options, exclude);
+  auto direct = extract_contour(cleared, options);
+  ASSERT_TRUE(predicted);
+  ASSERT_TRUE(direct);
+  for (size_t i = 0; i < direct->size(); ++i) {
+    EXPECT_LT(((*predicted)[i] - (*direct)[i]).norm(), 1e-9) << i;
+  }
+  // The contour goes round the gripper's notch: no sample inside the excluded circle.
+  const auto& circle = std::get<CircleRegion>(exclude[0]);
+  for (const auto& point : *predicted) {
+    EXPECT_GT((point - circle.centre_px).norm(), circle.radius_px - 1.5);
+  }
+}
+
 TEST(PredictContour, IsExtractContourOfTheSilhouette) {
   const PinholeCamera& camera = head_calibration().stereo.left;
   const Grid grid = rectangle(Eigen::Vector3d(0.6, 0.2, 1.4), Eigen::Vector3d(0, -0.4, 0),

@@ -32,8 +32,10 @@ struct PolygonRegion {
 
 using MaskRegion = std::variant<CircleRegion, CapsuleRegion, PolygonRegion>;
 
-// Sets the pixels of every region to `value` (regions may reach outside the image).
-void paint_regions(cv::Mat1b& mask, std::span<const MaskRegion> regions, uchar value);
+// Sets the pixels of every region to `value` (regions may reach outside the image). `mask`
+// holds the image from pixel `origin_px` on (a crop of the frame; zero for the whole frame).
+void paint_regions(cv::Mat1b& mask, std::span<const MaskRegion> regions, uchar value,
+                   const Eigen::Vector2d& origin_px = Eigen::Vector2d::Zero());
 
 // The image of a ball (a gripper) as a circle that covers it: nothing when its centre is not in
 // front of the camera. The radius reaches the far end of the ball's elliptic image (a covering

@@ -38,8 +38,11 @@ struct HeightMeasurement {
 // the horizontal direction from the gripper to the camera). The bottom edge of the lowest garment
 // pixel of every mask column is back-projected onto that plane, and the lowest of those
 // points is the garment's lowest point; working per column rather than with the single lowest
-// pixel keeps the answer right when the plane is not parallel to the image rows. Errors for an
-// empty mask, a camera that looks along the plane, or a lowest point not below the gripper.
+// pixel keeps the answer right when the plane is not parallel to the image rows. A garment
+// turned by ψ out of that plane reads up to w·sin ψ·tan(elevation) too long (w: how far its
+// lowest points lie sideways from the gripper). Errors for an empty mask, a garment that reaches
+// the bottom of the image (its lowest point is out of view), a camera straight above the
+// gripper, or a lowest point not below the gripper.
 Result<HeightMeasurement> measure_hanging_height(const PinholeCamera& camera, const cv::Mat1b& mask,
                                                  const Eigen::Vector3d& gripper_m);
 

@@ -11,6 +11,7 @@
 #include "unfurl/core/result.hpp"
 #include "unfurl/vision/camera_model.hpp"
 #include "unfurl/vision/contour.hpp"
+#include "unfurl/vision/mask_region.hpp"
 
 namespace unfurl::vision {
 
@@ -20,16 +21,20 @@ inline constexpr double kSilhouetteNearM = 0.01;
 // A camera.width × camera.height mask, 255 where any triangle covers the pixel centre. The
 // parts of triangles closer than `near_m` to the camera (or behind it) are clipped away, so a
 // mesh that reaches behind the camera still rasterises correctly. Triangles with an index out
-// of range are a programmer error (asserted).
+// of range are a programmer error (asserted). Pixels in `exclude` are cleared afterwards: pass
+// the same gripper and arm regions as to segment_garment, so that a predicted contour has the
+// same notches where the grippers hide the cloth as the observed one.
 cv::Mat1b render_silhouette(const PinholeCamera& camera, const Eigen::Matrix3Xd& positions_m,
                             std::span<const std::array<int, 3>> triangles,
+                            std::span<const MaskRegion> exclude = {},
                             double near_m = kSilhouetteNearM);
 
-// extract_contour(render_silhouette(camera, positions_m, triangles), options), computed on the
-// mesh's bounding box only (the same contour, a few times faster; the §IV-C update calls this
-// for every live grasp state).
+// extract_contour(render_silhouette(camera, positions_m, triangles, exclude), options), computed
+// on the mesh's bounding box only (the same contour, about twice as fast; the §IV-C update calls
+// this for every live grasp state).
 Result<Contour> predict_contour(const PinholeCamera& camera, const Eigen::Matrix3Xd& positions_m,
                                 std::span<const std::array<int, 3>> triangles,
-                                const ContourOptions& options);
+                                const ContourOptions& options,
+                                std::span<const MaskRegion> exclude = {});
 
 }  // namespace unfurl::vision
