@@ -53,6 +53,8 @@ void rasterise(const PinholeCamera& camera, const Eigen::Matrix3Xd& in_camera,
       assert(index >= 0 && index < in_camera.cols());
       polygon.push_back(in_camera.col(index));
     }
+    // A non-finite vertex (a failed simulation) draws nothing rather than an arbitrary polygon.
+    if (!(polygon[0].allFinite() && polygon[1].allFinite() && polygon[2].allFinite())) continue;
     clip(polygon, [&](const Eigen::Vector3d& p) { return p.z() - near_m; });
     if (polygon.size() < 3) continue;
     pixels.clear();

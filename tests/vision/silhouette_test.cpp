@@ -126,6 +126,17 @@ TEST(Silhouette, TrianglesReachingBehindTheCameraAreClipped) {
   EXPECT_GT(iou(mask, truth), 0.99);
 }
 
+TEST(Silhouette, NonFiniteVertexDrawsNothing) {
+  const PinholeCamera& camera = head_calibration().stereo.left;
+  Grid grid = rectangle(Eigen::Vector3d(0.6, 0.2, 1.4), Eigen::Vector3d(0, -0.4, 0),
+                        Eigen::Vector3d(0, 0, -0.5), 1);
+  const int full = cv::countNonZero(render_silhouette(camera, grid.positions_m, grid.triangles));
+  grid.positions_m(0, 1) = std::nan("");  // a vertex of the second triangle only
+  const int half = cv::countNonZero(render_silhouette(camera, grid.positions_m, grid.triangles));
+  EXPECT_GT(half, full / 3);
+  EXPECT_LT(half, 2 * full / 3);
+}
+
 TEST(Silhouette, WhollyBehindTheCameraIsEmpty) {
   const PinholeCamera& camera = head_calibration().stereo.left;
   const Grid grid = rectangle(Eigen::Vector3d(-1, -0.4, 1.2), Eigen::Vector3d(0, 0.8, 0),
