@@ -27,9 +27,14 @@ struct ClosedPolyline {
 
   const Eigen::Vector2d& next(size_t i) const { return points[(i + 1) % points.size()]; }
 
-  // The arc length of the polyline point nearest to `target` (brute force over the segments:
-  // contours have a few thousand points and this runs once or twice per contour).
-  double nearest_arc_length(const Eigen::Vector2d& target) const {
+  struct Nearest {
+    double s = 0;         // arc length
+    double distance = 0;  // from the target
+  };
+
+  // The polyline point nearest to `target` (brute force over the segments: contours have a few
+  // hundred vertices after simplification and this runs twice per contour).
+  Nearest nearest(const Eigen::Vector2d& target) const {
     double best_distance = INFINITY, best_s = 0;
     for (size_t i = 0; i < points.size(); ++i) {
       const Eigen::Vector2d a = points[i], ab = next(i) - a;
@@ -41,12 +46,37 @@ struct ClosedPolyline {
         best_s = cumulative[i] + t * (cumulative[i + 1] - cumulative[i]);
       }
     }
-    return best_s;
+    return {best_s, std::sqrt(best_distance)};
+  }
+
+  // Walking from arc length s in `direction` (+1 = along the contour, −1 = against it), the
+  // last arc length still within `radius` of `centre` (found to ~1e-6 px by bisection after
+  // 0.25 px steps). s itself when the whole contour lies within the radius.
+  double leave_disc(double s, int direction, const Eigen::Vector2d& centre, double radius) const {
+    constexpr double kStepPx = 0.25;
+    double inside = s;
+    for (double walked = kStepPx; walked < perimeter(); walked += kStepPx) {
+      const double ahead = s + direction * walked;
+      if ((at(ahead) - centre).norm() > radius) {
+        double a = inside, b = ahead;
+        for (int k = 0; k < 20; ++k) {
+          const double middle = (a + b) / 2;
+          ((at(middle) - centre).norm() > radius ? b : a) = middle;
+        }
+        return a;
+      }
+      inside = ahead;
+    }
+    return s;
+  }
+
+  double wrap(double s) const {
+    s = std::fmod(s, perimeter());
+    return s < 0 ? s + perimeter() : s;
   }
 
   Eigen::Vector2d at(double s) const {
-    s = std::fmod(s, perimeter());
-    if (s < 0) s += perimeter();
+    s = wrap(s);
     // The segment i with cumulative[i] <= s < cumulative[i + 1].
     const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), s);
     const size_t i =
@@ -102,13 +132,26 @@ Result<Contour> extract_contour(const cv::Mat1b& mask, const ContourOptions& opt
   const ClosedPolyline polyline(std::move(points));
 
   const int m = options.points;
-  const double start = polyline.nearest_arc_length(options.start_px);
+  // The contour point nearest a gripper is ill-defined where the gripper was masked out: every
+  // point of the notch its exclusion circle cuts is about equally near. So the contour starts
+  // where it leaves the gripper's zone (nearest distance + gripper_zone_px) going forward, and
+  // ends where it enters the right gripper's zone; notch and all lie outside the open contour,
+  // the same for an observed and a predicted mask.
+  const auto near_start = polyline.nearest(options.start_px);
+  const bool zones = options.gripper_zone_px > 0;
+  const double start =
+      zones ? polyline.wrap(polyline.leave_disc(near_start.s, +1, options.start_px,
+                                                near_start.distance + options.gripper_zone_px))
+            : near_start.s;
   Contour out;
   out.reserve(m);
   if (options.end_px) {
-    double length = polyline.nearest_arc_length(*options.end_px) - start;
-    if (length < 0) length += polyline.perimeter();
-    if (length < 1e-9) {
+    const auto near_end = polyline.nearest(*options.end_px);
+    const double end = zones ? polyline.leave_disc(near_end.s, -1, *options.end_px,
+                                                   near_end.distance + options.gripper_zone_px)
+                             : near_end.s;
+    const double length = polyline.wrap(end - start);
+    if (length < 1e-9 || length > polyline.perimeter() - 1e-9) {
       return Error{cat("extract_contour: the left gripper (", options.start_px.transpose(),
                        ") and the right gripper (", options.end_px->transpose(),
                        ") are nearest to the same contour point")};

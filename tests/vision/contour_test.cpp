@@ -27,6 +27,7 @@ TEST(ExtractContour, OpenBetweenTheGrippersRunsDownTheLeftSideFirst) {
   options.points = 101;
   options.start_px = Eigen::Vector2d(95, 45);  // left gripper, just off the top-left corner
   options.end_px = Eigen::Vector2d(305, 45);   // right gripper, off the top-right corner
+  options.gripper_zone_px = 0;                 // open exactly at the nearest points
   auto contour = extract_contour(rectangle_mask(), options);
   ASSERT_TRUE(contour) << contour.error().message;
   ASSERT_EQ(contour->size(), 101u);
@@ -53,6 +54,7 @@ TEST(ExtractContour, ClosedLoopStartsAtThePointNearestTheLeftGripper) {
   ContourOptions options;
   options.points = 64;
   options.start_px = Eigen::Vector2d(40, 200.25);  // left of the rectangle's left side
+  options.gripper_zone_px = 0;
   auto contour = extract_contour(rectangle_mask(), options);
   ASSERT_TRUE(contour) << contour.error().message;
   ASSERT_EQ(contour->size(), 64u);
@@ -73,6 +75,7 @@ TEST(ExtractContour, SamplesOfACircleAreEvenlySpaced) {
   ContourOptions options;
   options.points = 200;
   options.start_px = Eigen::Vector2d(0, 240);
+  options.gripper_zone_px = 0;
   auto contour = extract_contour(mask, options);
   ASSERT_TRUE(contour);
   const auto gaps = spacings(*contour, true);
@@ -88,6 +91,38 @@ TEST(ExtractContour, SamplesOfACircleAreEvenlySpaced) {
   // Starts at the leftmost point, then goes down (counter-clockwise on screen).
   EXPECT_NEAR(contour->front().x(), 170, 1.0);
   EXPECT_GT((*contour)[5].y(), 240);
+}
+
+TEST(ExtractContour, GripperZoneSkipsTheExclusionNotch) {
+  // The grippers hold the top corners and were masked out: circles of radius 15 px cut from the
+  // corners. All notch points are ~15 px from the gripper, so the nearest one is arbitrary; the
+  // contour opens where it leaves the notch down the left side and ends where it enters the
+  // right notch, whatever the exact gripper point.
+  cv::Mat1b mask = rectangle_mask();
+  cv::circle(mask, cv::Point(100, 50), 15, cv::Scalar(0), cv::FILLED);
+  cv::circle(mask, cv::Point(299, 50), 15, cv::Scalar(0), cv::FILLED);
+  std::vector<Eigen::Vector2d> fronts, backs;
+  for (double dx : {-1.0, 0.0, 1.0}) {
+    for (double dy : {-1.0, 0.0, 1.0}) {
+      ContourOptions options;
+      options.start_px = Eigen::Vector2d(100 + dx, 50 + dy);
+      options.end_px = Eigen::Vector2d(299 + dx, 50 + dy);
+      auto contour = extract_contour(mask, options);
+      ASSERT_TRUE(contour) << contour.error().message;
+      fronts.push_back(contour->front());
+      backs.push_back(contour->back());
+      EXPECT_NEAR(contour->front().x(), 100, 0.5);
+      EXPECT_GT(contour->front().y(), 64);
+      EXPECT_LT(contour->front().y(), 70);
+      EXPECT_NEAR(contour->back().x(), 299, 0.5);
+      EXPECT_GT(contour->back().y(), 64);
+      EXPECT_LT(contour->back().y(), 70);
+      // Nothing of the notches or the top edge is in the open contour.
+      for (const auto& point : *contour) EXPECT_GT(point.y(), 60);
+    }
+  }
+  for (const auto& front : fronts) EXPECT_LT((front - fronts[4]).norm(), 2.0);
+  for (const auto& back : backs) EXPECT_LT((back - backs[4]).norm(), 2.0);
 }
 
 TEST(ExtractContour, RawPixelChainIsTheStaircase) {
@@ -130,6 +165,7 @@ TEST(ExtractContour, BadInputsAreErrors) {
   options.points = 100;
   options.start_px = Eigen::Vector2d(50, 50);
   options.end_px = Eigen::Vector2d(51, 50);  // both nearest the top-left corner
+  options.gripper_zone_px = 0;
   auto same = extract_contour(rectangle_mask(), options);
   ASSERT_FALSE(same);
   EXPECT_NE(same.error().message.find("same contour point"), std::string::npos);

@@ -282,8 +282,9 @@ TEST(PredictContour, IsExtractContourOfTheSilhouette) {
     EXPECT_LT(((*predicted)[i] - (*direct)[i]).norm(), 1e-9) << i;
   }
   // It opens at the left gripper (the robot's left, image left) and ends at the right one.
-  EXPECT_LT((predicted->front() - options.start_px).norm(), 1.5);
-  EXPECT_LT((predicted->back() - *options.end_px).norm(), 1.5);
+  // (Within the gripper zone, 3 px, and the rasterisation's half pixel.)
+  EXPECT_LT((predicted->front() - options.start_px).norm(), 4.0);
+  EXPECT_LT((predicted->back() - *options.end_px).norm(), 4.0);
   EXPECT_LT(predicted->front().x(), predicted->back().x());
 }
 

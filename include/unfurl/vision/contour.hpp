@@ -27,6 +27,15 @@ struct ContourOptions {
   // more so on diagonals, so arc length along the raw chain is not uniform along the garment's
   // edge; the simplified polygon keeps corners and measures length right.
   double simplify_px = 1.0;
+  // The contour opens where it leaves the left gripper's zone, the points within the nearest
+  // distance + gripper_zone_px of its image point, and (with end_px) closes where it enters the
+  // right gripper's. Where a gripper was masked out, its exclusion circle cuts a notch whose
+  // points are all about equally near the gripper, so "the nearest point" alone would land
+  // anywhere on it; the zone rule skips the notch in observed and predicted masks alike (3 px
+  // covers the notch's pixelisation and a gripper point a pixel off the circle's centre). A
+  // gripper on the outline moves the ends by about the zone; one at distance d from a straight
+  // edge by √(2·d·zone). 0 = exactly the nearest points.
+  double gripper_zone_px = 3.0;
 };
 
 // The outer contour of the mask's largest blob (cv::findContours), resampled to M points
@@ -37,7 +46,8 @@ struct ContourOptions {
 // image-right side. The robot's left gripper is on the image's left (the head looks forward),
 // so with both grippers holding at the top this is the hanging part of the outline from the
 // left gripper to the right one, and the top edge between the grippers is left out.
-// - With `end_px`: point 0 is at the left gripper, point M−1 at the right one, spacing L/(M−1).
+// - With `end_px`: point 0 is at the left gripper, point M−1 at the right one (each at the edge
+//   of its gripper zone, see gripper_zone_px), spacing L/(M−1).
 // - Without: the closed outline, point 0 at the left gripper, spacing L/M, so the point after
 //   M−1 would be point 0 again.
 // Errors: an empty mask or one without a region, fewer than 3 points asked for, both gripper
