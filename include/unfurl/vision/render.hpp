@@ -1,7 +1,7 @@
 // Pictures of simulated cloth for reports and the demo: a flat-shaded orthographic view of a
 // triangle mesh in a given configuration against the green background of the paper's setup,
-// with markers for the grippers. (The camera model and silhouette rendering of §IV-C build on
-// this module later.)
+// with markers for the grippers. (The head camera's view and the §IV-C silhouettes are in
+// camera_model.hpp and silhouette.hpp.)
 #pragma once
 
 #include <Eigen/Core>
