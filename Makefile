@@ -35,10 +35,10 @@ CPPFLAGS := -Iinclude -isystem /usr/include/suitesparse -MMD -MP
 CXXFLAGS := -std=c++20 $(OPTFLAGS) $(ARCHFLAGS) -fno-math-errno -Wall -Wextra -Werror -pthread \
             $(SANFLAGS)
 LDFLAGS := -pthread $(SANFLAGS)
-LDLIBS = $(PKG_LIBS) -lcholmod -lamd -lcolamd -lsuitesparseconfig $(SDPA_LIBS) -lgmp -lmpfr
+LDLIBS = $(PKG_LIBS) -lmujoco -lcholmod -lamd -lcolamd -lsuitesparseconfig $(SDPA_LIBS) -lgmp -lmpfr
 
 # Modules in dependency order (a module may use only those before it); see docs/ARCHITECTURE.md.
-MODULES := core garment sim vision
+MODULES := core garment sim vision world
 
 module_srcs = $(wildcard src/$(1)/*.cpp)
 module_objs = $(patsubst src/%.cpp,$(BUILD)/obj/%.o,$(call module_srcs,$(1)))

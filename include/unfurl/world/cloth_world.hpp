@@ -1,0 +1,128 @@
+// The world's cloth: a MuJoCo particle/tendon model generated from any triangle mesh, with a
+// table and two kinematic grippers. It is independent of the `sim` module on purpose (issue #3
+// §3): the estimator is never tested against its own model.
+//
+// Model (the recipe measured in MEASURED.md): each vertex is a body with three slide joints and
+// a sphere geom (radius ≈ 0.33 × mean edge length, which keeps the cloth from passing through
+// itself); each mesh edge is a spatial tendon limited to [0, rest length] with a weak spring
+// (limits alone collapse a strip into a rope); bending springs join vertices two edges apart.
+// Grippers are mocap bodies; closing one switches on `connect` equalities to every vertex
+// inside its jaws — at a fold that includes vertices far apart on the garment, as with a real
+// gripper.
+//
+// Example usage:
+//   auto cloth = ClothWorld::create(garment.mesh, layout_on_table(garment.mesh, table), {}, table);
+//   cloth->set_gripper_pose(kLeftGripper, pose);
+//   cloth->close_gripper(kLeftGripper);
+//   cloth->advance(1.0);
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "unfurl/core/result.hpp"
+#include "unfurl/garment/garment_mesh.hpp"
+#include "unfurl/garment/mesh.hpp"
+
+namespace unfurl::world {
+
+inline constexpr int kLeftGripper = 0;
+inline constexpr int kRightGripper = 1;
+
+struct TableBox {
+  Eigen::Vector3d centre_m{0.95, 0.0, 0.70};
+  Eigen::Vector3d half_size_m{0.35, 0.6, 0.02};
+  double top_z_m() const { return centre_m.z() + half_size_m.z(); }
+};
+
+struct ClothParameters {
+  double areal_density_kg_m2 = 0.18;  // per layer (cotton jersey ≈ 150–200 g/m²)
+  double sphere_radius_per_edge = 0.33;
+  double compression_stiffness_n_m = 2.0;  // the weak spring along every edge
+  double bending_stiffness_n_m = 0.05;     // springs between vertices two edges apart
+  double tendon_damping_n_s_m = 0.0;       // explicit in MuJoCo: damping comes from the joints
+  double air_damping_n_s_m = 0.002;        // per slide joint (implicit, so always stable)
+  double friction = 0.9;
+  double timestep_s = 0.002;
+};
+
+// The jaws' grasp volume in the gripper frame: the tool point is between the fingertips, z the
+// approach direction, y the closing direction. The fingers reach back from the tips towards the
+// palm, so cloth behind the tips is caught (a grasp from above at table height closes on every
+// layer of a heap there).
+struct JawGeometry {
+  double half_width_m = 0.012;  // across the fingers (x)
+  double half_gap_m = 0.015;    // half the opening the fingers close over (y)
+  double depth_m = 0.05;        // finger length behind the tips (−z)
+  double reach_m = 0.01;        // slack ahead of the tips (+z)
+};
+
+struct Grasp {
+  std::vector<int> vertices;  // pinned, nearest to the tool point first
+};
+
+class ClothWorld {
+ public:
+  // `initial_positions_m` are the vertices' starting positions (3 × N); they must keep spheres
+  // apart (see layout_flat). Fails when MuJoCo refuses the generated model.
+  static Result<std::unique_ptr<ClothWorld>> create(const garment::Mesh& mesh,
+                                                    const Eigen::Matrix3Xd& initial_positions_m,
+                                                    const ClothParameters& parameters,
+                                                    const TableBox& table);
+  ~ClothWorld();
+  ClothWorld(const ClothWorld&) = delete;
+  ClothWorld& operator=(const ClothWorld&) = delete;
+
+  // Kinematic: the gripper is at `pose` from the next step on. Callers move it in small steps
+  // (the drives' velocity limits do that in the served world).
+  void set_gripper_pose(int gripper, const Eigen::Isometry3d& pose);
+  Eigen::Isometry3d gripper_pose(int gripper) const;
+  // Pins every vertex whose centre is inside the jaws (may be none: a miss).
+  Grasp close_gripper(int gripper, const JawGeometry& jaws = {});
+  void open_gripper(int gripper);
+  const Grasp& grasp(int gripper) const { return grasps_[gripper]; }
+
+  // Advances the physics; an error when MuJoCo reports an instability (it resets silently
+  // otherwise) — the world is then unusable.
+  Status advance(double duration_s);
+  // Advances until no vertex moved more than `tolerance_m` over the last `window_s` (a
+  // velocity test never triggers on jittering resting vertices, MEASURED.md), at most
+  // `max_duration_s`. Returns the time it took; settling late is not an error.
+  Result<double> settle(double max_duration_s, double window_s = 0.5, double tolerance_m = 0.002);
+
+  double time_s() const;
+  Eigen::Matrix3Xd positions_m() const;
+  const garment::Mesh& mesh() const { return mesh_; }
+  double sphere_radius_m() const { return sphere_radius_m_; }
+  const TableBox& table() const { return table_; }
+  // max over edges of length / rest length.
+  double max_stretch() const;
+  // Lowest sphere bottom relative to the table top, over vertices above the table's footprint
+  // (negative = through the table).
+  double min_clearance_above_table_m() const;
+
+ private:
+  struct Engine;
+  ClothWorld() = default;
+
+  garment::Mesh mesh_;
+  std::vector<std::array<int, 2>> edges_;
+  std::vector<double> edge_rest_m_;
+  TableBox table_;
+  double sphere_radius_m_ = 0;
+  std::array<Grasp, 2> grasps_;
+  std::unique_ptr<Engine> engine_;
+};
+
+// Rest shape laid flat on the table, centred at (x, y), rotated by yaw (front and back sheets
+// coincide, as in the rest shape; their spheres do not collide there).
+Eigen::Matrix3Xd layout_flat(const garment::GarmentMesh& garment, const TableBox& table,
+                             double sphere_radius_m, const Eigen::Vector2d& centre_xy_m,
+                             double yaw_rad);
+// Mean edge length of the rest shape.
+double mean_edge_length_m(const garment::Mesh& mesh);
+
+}  // namespace unfurl::world

@@ -1,0 +1,36 @@
+// What the world knows and the daemon must not: which points of the garment each gripper holds.
+// For tests and evaluation only (a separate channel/file, never the camera or the bus).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "unfurl/garment/garment_mesh.hpp"
+#include "unfurl/world/cloth_world.hpp"
+#include "unfurl/world/world_garment.hpp"
+
+namespace unfurl::world {
+
+struct HeldPoint {
+  int world_vertex = -1;
+  garment::Sheet sheet = garment::Sheet::outline;
+  Eigen::Vector2d catalogue_uv_m = Eigen::Vector2d::Zero();  // rest shape of the catalogue outline
+};
+
+struct GroundTruth {
+  double time_s = 0;
+  std::array<std::vector<HeldPoint>, 2> held;  // per gripper, nearest the tool point first
+  double max_stretch = 1;
+};
+
+GroundTruth ground_truth(const ClothWorld& world, const WorldGarment& garment);
+
+// The estimator's vertex nearest to a held point, on the same sheet where that sheet exists in
+// `model` (outline points match any sheet): how a world grasp maps onto any mesh of the garment.
+int nearest_model_vertex(const garment::GarmentMesh& model, const HeldPoint& point);
+
+std::string to_json(const GroundTruth& truth);
+
+}  // namespace unfurl::world

@@ -1,0 +1,31 @@
+// Scripted gripper motion for the world's own sequences (crumpling, `unfurl-world scene`). In the
+// served world the grippers follow the emulated drives instead.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+
+#include "unfurl/core/result.hpp"
+#include "unfurl/world/cloth_world.hpp"
+
+namespace unfurl::world {
+
+// Moves the gripper in a straight line (orientation slerped) at `speed_m_s`, stepping the physics
+// every 10 ms as it goes.
+Status move_gripper(ClothWorld& world, int gripper, const Eigen::Isometry3d& target,
+                    double speed_m_s = 0.4);
+
+// A gripper pose whose approach axis (tool z) points straight down, jaws closing along `yaw_rad`.
+Eigen::Isometry3d pose_from_above(const Eigen::Vector3d& point_m, double yaw_rad = 0.0);
+// A pose approaching horizontally along +x (from the robot), for grasps in the air.
+Eigen::Isometry3d pose_sideways(const Eigen::Vector3d& point_m);
+
+// Crumples the cloth lying on the table, deterministically from `seed`: picks it up by a random
+// vertex, lifts it, lowers it onto the table while swirling and lets go (a garment dropped in a
+// heap, as the paper's runs start). Both grippers end open and parked.
+Status crumple(ClothWorld& world, std::uint64_t seed);
+
+// Gripper park poses, out of the camera's way.
+Eigen::Isometry3d park_pose(int gripper);
+
+}  // namespace unfurl::world

@@ -1,0 +1,56 @@
+#include "unfurl/world/ground_truth.hpp"
+
+#include <limits>
+#include <nlohmann/json.hpp>
+
+namespace unfurl::world {
+
+GroundTruth ground_truth(const ClothWorld& world, const WorldGarment& garment) {
+  GroundTruth truth;
+  truth.time_s = world.time_s();
+  truth.max_stretch = world.max_stretch();
+  for (int g = 0; g < 2; ++g) {
+    for (int v : world.grasp(g).vertices) {
+      truth.held[g].push_back({v, garment.mesh.sheet[v], garment.catalogue_uv_m.col(v)});
+    }
+  }
+  return truth;
+}
+
+int nearest_model_vertex(const garment::GarmentMesh& model, const HeldPoint& point) {
+  int best = -1;
+  double best_m = std::numeric_limits<double>::infinity();
+  for (int v = 0; v < model.mesh.vertex_count(); ++v) {
+    const garment::Sheet sheet = model.sheet[v];
+    // An outline point of the world may fall just inside either sheet of the model and vice
+    // versa; only front/back mismatches are excluded.
+    const bool compatible = sheet == garment::Sheet::outline ||
+                            point.sheet == garment::Sheet::outline || sheet == point.sheet;
+    if (!compatible) continue;
+    const double distance_m = (model.rest_uv_m.col(v) - point.catalogue_uv_m).norm();
+    if (distance_m < best_m) {
+      best_m = distance_m;
+      best = v;
+    }
+  }
+  return best;
+}
+
+std::string to_json(const GroundTruth& truth) {
+  nlohmann::json out;
+  out["time_s"] = truth.time_s;
+  out["max_stretch"] = truth.max_stretch;
+  const char* names[2] = {"left", "right"};
+  for (int g = 0; g < 2; ++g) {
+    auto& held = out["held"][names[g]];
+    held = nlohmann::json::array();
+    for (const auto& p : truth.held[g]) {
+      held.push_back({{"world_vertex", p.world_vertex},
+                      {"sheet", std::string(garment::to_string(p.sheet))},
+                      {"uv_m", {p.catalogue_uv_m.x(), p.catalogue_uv_m.y()}}});
+    }
+  }
+  return out.dump();
+}
+
+}  // namespace unfurl::world

@@ -1,0 +1,97 @@
+#include "unfurl/world/motion.hpp"
+
+#include <cmath>
+#include <random>
+
+namespace unfurl::world {
+
+Status move_gripper(ClothWorld& world, int gripper, const Eigen::Isometry3d& target,
+                    double speed_m_s) {
+  constexpr double kStep_s = 0.01;
+  const Eigen::Isometry3d start = world.gripper_pose(gripper);
+  const Eigen::Quaterniond q0(start.rotation()), q1(target.rotation());
+  const double distance_m = (target.translation() - start.translation()).norm();
+  // Turning counts as distance too (0.1 m per radian), so pure rotations take time.
+  const double turn_m = 0.1 * q0.angularDistance(q1);
+  const int steps =
+      std::max(1, static_cast<int>(std::ceil((distance_m + turn_m) / (speed_m_s * kStep_s))));
+  for (int k = 1; k <= steps; ++k) {
+    const double s = static_cast<double>(k) / steps;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = q0.slerp(s, q1).toRotationMatrix();
+    pose.translation() = (1 - s) * start.translation() + s * target.translation();
+    world.set_gripper_pose(gripper, pose);
+    if (auto status = world.advance(kStep_s); !status) return status;
+  }
+  return {};
+}
+
+Eigen::Isometry3d pose_from_above(const Eigen::Vector3d& point_m, double yaw_rad) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = (Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+                      .toRotationMatrix();
+  pose.translation() = point_m;
+  return pose;
+}
+
+Eigen::Isometry3d pose_sideways(const Eigen::Vector3d& point_m) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  // Tool z along +x (away from the robot); the jaws close along world y.
+  pose.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  pose.translation() = point_m;
+  return pose;
+}
+
+Eigen::Isometry3d park_pose(int gripper) {
+  Eigen::Isometry3d pose = pose_from_above({0.35, gripper == kLeftGripper ? 0.45 : -0.45, 1.45});
+  return pose;
+}
+
+Status crumple(ClothWorld& world, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const Eigen::Matrix3Xd x = world.positions_m();
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(x.cols()) - 1);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const TableBox& table = world.table();
+  const int hand = kLeftGripper;
+  world.open_gripper(kLeftGripper);
+  world.open_gripper(kRightGripper);
+  const int vertex = pick(rng);
+  const Eigen::Vector3d p = x.col(vertex);
+  if (auto s = move_gripper(world, hand, pose_from_above(p + Eigen::Vector3d(0, 0, 0.15)), 2.0);
+      !s) {
+    return s;
+  }
+  if (auto s = move_gripper(world, hand, pose_from_above(p + Eigen::Vector3d(0, 0, 0.004))); !s) {
+    return s;
+  }
+  world.close_gripper(hand);
+  const double lift_m = 0.25 + 0.25 * unit(rng);
+  const Eigen::Vector3d centre(table.centre_m.x() - 0.1 + 0.2 * unit(rng),
+                               table.centre_m.y() - 0.15 + 0.3 * unit(rng), table.top_z_m());
+  if (auto s = move_gripper(world, hand,
+                            pose_from_above(centre + Eigen::Vector3d(0, 0, lift_m + 0.3)), 0.8);
+      !s) {
+    return s;
+  }
+  // Swirl down: a circle of random radius and direction while lowering to just above the table.
+  const double radius_m = 0.05 + 0.1 * unit(rng);
+  const double phase = 2 * M_PI * unit(rng);
+  const double direction = unit(rng) < 0.5 ? -1.0 : 1.0;
+  constexpr int kSegments = 24;
+  for (int k = 1; k <= kSegments; ++k) {
+    const double s = static_cast<double>(k) / kSegments;
+    const double angle = phase + direction * 2 * M_PI * s;
+    const Eigen::Vector3d point =
+        centre + Eigen::Vector3d(radius_m * std::cos(angle), radius_m * std::sin(angle),
+                                 (1 - s) * (lift_m + 0.3) + 0.03);
+    if (auto st = move_gripper(world, hand, pose_from_above(point), 0.5); !st) return st;
+  }
+  world.open_gripper(hand);
+  if (auto s = move_gripper(world, hand, park_pose(hand), 2.0); !s) return s;
+  if (auto settled = world.settle(3.0); !settled) return settled.error();
+  return {};
+}
+
+}  // namespace unfurl::world

@@ -1,0 +1,188 @@
+// The world's cloth behaves like cloth (issue #3 §4): these are physical checks of the MuJoCo
+// model, not of the estimator's simulator.
+#include "unfurl/world/cloth_world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <string>
+
+#include "unfurl/garment/garment_spec.hpp"
+#include "unfurl/garment/geodesic.hpp"
+#include "unfurl/world/ground_truth.hpp"
+#include "unfurl/world/motion.hpp"
+#include "unfurl/world/world_garment.hpp"
+
+namespace unfurl::world {
+namespace {
+
+std::string garment_path(const std::string& name) {
+  const char* dir = std::getenv("UNFURL_SOURCE_DIR");
+  return std::string(dir ? dir : ".") + "/garments/test/" + name + ".yaml";
+}
+
+struct Scene {
+  WorldGarment garment;
+  std::unique_ptr<ClothWorld> cloth;
+};
+
+Scene make_scene(const std::string& name, std::uint64_t seed, double yaw_rad = 1.8) {
+  auto spec = garment::load_garment(garment_path(name));
+  EXPECT_TRUE(spec.ok()) << spec.error().message;
+  auto garment = make_world_garment(*spec, seed);
+  EXPECT_TRUE(garment.ok()) << garment.error().message;
+  TableBox table;
+  ClothParameters parameters;
+  const double radius_m =
+      parameters.sphere_radius_per_edge * mean_edge_length_m(garment->mesh.mesh);
+  auto layout = layout_flat(garment->mesh, table, radius_m, table.centre_m.head<2>(), yaw_rad);
+  auto cloth = ClothWorld::create(garment->mesh.mesh, layout, parameters, table);
+  EXPECT_TRUE(cloth.ok()) << cloth.error().message;
+  EXPECT_TRUE((*cloth)->settle(3.0).ok());
+  return Scene{std::move(*garment), std::move(*cloth)};
+}
+
+// Picks the cloth up by `vertex` (from above) and lifts it to `height_m`, then moves it off the
+// table's front edge so that it hangs freely.
+void pick_up_and_hang(ClothWorld& cloth, int vertex, double height_m = 1.6) {
+  const Eigen::Vector3d p = cloth.positions_m().col(vertex);
+  ASSERT_TRUE(
+      move_gripper(cloth, kLeftGripper, pose_from_above(p + Eigen::Vector3d(0, 0, 0.1)), 2.0));
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(p)));
+  ASSERT_FALSE(cloth.close_gripper(kLeftGripper).vertices.empty());
+  ASSERT_TRUE(
+      move_gripper(cloth, kLeftGripper, pose_from_above(Eigen::Vector3d(p.x(), p.y(), height_m))));
+  const double front_x_m = cloth.table().centre_m.x() - cloth.table().half_size_m.x();
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper,
+                           pose_from_above(Eigen::Vector3d(front_x_m - 0.25, 0.0, height_m))));
+}
+
+TEST(ClothWorld, LaidOnTheTableItSettlesAboveItUnstretched) {
+  auto scene = make_scene("hand_towel", 1);
+  auto settled = scene.cloth->settle(3.0);  // again: it stays settled
+  ASSERT_TRUE(settled.ok()) << settled.error().message;
+  EXPECT_LT(*settled, 3.0) << "never settled";
+  // Resting spheres sink into the table by MuJoCo's soft-contact depth, not more (1 mm).
+  EXPECT_GT(scene.cloth->min_clearance_above_table_m(), -0.001);
+  EXPECT_LT(scene.cloth->max_stretch(), 1.03);
+}
+
+TEST(ClothWorld, HangingFromOnePointTheLowestVertexIsAmongTheFarthest) {
+  auto scene = make_scene("hand_towel", 2);
+  const auto& garment = scene.garment;
+  const int held = garment.mesh.landmarks.at(garment::landmark_names(garment.actual.type)[0]);
+  pick_up_and_hang(*scene.cloth, held);
+  ASSERT_TRUE(scene.cloth->settle(4.0).ok());
+  const Eigen::Matrix3Xd x = scene.cloth->positions_m();
+  Eigen::Index lowest = 0;
+  x.row(2).minCoeff(&lowest);
+  // Cloth hanging from a corner: the lowest point is the far corner region, i.e. among the 10%
+  // of vertices geodesically farthest from the held one.
+  auto distance = garment::geodesic_distances_from(garment.mesh.mesh, held);
+  ASSERT_TRUE(distance.ok()) << distance.error().message;
+  std::vector<double> sorted(distance->data(), distance->data() + distance->size());
+  std::sort(sorted.begin(), sorted.end());
+  const double threshold_m = sorted[static_cast<std::size_t>(0.9 * sorted.size())];
+  EXPECT_GE((*distance)[lowest], threshold_m)
+      << "lowest vertex " << lowest << " is only " << (*distance)[lowest] << " m from the grasp";
+  // It hangs: the lowest point is about the garment's diagonal below the gripper.
+  const double drop_m = scene.cloth->gripper_pose(kLeftGripper).translation().z() - x(2, lowest);
+  EXPECT_GT(drop_m, 0.8 * sorted.back());
+  EXPECT_LT(drop_m, 1.05 * sorted.back());
+  EXPECT_LT(scene.cloth->max_stretch(), 1.05);
+}
+
+TEST(ClothWorld, TwoPointHangSettles) {
+  auto scene = make_scene("hand_towel", 3);
+  auto& cloth = *scene.cloth;
+  const auto& garment = scene.garment;
+  const int a = garment.mesh.desired[0], b = garment.mesh.desired[1];
+  const Eigen::Vector3d pa = cloth.positions_m().col(a), pb = cloth.positions_m().col(b);
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(pa), 2.0));
+  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above(pb), 2.0));
+  ASSERT_FALSE(cloth.close_gripper(kLeftGripper).vertices.empty());
+  ASSERT_FALSE(cloth.close_gripper(kRightGripper).vertices.empty());
+  const double sep_m = 0.9 * (pa - pb).norm();
+  const double front_x_m = cloth.table().centre_m.x() - cloth.table().half_size_m.x() - 0.25;
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above({pa.x(), pa.y(), 1.5})));
+  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above({pb.x(), pb.y(), 1.5})));
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above({front_x_m, sep_m / 2, 1.5})));
+  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above({front_x_m, -sep_m / 2, 1.5})));
+  auto settled = cloth.settle(5.0);
+  ASSERT_TRUE(settled.ok()) << settled.error().message;
+  EXPECT_LT(*settled, 5.0) << "two-point hang never settled";
+  EXPECT_LT(cloth.max_stretch(), 1.05);
+  // Held by two corners of one short side, the towel's lowest point is about its length down.
+  const Eigen::Matrix3Xd x = cloth.positions_m();
+  EXPECT_LT(x.row(2).minCoeff(), 1.5 - 0.5 * garment.actual.measurements_m.begin()->second);
+  const auto truth = ground_truth(cloth, garment);
+  EXPECT_EQ(truth.held[kLeftGripper].front().world_vertex, a);
+  EXPECT_EQ(truth.held[kRightGripper].front().world_vertex, b);
+}
+
+TEST(ClothWorld, IdenticalSeedsGiveIdenticalRuns) {
+  auto run = [](std::uint64_t seed) {
+    auto scene = make_scene("hand_towel", seed);
+    EXPECT_TRUE(crumple(*scene.cloth, seed));
+    return scene.cloth->positions_m();
+  };
+  const Eigen::Matrix3Xd first = run(11), again = run(11), other = run(12);
+  EXPECT_EQ((first - again).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT((first - other).cwiseAbs().maxCoeff(), 0.01);
+}
+
+TEST(ClothWorld, CrumpledClothLiesOnTheTableInAHeap) {
+  auto scene = make_scene("tshirt_m", 5);
+  ASSERT_TRUE(crumple(*scene.cloth, 5));
+  EXPECT_GT(scene.cloth->min_clearance_above_table_m(), -0.002);
+  EXPECT_LT(scene.cloth->max_stretch(), 1.05);
+  // A heap, not a spread garment: its footprint is well below the flat garment's.
+  const Eigen::Matrix3Xd x = scene.cloth->positions_m();
+  const Eigen::Vector2d extent =
+      x.topRows<2>().rowwise().maxCoeff() - x.topRows<2>().rowwise().minCoeff();
+  const Eigen::Matrix3Xd& rest = scene.garment.mesh.mesh.rest_m;
+  const Eigen::Vector2d flat =
+      rest.topRows<2>().rowwise().maxCoeff() - rest.topRows<2>().rowwise().minCoeff();
+  EXPECT_LT(extent.prod(), 0.8 * flat.prod());
+  EXPECT_GT(x.row(2).maxCoeff() - scene.cloth->table().top_z_m(),
+            4 * scene.cloth->sphere_radius_m())
+      << "no folds: the cloth lies flat";
+}
+
+TEST(ClothWorld, ClosingTheGripperOnAFoldPinsDistantPoints) {
+  auto scene = make_scene("hand_towel", 4);
+  auto& cloth = *scene.cloth;
+  // Fold the towel over onto itself (carry one short edge's corner over the other), then grasp
+  // through both layers.
+  const auto& garment = scene.garment;
+  const int a = garment.mesh.desired[0];
+  const Eigen::Matrix3Xd x0 = cloth.positions_m();
+  Eigen::Index far = 0;
+  (x0.colwise() - x0.col(a)).colwise().norm().maxCoeff(&far);
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(x0.col(far)), 2.0));
+  ASSERT_FALSE(cloth.close_gripper(kLeftGripper).vertices.empty());
+  const Eigen::Vector3d over = x0.col(a) + Eigen::Vector3d(0, 0, 0.1);
+  ASSERT_TRUE(
+      move_gripper(cloth, kLeftGripper,
+                   pose_from_above(0.5 * (x0.col(far) + x0.col(a)) + Eigen::Vector3d(0, 0, 0.3))));
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(over)));
+  ASSERT_TRUE(
+      move_gripper(cloth, kLeftGripper, pose_from_above(x0.col(a) + Eigen::Vector3d(0, 0, 0.04))));
+  cloth.open_gripper(kLeftGripper);
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, park_pose(kLeftGripper), 2.0));
+  ASSERT_TRUE(cloth.settle(2.0).ok());
+  // From above down to the table, as a table grasp is made: the fingers reach every layer.
+  Eigen::Vector3d top = cloth.positions_m().col(far);
+  top.z() = cloth.table().top_z_m() + 0.005;
+  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above(top), 2.0));
+  const auto grasp = cloth.close_gripper(kRightGripper);
+  auto distance = garment::geodesic_distances_from(garment.mesh.mesh, static_cast<int>(far));
+  ASSERT_TRUE(distance.ok());
+  double farthest_m = 0;
+  for (int v : grasp.vertices) farthest_m = std::max(farthest_m, (*distance)[v]);
+  EXPECT_GT(farthest_m, 0.2) << "the jaws closed on one layer only";
+}
+
+}  // namespace
+}  // namespace unfurl::world
