@@ -1,0 +1,31 @@
+// Scripted sequences for `unfurl-world scene`: the paper's manipulation primitives (§III: pick
+// up, regrasp the lowest point, spread between two grippers, lay down) moved in Cartesian space,
+// so a person can look at what the world does without the daemon or the drives.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "unfurl/core/result.hpp"
+#include "unfurl/world/cloth_world.hpp"
+
+namespace unfurl::world {
+
+enum class SceneStep { pick_up, grasp_lowest, spread, lay_down };
+
+std::string_view to_string(SceneStep step);
+// "pick-up,grasp-lowest,spread,lay-down": the error names the bad token and its position.
+Result<std::vector<SceneStep>> parse_script(std::string_view text);
+
+struct SceneSettings {
+  double hang_x_m = 0.45;     // where a held garment hangs: in front of the table's edge
+  double hang_z_m = 1.5;      // gripper height while hanging
+  double spread_sep_m = 0.4;  // gripper separation of the two-point view
+};
+
+// Runs one step and lets the cloth settle. Which gripper holds is read from the world: a step
+// that needs a held garment (grasp-lowest, spread, lay-down) fails without one.
+Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings = {});
+
+}  // namespace unfurl::world

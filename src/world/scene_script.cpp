@@ -1,0 +1,168 @@
+#include "unfurl/world/scene_script.hpp"
+
+#include "unfurl/core/strings.hpp"
+#include "unfurl/world/motion.hpp"
+
+namespace unfurl::world {
+namespace {
+
+constexpr double kSettleMax_s = 4.0;
+
+int holding_gripper(const ClothWorld& world) {
+  for (int g : {kLeftGripper, kRightGripper}) {
+    if (!world.grasp(g).vertices.empty()) return g;
+  }
+  return -1;
+}
+
+Eigen::Isometry3d hang_pose(const SceneSettings& settings, double y_m = 0.0) {
+  return pose_from_above({settings.hang_x_m, y_m, settings.hang_z_m});
+}
+
+Status settle(ClothWorld& world) {
+  auto settled = world.settle(kSettleMax_s);
+  if (!settled) return settled.error();
+  return {};
+}
+
+// The free gripper takes the lowest point from the side (the paper's lowest-point regrasp).
+Result<int> grasp_lowest_with_free_gripper(ClothWorld& world, int holder) {
+  const int free = holder == kLeftGripper ? kRightGripper : kLeftGripper;
+  const Eigen::Matrix3Xd x = world.positions_m();
+  Eigen::Index lowest = 0;
+  x.row(2).minCoeff(&lowest);
+  const Eigen::Vector3d point = x.col(lowest);
+  if (auto s = move_gripper(world, free, pose_sideways(point - Eigen::Vector3d(0.12, 0, 0)), 1.0);
+      !s) {
+    return s.error();
+  }
+  if (auto s = move_gripper(world, free, pose_sideways(point), 0.2); !s) return s.error();
+  if (world.close_gripper(free).vertices.empty()) {
+    return Error{cat("scene: the ", free == kLeftGripper ? "left" : "right",
+                     " gripper closed on nothing at the lowest point")};
+  }
+  return free;
+}
+
+}  // namespace
+
+std::string_view to_string(SceneStep step) {
+  switch (step) {
+    case SceneStep::pick_up:
+      return "pick-up";
+    case SceneStep::grasp_lowest:
+      return "grasp-lowest";
+    case SceneStep::spread:
+      return "spread";
+    case SceneStep::lay_down:
+      return "lay-down";
+  }
+  return "?";
+}
+
+Result<std::vector<SceneStep>> parse_script(std::string_view text) {
+  std::vector<SceneStep> steps;
+  int position = 0;
+  for (const auto& raw : split(text, ',')) {
+    ++position;
+    const std::string token(trim(raw));
+    bool known = false;
+    for (SceneStep step :
+         {SceneStep::pick_up, SceneStep::grasp_lowest, SceneStep::spread, SceneStep::lay_down}) {
+      if (token == to_string(step)) {
+        steps.push_back(step);
+        known = true;
+      }
+    }
+    if (!known) {
+      return Error{cat("script step ", position, ": unknown step '", token,
+                       "' (known: pick-up, grasp-lowest, spread, lay-down)")};
+    }
+  }
+  if (steps.empty()) return Error{"script: no steps"};
+  return steps;
+}
+
+Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings) {
+  const int holder = holding_gripper(world);
+  if (step != SceneStep::pick_up && holder < 0) {
+    return Error{cat("scene: ", to_string(step), " needs a held garment; nothing is held")};
+  }
+  switch (step) {
+    case SceneStep::pick_up: {
+      if (holder >= 0) return Error{"scene: pick-up needs both grippers empty"};
+      // The heap's highest point, grasped from above down to the table (a grasp there may close
+      // on several layers, as a real one does).
+      const Eigen::Matrix3Xd x = world.positions_m();
+      Eigen::Index highest = 0;
+      x.row(2).maxCoeff(&highest);
+      Eigen::Vector3d point = x.col(highest);
+      point.z() = world.table().top_z_m() + 0.005;
+      if (auto s = move_gripper(world, kLeftGripper,
+                                pose_from_above(point + Eigen::Vector3d(0, 0, 0.15)), 1.5);
+          !s) {
+        return s;
+      }
+      if (auto s = move_gripper(world, kLeftGripper, pose_from_above(point), 0.3); !s) return s;
+      if (world.close_gripper(kLeftGripper).vertices.empty()) {
+        return Error{"scene: pick-up closed on nothing"};
+      }
+      if (auto s = move_gripper(world, kLeftGripper,
+                                pose_from_above({point.x(), point.y(), settings.hang_z_m}));
+          !s) {
+        return s;
+      }
+      if (auto s = move_gripper(world, kLeftGripper, hang_pose(settings)); !s) return s;
+      return settle(world);
+    }
+    case SceneStep::grasp_lowest: {
+      auto free = grasp_lowest_with_free_gripper(world, holder);
+      if (!free) return free.error();
+      world.open_gripper(holder);
+      if (auto s = move_gripper(world, holder, park_pose(holder), 1.0); !s) return s;
+      if (auto s = move_gripper(world, *free, hang_pose(settings)); !s) return s;
+      return settle(world);
+    }
+    case SceneStep::spread: {
+      auto free = grasp_lowest_with_free_gripper(world, holder);
+      if (!free) return free.error();
+      const int left = kLeftGripper, right = kRightGripper;
+      const double half_m = settings.spread_sep_m / 2;
+      if (auto s = move_gripper(world, left, hang_pose(settings, half_m * 0.3)); !s) return s;
+      if (auto s = move_gripper(world, right, hang_pose(settings, -half_m * 0.3)); !s) return s;
+      if (auto s = move_gripper(world, left, hang_pose(settings, half_m), 0.2); !s) return s;
+      if (auto s = move_gripper(world, right, hang_pose(settings, -half_m), 0.2); !s) return s;
+      return settle(world);
+    }
+    case SceneStep::lay_down: {
+      // Lower onto the table while moving away from the robot, so the garment is dragged flat
+      // (the drag-preserving lay-down of §VI).
+      const TableBox& table = world.table();
+      const double front_x = table.centre_m.x() - table.half_size_m.x();
+      for (int g : {kLeftGripper, kRightGripper}) {
+        if (world.grasp(g).vertices.empty()) continue;
+        Eigen::Vector3d p = world.gripper_pose(g).translation();
+        if (auto s = move_gripper(world, g, pose_from_above({front_x + 0.05, p.y(), 0.95})); !s) {
+          return s;
+        }
+      }
+      for (int g : {kLeftGripper, kRightGripper}) {
+        if (world.grasp(g).vertices.empty()) continue;
+        Eigen::Vector3d p = world.gripper_pose(g).translation();
+        if (auto s = move_gripper(
+                world, g, pose_from_above({front_x + 0.4, p.y(), table.top_z_m() + 0.03}), 0.3);
+            !s) {
+          return s;
+        }
+      }
+      for (int g : {kLeftGripper, kRightGripper}) {
+        world.open_gripper(g);
+        if (auto s = move_gripper(world, g, park_pose(g), 1.0); !s) return s;
+      }
+      return settle(world);
+    }
+  }
+  return {};
+}
+
+}  // namespace unfurl::world
