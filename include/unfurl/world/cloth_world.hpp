@@ -10,6 +10,9 @@
 // inside its jaws — at a fold that includes vertices far apart on the garment, as with a real
 // gripper.
 //
+// To inspect the generated model (e.g. in MuJoCo's `simulate`), set UNFURL_WORLD_DUMP_MJCF=PATH:
+// create() then writes the MJCF it compiles to PATH.
+//
 // Example usage:
 //   auto cloth = ClothWorld::create(garment.mesh, layout_on_table(garment.mesh, table), {}, table);
 //   cloth->set_gripper_pose(kLeftGripper, pose);
