@@ -122,12 +122,15 @@ TEST(ClothWorld, TwoPointHangSettles) {
 }
 
 TEST(ClothWorld, IdenticalSeedsGiveIdenticalRuns) {
-  auto run = [](std::uint64_t seed) {
-    auto scene = make_scene("hand_towel", seed);
-    EXPECT_TRUE(crumple(*scene.cloth, seed));
+  // The garment seed draws the world's measurements (and so its mesh); the crumple seed the heap.
+  auto run = [](std::uint64_t garment_seed, std::uint64_t crumple_seed) {
+    auto scene = make_scene("hand_towel", garment_seed);
+    EXPECT_TRUE(crumple(*scene.cloth, crumple_seed));
     return scene.cloth->positions_m();
   };
-  const Eigen::Matrix3Xd first = run(11), again = run(11), other = run(12);
+  const Eigen::Matrix3Xd first = run(11, 11), again = run(11, 11), other = run(11, 12);
+  ASSERT_EQ(first.cols(), again.cols());
+  ASSERT_EQ(first.cols(), other.cols());
   EXPECT_EQ((first - again).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_GT((first - other).cwiseAbs().maxCoeff(), 0.01);
 }
