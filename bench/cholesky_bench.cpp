@@ -21,6 +21,8 @@
 
 #include "unfurl/sim/block_cholesky.hpp"
 #include "unfurl/sim/sparse_cholesky.hpp"
+
+#include "median_reporter.hpp"
 // The Makefile links one object per benchmark: take the test meshes' generator as source.
 #include "../tests/sim/test_meshes.cpp"
 
@@ -137,31 +139,17 @@ void run(benchmark::State& state, const std::string& name, int mode) {
   }
 }
 
-// Collects the (median, when repeated) time per benchmark to print the speed-ups at the end.
-class Reporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const auto& run : runs) {
-      if (run.run_type == Run::RT_Aggregate && run.aggregate_name != "median") continue;
-      const std::string name = run.run_name.function_name + "/" + run.run_name.args;
-      times_[name] = run.GetAdjustedRealTime();
-    }
+void print_speedups(const unfurl::bench::MedianTimeReporter& reporter) {
+  const auto& times = reporter.times();
+  std::printf("\nspeed-up vs cholmod (real time, median when repeated):\n");
+  for (const auto& [name, time] : times) {
+    const auto colon = name.find(':'), slash = name.find('/');
+    const std::string reference_name = name.substr(0, colon + 1) + "cholmod" + name.substr(slash);
+    const auto reference = times.find(reference_name);
+    if (reference == times.end()) continue;
+    std::printf("  %-32s %9.1f us  %5.2fx\n", name.c_str(), time, reference->second / time);
   }
-  void print_speedups() const {
-    std::printf("\nspeed-up vs cholmod (real time, median when repeated):\n");
-    for (const auto& [name, time] : times_) {
-      const auto colon = name.find(':'), slash = name.find('/');
-      const std::string reference_name = name.substr(0, colon + 1) + "cholmod" + name.substr(slash);
-      const auto reference = times_.find(reference_name);
-      if (reference == times_.end()) continue;
-      std::printf("  %-32s %9.1f us  %5.2fx\n", name.c_str(), time, reference->second / time);
-    }
-  }
-
- private:
-  std::map<std::string, double> times_;
-};
+}
 
 }  // namespace
 
@@ -178,11 +166,6 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMicrosecond);
     }
   }
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  Reporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  reporter.print_speedups();
-  benchmark::Shutdown();
-  return 0;
+  unfurl::bench::MedianTimeReporter reporter;
+  return unfurl::bench::run_benchmarks(argc, argv, reporter, print_speedups);
 }

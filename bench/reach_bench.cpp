@@ -13,13 +13,14 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <map>
 #include <string>
 #include <vector>
 
 #include "unfurl/robot/collision.hpp"
 #include "unfurl/robot/ik.hpp"
 #include "unfurl/robot/reach.hpp"
+
+#include "median_reporter.hpp"
 
 namespace {
 
@@ -102,27 +103,15 @@ void contact_capsule_capsule(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(capsule_capsule_contact(a, b));
 }
 
-class Reporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const auto& run : runs) {
-      if (run.run_type == Run::RT_Aggregate && run.aggregate_name != "median") continue;
-      times_[run.run_name.function_name] = run.GetAdjustedRealTime();
-    }
+void print_ratios(const unfurl::bench::MedianTimeReporter& reporter) {
+  const auto& times = reporter.times();
+  const auto reference = times.find("ik_alone");
+  if (reference == times.end()) return;
+  std::printf("\ncost relative to ik_alone (real time, median when repeated):\n");
+  for (const auto& [name, time] : times) {
+    std::printf("  %-26s %9.2f us  %6.2fx\n", name.c_str(), time, time / reference->second);
   }
-  void print_ratios() const {
-    const auto reference = times_.find("ik_alone");
-    if (reference == times_.end()) return;
-    std::printf("\ncost relative to ik_alone (real time, median when repeated):\n");
-    for (const auto& [name, time] : times_) {
-      std::printf("  %-26s %9.2f us  %6.2fx\n", name.c_str(), time, time / reference->second);
-    }
-  }
-
- private:
-  std::map<std::string, double> times_;
-};
+}
 
 }  // namespace
 
@@ -137,11 +126,6 @@ int main(int argc, char** argv) {
       ->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark("contact_capsule_capsule", contact_capsule_capsule)
       ->Unit(benchmark::kMicrosecond);
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  Reporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  reporter.print_ratios();
-  benchmark::Shutdown();
-  return 0;
+  unfurl::bench::MedianTimeReporter reporter;
+  return unfurl::bench::run_benchmarks(argc, argv, reporter, print_ratios);
 }

@@ -9,7 +9,6 @@
 
 #include <Eigen/Core>
 #include <cmath>
-#include <map>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
@@ -17,6 +16,8 @@
 #include "unfurl/vision/camera_model.hpp"
 #include "unfurl/vision/segmentation.hpp"
 #include "unfurl/vision/silhouette.hpp"
+
+#include "median_reporter.hpp"
 // The Makefile links one object per benchmark: take the test meshes' generator as source.
 #include "../tests/sim/test_meshes.cpp"
 
@@ -105,36 +106,18 @@ void BM_ObservedFrameToContour(benchmark::State& state) {
 }
 BENCHMARK(BM_ObservedFrameToContour)->Unit(benchmark::kMicrosecond);
 
-// Collects the (median, when repeated) time per benchmark to print the ratio at the end.
-class Reporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const auto& run : runs) {
-      if (run.run_type == Run::RT_Aggregate && run.aggregate_name != "median") continue;
-      times_[run.run_name.function_name] = run.GetAdjustedRealTime();
-    }
-  }
-  void print_ratio() const {
-    const auto fast = times_.find("BM_PredictContour");
-    const auto full = times_.find("BM_FullFrameSilhouetteAndContour");
-    if (fast == times_.end() || full == times_.end()) return;
-    std::printf("\npredict_contour (bounding box) vs full frame: %.1f us vs %.1f us, %.2fx\n",
-                fast->second, full->second, full->second / fast->second);
-  }
-
- private:
-  std::map<std::string, double> times_;
-};
+void print_ratio(const unfurl::bench::MedianTimeReporter& reporter) {
+  const auto& times = reporter.times();
+  const auto fast = times.find("BM_PredictContour");
+  const auto full = times.find("BM_FullFrameSilhouetteAndContour");
+  if (fast == times.end() || full == times.end()) return;
+  std::printf("\npredict_contour (bounding box) vs full frame: %.1f us vs %.1f us, %.2fx\n",
+              fast->second, full->second, full->second / fast->second);
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  Reporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  reporter.print_ratio();
-  benchmark::Shutdown();
-  return 0;
+  unfurl::bench::MedianTimeReporter reporter;
+  return unfurl::bench::run_benchmarks(argc, argv, reporter, print_ratio);
 }

@@ -9,6 +9,7 @@
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"
+#include "unfurl/core/yaml_reader.hpp"
 
 namespace unfurl::robot {
 
@@ -25,91 +26,20 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 // Reads one document into typed values; every error carries "file:LINE: field: ...".
-class Reader {
+class Reader : public YamlReader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  std::string where(const YAML::Node& node) const {
-    const YAML::Mark mark = node.Mark();
-    if (mark.line < 0) return cat(source_, ": ");
-    return cat(source_, ":", mark.line + 1, ": ");
-  }
-
-  static std::string shown(const YAML::Node& node) {
-    if (!node) return "(nothing)";
-    if (node.IsScalar()) return "'" + node.Scalar() + "'";
-    if (node.IsSequence()) return cat("a list of ", node.size());
-    if (node.IsMap()) return "a mapping";
-    return "null";
-  }
-
-  Error error(const YAML::Node& node, const std::string& field, const std::string& what) const {
-    return Error{cat(where(node), field, ": ", what)};
-  }
-
-  Result<YAML::Node> child(const YAML::Node& parent, const std::string& parent_field,
-                           const std::string& key) const {
-    const std::string field = parent_field.empty() ? key : parent_field + "." + key;
-    if (!parent.IsMap()) return error(parent, parent_field, "expected a mapping");
-    YAML::Node node = parent[key];
-    if (!node) return Error{cat(where(parent), field, ": missing")};
-    return node;
-  }
-
-  Status known_keys(const YAML::Node& node, const std::string& field,
-                    std::initializer_list<const char*> keys) const {
-    if (!node.IsMap()) return error(node, field, cat("expected a mapping, got ", shown(node)));
-    const std::set<std::string> allowed(keys.begin(), keys.end());
-    for (const auto& entry : node) {
-      const std::string key = entry.first.Scalar();
-      if (!allowed.count(key)) {
-        std::string list;
-        for (const char* k : keys) list += cat(list.empty() ? "" : ", ", k);
-        return error(entry.first, field.empty() ? key : field + "." + key,
-                     cat("unknown field (known: ", list, ")"));
-      }
-    }
-    return {};
-  }
-
-  Result<double> number(const YAML::Node& node, const std::string& field) const {
-    double value = 0;
-    if (!node.IsScalar() || !YAML::convert<double>::decode(node, value) || !std::isfinite(value)) {
-      return error(node, field, cat("expected a finite number, got ", shown(node)));
-    }
-    return value;
-  }
-
-  Result<std::vector<double>> numbers(const YAML::Node& node, const std::string& field,
-                                      std::size_t count) const {
-    if (!node.IsSequence() || node.size() != count) {
-      return error(node, field, cat("expected a list of ", count, " numbers, got ", shown(node)));
-    }
-    std::vector<double> out;
-    for (std::size_t i = 0; i < count; ++i) {
-      auto value = number(node[i], cat(field, "[", i, "]"));
-      if (!value) return value.error();
-      out.push_back(*value);
-    }
-    return out;
-  }
-
-  Result<Eigen::Vector3d> vec3(const YAML::Node& node, const std::string& field) const {
-    auto values = numbers(node, field, 3);
-    if (!values) return values.error();
-    return Eigen::Vector3d((*values)[0], (*values)[1], (*values)[2]);
-  }
+  using YamlReader::YamlReader;
 
   // {xyz: [...], rpy: [...]} with URDF's fixed-axis roll-pitch-yaw.
   Result<Eigen::Isometry3d> pose(const YAML::Node& node, const std::string& field) const {
     if (auto status = known_keys(node, field, {"xyz", "rpy"}); !status) return status.error();
     auto xyz_node = child(node, field, "xyz");
     if (!xyz_node) return xyz_node.error();
-    auto xyz = vec3(*xyz_node, field + ".xyz");
+    auto xyz = vector3(*xyz_node, field + ".xyz");
     if (!xyz) return xyz.error();
     auto rpy_node = child(node, field, "rpy");
     if (!rpy_node) return rpy_node.error();
-    auto rpy = vec3(*rpy_node, field + ".rpy");
+    auto rpy = vector3(*rpy_node, field + ".rpy");
     if (!rpy) return rpy.error();
     Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
     out.linear() = (Eigen::AngleAxisd((*rpy)[2], Eigen::Vector3d::UnitZ()) *
@@ -144,7 +74,7 @@ class Reader {
     for (const char* key : {"a_m", "b_m"}) {
       auto point_node = child(node, field, key);
       if (!point_node) return point_node.error();
-      auto point = vec3(*point_node, field + "." + key);
+      auto point = vector3(*point_node, field + "." + key);
       if (!point) return point.error();
       (std::string(key) == "a_m" ? out.a_m : out.b_m) = *point;
     }
@@ -186,7 +116,7 @@ class Reader {
 
     auto axis_node = child(node, field, "axis");
     if (!axis_node) return axis_node.error();
-    auto axis = vec3(*axis_node, field + ".axis");
+    auto axis = vector3(*axis_node, field + ".axis");
     if (!axis) return axis.error();
     if (std::abs(axis->norm() - 1.0) > 1e-6) {
       return error(*axis_node, field + ".axis",
@@ -280,7 +210,7 @@ class Reader {
       return status.error();
     }
     RobotModel out;
-    out.source = source_;
+    out.source = source();
 
     auto format = child(root, "", "format");
     if (!format) return format.error();
@@ -331,11 +261,11 @@ class Reader {
     }
     auto center_node = child(*table, "table", "center_m");
     if (!center_node) return center_node.error();
-    auto center = vec3(*center_node, "table.center_m");
+    auto center = vector3(*center_node, "table.center_m");
     if (!center) return center.error();
     auto size_node = child(*table, "table", "size_m");
     if (!size_node) return size_node.error();
-    auto size = vec3(*size_node, "table.size_m");
+    auto size = vector3(*size_node, "table.size_m");
     if (!size) return size.error();
     if (size->minCoeff() <= 0) {
       return error(*size_node, "table.size_m",
@@ -392,9 +322,6 @@ class Reader {
     out.head.optical_in_tilt = {*left_eye, *right_eye};
     return out;
   }
-
- private:
-  std::string source_;
 };
 
 }  // namespace

@@ -3,10 +3,10 @@
 
 #include <Eigen/SVD>
 #include <cmath>
-#include <set>
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"
+#include "unfurl/core/yaml_reader.hpp"
 #include "unfurl/vision/camera_model.hpp"
 
 namespace unfurl::vision {
@@ -17,64 +17,12 @@ namespace {
 // catches a mistyped entry (which is off by far more).
 constexpr double kOrthonormalTolerance = 1e-6;
 
-class Reader {
+class Reader : public YamlReader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  // "file:LINE: " with yaml-cpp's 0-based line made 1-based; just "file: " when unknown.
-  std::string where(const YAML::Node& node) const {
-    const YAML::Mark mark = node.Mark();
-    if (mark.line < 0) return cat(source_, ": ");
-    return cat(source_, ":", mark.line + 1, ": ");
-  }
-
-  Status only_keys(const YAML::Node& map, const std::string& field,
-                   const std::set<std::string>& known) const {
-    if (!map.IsMap()) return Error{cat(where(map), field, ": expected a mapping")};
-    for (const auto& entry : map) {
-      const std::string key = entry.first.Scalar();
-      if (!known.count(key)) {
-        std::string list;
-        for (const auto& name : known) list += (list.empty() ? "" : ", ") + name;
-        return Error{cat(where(entry.first), field.empty() ? "" : field + ".", key,
-                         ": unknown field (known: ", list, ")")};
-      }
-    }
-    return {};
-  }
-
-  Result<YAML::Node> child(const YAML::Node& map, const std::string& field,
-                           const std::string& key) const {
-    const YAML::Node node = map[key];
-    if (!node) return Error{cat(where(map), field, ".", key, ": missing")};
-    return node;
-  }
-
-  Result<double> number(const YAML::Node& node, const std::string& field) const {
-    double value = 0;
-    if (!node.IsScalar() || !YAML::convert<double>::decode(node, value)) {
-      return Error{cat(where(node), field, ": expected a number, got '",
-                       node.IsScalar() ? node.Scalar() : "(not a scalar)", "'")};
-    }
-    if (!std::isfinite(value)) return Error{cat(where(node), field, ": must be finite")};
-    return value;
-  }
-
-  Result<Eigen::Vector3d> vector3(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsSequence() || node.size() != 3) {
-      return Error{cat(where(node), field, ": expected a list of 3 numbers")};
-    }
-    Eigen::Vector3d out;
-    for (int i = 0; i < 3; ++i) {
-      auto value = number(node[i], cat(field, "[", i, "]"));
-      if (!value) return value.error();
-      out[i] = *value;
-    }
-    return out;
-  }
+  using YamlReader::YamlReader;
 
   Result<PinholeCamera> camera(const YAML::Node& node, const std::string& name) const {
-    if (auto status = only_keys(
+    if (auto status = known_keys(
             node, name,
             {"width_px", "height_px", "fx_px", "fy_px", "cx_px", "cy_px", "world_from_camera"});
         !status) {
@@ -122,7 +70,7 @@ class Reader {
     const std::string pose_field = name + ".world_from_camera";
     auto pose = child(node, name, "world_from_camera");
     if (!pose) return pose.error();
-    if (auto status = only_keys(*pose, pose_field, {"rotation", "translation_m"}); !status) {
+    if (auto status = known_keys(*pose, pose_field, {"rotation", "translation_m"}); !status) {
       return status.error();
     }
     auto translation_node = child(*pose, pose_field, "translation_m");
@@ -163,7 +111,7 @@ class Reader {
   }
 
   Result<Plane> plane(const YAML::Node& node, const std::string& name) const {
-    if (auto status = only_keys(node, name, {"point_m", "normal"}); !status) return status.error();
+    if (auto status = known_keys(node, name, {"point_m", "normal"}); !status) return status.error();
     auto point_node = child(node, name, "point_m");
     if (!point_node) return point_node.error();
     auto point = vector3(*point_node, name + ".point_m");
@@ -179,9 +127,6 @@ class Reader {
     if (out.normal.z() < 0) out.normal = -out.normal;  // the header promises "pointing up"
     return out;
   }
-
- private:
-  std::string source_;
 };
 
 }  // namespace
@@ -197,7 +142,7 @@ Result<CameraCalibration> load_camera_calibration(const std::string& path) {
   }
   const Reader reader(path);
   if (!root.IsMap()) return Error{cat(path, ": expected a mapping with left, right and table")};
-  if (auto status = reader.only_keys(root, "", {"left", "right", "table"}); !status) {
+  if (auto status = reader.known_keys(root, "", {"left", "right", "table"}); !status) {
     return status.error();
   }
   CameraCalibration calibration;

@@ -43,7 +43,7 @@ std::vector<Eigen::Vector3d> box_corners(const Eigen::Isometry3d& pose,
 cv::Mat3b render_camera_frame(const vision::PinholeCamera& camera, const RenderScene& scene,
                               const CameraNoise& noise, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  cv::Mat3b image(camera.height, camera.width, cv::Vec3b(0, 0, 0));
+  cv::Mat3b image(camera.height, camera.width);
   image.setTo(kBackdropBgr);
 
   const TableBox& table = scene.table;

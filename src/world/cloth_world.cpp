@@ -132,7 +132,10 @@ Result<std::unique_ptr<ClothWorld>> ClothWorld::create(const garment::Mesh& mesh
     world->edge_rest_m_.push_back((mesh.rest_m.col(a) - mesh.rest_m.col(b)).norm());
   }
   const auto bends = bending_pairs(mesh);
-  const double radius_m = parameters.sphere_radius_per_edge * mean_edge_length_m(mesh);
+  double edge_sum_m = 0;
+  for (double rest_m : world->edge_rest_m_) edge_sum_m += rest_m;
+  const double radius_m = parameters.sphere_radius_per_edge * edge_sum_m /
+                          static_cast<double>(std::max<std::size_t>(1, world->edge_rest_m_.size()));
   world->sphere_radius_m_ = radius_m;
   const int n = mesh.vertex_count();
   // Equal vertex masses: the mesher's graded triangles would give some vertices a tenth of the
