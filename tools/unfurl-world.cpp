@@ -8,21 +8,34 @@
 // left head camera's view after each step side by side in one PNG, and the ground truth (which
 // garment points each gripper holds) as one JSON line per step.
 //
+//   unfurl-world serve --garment garments/test/tshirt_m.yaml --seed 3 --bus /run/unfurl/can.sock
+//       --camera /run/unfurl/camera.sock [--truth truth.json] [--robot firmware-config/pr2.yaml]
+//       [--calibration firmware-config/camera.yaml] [--duration-s 60] [--fast]
+//
+// `serve` is the hardware-in-the-loop stub: it crumples the garment, listens on the two sockets,
+// prints one JSON line {"ready":true,...} on stdout, and then plays the drives (CAN protocol on
+// the bus socket), the grippers and the head cameras until the bus client leaves, the duration
+// passes or it gets SIGTERM/SIGINT. The ground truth goes only to --truth.
+//
 // Exit status: 0 on success, 1 on a failed step or bad input (message on stderr), 2 on usage.
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <iostream>
 #include <opencv2/imgproc.hpp>
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/garment/garment_spec.hpp"
+#include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
 #include "unfurl/vision/render.hpp"
 #include "unfurl/world/camera_render.hpp"
 #include "unfurl/world/ground_truth.hpp"
 #include "unfurl/world/motion.hpp"
 #include "unfurl/world/scene_script.hpp"
+#include "unfurl/world/served_world.hpp"
 #include "unfurl/world/world_garment.hpp"
 
 namespace {
@@ -116,6 +129,40 @@ int run_scene(const SceneArgs& args) {
   return 0;
 }
 
+struct ServeArgs {
+  std::string garment, robot = "firmware-config/pr2.yaml",
+                       calibration = "firmware-config/camera.yaml";
+  std::uint64_t seed = 1;
+  ServeOptions options;
+  bool fast = false;
+};
+
+std::atomic<bool> stop_requested{false};
+
+int run_serve(ServeArgs args) {
+  auto spec = garment::load_garment(args.garment);
+  if (!spec) return fail(spec.error().message);
+  auto robot = robot::load_robot_model(args.robot);
+  if (!robot) return fail(robot.error().message);
+  auto calibration = vision::load_camera_calibration(args.calibration);
+  if (!calibration) return fail(calibration.error().message);
+  auto garment = make_world_garment(*spec, args.seed);
+  if (!garment) return fail(garment.error().message);
+  args.options.real_time = !args.fast;
+  auto world = ServedWorld::create(*garment, *robot, calibration->stereo, args.seed, args.options);
+  if (!world) return fail(world.error().message);
+  std::signal(SIGTERM, [](int) { stop_requested = true; });
+  std::signal(SIGINT, [](int) { stop_requested = true; });
+  std::cout << cat("{\"ready\":true,\"garment\":\"", spec->id, "\",\"seed\":", args.seed,
+                   ",\"bus\":\"", args.options.bus_path, "\",\"camera\":\"",
+                   args.options.camera_path, "\"}")
+            << std::endl;
+  if (auto s = (*world)->run([] { return !stop_requested.load(); }); !s) {
+    return fail(s.error().message);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -132,11 +179,24 @@ int main(int argc, char** argv) {
   scene_cmd->add_option("--png", scene.png, "camera views after each step")->required();
   scene_cmd->add_option("--truth", scene.truth, "ground truth, one JSON line per step");
   scene_cmd->add_option("--calibration", scene.calibration, "camera calibration (YAML)");
+  ServeArgs serve;
+  auto* serve_cmd = app.add_subcommand("serve", "play the robot, cameras and garment for unfurld");
+  serve_cmd->add_option("--garment", serve.garment, "garment file (YAML)")->required();
+  serve_cmd->add_option("--seed", serve.seed, "seed for the world garment, crumpling and noise");
+  serve_cmd->add_option("--bus", serve.options.bus_path, "CAN loopback socket path")->required();
+  serve_cmd->add_option("--camera", serve.options.camera_path, "camera stream socket path")
+      ->required();
+  serve_cmd->add_option("--truth", serve.options.truth_path, "ground-truth JSON file");
+  serve_cmd->add_option("--robot", serve.robot, "robot model (YAML)");
+  serve_cmd->add_option("--calibration", serve.calibration, "camera calibration (YAML)");
+  serve_cmd->add_option("--duration-s", serve.options.duration_s, "stop after this simulated time");
+  serve_cmd->add_flag("--fast", serve.fast, "run as fast as possible, not paced to the wall clock");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   if (*scene_cmd) return run_scene(scene);
+  if (*serve_cmd) return run_serve(serve);
   return 2;
 }

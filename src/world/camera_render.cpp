@@ -82,7 +82,7 @@ cv::Mat3b render_camera_frame(const vision::PinholeCamera& camera, const RenderS
       const Eigen::Isometry3d& pose = scene.grippers[-1 - item.triangle];
       // Palm and fingers as one dark box behind the tool point.
       Eigen::Isometry3d body = pose * Eigen::Translation3d(0, 0, -0.04);
-      fill_polygon(image, camera, box_corners(body, {0.012, 0.025, 0.045}), kGripperBgr);
+      fill_polygon(image, camera, box_corners(body, {0.025, 0.012, 0.045}), kGripperBgr);
       continue;
     }
     const auto& tri = triangles[item.triangle];

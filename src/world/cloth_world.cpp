@@ -170,7 +170,7 @@ Result<std::unique_ptr<ClothWorld>> ClothWorld::create(const garment::Mesh& mesh
   for (int g = 0; g < 2; ++g) {
     xml << "<body name=\"gripper" << g << "\" mocap=\"true\" pos=\""
         << (g == 0 ? "0.5 0.3 1.5" : "0.5 -0.3 1.5")
-        << "\"><geom type=\"box\" size=\"0.012 0.02 0.015\" contype=\"0\" conaffinity=\"0\""
+        << "\"><geom type=\"box\" size=\"0.02 0.012 0.015\" contype=\"0\" conaffinity=\"0\""
         << " rgba=\"0.2 0.2 0.2 1\"/></body>\n";
   }
   xml << "</worldbody>\n<tendon>\n";
@@ -284,7 +284,7 @@ Grasp ClothWorld::close_gripper(int gripper, const JawGeometry& jaws) {
   std::vector<std::pair<double, int>> inside;
   for (Eigen::Index v = 0; v < x.cols(); ++v) {
     const Eigen::Vector3d local = to_gripper * Eigen::Vector3d(x.col(v));
-    if (std::abs(local.x()) <= jaws.half_width_m && std::abs(local.y()) <= jaws.half_gap_m &&
+    if (std::abs(local.x()) <= jaws.half_gap_m && std::abs(local.y()) <= jaws.half_width_m &&
         local.z() <= jaws.reach_m && local.z() >= -jaws.depth_m) {
       inside.emplace_back(local.norm(), static_cast<int>(v));
     }

@@ -10,6 +10,7 @@ GroundTruth ground_truth(const ClothWorld& world, const WorldGarment& garment) {
   truth.time_s = world.time_s();
   truth.max_stretch = world.max_stretch();
   for (int g = 0; g < 2; ++g) {
+    truth.gripper_position_m[g] = world.gripper_pose(g).translation();
     for (int v : world.grasp(g).vertices) {
       truth.held[g].push_back({v, garment.mesh.sheet[v], garment.catalogue_uv_m.col(v)});
     }
@@ -42,6 +43,8 @@ std::string to_json(const GroundTruth& truth) {
   out["max_stretch"] = truth.max_stretch;
   const char* names[2] = {"left", "right"};
   for (int g = 0; g < 2; ++g) {
+    const Eigen::Vector3d& p = truth.gripper_position_m[g];
+    out["gripper_position_m"][names[g]] = {p.x(), p.y(), p.z()};
     auto& held = out["held"][names[g]];
     held = nlohmann::json::array();
     for (const auto& p : truth.held[g]) {

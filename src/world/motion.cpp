@@ -37,7 +37,7 @@ Eigen::Isometry3d pose_from_above(const Eigen::Vector3d& point_m, double yaw_rad
 
 Eigen::Isometry3d pose_sideways(const Eigen::Vector3d& point_m) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  // Tool z along +x (away from the robot); the jaws close along world y.
+  // Tool z along +x (away from the robot); the jaws (tool x) close vertically.
   pose.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
   pose.translation() = point_m;
   return pose;

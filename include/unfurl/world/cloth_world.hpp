@@ -52,13 +52,13 @@ struct ClothParameters {
   double timestep_s = 0.002;
 };
 
-// The jaws' grasp volume in the gripper frame: the tool point is between the fingertips, z the
-// approach direction, y the closing direction. The fingers reach back from the tips towards the
-// palm, so cloth behind the tips is caught (a grasp from above at table height closes on every
-// layer of a heap there).
+// The jaws' grasp volume in the gripper frame, which is the robot model's tool frame: the tool
+// point is between the fingertips, z the approach direction, x the closing direction. The fingers
+// reach back from the tips towards the palm, so cloth behind the tips is caught (a grasp from above
+// at table height closes on every layer of a heap there).
 struct JawGeometry {
-  double half_width_m = 0.012;  // across the fingers (x)
-  double half_gap_m = 0.015;    // half the opening the fingers close over (y)
+  double half_gap_m = 0.015;    // half the opening the fingers close over (x)
+  double half_width_m = 0.012;  // across the fingers (y)
   double depth_m = 0.05;        // finger length behind the tips (−z)
   double reach_m = 0.01;        // slack ahead of the tips (+z)
 };

@@ -22,6 +22,8 @@ struct HeldPoint {
 struct GroundTruth {
   double time_s = 0;
   std::array<std::vector<HeldPoint>, 2> held;  // per gripper, nearest the tool point first
+  std::array<Eigen::Vector3d, 2> gripper_position_m{Eigen::Vector3d::Zero(),
+                                                    Eigen::Vector3d::Zero()};
   double max_stretch = 1;
 };
 

@@ -1,0 +1,60 @@
+// The world as the daemon meets it (issue #3 §3): its own process on the far side of the
+// loopback transports. The drive emulator answers the CAN protocol on the bus socket, the
+// grippers follow the forward kinematics of the emulated arm joints, a gripper command closes
+// or opens the jaws on the cloth, and the head cameras' frames go out on the camera socket. The
+// ground truth goes to its own file, never to the bus or the camera.
+//
+// Example usage (what `unfurl-world serve` does):
+//   auto world = ServedWorld::create(garment, robot, calibration.stereo, seed, options);
+//   world->run([&] { return !stop_requested; });
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "unfurl/core/result.hpp"
+#include "unfurl/robot/robot_model.hpp"
+#include "unfurl/vision/camera_model.hpp"
+#include "unfurl/world/world_garment.hpp"
+
+namespace unfurl::world {
+
+struct ServeOptions {
+  std::string bus_path;     // UNIX SOCK_SEQPACKET socket: CAN frames
+  std::string camera_path;  // UNIX stream socket: stereo frames
+  std::string truth_path;   // ground truth JSON, rewritten atomically when it changes; may be ""
+  double camera_rate_hz = 10;
+  // Simulated time is paced to the wall clock, as real drives are; false runs as fast as it can
+  // (tests).
+  bool real_time = true;
+  double duration_s = std::numeric_limits<double>::infinity();  // simulated, then run() returns
+  int accept_timeout_ms = 30'000;  // how long run() waits for the daemon to connect the bus
+};
+
+class ServedWorld {
+ public:
+  // Builds and crumples the cloth (seeded) and starts listening on both sockets, so that a
+  // client may connect as soon as this returns.
+  static Result<std::unique_ptr<ServedWorld>> create(const WorldGarment& garment,
+                                                     const robot::RobotModel& robot,
+                                                     const vision::StereoRig& cameras,
+                                                     std::uint64_t seed,
+                                                     const ServeOptions& options);
+  ~ServedWorld();
+  ServedWorld(const ServedWorld&) = delete;
+  ServedWorld& operator=(const ServedWorld&) = delete;
+
+  // Waits for the bus client, then steps the world until keep_running() is false, the duration
+  // has passed or the bus client goes away (ok), or the physics fails (its error).
+  Status run(const std::function<bool()>& keep_running);
+
+ private:
+  struct State;
+  explicit ServedWorld(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace unfurl::world

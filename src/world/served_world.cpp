@@ -1,0 +1,209 @@
+#include "unfurl/world/served_world.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <optional>
+#include <thread>
+
+#include "unfurl/core/atomic_file.hpp"
+#include "unfurl/core/log.hpp"
+#include "unfurl/core/strings.hpp"
+#include "unfurl/hw/camera_stream.hpp"
+#include "unfurl/hw/clock.hpp"
+#include "unfurl/hw/drive_emulator.hpp"
+#include "unfurl/hw/loopback_transport.hpp"
+#include "unfurl/world/camera_render.hpp"
+#include "unfurl/world/cloth_world.hpp"
+#include "unfurl/world/ground_truth.hpp"
+#include "unfurl/world/motion.hpp"
+
+namespace unfurl::world {
+namespace {
+
+// The physics advances in these slices; the drives, grippers and cameras are updated between.
+constexpr double kSlice_s = 0.01;
+constexpr double kTruthPeriod_s = 1.0;
+// Reported jaw openings: open, closed on cloth, closed on nothing.
+constexpr double kOpenOpening_m = 0.09;
+constexpr double kHoldingOpening_m = 0.004;
+
+hw::Side hw_side(int gripper) {
+  return gripper == kLeftGripper ? hw::Side::left : hw::Side::right;
+}
+robot::Side robot_side(int gripper) {
+  return gripper == kLeftGripper ? robot::Side::left : robot::Side::right;
+}
+
+hw::DriveEmulatorOptions emulator_options(const robot::RobotModel& robot) {
+  hw::DriveEmulatorOptions options;
+  options.gripper_initial_opening_m = kOpenOpening_m;
+  for (int g : {kLeftGripper, kRightGripper}) {
+    const auto& arm = robot.arm(robot_side(g));
+    for (int j = 0; j < robot::kArmDof; ++j) {
+      auto& limits = options.limits[hw::arm_joint_node(hw_side(g), j) - 1];
+      const auto& joint = arm.joints[j];
+      if (joint.limited()) {
+        limits.lower_rad = joint.lower_rad;
+        limits.upper_rad = joint.upper_rad;
+      }
+      limits.max_velocity_rad_s = std::min(limits.max_velocity_rad_s, joint.velocity_rad_s);
+    }
+  }
+  return options;
+}
+
+hw::RawImage raw_image(const cv::Mat3b& image) {
+  hw::RawImage raw{image.cols, image.rows, {}};
+  raw.bgr.resize(static_cast<std::size_t>(image.cols) * image.rows * 3);
+  for (int row = 0; row < image.rows; ++row) {
+    std::memcpy(raw.bgr.data() + static_cast<std::size_t>(row) * image.cols * 3, image.ptr(row),
+                static_cast<std::size_t>(image.cols) * 3);
+  }
+  return raw;
+}
+
+}  // namespace
+
+struct ServedWorld::State {
+  WorldGarment garment;
+  robot::RobotModel robot;
+  vision::StereoRig cameras;
+  std::uint64_t seed = 0;
+  ServeOptions options;
+  std::unique_ptr<ClothWorld> cloth;
+  std::optional<hw::LoopbackServer> bus_server;
+  std::optional<hw::CameraStreamServer> camera_server;
+  std::optional<hw::DriveEmulator> emulator;
+  std::array<std::optional<hw::GripperCommand>, 2> applied;
+};
+
+ServedWorld::ServedWorld(std::unique_ptr<State> state) : state_(std::move(state)) {}
+ServedWorld::~ServedWorld() = default;
+
+Result<std::unique_ptr<ServedWorld>> ServedWorld::create(const WorldGarment& garment,
+                                                         const robot::RobotModel& robot,
+                                                         const vision::StereoRig& cameras,
+                                                         std::uint64_t seed,
+                                                         const ServeOptions& options) {
+  auto state = std::make_unique<State>();
+  state->garment = garment;
+  state->robot = robot;
+  state->cameras = cameras;
+  state->seed = seed;
+  state->options = options;
+
+  // The table the daemon plans against (pr2.yaml) is the table the cloth lies on.
+  TableBox table;
+  table.centre_m = robot.table.pose.translation();
+  table.half_size_m = robot.table.half_extents_m;
+  ClothParameters parameters;
+  const double radius_m = parameters.sphere_radius_per_edge * mean_edge_length_m(garment.mesh.mesh);
+  auto cloth = ClothWorld::create(
+      garment.mesh.mesh,
+      layout_flat(garment.mesh, table, radius_m, table.centre_m.head<2>(), 1.6 + seed % 7),
+      parameters, table);
+  if (!cloth) return cloth.error();
+  state->cloth = std::move(*cloth);
+  for (int g : {kLeftGripper, kRightGripper}) state->cloth->set_gripper_pose(g, park_pose(g));
+  if (auto s = crumple(*state->cloth, seed); !s) return s.error();
+
+  auto bus = hw::LoopbackServer::listen(options.bus_path);
+  if (!bus) return bus.error();
+  state->bus_server.emplace(std::move(*bus));
+  auto camera = hw::CameraStreamServer::listen(options.camera_path);
+  if (!camera) return camera.error();
+  state->camera_server.emplace(std::move(*camera));
+  state->emulator.emplace(emulator_options(robot));
+  return std::unique_ptr<ServedWorld>(new ServedWorld(std::move(state)));
+}
+
+Status ServedWorld::run(const std::function<bool()>& keep_running) {
+  State& s = *state_;
+  auto accepted = s.bus_server->accept(s.options.accept_timeout_ms);
+  if (!accepted) return Error{cat("world: no client on the bus: ", accepted.error().message)};
+  std::unique_ptr<hw::CanTransport> bus = std::move(*accepted);
+  if (auto f = bus->set_filters(hw::DriveEmulator::listen_filters()); !f) return f;
+  std::optional<hw::CameraStreamSender> camera;
+
+  ClothWorld& cloth = *s.cloth;
+  hw::DriveEmulator& drives = *s.emulator;
+  const double start_s = cloth.time_s();
+  const auto wall_start = std::chrono::steady_clock::now();
+  double next_frame_s = 0, next_truth_s = 0;
+  std::uint64_t frame_sequence = 0;
+  std::array<std::vector<int>, 2> last_held;
+
+  while (keep_running()) {
+    const double elapsed_s = cloth.time_s() - start_s;
+    if (elapsed_s >= s.options.duration_s) break;
+    const auto now_ns = static_cast<int64_t>(std::llround(elapsed_s * 1e9));
+
+    if (auto pumped = hw::pump_drive_emulator(drives, *bus, now_ns); !pumped) {
+      log::notice(cat("world: the bus client is gone (", pumped.error().message, "); stopping"));
+      break;
+    }
+    for (int g : {kLeftGripper, kRightGripper}) {
+      const auto q = drives.arm_positions(hw_side(g));
+      cloth.set_gripper_pose(
+          g, s.robot.tool_pose(robot_side(g), Eigen::Map<const robot::ArmJoints>(q.data())));
+      const auto command = drives.gripper_command(hw_side(g));
+      if (command && command != s.applied[g]) {
+        s.applied[g] = command;
+        if (command->action == hw::GripperAction::close) {
+          const bool holding = !cloth.close_gripper(g).vertices.empty();
+          drives.set_gripper_state(hw_side(g), holding ? kHoldingOpening_m : 0.0,
+                                   holding ? command->force_n : 0.0, holding);
+        } else {
+          cloth.open_gripper(g);
+          drives.set_gripper_state(hw_side(g), kOpenOpening_m, 0.0, false);
+        }
+      }
+    }
+    if (auto advanced = cloth.advance(kSlice_s); !advanced) return advanced;
+
+    if (!camera) {
+      if (auto client = s.camera_server->accept(0); client) camera.emplace(std::move(*client));
+    }
+    if (camera && elapsed_s >= next_frame_s) {
+      next_frame_s += 1.0 / s.options.camera_rate_hz;
+      const Eigen::Matrix3Xd x = cloth.positions_m();
+      RenderScene scene;
+      scene.positions_m = &x;
+      scene.triangles = &cloth.mesh().triangles;
+      scene.grippers = {cloth.gripper_pose(kLeftGripper), cloth.gripper_pose(kRightGripper)};
+      scene.table = cloth.table();
+      hw::StereoFrame frame;
+      frame.timestamp_ns = hw::steady_now_ns();
+      frame.sequence = frame_sequence++;
+      const std::uint64_t noise_seed = s.seed * 1'000'003 + frame.sequence * 2;
+      frame.left = raw_image(render_camera_frame(s.cameras.left, scene, {}, noise_seed));
+      frame.right = raw_image(render_camera_frame(s.cameras.right, scene, {}, noise_seed + 1));
+      if (auto sent = camera->send(frame); !sent) {
+        log::notice(cat("world: camera client dropped: ", sent.error().message));
+        camera.reset();
+      }
+    }
+    const bool held_changed =
+        last_held[0] != cloth.grasp(0).vertices || last_held[1] != cloth.grasp(1).vertices;
+    if (!s.options.truth_path.empty() && (held_changed || elapsed_s >= next_truth_s)) {
+      last_held = {cloth.grasp(0).vertices, cloth.grasp(1).vertices};
+      next_truth_s = elapsed_s + kTruthPeriod_s;
+      if (auto w = write_file_atomic(s.options.truth_path,
+                                     to_json(ground_truth(cloth, s.garment)) + "\n");
+          !w) {
+        return w;
+      }
+    }
+    if (s.options.real_time) {
+      std::this_thread::sleep_until(wall_start +
+                                    std::chrono::duration<double>(cloth.time_s() - start_s));
+    }
+  }
+  if (!s.options.truth_path.empty()) {
+    return write_file_atomic(s.options.truth_path, to_json(ground_truth(cloth, s.garment)) + "\n");
+  }
+  return {};
+}
+
+}  // namespace unfurl::world
