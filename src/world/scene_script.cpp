@@ -1,5 +1,7 @@
 #include "unfurl/world/scene_script.hpp"
 
+#include <algorithm>
+
 #include "unfurl/core/strings.hpp"
 #include "unfurl/world/motion.hpp"
 
@@ -19,24 +21,27 @@ Eigen::Isometry3d hang_pose(const SceneSettings& settings, double y_m = 0.0) {
   return pose_from_above({settings.hang_x_m, y_m, settings.hang_z_m});
 }
 
-Status settle(ClothWorld& world) {
-  auto settled = world.settle(kSettleMax_s);
+Status settle(ClothWorld& world, const SceneSettings& settings) {
+  auto settled = world.settle(kSettleMax_s, settings.settle_window_s, settings.settle_tolerance_m);
   if (!settled) return settled.error();
   return {};
 }
 
 // The free gripper takes the lowest point from the side (the paper's lowest-point regrasp).
-Result<int> grasp_lowest_with_free_gripper(ClothWorld& world, int holder) {
+Result<int> grasp_lowest_with_free_gripper(ClothWorld& world, int holder,
+                                           const SceneSettings& settings) {
   const int free = holder == kLeftGripper ? kRightGripper : kLeftGripper;
   const Eigen::Matrix3Xd x = world.positions_m();
   Eigen::Index lowest = 0;
   x.row(2).minCoeff(&lowest);
   const Eigen::Vector3d point = x.col(lowest);
-  if (auto s = move_gripper(world, free, pose_sideways(point - Eigen::Vector3d(0.12, 0, 0)), 1.0);
+  if (auto s = move_gripper(world, free, pose_sideways(point - Eigen::Vector3d(0.12, 0, 0)),
+                            settings.move_speed_m_s);
       !s) {
     return s.error();
   }
-  if (auto s = move_gripper(world, free, pose_sideways(point), 0.2); !s) return s.error();
+  if (auto s = move_gripper(world, free, pose_sideways(point), settings.approach_speed_m_s); !s)
+    return s.error();
   if (world.close_gripper(free).vertices.empty()) {
     return Error{cat("scene: the ", free == kLeftGripper ? "left" : "right",
                      " gripper closed on nothing at the lowest point")};
@@ -96,43 +101,64 @@ Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings
       const Eigen::Matrix3Xd x = world.positions_m();
       Eigen::Index highest = 0;
       x.row(2).maxCoeff(&highest);
+      // The fingers go 3 cm into the heap (not below the table): a heap taller than the fingers
+      // are long is grasped near its top, as a real gripper stopped by the cloth would.
       Eigen::Vector3d point = x.col(highest);
-      point.z() = world.table().top_z_m() + 0.005;
+      point.z() = std::max(world.table().top_z_m() + 0.005, point.z() - 0.03);
       if (auto s = move_gripper(world, kLeftGripper,
                                 pose_from_above(point + Eigen::Vector3d(0, 0, 0.15)), 1.5);
           !s) {
         return s;
       }
-      if (auto s = move_gripper(world, kLeftGripper, pose_from_above(point), 0.3); !s) return s;
+      if (auto s = move_gripper(world, kLeftGripper, pose_from_above(point),
+                                settings.approach_speed_m_s);
+          !s)
+        return s;
       if (world.close_gripper(kLeftGripper).vertices.empty()) {
         return Error{"scene: pick-up closed on nothing"};
       }
       if (auto s = move_gripper(world, kLeftGripper,
-                                pose_from_above({point.x(), point.y(), settings.hang_z_m}));
+                                pose_from_above({point.x(), point.y(), settings.hang_z_m}),
+                                settings.move_speed_m_s);
           !s) {
         return s;
       }
-      if (auto s = move_gripper(world, kLeftGripper, hang_pose(settings)); !s) return s;
-      return settle(world);
+      if (auto s = move_gripper(world, kLeftGripper, hang_pose(settings), settings.move_speed_m_s);
+          !s)
+        return s;
+      return settle(world, settings);
     }
     case SceneStep::grasp_lowest: {
-      auto free = grasp_lowest_with_free_gripper(world, holder);
+      auto free = grasp_lowest_with_free_gripper(world, holder, settings);
       if (!free) return free.error();
       world.open_gripper(holder);
       if (auto s = move_gripper(world, holder, park_pose(holder), 1.0); !s) return s;
-      if (auto s = move_gripper(world, *free, hang_pose(settings)); !s) return s;
-      return settle(world);
+      if (auto s = move_gripper(world, *free, hang_pose(settings), settings.move_speed_m_s); !s)
+        return s;
+      return settle(world, settings);
     }
     case SceneStep::spread: {
-      auto free = grasp_lowest_with_free_gripper(world, holder);
+      auto free = grasp_lowest_with_free_gripper(world, holder, settings);
       if (!free) return free.error();
       const int left = kLeftGripper, right = kRightGripper;
       const double half_m = settings.spread_sep_m / 2;
-      if (auto s = move_gripper(world, left, hang_pose(settings, half_m * 0.3)); !s) return s;
-      if (auto s = move_gripper(world, right, hang_pose(settings, -half_m * 0.3)); !s) return s;
-      if (auto s = move_gripper(world, left, hang_pose(settings, half_m), 0.2); !s) return s;
-      if (auto s = move_gripper(world, right, hang_pose(settings, -half_m), 0.2); !s) return s;
-      return settle(world);
+      if (auto s =
+              move_gripper(world, left, hang_pose(settings, half_m * 0.3), settings.move_speed_m_s);
+          !s)
+        return s;
+      if (auto s = move_gripper(world, right, hang_pose(settings, -half_m * 0.3),
+                                settings.move_speed_m_s);
+          !s)
+        return s;
+      if (auto s =
+              move_gripper(world, left, hang_pose(settings, half_m), settings.approach_speed_m_s);
+          !s)
+        return s;
+      if (auto s =
+              move_gripper(world, right, hang_pose(settings, -half_m), settings.approach_speed_m_s);
+          !s)
+        return s;
+      return settle(world, settings);
     }
     case SceneStep::lay_down: {
       // Lower onto the table while moving away from the robot, so the garment is dragged flat
@@ -159,7 +185,7 @@ Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings
         world.open_gripper(g);
         if (auto s = move_gripper(world, g, park_pose(g), 1.0); !s) return s;
       }
-      return settle(world);
+      return settle(world, settings);
     }
   }
   return {};
