@@ -276,14 +276,15 @@ Eigen::Isometry3d ClothWorld::gripper_pose(int gripper) const {
   return pose;
 }
 
-Grasp ClothWorld::close_gripper(int gripper, const JawGeometry& jaws) {
+Grasp ClothWorld::close_gripper(int gripper, const JawGeometry& jaws,
+                                const Eigen::Vector3d& jaw_offset_m) {
   open_gripper(gripper);
-  const Eigen::Isometry3d pose = gripper_pose(gripper);
-  const Eigen::Isometry3d to_gripper = pose.inverse();
+  const Eigen::Isometry3d to_gripper = gripper_pose(gripper).inverse();
+  const Eigen::Isometry3d to_jaws = Eigen::Translation3d(-jaw_offset_m) * to_gripper;
   const Eigen::Matrix3Xd x = positions_m();
   std::vector<std::pair<double, int>> inside;
   for (Eigen::Index v = 0; v < x.cols(); ++v) {
-    const Eigen::Vector3d local = to_gripper * Eigen::Vector3d(x.col(v));
+    const Eigen::Vector3d local = to_jaws * Eigen::Vector3d(x.col(v));
     if (std::abs(local.x()) <= jaws.half_gap_m && std::abs(local.y()) <= jaws.half_width_m &&
         local.z() <= jaws.reach_m && local.z() >= -jaws.depth_m) {
       inside.emplace_back(local.norm(), static_cast<int>(v));

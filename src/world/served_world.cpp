@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <optional>
+#include <random>
 #include <thread>
 
 #include "unfurl/core/atomic_file.hpp"
@@ -76,6 +77,7 @@ struct ServedWorld::State {
   std::optional<hw::CameraStreamServer> camera_server;
   std::optional<hw::DriveEmulator> emulator;
   std::array<std::optional<hw::GripperCommand>, 2> applied;
+  std::mt19937_64 grasp_rng;
 };
 
 ServedWorld::ServedWorld(std::unique_ptr<State> state) : state_(std::move(state)) {}
@@ -92,6 +94,7 @@ Result<std::unique_ptr<ServedWorld>> ServedWorld::create(const WorldGarment& gar
   state->cameras = cameras;
   state->seed = seed;
   state->options = options;
+  state->grasp_rng.seed(seed ^ 0x9e3779b97f4a7c15ULL);
 
   // The table the daemon plans against (pr2.yaml) is the table the cloth lies on.
   TableBox table;
@@ -151,7 +154,14 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
       if (command && command != s.applied[g]) {
         s.applied[g] = command;
         if (command->action == hw::GripperAction::close) {
-          const bool holding = !cloth.close_gripper(g).vertices.empty();
+          std::normal_distribution<double> offset(0.0, s.options.grasp_offset_sd_m);
+          std::uniform_real_distribution<double> unit(0.0, 1.0);
+          const Eigen::Vector3d jaw_offset_m(offset(s.grasp_rng), offset(s.grasp_rng),
+                                             offset(s.grasp_rng));
+          const bool missed = unit(s.grasp_rng) < s.options.grasp_miss_probability;
+          const bool holding =
+              !missed && !cloth.close_gripper(g, JawGeometry{}, jaw_offset_m).vertices.empty();
+          if (missed) cloth.open_gripper(g);
           drives.set_gripper_state(hw_side(g), holding ? kHoldingOpening_m : 0.0,
                                    holding ? command->force_n : 0.0, holding);
         } else {

@@ -189,3 +189,39 @@ TEST(ClothWorld, ClosingTheGripperOnAFoldPinsDistantPoints) {
 
 }  // namespace
 }  // namespace unfurl::world
+
+namespace unfurl::world {
+namespace {
+
+TEST(ClothWorld, JawsOffTheAimedPointCloseWhereTheyLandAndHoldWhatTheyCaught) {
+  auto scene = make_scene("hand_towel", 6);
+  auto& cloth = *scene.cloth;
+  const Eigen::Matrix3Xd x = cloth.positions_m();
+  const int aimed = scene.garment.mesh.desired[0];
+  // Jaws that land on the vertex nearest 6 cm from the aimed one along the table's x.
+  Eigen::Index landed = 0;
+  (x.colwise() - (x.col(aimed) + Eigen::Vector3d(0.06, 0, 0))).colwise().norm().minCoeff(&landed);
+  ASSERT_NE(landed, aimed);
+  const Eigen::Vector3d offset_in_tool =
+      pose_from_above(x.col(aimed)).linear().transpose() * (x.col(landed) - x.col(aimed));
+
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(x.col(aimed)), 2.0));
+  const auto grasp = cloth.close_gripper(kLeftGripper, {}, offset_in_tool);
+  ASSERT_FALSE(grasp.vertices.empty());
+  EXPECT_EQ(grasp.vertices.front(), landed);
+  EXPECT_EQ(std::count(grasp.vertices.begin(), grasp.vertices.end(), aimed), 0);
+
+  const Eigen::Vector3d before = cloth.positions_m().col(landed);
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper,
+                           pose_from_above(x.col(aimed) + Eigen::Vector3d(0, 0, 0.2))));
+  const Eigen::Vector3d after = cloth.positions_m().col(landed);
+  EXPECT_NEAR(after.z() - before.z(), 0.2, 0.01) << "the caught vertex did not follow the gripper";
+  EXPECT_NEAR((after - before).head<2>().norm(), 0.0, 0.01);
+
+  // Jaws that land beside the towel catch nothing.
+  cloth.open_gripper(kLeftGripper);
+  EXPECT_TRUE(cloth.close_gripper(kLeftGripper, {}, Eigen::Vector3d(0, 0, -1.0)).vertices.empty());
+}
+
+}  // namespace
+}  // namespace unfurl::world

@@ -83,8 +83,11 @@ class ClothWorld {
   // (the drives' velocity limits do that in the served world).
   void set_gripper_pose(int gripper, const Eigen::Isometry3d& pose);
   Eigen::Isometry3d gripper_pose(int gripper) const;
-  // Pins every vertex whose centre is inside the jaws (may be none: a miss).
-  Grasp close_gripper(int gripper, const JawGeometry& jaws = {});
+  // Pins every vertex whose centre is inside the jaws (may be none: a miss). The jaws sit at
+  // `jaw_offset_m` (gripper frame) from the commanded tool point: a real grasp lands a few
+  // millimetres off where it was aimed.
+  Grasp close_gripper(int gripper, const JawGeometry& jaws = {},
+                      const Eigen::Vector3d& jaw_offset_m = Eigen::Vector3d::Zero());
   void open_gripper(int gripper);
   const Grasp& grasp(int gripper) const { return grasps_[gripper]; }
 

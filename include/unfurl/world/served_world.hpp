@@ -27,6 +27,10 @@ struct ServeOptions {
   std::string camera_path;  // UNIX stream socket: stereo frames
   std::string truth_path;   // ground truth JSON, rewritten atomically when it changes; may be ""
   double camera_rate_hz = 10;
+  // Imperfect grasps (seeded): the jaws land off the commanded point by a Gaussian offset per
+  // axis, and a closing misses the cloth entirely with this probability.
+  double grasp_offset_sd_m = 0.004;
+  double grasp_miss_probability = 0.02;
   // Simulated time is paced to the wall clock, as real drives are; false runs as fast as it can
   // (tests).
   bool real_time = true;
