@@ -171,6 +171,14 @@ TEST_F(ServedWorldTest, DrivesCamerasAndGrippersAnswerOverTheLoopbackTransports)
   ASSERT_TRUE(next && next->has_value());
   EXPECT_GT((*next)->sequence, (*frame)->sequence);
   EXPECT_TRUE(arm.health()) << arm.health().error().message;
+
+  // A killed world is a fault on the daemon's side within its deadline, not a hang.
+  ASSERT_EQ(kill(child_, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(child_, &status, 0), child_);
+  child_ = -1;
+  EXPECT_TRUE(wait_until([&] { return !arm.health().ok(); }, 2000))
+      << "no fault 2 s after the world was killed";
   bus.stop();
 }
 
