@@ -90,14 +90,9 @@ int run_scene(const SceneArgs& args) {
   std::string truth_lines;
   auto capture = [&](const std::string& caption) {
     const Eigen::Matrix3Xd x = world.positions_m();
-    RenderScene scene;
-    scene.positions_m = &x;
-    scene.triangles = &world.mesh().triangles;
-    scene.grippers = {world.gripper_pose(kLeftGripper), world.gripper_pose(kRightGripper)};
-    scene.table = table;
-    views.push_back(captioned(
-        render_camera_frame(calibration->stereo.left, scene, {}, args.seed * 1000 + views.size()),
-        caption));
+    views.push_back(captioned(render_camera_frame(calibration->stereo.left, scene_of(world, x), {},
+                                                  args.seed * 1000 + views.size()),
+                              caption));
     truth_lines += cat("{\"step\":\"", caption,
                        "\",\"truth\":", to_json(ground_truth(world, *garment)), "}\n");
   };

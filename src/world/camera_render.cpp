@@ -40,6 +40,15 @@ std::vector<Eigen::Vector3d> box_corners(const Eigen::Isometry3d& pose,
 
 }  // namespace
 
+RenderScene scene_of(const ClothWorld& world, const Eigen::Matrix3Xd& positions_m) {
+  RenderScene scene;
+  scene.positions_m = &positions_m;
+  scene.triangles = &world.mesh().triangles;
+  scene.grippers = {world.gripper_pose(kLeftGripper), world.gripper_pose(kRightGripper)};
+  scene.table = world.table();
+  return scene;
+}
+
 cv::Mat3b render_camera_frame(const vision::PinholeCamera& camera, const RenderScene& scene,
                               const CameraNoise& noise, std::uint64_t seed) {
   std::mt19937_64 rng(seed);

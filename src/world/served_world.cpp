@@ -121,6 +121,50 @@ Result<std::unique_ptr<ServedWorld>> ServedWorld::create(const WorldGarment& gar
   return std::unique_ptr<ServedWorld>(new ServedWorld(std::move(state)));
 }
 
+namespace {
+
+// A gripper command the drive accepted becomes jaws closing on (or opening from) the cloth, and
+// the drive then reports what the jaws hold.
+void apply_gripper_command(ClothWorld& cloth, hw::DriveEmulator& drives, int g,
+                           const hw::GripperCommand& command, const ServeOptions& options,
+                           std::mt19937_64& rng) {
+  if (command.action == hw::GripperAction::open) {
+    cloth.open_gripper(g);
+    drives.set_gripper_state(hw_side(g), kOpenOpening_m, 0.0, false);
+    return;
+  }
+  std::normal_distribution<double> offset(0.0, options.grasp_offset_sd_m);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Eigen::Vector3d jaw_offset_m(offset(rng), offset(rng), offset(rng));
+  const bool missed = unit(rng) < options.grasp_miss_probability;
+  const bool holding =
+      !missed && !cloth.close_gripper(g, JawGeometry{}, jaw_offset_m).vertices.empty();
+  if (missed) cloth.open_gripper(g);
+  drives.set_gripper_state(hw_side(g), holding ? kHoldingOpening_m : 0.0,
+                           holding ? command.force_n : 0.0, holding);
+}
+
+Status send_frame(hw::CameraStreamSender& camera, const ClothWorld& cloth,
+                  const vision::StereoRig& cameras, std::uint64_t seed, std::uint64_t sequence) {
+  const Eigen::Matrix3Xd x = cloth.positions_m();
+  const RenderScene scene = scene_of(cloth, x);
+  hw::StereoFrame frame;
+  frame.timestamp_ns = hw::steady_now_ns();
+  frame.sequence = sequence;
+  const std::uint64_t noise_seed = seed * 1'000'003 + sequence * 2;
+  frame.left = raw_image(render_camera_frame(cameras.left, scene, {}, noise_seed));
+  frame.right = raw_image(render_camera_frame(cameras.right, scene, {}, noise_seed + 1));
+  return camera.send(frame);
+}
+
+}  // namespace
+
+Status ServedWorld::write_truth() const {
+  if (state_->options.truth_path.empty()) return {};
+  return write_file_atomic(state_->options.truth_path,
+                           to_json(ground_truth(*state_->cloth, state_->garment)) + "\n");
+}
+
 Status ServedWorld::run(const std::function<bool()>& keep_running) {
   State& s = *state_;
   auto accepted = s.bus_server->accept(s.options.accept_timeout_ms);
@@ -153,21 +197,7 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
       const auto command = drives.gripper_command(hw_side(g));
       if (command && command != s.applied[g]) {
         s.applied[g] = command;
-        if (command->action == hw::GripperAction::close) {
-          std::normal_distribution<double> offset(0.0, s.options.grasp_offset_sd_m);
-          std::uniform_real_distribution<double> unit(0.0, 1.0);
-          const Eigen::Vector3d jaw_offset_m(offset(s.grasp_rng), offset(s.grasp_rng),
-                                             offset(s.grasp_rng));
-          const bool missed = unit(s.grasp_rng) < s.options.grasp_miss_probability;
-          const bool holding =
-              !missed && !cloth.close_gripper(g, JawGeometry{}, jaw_offset_m).vertices.empty();
-          if (missed) cloth.open_gripper(g);
-          drives.set_gripper_state(hw_side(g), holding ? kHoldingOpening_m : 0.0,
-                                   holding ? command->force_n : 0.0, holding);
-        } else {
-          cloth.open_gripper(g);
-          drives.set_gripper_state(hw_side(g), kOpenOpening_m, 0.0, false);
-        }
+        apply_gripper_command(cloth, drives, g, *command, s.options, s.grasp_rng);
       }
     }
     if (auto advanced = cloth.advance(kSlice_s); !advanced) return advanced;
@@ -177,43 +207,24 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
     }
     if (camera && elapsed_s >= next_frame_s) {
       next_frame_s += 1.0 / s.options.camera_rate_hz;
-      const Eigen::Matrix3Xd x = cloth.positions_m();
-      RenderScene scene;
-      scene.positions_m = &x;
-      scene.triangles = &cloth.mesh().triangles;
-      scene.grippers = {cloth.gripper_pose(kLeftGripper), cloth.gripper_pose(kRightGripper)};
-      scene.table = cloth.table();
-      hw::StereoFrame frame;
-      frame.timestamp_ns = hw::steady_now_ns();
-      frame.sequence = frame_sequence++;
-      const std::uint64_t noise_seed = s.seed * 1'000'003 + frame.sequence * 2;
-      frame.left = raw_image(render_camera_frame(s.cameras.left, scene, {}, noise_seed));
-      frame.right = raw_image(render_camera_frame(s.cameras.right, scene, {}, noise_seed + 1));
-      if (auto sent = camera->send(frame); !sent) {
+      if (auto sent = send_frame(*camera, cloth, s.cameras, s.seed, frame_sequence++); !sent) {
         log::notice(cat("world: camera client dropped: ", sent.error().message));
         camera.reset();
       }
     }
     const bool held_changed =
         last_held[0] != cloth.grasp(0).vertices || last_held[1] != cloth.grasp(1).vertices;
-    if (!s.options.truth_path.empty() && (held_changed || elapsed_s >= next_truth_s)) {
+    if (held_changed || elapsed_s >= next_truth_s) {
       last_held = {cloth.grasp(0).vertices, cloth.grasp(1).vertices};
       next_truth_s = elapsed_s + kTruthPeriod_s;
-      if (auto w = write_file_atomic(s.options.truth_path,
-                                     to_json(ground_truth(cloth, s.garment)) + "\n");
-          !w) {
-        return w;
-      }
+      if (auto written = write_truth(); !written) return written;
     }
     if (s.options.real_time) {
       std::this_thread::sleep_until(wall_start +
                                     std::chrono::duration<double>(cloth.time_s() - start_s));
     }
   }
-  if (!s.options.truth_path.empty()) {
-    return write_file_atomic(s.options.truth_path, to_json(ground_truth(cloth, s.garment)) + "\n");
-  }
-  return {};
+  return write_truth();
 }
 
 }  // namespace unfurl::world

@@ -30,6 +30,10 @@ struct RenderScene {
   cv::Scalar cloth_bgr{40, 60, 170};  // a red-brown garment
 };
 
+// What `world` shows now: its cloth at `positions_m` (which must outlive the scene, e.g.
+// world.positions_m() kept in a variable), its grippers and its table.
+RenderScene scene_of(const ClothWorld& world, const Eigen::Matrix3Xd& positions_m);
+
 // Renders one camera's frame (BGR8). `seed` drives the noise and lighting of this frame.
 cv::Mat3b render_camera_frame(const vision::PinholeCamera& camera, const RenderScene& scene,
                               const CameraNoise& noise, std::uint64_t seed);

@@ -57,6 +57,8 @@ class ServedWorld {
 
  private:
   struct State;
+  // The ground truth now, to options.truth_path (nothing when it is empty).
+  Status write_truth() const;
   explicit ServedWorld(std::unique_ptr<State> state);
   std::unique_ptr<State> state_;
 };
