@@ -3,7 +3,7 @@
 // fails over many seeded runs. The reference is the simulated time itself: the ratio printed is
 // simulated seconds per wall second.
 //
-//   build/bench/world_bench [--runs 7] [--garments garments/test]
+//   build/bench/world_bench [--runs 7] [--garments garments/test] [--timestep-ms 2]
 //
 // A run fails when MuJoCo becomes unstable or a step cannot be made (a grasp closing on nothing);
 // both are counted and listed, never hidden.
@@ -40,12 +40,15 @@ double percentile(std::vector<double> values, double p) {
 int main(int argc, char** argv) {
   int runs = 7;
   std::string dir = "garments/test";
+  ClothParameters parameters;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--runs") {
       runs = std::atoi(argv[i + 1]);
     } else if (flag == "--garments") {
       dir = argv[i + 1];
+    } else if (flag == "--timestep-ms") {
+      parameters.timestep_s = std::atof(argv[i + 1]) / 1000;
     } else {
       std::fprintf(stderr, "world_bench: unknown option %s\n", flag.c_str());
       return 2;
@@ -71,7 +74,6 @@ int main(int argc, char** argv) {
       return 1;
     }
     TableBox table;
-    ClothParameters parameters;
     const double radius_m =
         parameters.sphere_radius_per_edge * mean_edge_length_m(garment->mesh.mesh);
     auto cloth = ClothWorld::create(
