@@ -137,6 +137,7 @@ Result<std::unique_ptr<ClothWorld>> ClothWorld::create(const garment::Mesh& mesh
   const double radius_m = parameters.sphere_radius_per_edge * edge_sum_m /
                           static_cast<double>(std::max<std::size_t>(1, world->edge_rest_m_.size()));
   world->sphere_radius_m_ = radius_m;
+  world->slip_force_n_ = parameters.slip_force_n;
   const int n = mesh.vertex_count();
   // Equal vertex masses: the mesher's graded triangles would give some vertices a tenth of the
   // average mass, and MuJoCo's explicit tendon springs on such a particle need a far smaller
@@ -309,6 +310,7 @@ Grasp ClothWorld::close_gripper(int gripper, const JawGeometry& jaws,
     m->eq_active[eq] = 1;
   }
   grasps_[gripper] = grasp;
+  slipped_[gripper] = 0;
   return grasp;
 }
 
@@ -331,8 +333,55 @@ Status ClothWorld::advance(double duration_s) {
       return Error{cat("cloth world: MuJoCo became unstable at t = ", num(d->time),
                        " s (bad acceleration); the world was reset and is unusable")};
     }
+    release_slipping_vertices();
   }
   return {};
+}
+
+void ClothWorld::release_slipping_vertices() {
+  const mjModel* m = engine_->model;
+  const mjData* d = engine_->data;
+  for (int g = 0; g < 2; ++g) {
+    auto& held = grasps_[g].vertices;
+    if (held.empty()) continue;
+    // Equality rows come first in efc; a connect has three, in slot order of this gripper.
+    std::vector<double> force_sq(held.size(), 0.0);
+    for (int row = 0; row < d->ne; ++row) {
+      if (d->efc_type[row] != mjCNSTR_EQUALITY) continue;
+      const int slot = d->efc_id[row] - engine_->equality_base[g];
+      if (slot < 0 || slot >= static_cast<int>(held.size())) continue;
+      force_sq[slot] += d->efc_force[row] * d->efc_force[row];
+    }
+    const double limit_sq = slip_force_n_ * slip_force_n_;
+    bool any = false;
+    for (std::size_t slot = 0; slot < held.size(); ++slot) {
+      if (force_sq[slot] > limit_sq) any = true;
+    }
+    if (!any) continue;
+    // Keep the slots of the vertices that hold on: compact them to the front.
+    std::vector<int> kept;
+    std::vector<std::array<double, 3>> anchors;
+    for (std::size_t slot = 0; slot < held.size(); ++slot) {
+      const int eq = engine_->equality_base[g] + static_cast<int>(slot);
+      if (force_sq[slot] > limit_sq) {
+        ++slipped_[g];
+        continue;
+      }
+      kept.push_back(held[slot]);
+      anchors.push_back({m->eq_data[mjNEQDATA * eq], m->eq_data[mjNEQDATA * eq + 1],
+                         m->eq_data[mjNEQDATA * eq + 2]});
+    }
+    mjModel* mutable_model = engine_->model;
+    for (int slot = 0; slot < kGraspSlots; ++slot) {
+      const int eq = engine_->equality_base[g] + slot;
+      const bool active = slot < static_cast<int>(kept.size());
+      mutable_model->eq_active[eq] = active;
+      if (!active) continue;
+      mutable_model->eq_obj2id[eq] = engine_->vertex_body[kept[slot]];
+      for (int k = 0; k < 3; ++k) mutable_model->eq_data[mjNEQDATA * eq + k] = anchors[slot][k];
+    }
+    held = kept;
+  }
 }
 
 Result<double> ClothWorld::settle(double max_duration_s, double window_s, double tolerance_m) {

@@ -5,22 +5,54 @@
 
 namespace unfurl::world {
 
+namespace {
+
+constexpr double kStep_s = 0.01;
+
+// Straight-line path between two poses, orientation slerped.
+struct Path {
+  Eigen::Isometry3d start, target;
+  // Turning counts as distance too (0.1 m per radian), so pure rotations take time.
+  double length_m() const {
+    const Eigen::Quaterniond q0(start.rotation()), q1(target.rotation());
+    return (target.translation() - start.translation()).norm() + 0.1 * q0.angularDistance(q1);
+  }
+  Eigen::Isometry3d at(double s) const {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::Quaterniond(start.rotation())
+                        .slerp(s, Eigen::Quaterniond(target.rotation()))
+                        .toRotationMatrix();
+    pose.translation() = (1 - s) * start.translation() + s * target.translation();
+    return pose;
+  }
+};
+
+int step_count(double length_m, double speed_m_s) {
+  return std::max(1, static_cast<int>(std::ceil(length_m / (speed_m_s * kStep_s))));
+}
+
+}  // namespace
+
 Status move_gripper(ClothWorld& world, int gripper, const Eigen::Isometry3d& target,
                     double speed_m_s) {
-  constexpr double kStep_s = 0.01;
-  const Eigen::Isometry3d start = world.gripper_pose(gripper);
-  const Eigen::Quaterniond q0(start.rotation()), q1(target.rotation());
-  const double distance_m = (target.translation() - start.translation()).norm();
-  // Turning counts as distance too (0.1 m per radian), so pure rotations take time.
-  const double turn_m = 0.1 * q0.angularDistance(q1);
-  const int steps =
-      std::max(1, static_cast<int>(std::ceil((distance_m + turn_m) / (speed_m_s * kStep_s))));
+  const Path path{world.gripper_pose(gripper), target};
+  const int steps = step_count(path.length_m(), speed_m_s);
+  for (int k = 1; k <= steps; ++k) {
+    world.set_gripper_pose(gripper, path.at(static_cast<double>(k) / steps));
+    if (auto status = world.advance(kStep_s); !status) return status;
+  }
+  return {};
+}
+
+Status move_grippers(ClothWorld& world, const Eigen::Isometry3d& left_target,
+                     const Eigen::Isometry3d& right_target, double speed_m_s) {
+  const Path left{world.gripper_pose(kLeftGripper), left_target};
+  const Path right{world.gripper_pose(kRightGripper), right_target};
+  const int steps = step_count(std::max(left.length_m(), right.length_m()), speed_m_s);
   for (int k = 1; k <= steps; ++k) {
     const double s = static_cast<double>(k) / steps;
-    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    pose.linear() = q0.slerp(s, q1).toRotationMatrix();
-    pose.translation() = (1 - s) * start.translation() + s * target.translation();
-    world.set_gripper_pose(gripper, pose);
+    world.set_gripper_pose(kLeftGripper, left.at(s));
+    world.set_gripper_pose(kRightGripper, right.at(s));
     if (auto status = world.advance(kStep_s); !status) return status;
   }
   return {};

@@ -140,50 +140,45 @@ Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings
     case SceneStep::spread: {
       auto free = grasp_lowest_with_free_gripper(world, holder, settings);
       if (!free) return free.error();
-      const int left = kLeftGripper, right = kRightGripper;
+      // Both hold the garment now: they move together, first level and close, then apart.
       const double half_m = settings.spread_sep_m / 2;
-      if (auto s =
-              move_gripper(world, left, hang_pose(settings, half_m * 0.3), settings.move_speed_m_s);
-          !s)
+      if (auto s = move_grippers(world, hang_pose(settings, half_m * 0.3),
+                                 hang_pose(settings, -half_m * 0.3), settings.move_speed_m_s);
+          !s) {
         return s;
-      if (auto s = move_gripper(world, right, hang_pose(settings, -half_m * 0.3),
-                                settings.move_speed_m_s);
-          !s)
+      }
+      if (auto s = move_grippers(world, hang_pose(settings, half_m), hang_pose(settings, -half_m),
+                                 settings.approach_speed_m_s);
+          !s) {
         return s;
-      if (auto s =
-              move_gripper(world, left, hang_pose(settings, half_m), settings.approach_speed_m_s);
-          !s)
-        return s;
-      if (auto s =
-              move_gripper(world, right, hang_pose(settings, -half_m), settings.approach_speed_m_s);
-          !s)
-        return s;
+      }
       return settle(world, settings);
     }
     case SceneStep::lay_down: {
       // Lower onto the table while moving away from the robot, so the garment is dragged flat
-      // (the drag-preserving lay-down of §VI).
+      // (the drag-preserving lay-down of §VI). Grippers that hold nothing stay where they are.
       const TableBox& table = world.table();
       const double front_x = table.centre_m.x() - table.half_size_m.x();
-      for (int g : {kLeftGripper, kRightGripper}) {
-        if (world.grasp(g).vertices.empty()) continue;
-        Eigen::Vector3d p = world.gripper_pose(g).translation();
-        if (auto s = move_gripper(world, g, pose_from_above({front_x + 0.05, p.y(), 0.95})); !s) {
-          return s;
-        }
+      auto lay_pose = [&](int g, double x_m, double z_m) {
+        if (world.grasp(g).vertices.empty()) return world.gripper_pose(g);
+        return pose_from_above({x_m, world.gripper_pose(g).translation().y(), z_m});
+      };
+      if (auto s = move_grippers(world, lay_pose(kLeftGripper, front_x + 0.05, 0.95),
+                                 lay_pose(kRightGripper, front_x + 0.05, 0.95));
+          !s) {
+        return s;
       }
-      for (int g : {kLeftGripper, kRightGripper}) {
-        if (world.grasp(g).vertices.empty()) continue;
-        Eigen::Vector3d p = world.gripper_pose(g).translation();
-        if (auto s = move_gripper(
-                world, g, pose_from_above({front_x + 0.4, p.y(), table.top_z_m() + 0.03}), 0.3);
-            !s) {
-          return s;
-        }
+      const double low_z = table.top_z_m() + 0.03;
+      if (auto s = move_grippers(world, lay_pose(kLeftGripper, front_x + 0.4, low_z),
+                                 lay_pose(kRightGripper, front_x + 0.4, low_z), 0.3);
+          !s) {
+        return s;
       }
-      for (int g : {kLeftGripper, kRightGripper}) {
-        world.open_gripper(g);
-        if (auto s = move_gripper(world, g, park_pose(g), 1.0); !s) return s;
+      world.open_gripper(kLeftGripper);
+      world.open_gripper(kRightGripper);
+      if (auto s = move_grippers(world, park_pose(kLeftGripper), park_pose(kRightGripper), 1.0);
+          !s) {
+        return s;
       }
       return settle(world, settings);
     }

@@ -105,13 +105,15 @@ TEST(ClothWorld, TwoPointHangSettles) {
   ASSERT_FALSE(cloth.close_gripper(kRightGripper).vertices.empty());
   const double sep_m = 0.9 * (pa - pb).norm();
   const double front_x_m = cloth.table().centre_m.x() - cloth.table().half_size_m.x() - 0.25;
-  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above({pa.x(), pa.y(), 1.5})));
-  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above({pb.x(), pb.y(), 1.5})));
-  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above({front_x_m, sep_m / 2, 1.5})));
-  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above({front_x_m, -sep_m / 2, 1.5})));
+  ASSERT_TRUE(move_grippers(cloth, pose_from_above({pa.x(), pa.y(), 1.5}),
+                            pose_from_above({pb.x(), pb.y(), 1.5})));
+  ASSERT_TRUE(move_grippers(cloth, pose_from_above({front_x_m, sep_m / 2, 1.5}),
+                            pose_from_above({front_x_m, -sep_m / 2, 1.5})));
   auto settled = cloth.settle(5.0);
   ASSERT_TRUE(settled.ok()) << settled.error().message;
-  EXPECT_LT(*settled, 5.0) << "two-point hang never settled";
+  EXPECT_LT(*settled, 5.0) << "two-point hang never settled; slipped "
+                           << cloth.slipped_count(kLeftGripper) << " + "
+                           << cloth.slipped_count(kRightGripper) << " vertices";
   EXPECT_LT(cloth.max_stretch(), 1.05);
   // Held by two corners of one short side, the towel's lowest point is about its length down.
   const Eigen::Matrix3Xd x = cloth.positions_m();
@@ -221,6 +223,35 @@ TEST(ClothWorld, JawsOffTheAimedPointCloseWhereTheyLandAndHoldWhatTheyCaught) {
   // Jaws that land beside the towel catch nothing.
   cloth.open_gripper(kLeftGripper);
   EXPECT_TRUE(cloth.close_gripper(kLeftGripper, {}, Eigen::Vector3d(0, 0, -1.0)).vertices.empty());
+}
+
+}  // namespace
+}  // namespace unfurl::world
+
+namespace unfurl::world {
+namespace {
+
+TEST(ClothWorld, SpreadWiderThanTheClothItSlipsOutOfAGripper) {
+  auto scene = make_scene("hand_towel", 7);
+  auto& cloth = *scene.cloth;
+  const int a = scene.garment.mesh.desired[0], b = scene.garment.mesh.desired[1];
+  const Eigen::Vector3d pa = cloth.positions_m().col(a), pb = cloth.positions_m().col(b);
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(pa), 2.0));
+  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above(pb), 2.0));
+  ASSERT_FALSE(cloth.close_gripper(kLeftGripper).vertices.empty());
+  ASSERT_FALSE(cloth.close_gripper(kRightGripper).vertices.empty());
+  const Eigen::Vector3d up(0, 0, 0.4);
+  ASSERT_TRUE(move_grippers(cloth, pose_from_above(pa + up), pose_from_above(pb + up)));
+  ASSERT_TRUE(cloth.settle(3.0).ok());
+  // Held at rest distance the grasp holds...
+  EXPECT_EQ(cloth.slipped_count(kLeftGripper) + cloth.slipped_count(kRightGripper), 0);
+  // ...pulled to 1.5 times the cloth between them, something gives.
+  const Eigen::Vector3d outward = (pb - pa).normalized() * 0.25 * (pb - pa).norm();
+  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above(pb + up + outward), 0.2));
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(pa + up - outward), 0.2));
+  EXPECT_GT(cloth.slipped_count(kLeftGripper) + cloth.slipped_count(kRightGripper), 0)
+      << "the towel stretched instead of slipping; max stretch " << cloth.max_stretch();
+  EXPECT_LT(cloth.max_stretch(), 1.1);
 }
 
 }  // namespace

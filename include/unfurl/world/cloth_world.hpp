@@ -50,6 +50,11 @@ struct ClothParameters {
   double air_damping_n_s_m = 0.002;        // per slide joint (implicit, so always stable)
   double friction = 0.9;
   double timestep_s = 0.002;
+  // A pinned vertex whose constraint force exceeds this slips out of the jaws (fingertip friction
+  // on one vertex's patch of cloth): a garment yanked hard, or spread wider than it is, pulls out
+  // of a gripper as a real one does. Hanging weight (a few newtons over the pinned vertices)
+  // stays well below it.
+  double slip_force_n = 20.0;
 };
 
 // The jaws' grasp volume in the gripper frame, which is the robot model's tool frame: the tool
@@ -90,6 +95,8 @@ class ClothWorld {
                       const Eigen::Vector3d& jaw_offset_m = Eigen::Vector3d::Zero());
   void open_gripper(int gripper);
   const Grasp& grasp(int gripper) const { return grasps_[gripper]; }
+  // Vertices that slipped out of each gripper since it last closed.
+  int slipped_count(int gripper) const { return slipped_[gripper]; }
 
   // Advances the physics; an error when MuJoCo reports an instability (it resets silently
   // otherwise) — the world is then unusable.
@@ -120,6 +127,10 @@ class ClothWorld {
   TableBox table_;
   double sphere_radius_m_ = 0;
   std::array<Grasp, 2> grasps_;
+  std::array<int, 2> slipped_{};
+  double slip_force_n_ = 0;
+  // Releases pinned vertices whose connect force exceeds slip_force_n_.
+  void release_slipping_vertices();
   std::unique_ptr<Engine> engine_;
 };
 

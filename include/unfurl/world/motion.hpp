@@ -15,6 +15,12 @@ namespace unfurl::world {
 Status move_gripper(ClothWorld& world, int gripper, const Eigen::Isometry3d& target,
                     double speed_m_s = 0.4);
 
+// Moves both grippers at once, each in a straight line, arriving together (the slower sets the
+// pace). Two grippers holding one garment must move together, or the cloth between them is
+// stretched until it slips out of one.
+Status move_grippers(ClothWorld& world, const Eigen::Isometry3d& left_target,
+                     const Eigen::Isometry3d& right_target, double speed_m_s = 0.4);
+
 // A gripper pose whose approach axis (tool z) points straight down, jaws closing along `yaw_rad`.
 Eigen::Isometry3d pose_from_above(const Eigen::Vector3d& point_m, double yaw_rad = 0.0);
 // A pose approaching horizontally along +x (from the robot), for grasps in the air.
