@@ -1,0 +1,25 @@
+// A candidate article of the HMM (§IV: the set A): its name and the simulation tables the
+// transition and observation models read. The hanging table must be complete — every held vertex
+// solved to optimality — because a row that failed has no depths to take a softmax of and no
+// h_sim to compare a height with; a table with failed rows is recomputed, not half-used.
+#pragma once
+
+#include <string>
+
+#include "unfurl/core/result.hpp"
+#include "unfurl/sim/tables.hpp"
+
+namespace unfurl::estimate {
+
+struct CandidateArticle {
+  std::string id;
+  sim::HangingTable hanging;  // §IV-A depths d_ij and §IV-B heights h_sim(i)
+
+  int vertex_count() const { return hanging.vertex_count; }
+};
+
+// Fails (naming the article, the field and the vertex) when the table's sizes disagree with its
+// vertex count, a row did not solve to optimality, or a depth or height is not finite.
+Result<CandidateArticle> make_candidate(std::string id, sim::HangingTable hanging);
+
+}  // namespace unfurl::estimate

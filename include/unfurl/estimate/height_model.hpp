@@ -1,0 +1,26 @@
+// §IV-B, the height observation: held by one gripper, the garment's measured height h (gripper to
+// lowest point) ~ N(h_sim(a, i) + μ, σ_h²), h_sim(a, i) the length of the simulated hanging line
+// (HangingTable::height_m). Applied as a Bayesian update in log space, so an observation far from
+// every state still leaves a normalisable belief.
+#pragma once
+
+#include <span>
+
+#include "unfurl/core/result.hpp"
+#include "unfurl/estimate/belief.hpp"
+#include "unfurl/estimate/candidate.hpp"
+#include "unfurl/estimate/estimator_parameters.hpp"
+
+namespace unfurl::estimate {
+
+// log N(observed; simulated + μ, σ_h²), the full normalised density (nats).
+double height_log_likelihood(double observed_height_m, double simulated_height_m,
+                             const EstimatorParameters& parameters);
+
+// P(a, i) ∝ P(a, i) · N(h; h_sim(a, i) + μ, σ_h²). Fails, leaving the belief unchanged, when the
+// height is not finite and positive or σ_h is not positive. The belief must match the
+// candidates as for apply_lowest_point_transition (std::invalid_argument otherwise).
+Status apply_height_observation(Belief& belief, std::span<const CandidateArticle> candidates,
+                                double observed_height_m, const EstimatorParameters& parameters);
+
+}  // namespace unfurl::estimate

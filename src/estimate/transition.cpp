@@ -1,0 +1,71 @@
+#include "unfurl/estimate/transition.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "check_candidates.hpp"
+#include "unfurl/core/strings.hpp"
+
+namespace unfurl::estimate {
+
+namespace {
+
+// Writes the unnormalised row exp(λ(d_ij − max_k d_ik)) into `row` and returns its sum (≥ 1: the
+// deepest vertex contributes e^0).
+double exponentiated_row(const sim::HangingTable& hanging, int held, double lambda_per_m,
+                         std::vector<double>& row) {
+  const int n = hanging.vertex_count;
+  const float* depth = &hanging.depth_m[size_t(held) * size_t(n)];
+  const double deepest = *std::max_element(depth, depth + n);
+  row.resize(size_t(n));
+  double sum = 0;
+  for (int j = 0; j < n; ++j) {
+    row[j] = std::exp(lambda_per_m * (double(depth[j]) - deepest));
+    sum += row[j];
+  }
+  return sum;
+}
+
+}  // namespace
+
+std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
+                                     double lambda_per_m) {
+  if (held < 0 || held >= hanging.vertex_count) {
+    throw std::out_of_range(
+        cat("lowest_point_row: held vertex ", held, " of ", hanging.vertex_count));
+  }
+  std::vector<double> row;
+  const double sum = exponentiated_row(hanging, held, lambda_per_m, row);
+  for (double& p : row) p /= sum;
+  return row;
+}
+
+void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArticle> candidates,
+                                   const EstimatorParameters& parameters) {
+  detail::check_one_gripper_belief(belief, candidates, "apply_lowest_point_transition");
+  std::vector<double> row, next;
+  for (int a = 0; a < belief.article_count(); ++a) {
+    const auto& hanging = candidates[a].hanging;
+    std::span<double> log_p = belief.log_probabilities(a);
+    // Mix in probability space relative to the article's largest state: states more than ~745
+    // nats below it underflow to 0 there, which is below any mass that can matter. The article's
+    // own log-mass is added back, so the marginal P(a) is unchanged (§IV-A).
+    const double largest = *std::max_element(log_p.begin(), log_p.end());
+    if (largest == -std::numeric_limits<double>::infinity()) continue;
+    next.assign(log_p.size(), 0.0);
+    for (size_t i = 0; i < log_p.size(); ++i) {
+      const double weight = std::exp(log_p[i] - largest);
+      if (weight == 0) continue;
+      const double scale =
+          weight / exponentiated_row(hanging, int(i), parameters.lambda_per_m, row);
+      for (size_t j = 0; j < next.size(); ++j) next[j] += scale * row[j];
+    }
+    for (size_t j = 0; j < next.size(); ++j) log_p[j] = largest + std::log(next[j]);
+  }
+  // Mass is conserved row by row; this only removes rounding.
+  (void)belief.normalise();
+}
+
+}  // namespace unfurl::estimate

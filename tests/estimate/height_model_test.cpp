@@ -1,0 +1,105 @@
+#include "unfurl/estimate/height_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "test_articles.hpp"
+
+namespace unfurl::estimate {
+namespace {
+
+using testing::towels;
+
+Belief uniform_over(const std::vector<CandidateArticle>& candidates) {
+  std::vector<int> counts;
+  for (const auto& c : candidates) counts.push_back(c.vertex_count());
+  return Belief::uniform_one_gripper(counts);
+}
+
+float median_height(const CandidateArticle& article) {
+  std::vector<float> heights = article.hanging.height_m;
+  std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+  return heights[heights.size() / 2];
+}
+
+TEST(HeightLikelihood, IsTheNormalDensityAroundTheSimulatedHeightPlusMu) {
+  EstimatorParameters parameters;
+  parameters.mu_m = 0.02;
+  parameters.sigma_h_m = 0.05;
+  const double peak = -std::log(0.05 * std::sqrt(2 * std::numbers::pi));
+  EXPECT_NEAR(height_log_likelihood(0.72, 0.70, parameters), peak, 1e-12);
+  EXPECT_NEAR(height_log_likelihood(0.77, 0.70, parameters), peak - 0.5, 1e-12);
+  EXPECT_NEAR(height_log_likelihood(0.67, 0.70, parameters), peak - 0.5, 1e-12);
+}
+
+TEST(HeightObservation, TheSmallTowelsHeightMakesItTheMapArticle) {
+  const auto& candidates = towels();  // [0] hand towel, [1] small, [2] large
+  const EstimatorParameters parameters;
+  for (int truth : {1, 0, 2}) {
+    Belief belief = uniform_over(candidates);
+    const double observed = median_height(candidates[truth]) + parameters.mu_m;
+    ASSERT_TRUE(apply_height_observation(belief, candidates, observed, parameters));
+    EXPECT_EQ(belief.map().article, truth) << candidates[truth].id;
+    const auto marginal = belief.article_marginal();
+    EXPECT_GT(marginal[truth], marginal[(truth + 1) % 3]) << candidates[truth].id;
+    EXPECT_GT(marginal[truth], marginal[(truth + 2) % 3]) << candidates[truth].id;
+    // Within the article, the mass moves to the states whose h_sim matches.
+    const auto& heights = candidates[truth].hanging.height_m;
+    for (int i = 0; i < candidates[truth].vertex_count(); ++i) {
+      for (int j = 0; j < candidates[truth].vertex_count(); ++j) {
+        if (std::abs(heights[i] - observed) < std::abs(heights[j] - observed)) {
+          ASSERT_GT(belief.probability(truth, i), belief.probability(truth, j));
+        }
+      }
+    }
+  }
+  // Held anywhere, the two larger towels hang longer than the small one's median height.
+  Belief belief = uniform_over(candidates);
+  ASSERT_TRUE(
+      apply_height_observation(belief, candidates, median_height(candidates[1]), parameters));
+  EXPECT_GT(belief.article_marginal()[1], 0.99);
+}
+
+TEST(HeightObservation, AHeightFarFromEveryStateStillLeavesAProperBelief) {
+  const auto& candidates = towels();
+  Belief belief = uniform_over(candidates);
+  ASSERT_TRUE(apply_height_observation(belief, candidates, 25.0, EstimatorParameters{}));
+  // Every likelihood underflows as a density; in log space the tallest hang still wins.
+  double tallest = 0;
+  int tallest_article = -1, tallest_vertex = -1;
+  for (int a = 0; a < 3; ++a) {
+    for (int i = 0; i < candidates[a].vertex_count(); ++i) {
+      if (candidates[a].hanging.height_m[i] > tallest) {
+        tallest = candidates[a].hanging.height_m[i], tallest_article = a, tallest_vertex = i;
+      }
+    }
+  }
+  EXPECT_EQ(belief.map().article, tallest_article);
+  EXPECT_EQ(belief.map().state, tallest_vertex);
+  double total = 0;
+  for (double p : belief.article_marginal()) total += p;
+  EXPECT_NEAR(total, 1.0, 1e-12);
+}
+
+TEST(HeightObservation, BadHeightsAndParametersAreErrorsAndLeaveTheBeliefAlone) {
+  const auto& candidates = towels();
+  Belief belief = uniform_over(candidates);
+  const Belief before = belief;
+  for (double bad : {-0.3, 0.0, std::nan(""), HUGE_VAL}) {
+    auto status = apply_height_observation(belief, candidates, bad, EstimatorParameters{});
+    ASSERT_FALSE(status) << bad;
+    EXPECT_NE(status.error().message.find("height observation"), std::string::npos);
+  }
+  EstimatorParameters zero_sigma;
+  zero_sigma.sigma_h_m = 0;
+  auto status = apply_height_observation(belief, candidates, 0.5, zero_sigma);
+  ASSERT_FALSE(status);
+  EXPECT_NE(status.error().message.find("sigma_h_m"), std::string::npos);
+  EXPECT_EQ(belief.log_probabilities(1)[0], before.log_probabilities(1)[0]);
+}
+
+}  // namespace
+}  // namespace unfurl::estimate
