@@ -7,7 +7,9 @@
 // (MuJoCo cloth, its own noisy garments; `unfurl-eval disambiguation`).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include "test_articles.hpp"
 #include "unfurl/estimate/height_model.hpp"
@@ -16,40 +18,59 @@
 namespace unfurl::estimate {
 namespace {
 
-using testing::towels;
+struct SequenceOutcome {
+  int runs = 0;
+  int article_right = 0;     // MAP article is the true one
+  int held_in_top_four = 0;  // the vertex really held is among the four most probable states
+};
 
-TEST(SelfConsistentSequence, ConvergesToTheTrueArticleMostOfTheTime) {
-  const auto& candidates = towels();
+// `runs` sequences, the true article cycling through the candidates, each starting at a random
+// vertex: height, then `regrasps` times (lowest-point regrasp, height).
+SequenceOutcome run_sequences(const std::vector<CandidateArticle>& candidates, int regrasps,
+                              int runs, unsigned seed) {
   std::vector<int> counts;
   for (const auto& c : candidates) counts.push_back(c.vertex_count());
   const EstimatorParameters parameters;
-  std::mt19937 rng(2011);
+  std::mt19937 rng(seed);
   std::normal_distribution<double> height_noise(parameters.mu_m, parameters.sigma_h_m);
-
-  const int runs = 30, regrasps = 3;
-  int article_right = 0, vertex_in_top_four = 0;
+  SequenceOutcome outcome;
+  outcome.runs = runs;
   for (int run = 0; run < runs; ++run) {
-    const int truth = run % 3;
+    const int truth = run % int(candidates.size());
     const auto& hanging = candidates[truth].hanging;
     int held = std::uniform_int_distribution<int>(0, hanging.vertex_count - 1)(rng);
     Belief belief = Belief::uniform_one_gripper(counts);
     for (int step = 0; step <= regrasps; ++step) {
       const double observed = std::max(0.01, hanging.height_m[held] + height_noise(rng));
-      ASSERT_TRUE(apply_height_observation(belief, candidates, observed, parameters));
+      EXPECT_TRUE(apply_height_observation(belief, candidates, observed, parameters));
       if (step == regrasps) break;
       const auto row = lowest_point_row(hanging, held, parameters.lambda_per_m);
       held = std::discrete_distribution<int>(row.begin(), row.end())(rng);
       apply_lowest_point_transition(belief, candidates, parameters);
       belief.prune_by_mass();
     }
-    article_right += belief.map().article == truth;
-    // A towel has four symmetric corners; the held one should be among the top few states.
+    outcome.article_right += belief.map().article == truth;
     for (const auto& state : belief.top_k(4)) {
-      vertex_in_top_four += state.article == truth && state.grasp.first_vertex == held;
+      outcome.held_in_top_four += state.article == truth && state.grasp.first_vertex == held;
     }
   }
-  EXPECT_GE(article_right, runs * 9 / 10);
-  EXPECT_GE(vertex_in_top_four, runs * 2 / 3);
+  return outcome;
+}
+
+TEST(SelfConsistentSequence, IdentifiesTowelsOfClearlyDifferentSizesAndTheHeldCorner) {
+  const auto outcome = run_sequences(testing::towels(), 3, 60, 2011);
+  EXPECT_GE(outcome.article_right, 57);
+  // A towel has four symmetric corners, so the held one can only be narrowed to a few states.
+  EXPECT_GE(outcome.held_in_top_four, 40);
+}
+
+TEST(SelfConsistentSequence, RegraspsResolveTwoTowelsTenCentimetresApart) {
+  // One height leaves a 10 cm length difference ambiguous (a middle-edge hang of the longer towel
+  // is as tall as a corner hang of the shorter); after the regrasps converge to corners it is not.
+  const auto first_height_only = run_sequences(testing::close_towels(), 0, 60, 7);
+  const auto three_regrasps = run_sequences(testing::close_towels(), 3, 60, 7);
+  EXPECT_GE(three_regrasps.article_right, 51);
+  EXPECT_GT(three_regrasps.article_right, first_height_only.article_right + 10);
 }
 
 }  // namespace

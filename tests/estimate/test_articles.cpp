@@ -48,7 +48,20 @@ std::vector<CandidateArticle> make_towels() {
   return towels;
 }
 
+std::vector<CandidateArticle> make_close_towels() {
+  const auto towel =
+      require(garment::load_garment(source_dir() + "/garments/test/hand_towel.yaml"));
+  const auto longer = require(garment::make_variant(towel, "length_m", +0.10));
+  ThreadPool pool(2);
+  return {towels().front(), simulate(longer, pool)};
+}
+
 }  // namespace
+
+const std::vector<CandidateArticle>& close_towels() {
+  static const std::vector<CandidateArticle> cached = make_close_towels();
+  return cached;
+}
 
 const std::vector<CandidateArticle>& towels() {
   static const std::vector<CandidateArticle> cached = make_towels();

@@ -12,6 +12,9 @@ namespace unfurl::estimate::testing {
 // [2] a large towel (0.70 × 1.20 m). Computed once per test binary.
 const std::vector<CandidateArticle>& towels();
 
+// The paper's experiment-2 kind of ambiguity: [0] the hand towel, [1] it 10 cm longer.
+const std::vector<CandidateArticle>& close_towels();
+
 // A table built by hand (no simulation): depth(i, j) = depths_m[i][j], height = row maximum.
 CandidateArticle hand_built(const std::vector<std::vector<float>>& depths_m);
 

@@ -55,7 +55,7 @@ TEST(LowestPointRow, RowsOfASimulatedTowelSumToOneAndFavourTheLowestVertices) {
     for (int j = 0; j < n; ++j) {
       if (hanging.depth(held, j) >= hanging.height_m[held] - 0.10f) near_bottom += row[j];
     }
-    EXPECT_GT(near_bottom, 0.5) << held;
+    EXPECT_GT(near_bottom, 0.9) << held;
   }
 }
 
