@@ -13,7 +13,9 @@
 // over.
 //
 // Example usage:
-//   auto belief = Belief::uniform_one_gripper({candidate_a.vertex_count(), ...});
+//   std::vector<int> vertex_counts;  // one per candidate, in order
+//   for (const auto& c : candidates) vertex_counts.push_back(c.vertex_count());
+//   auto belief = Belief::uniform_one_gripper(vertex_counts);
 //   apply_height_observation(belief, candidates, height_m, parameters);
 //   apply_lowest_point_transition(belief, candidates, parameters);
 //   belief.prune_by_mass();
