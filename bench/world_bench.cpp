@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
                                            SceneStep::spread};
   std::vector<double> sequence_wall_s, simulated_s, crumple_wall_s;
   double worst_stretch = 1;
-  int unstable = 0, step_failures = 0;
+  int unstable = 0, step_failures = 0, slipped_vertices = 0;
   for (int run = 0; run < runs; ++run) {
     const auto& spec = (*specs)[run % specs->size()];
     const std::uint64_t seed = 1000 + run;
@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
       }
       worst_stretch = std::max(worst_stretch, world.max_stretch());
     }
+    slipped_vertices += world.slipped_count(kLeftGripper) + world.slipped_count(kRightGripper);
     const double wall_s = seconds_since(start);
     if (!failure.empty()) {
       const bool physics = failure.find("unstable") != std::string::npos;
@@ -135,7 +136,9 @@ int main(int argc, char** argv) {
               percentile(sequence_wall_s, 1.0));
   std::printf("  simulated per wall second: %.2f; crumpling (not in the sequence) median %.1f s\n",
               total_wall > 0 ? total_sim / total_wall : 0.0, percentile(crumple_wall_s, 0.5));
-  std::printf("  unstable physics: %d, steps that could not be made: %d, worst stretch %.3f\n",
-              unstable, step_failures, worst_stretch);
+  std::printf(
+      "  unstable physics: %d, steps that could not be made: %d, worst stretch %.3f, "
+      "vertices slipped out of a gripper: %d\n",
+      unstable, step_failures, worst_stretch, slipped_vertices);
   return 0;
 }

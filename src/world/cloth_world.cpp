@@ -310,7 +310,6 @@ Grasp ClothWorld::close_gripper(int gripper, const JawGeometry& jaws,
     m->eq_active[eq] = 1;
   }
   grasps_[gripper] = grasp;
-  slipped_[gripper] = 0;
   return grasp;
 }
 

@@ -95,7 +95,7 @@ class ClothWorld {
                       const Eigen::Vector3d& jaw_offset_m = Eigen::Vector3d::Zero());
   void open_gripper(int gripper);
   const Grasp& grasp(int gripper) const { return grasps_[gripper]; }
-  // Vertices that slipped out of each gripper since it last closed.
+  // Vertices that have slipped out of each gripper since the world was created.
   int slipped_count(int gripper) const { return slipped_[gripper]; }
 
   // Advances the physics; an error when MuJoCo reports an instability (it resets silently
