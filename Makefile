@@ -35,10 +35,10 @@ CPPFLAGS := -Iinclude -isystem /usr/include/suitesparse -MMD -MP
 CXXFLAGS := -std=c++20 $(OPTFLAGS) $(ARCHFLAGS) -fno-math-errno -Wall -Wextra -Werror -pthread \
             $(SANFLAGS)
 LDFLAGS := -pthread $(SANFLAGS)
-LDLIBS = $(PKG_LIBS) -lmujoco -lccd -lcholmod -lamd -lcolamd -lsuitesparseconfig $(SDPA_LIBS) -lgmp -lmpfr
+LDLIBS = $(PKG_LIBS) -lmujoco -lccd -lcholmod -lamd -lcolamd -lsuitesparseconfig $(SDPA_LIBS) -lgmp -lmpfr -lsystemd
 
 # Modules in dependency order (a module may use only those before it); see docs/ARCHITECTURE.md.
-MODULES := core garment sim vision align estimate robot hw world
+MODULES := core garment sim vision align estimate robot hw world daemon
 
 module_srcs = $(wildcard src/$(1)/*.cpp)
 module_objs = $(patsubst src/%.cpp,$(BUILD)/obj/%.o,$(call module_srcs,$(1)))
