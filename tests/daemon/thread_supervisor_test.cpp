@@ -1,0 +1,77 @@
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+
+#include "unfurl/daemon/systemd_notify.hpp"
+
+namespace unfurl::daemon {
+namespace {
+
+TEST(ThreadSupervisor, KeepAliveOnlyWhileEveryThreadChecksIn) {
+  int64_t now_ns = 0;
+  int sent = 0;
+  ThreadSupervisor supervisor([&] { ++sent; }, [&] { return now_ns; });
+  Heartbeat& server = supervisor.enroll("control server", 1000);
+  Heartbeat& solver = supervisor.enroll("solver 0", 1200);
+  EXPECT_TRUE(supervisor.tick());
+  now_ns = 900'000'000;
+  server.check_in(now_ns);
+  EXPECT_TRUE(supervisor.tick());
+  // The solver hangs: past its 1.2 s the keep-alive stops, while the server still checks in.
+  for (int k = 1; k <= 10; ++k) {
+    now_ns = 900'000'000 + k * 500'000'000LL;
+    server.check_in(now_ns);
+    solver.check_in(k <= 6 ? now_ns : solver.last_ns());
+    supervisor.tick();
+  }
+  EXPECT_EQ(sent, 2 + 8);
+  auto alive = supervisor.all_alive();
+  ASSERT_FALSE(alive);
+  EXPECT_NE(alive.error().message.find("solver 0 silent"), std::string::npos);
+  EXPECT_EQ(alive.error().message.find("control server"), std::string::npos);
+  solver.check_in(now_ns);
+  EXPECT_TRUE(supervisor.tick());
+}
+
+TEST(SystemdNotifier, SendsDatagramsToNotifySocket) {
+  char pattern[] = "/tmp/unfurl-notify-XXXXXX";
+  ASSERT_TRUE(mkdtemp(pattern));
+  const std::string path = std::string(pattern) + "/notify";
+  int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::strcpy(address.sun_path, path.c_str());
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  ::setenv("NOTIFY_SOCKET", path.c_str(), 1);
+  ::setenv("WATCHDOG_USEC", "3000000", 1);
+  ::unsetenv("WATCHDOG_PID");
+  SystemdNotifier notifier;
+  EXPECT_TRUE(notifier.enabled());
+  EXPECT_EQ(notifier.watchdog_interval_ms(), 1500);
+  notifier.ready();
+  notifier.status("run-000001: PickUp\n(2 s)");
+  notifier.watchdog();
+  std::vector<std::string> got;
+  for (int k = 0; k < 3; ++k) {
+    char buffer[512];
+    const ssize_t n = ::recv(fd, buffer, sizeof buffer, MSG_DONTWAIT);
+    ASSERT_GT(n, 0) << "datagram " << k;
+    got.emplace_back(buffer, static_cast<size_t>(n));
+  }
+  ::unsetenv("NOTIFY_SOCKET");
+  ::unsetenv("WATCHDOG_USEC");
+  EXPECT_EQ(got[0], "READY=1");
+  EXPECT_EQ(got[1], "STATUS=run-000001: PickUp (2 s)");
+  EXPECT_EQ(got[2], "WATCHDOG=1");
+  ::close(fd);
+  ::unlink(path.c_str());
+  ::rmdir(pattern);
+}
+
+}  // namespace
+}  // namespace unfurl::daemon
