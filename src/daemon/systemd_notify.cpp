@@ -65,6 +65,13 @@ Heartbeat& ThreadSupervisor::enroll(std::string name, int max_silence_ms) {
   return beats_.emplace_back(std::move(name), max_silence_ms, now_ns_());
 }
 
+void ThreadSupervisor::watch_counter(std::string name, int max_silence_ms,
+                                     std::function<uint64_t()> counter) {
+  Heartbeat& beat = enroll(std::move(name), max_silence_ms);
+  const uint64_t now_value = counter();
+  counters_.push_back({&beat, std::move(counter), now_value});
+}
+
 Status ThreadSupervisor::all_alive() const {
   const int64_t now = now_ns_();
   std::string silent;
@@ -80,6 +87,12 @@ Status ThreadSupervisor::all_alive() const {
 }
 
 bool ThreadSupervisor::tick() {
+  if (before_tick_) before_tick_();
+  for (CounterWatch& watch : counters_) {
+    const uint64_t value = watch.counter();
+    if (value != watch.last) watch.beat->check_in(now_ns_());
+    watch.last = value;
+  }
   const Status alive = all_alive();
   if (!alive) {
     if (!reported_silence_) {

@@ -38,6 +38,26 @@ TEST(ThreadSupervisor, KeepAliveOnlyWhileEveryThreadChecksIn) {
   EXPECT_TRUE(supervisor.tick());
 }
 
+TEST(ThreadSupervisor, AWatchedCounterThatStopsMovingTripsIt) {
+  int64_t now_ns = 0;
+  uint64_t frames = 0;
+  ThreadSupervisor supervisor(nullptr, [&] { return now_ns; });
+  supervisor.watch_counter("camera", 1000, [&] { return frames; });
+  for (int k = 1; k <= 4; ++k) {
+    now_ns = k * 400'000'000LL;
+    ++frames;
+    EXPECT_TRUE(supervisor.tick()) << k;
+  }
+  for (int k = 5; k <= 7; ++k) {
+    now_ns = k * 400'000'000LL;
+    supervisor.tick();
+  }
+  auto alive = supervisor.all_alive();
+  ASSERT_FALSE(alive);
+  EXPECT_NE(alive.error().message.find("camera silent for 1200 ms"), std::string::npos)
+      << alive.error().message;
+}
+
 TEST(SystemdNotifier, SendsDatagramsToNotifySocket) {
   char pattern[] = "/tmp/unfurl-notify-XXXXXX";
   ASSERT_TRUE(mkdtemp(pattern));

@@ -21,6 +21,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "unfurl/core/result.hpp"
 
@@ -77,6 +78,11 @@ class ThreadSupervisor {
   // A thread that must check in at least every max_silence_ms. The reference stays valid for
   // the supervisor's life. Enrol before start().
   Heartbeat& enroll(std::string name, int max_silence_ms);
+  // A thread we cannot instrument (the CAN bus thread, the camera thread) counts as checked in
+  // whenever `counter` (heartbeats sent, frames received) has moved since the last tick.
+  void watch_counter(std::string name, int max_silence_ms, std::function<uint64_t()> counter);
+  // Called at the start of every tick (e.g. to post a probe task to the solver pool).
+  void set_before_tick(std::function<void()> before_tick) { before_tick_ = std::move(before_tick); }
 
   // ok while every thread checked in within its limit; otherwise names the silent ones.
   Status all_alive() const;
@@ -91,7 +97,14 @@ class ThreadSupervisor {
  private:
   std::function<void()> keep_alive_;
   NowNs now_ns_;
+  struct CounterWatch {
+    Heartbeat* beat;
+    std::function<uint64_t()> counter;
+    uint64_t last = 0;
+  };
   std::deque<Heartbeat> beats_;  // deque: references stay valid as it grows
+  std::vector<CounterWatch> counters_;
+  std::function<void()> before_tick_;
   std::atomic<uint64_t> sent_{0};
   bool reported_silence_ = false;
   std::mutex mutex_;

@@ -1,0 +1,53 @@
+# unfurld's configuration (read by unfurl::daemon::load_daemon_config,
+# include/unfurl/daemon/daemon_config.hpp). Relative paths are relative to this file's directory,
+# so the same file serves the repository and the installed tree (share/unfurl/firmware-config).
+# Durations are in milliseconds, angles in radians. A misspelt or unknown field is refused.
+
+control:
+  # Used when unfurld is not socket-activated; unfurld.socket's ListenStream= must match.
+  socket: /run/unfurld/control.sock
+  # The socket is mode 0660 with this group: its members may send read-only commands (status,
+  # belief, runs, plan, garments list, tables status, log). Omit for the daemon's own group.
+  # group: unfurl
+  # Besides the daemon's own user (and root, unless root_allowed: false), members of these
+  # groups may send control commands (start, cancel, garments add). estop is always allowed.
+  admin_groups: []
+  root_allowed: true
+
+# Run records (<state_dir>/runs/run-NNNNNN.jsonl) and added garments (<state_dir>/garments);
+# systemd's StateDirectory=unfurld.
+state_dir: /var/lib/unfurld
+
+can:
+  # loopback: the world process (unfurl-world serve --bus PATH); socketcan: the robot's bus.
+  transport: loopback
+  loopback_socket: /run/unfurl/can.sock
+  interface: can0
+  state_deadline_ms: 500  # a drive silent this long is a fault
+
+camera:
+  socket: /run/unfurl/camera.sock  # stereo frame stream (unfurl-world serve --camera PATH)
+  stale_after_ms: 2000             # no new pair this long is a camera fault
+
+solver_threads: 2  # the solver pool shared by estimator and planner (2 cores on the robot PC)
+
+robot_model: pr2.yaml
+garments_dir: ../garments/test  # the default candidate catalogue of `start`
+tables_dir: ../tables           # unfurl-tables --out
+
+# Where both arms go to park: tucked above the table's near edge, out of the head camera's view
+# of the hanging garment. Within pr2.yaml's limits.
+park:
+  left_rad: [0.6, 1.0, 1.5, -1.8, 0.0, -0.8, 0.0]
+  right_rad: [-0.6, 1.0, -1.5, -1.8, 0.0, -0.8, 0.0]
+
+run:
+  lowest_point_regrasps: 2  # k of §IV-A, always done
+  max_extra_regrasps: 3     # more while the belief is not confident
+  max_reconfigure_steps: 8
+
+timeouts_ms:
+  bring_up: 20000        # CAN reports and the first camera frame, before READY=1
+  park: 20000
+  solver_silence: 60000  # the solver pool ran no probe task this long: the watchdog trips
+  run_silence: 30000     # the run thread did not check in this long: the watchdog trips
