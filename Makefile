@@ -128,10 +128,20 @@ format-check:
 	clang-format --dry-run -Werror $(FORMAT_FILES)
 
 PREFIX ?= /usr/local
+SYSTEMD_UNIT_DIR ?= $(PREFIX)/lib/systemd/system
 install: all
-	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/unfurl/garments
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/unfurl/garments \
+	  $(DESTDIR)$(PREFIX)/share/unfurl/firmware-config $(DESTDIR)$(PREFIX)/share/doc/unfurl \
+	  $(DESTDIR)$(SYSTEMD_UNIT_DIR)
 	install -m 0755 $(TOOLS) $(DESTDIR)$(PREFIX)/bin/
 	cp -r garments/. $(DESTDIR)$(PREFIX)/share/unfurl/garments/
+	install -m 0644 firmware-config/*.yaml firmware-config/*.md \
+	  $(DESTDIR)$(PREFIX)/share/unfurl/firmware-config/
+	install -m 0644 docs/control-protocol.md $(DESTDIR)$(PREFIX)/share/doc/unfurl/
+	for unit in unfurld.service unfurld.socket; do \
+	  sed 's|@PREFIX@|$(PREFIX)|g' service/$$unit > $(DESTDIR)$(SYSTEMD_UNIT_DIR)/$$unit; \
+	  chmod 0644 $(DESTDIR)$(SYSTEMD_UNIT_DIR)/$$unit; \
+	done
 
 clean:
 	rm -rf build build-san

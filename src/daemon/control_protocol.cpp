@@ -133,8 +133,17 @@ ParsedRequest parse_request(std::string_view line) {
       json again = json::parse(line.begin(), line.end());
       (void)again;
     } catch (const json::parse_error& e) {
-      return fail(ErrorCode::bad_request,
-                  cat("not JSON: byte ", e.byte, ": ", std::string(e.what()).substr(0, 120)));
+      // what() is "[json.exception.parse_error.101] parse error at line 1, column 1: syntax
+      // error while parsing value - invalid literal; last read: 'h'": keep what follows the
+      // position.
+      std::string what = e.what();
+      if (const size_t column = what.find("column "); column != std::string::npos) {
+        if (const size_t colon = what.find(": ", column); colon != std::string::npos) {
+          what = what.substr(colon + 2);
+        }
+      }
+      if (what.size() > 160) what = what.substr(0, 157) + "...";
+      return fail(ErrorCode::bad_request, cat("not JSON: byte ", e.byte, ": ", what));
     }
     return fail(ErrorCode::bad_request, "not JSON");
   }

@@ -10,7 +10,7 @@ namespace {
 Error not_plugged_in(const char* step) {
   return Error{cat(step,
                    ": not available — the estimator and planner are not plugged into "
-                   "unfurld yet (RunSteps, daemon/run_steps.hpp); nothing was moved")};
+                   "unfurld yet (RunSteps, daemon/run_steps.hpp)")};
 }
 
 }  // namespace

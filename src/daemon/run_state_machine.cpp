@@ -139,9 +139,10 @@ void RunStateMachine::stop() {
 Result<std::string> RunStateMachine::request_start(RunRequest request) {
   std::lock_guard lock(mutex_);
   if (!thread_.joinable() || shutting_down_) return Error{"the run thread is not running"};
-  if (running_run_ || pending_) {
-    return Error{cat("busy: ", status_.run_id.empty() ? "a run" : status_.run_id,
-                     " is in progress (", to_string(status_.state), "); cancel it first")};
+  if (pending_) return Error{"busy: a run is starting; cancel it first"};
+  if (running_run_) {
+    return Error{cat("busy: ", status_.run_id, " is in progress (", to_string(status_.state),
+                     "); cancel it first")};
   }
   pending_ = std::move(request);
   changed_.notify_all();

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
 #include <string>
+
+#include "unfurl/core/atomic_file.hpp"
 
 namespace unfurl::daemon {
 namespace {
@@ -117,6 +121,48 @@ TEST(ControlProtocol, CommandClassesFollowThePermissionPolicy) {
   EXPECT_EQ(command_class(Command::start), CommandClass::control);
   EXPECT_EQ(command_class(Command::cancel), CommandClass::control);
   EXPECT_EQ(command_class(Command::estop), CommandClass::estop);
+}
+
+// docs/control-protocol.md: every request parses the way its reply says, every reply parses.
+TEST(ControlProtocol, TheDocumentsExamplesAgreeWithTheParser) {
+  const char* source = std::getenv("UNFURL_SOURCE_DIR");
+  const std::string path = std::string(source ? source : ".") + "/docs/control-protocol.md";
+  auto text = read_file(path);
+  ASSERT_TRUE(text) << text.error().message;
+  std::istringstream lines(*text);
+  std::string line, request_line;
+  int requests = 0, replies = 0, parse_errors = 0;
+  while (std::getline(lines, line)) {
+    if (line.rfind("> ", 0) == 0) {
+      request_line = line.substr(2);
+      ++requests;
+      continue;
+    }
+    if (line.rfind("< ", 0) != 0) continue;
+    auto reply = parse_reply(line.substr(2));
+    ASSERT_TRUE(reply) << line << ": " << reply.error().message;
+    ++replies;
+    if (reply->is_event) continue;
+    ASSERT_FALSE(request_line.empty()) << "a reply without a request: " << line;
+    const ParsedRequest parsed = parse_request(request_line);
+    EXPECT_EQ(reply->id, parsed.id) << request_line;
+    const bool parse_level = !reply->ok && (reply->error_code == ErrorCode::bad_request ||
+                                            reply->error_code == ErrorCode::unknown_command ||
+                                            reply->error_code == ErrorCode::unsupported_version);
+    if (parse_level) {
+      ++parse_errors;
+      ASSERT_FALSE(parsed.request.ok())
+          << request_line << " parses, but the document says " << reply->error_message;
+      EXPECT_EQ(parsed.error_code, reply->error_code) << request_line;
+      EXPECT_EQ(parsed.request.error().message, reply->error_message) << request_line;
+    } else {
+      EXPECT_TRUE(parsed.request.ok())
+          << request_line << ": " << (parsed.request ? "" : parsed.request.error().message);
+    }
+  }
+  EXPECT_GE(requests, 25);
+  EXPECT_GE(replies, requests);
+  EXPECT_GE(parse_errors, 8);
 }
 
 }  // namespace

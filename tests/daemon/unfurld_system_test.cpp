@@ -94,6 +94,64 @@ ToolResult run_tool(std::vector<std::string> args) {
   return result;
 }
 
+// unfurld as systemd starts it: `listen_fd` at fd 3 with LISTEN_FDS=1 and LISTEN_PID = its own
+// pid, NOTIFY_SOCKET and WATCHDOG_USEC=1 s set, stderr to `log_path`. fork + exec, because
+// LISTEN_PID must be the child's pid: it is written after the fork with nothing but
+// async-signal-safe operations.
+pid_t spawn_unfurld(const std::string& binary, const std::string& config, int listen_fd,
+                    const std::string& notify_path, const std::string& log_path) {
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e) {
+    if (std::strncmp(*e, "LISTEN_", 7) != 0 && std::strncmp(*e, "NOTIFY_SOCKET=", 14) != 0 &&
+        std::strncmp(*e, "WATCHDOG_", 9) != 0) {
+      env.emplace_back(*e);
+    }
+  }
+  env.push_back("LISTEN_FDS=1");
+  env.push_back("NOTIFY_SOCKET=" + notify_path);
+  env.push_back("WATCHDOG_USEC=1000000");
+  env.push_back("LISTEN_PID=          ");  // digits go here in the child
+  std::vector<char*> envp;
+  for (auto& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  char* pid_slot = env.back().data() + std::strlen("LISTEN_PID=");
+  std::vector<std::string> args = {binary, "--config", config};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (log_fd < 0) return -1;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    long own = getpid();
+    char digits[16];
+    int n = 0;
+    while (own > 0) {
+      digits[n++] = static_cast<char>('0' + own % 10);
+      own /= 10;
+    }
+    for (int k = 0; k < n; ++k) pid_slot[k] = digits[n - 1 - k];
+    pid_slot[n] = '\0';
+    dup2(log_fd, STDERR_FILENO);  // first: log_fd may be 3 itself
+    if (listen_fd == 3) {
+      fcntl(3, F_SETFD, 0);
+    } else {
+      dup2(listen_fd, 3);  // SD_LISTEN_FDS_START; dup2 clears close-on-exec
+    }
+    execve(binary.c_str(), argv.data(), envp.data());
+    _exit(127);
+  }
+  close(log_fd);
+  return pid;
+}
+
+// Waits for the process; its exit code, -1 when it did not exit normally.
+int exit_code_of(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 class UnfurldSystemTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -160,49 +218,10 @@ class UnfurldSystemTest : public ::testing::Test {
     ASSERT_TRUE(write_file_atomic(dir_ + "/unfurld.yaml", config));
   }
 
-  // fork + exec so that LISTEN_PID can be the child's own pid, written after the fork without
-  // anything but async-signal-safe calls.
   void spawn_daemon(int listen_fd) {
-    const std::string binary = bin_ + "/unfurld";
-    std::vector<std::string> env;
-    for (char** e = environ; *e; ++e) {
-      if (std::strncmp(*e, "LISTEN_", 7) != 0 && std::strncmp(*e, "NOTIFY_SOCKET=", 14) != 0 &&
-          std::strncmp(*e, "WATCHDOG_", 9) != 0) {
-        env.emplace_back(*e);
-      }
-    }
-    env.push_back("LISTEN_FDS=1");
-    env.push_back("NOTIFY_SOCKET=" + dir_ + "/notify");
-    env.push_back("WATCHDOG_USEC=1000000");
-    env.push_back("LISTEN_PID=          ");  // digits go here in the child
-    std::vector<char*> envp;
-    for (auto& e : env) envp.push_back(e.data());
-    envp.push_back(nullptr);
-    char* pid_slot = env.back().data() + std::strlen("LISTEN_PID=");
-    std::vector<std::string> args = {binary, "--config", dir_ + "/unfurld.yaml"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const int log_fd = ::open((dir_ + "/unfurld.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ASSERT_GE(log_fd, 0);
-    daemon_ = fork();
-    ASSERT_GE(daemon_, 0);
-    if (daemon_ == 0) {
-      long pid = getpid();
-      char digits[16];
-      int n = 0;
-      while (pid > 0) {
-        digits[n++] = static_cast<char>('0' + pid % 10);
-        pid /= 10;
-      }
-      for (int k = 0; k < n; ++k) pid_slot[k] = digits[n - 1 - k];
-      pid_slot[n] = '\0';
-      dup2(listen_fd, 3);  // SD_LISTEN_FDS_START; dup2 clears close-on-exec
-      dup2(log_fd, STDERR_FILENO);
-      execve(binary.c_str(), argv.data(), envp.data());
-      _exit(127);
-    }
-    close(log_fd);
+    daemon_ = spawn_unfurld(bin_ + "/unfurld", dir_ + "/unfurld.yaml", listen_fd, dir_ + "/notify",
+                            dir_ + "/unfurld.log");
+    ASSERT_GT(daemon_, 0);
   }
 
   // Datagrams from the daemon until `want` arrives or timeout_ms passes.
@@ -297,6 +316,48 @@ TEST_F(UnfurldSystemTest, SocketActivatedDaemonNotifiesSystemdAndAnswersUnfurlct
   ASSERT_EQ(waitpid(daemon_, &exit_status, 0), daemon_);
   daemon_ = -1;
   EXPECT_TRUE(WIFEXITED(exit_status) && WEXITSTATUS(exit_status) == 0) << exit_status;
+}
+
+// Before any hardware: a bad configuration, or a passed socket that is not a listening UNIX
+// stream socket, ends unfurld with status 1 and a message that says what was wrong.
+TEST(UnfurldStartUp, RefusesABadConfigAndAWrongActivationSocket) {
+  char pattern[] = "/tmp/unfurld-bad-XXXXXX";
+  ASSERT_TRUE(mkdtemp(pattern));
+  const std::string dir = pattern;
+  const std::string source = env_or("UNFURL_SOURCE_DIR", ".");
+  const std::string binary = env_or("UNFURL_BIN", "build/bin") + "/unfurld";
+  auto log_of = [&] {
+    auto text = read_file(dir + "/unfurld.log");
+    return text ? *text : std::string();
+  };
+  const int dgram = bound_socket(dir + "/dgram.sock", SOCK_DGRAM);
+  ASSERT_GE(dgram, 0);
+
+  ASSERT_TRUE(write_file_atomic(dir + "/bad.yaml", "control:\n  socket: 7\nstate_dir: [\n"));
+  pid_t pid =
+      spawn_unfurld(binary, dir + "/bad.yaml", dgram, dir + "/notify", dir + "/unfurld.log");
+  ASSERT_GT(pid, 0);
+  EXPECT_EQ(exit_code_of(pid), 1);
+  EXPECT_NE(log_of().find("bad.yaml:"), std::string::npos) << log_of();
+
+  // A good configuration, but what is passed at fd 3 is a datagram socket.
+  auto shipped = read_file(source + "/firmware-config/unfurld.yaml");
+  ASSERT_TRUE(shipped);
+  std::string config = *shipped;
+  const std::string state = "state_dir: /var/lib/unfurld";
+  config.replace(config.find(state), state.size(), "state_dir: " + dir + "/state");
+  for (const char* relative : {"robot_model: ", "garments_dir: ", "tables_dir: "}) {
+    const size_t at = config.find(relative);
+    ASSERT_NE(at, std::string::npos);
+    config.insert(at + std::strlen(relative), source + "/firmware-config/");
+  }
+  ASSERT_TRUE(write_file_atomic(dir + "/good.yaml", config));
+  pid = spawn_unfurld(binary, dir + "/good.yaml", dgram, dir + "/notify", dir + "/unfurld.log");
+  ASSERT_GT(pid, 0);
+  EXPECT_EQ(exit_code_of(pid), 1);
+  EXPECT_NE(log_of().find("not a listening UNIX stream socket"), std::string::npos) << log_of();
+  close(dgram);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,0 +1,89 @@
+#include "unfurl/daemon/daemon_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+
+namespace unfurl::daemon {
+namespace {
+
+const std::string kGood = R"(control:
+  socket: /run/unfurld/control.sock
+  admin_groups: [wheel]
+state_dir: /var/lib/unfurld
+can:
+  transport: loopback
+  loopback_socket: can.sock
+camera:
+  socket: /run/unfurl/camera.sock
+solver_threads: 2
+robot_model: pr2.yaml
+garments_dir: ../garments/test
+tables_dir: /var/lib/unfurld/tables
+park:
+  left_rad: [0.6, 1.0, 1.5, -1.8, 0.0, -0.8, 0.0]
+  right_rad: [-0.6, 1.0, -1.5, -1.8, 0.0, -0.8, 0.0]
+run:
+  lowest_point_regrasps: 3
+)";
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+void expect_refused(const std::string& yaml, const std::string& fragment) {
+  auto config = parse_daemon_config(yaml, "unfurld.yaml", "/etc/unfurl");
+  ASSERT_FALSE(config) << "accepted, expected: " << fragment;
+  EXPECT_NE(config.error().message.find(fragment), std::string::npos)
+      << config.error().message << "\nlacks: " << fragment;
+}
+
+TEST(DaemonConfig, ParsesAndResolvesRelativePathsAgainstTheFile) {
+  auto config = parse_daemon_config(kGood, "unfurld.yaml", "/etc/unfurl");
+  ASSERT_TRUE(config) << config.error().message;
+  EXPECT_EQ(config->can_transport, CanTransportKind::loopback);
+  EXPECT_EQ(config->can_loopback_socket, "/etc/unfurl/can.sock");
+  EXPECT_EQ(config->robot_model, "/etc/unfurl/pr2.yaml");
+  EXPECT_EQ(config->garments_dir, "/etc/unfurl/../garments/test");
+  EXPECT_EQ(config->tables_dir, "/var/lib/unfurld/tables");
+  EXPECT_EQ(config->admin_groups, std::vector<std::string>{"wheel"});
+  EXPECT_EQ(config->run.lowest_point_regrasps, 3);
+  EXPECT_EQ(config->run.max_extra_regrasps, 3);
+  EXPECT_DOUBLE_EQ(config->park_rad[1][2], -1.5);
+}
+
+TEST(DaemonConfig, BadFilesNameLineFieldAndValue) {
+  expect_refused(replaced(kGood, "transport: loopback", "transport: carrier-pigeon"),
+                 "unfurld.yaml:6: can.transport: expected loopback or socketcan, got "
+                 "'carrier-pigeon'");
+  expect_refused(replaced(kGood, "solver_threads: 2", "solver_threads: 0"),
+                 "solver_threads: expected an integer in 1..256, got '0'");
+  expect_refused(replaced(kGood, "solver_threads: 2", "solver_thread: 2"),
+                 "solver_thread: unknown field");
+  expect_refused(replaced(kGood, "  left_rad: [0.6, 1.0, 1.5, -1.8, 0.0, -0.8, 0.0]\n", ""),
+                 "park.left_rad: missing");
+  expect_refused(replaced(kGood, "[0.6, 1.0, 1.5, -1.8, 0.0, -0.8, 0.0]", "[0.6, 1.0]"),
+                 "park.left_rad: expected a list of 7 numbers, got a list of 2");
+  expect_refused(replaced(kGood, "  loopback_socket: can.sock\n", ""),
+                 "can.loopback_socket: missing");
+  expect_refused(replaced(kGood, "admin_groups: [wheel]", "admin_groups: wheel"),
+                 "control.admin_groups: expected a list of group names");
+  expect_refused("control: [\n", "unfurld.yaml:2: not valid YAML");
+  expect_refused(replaced(kGood, "state_dir: /var/lib/unfurld\n", ""), "state_dir: missing");
+}
+
+TEST(DaemonConfig, TheShippedConfigLoads) {
+  const char* source = std::getenv("UNFURL_SOURCE_DIR");
+  auto config =
+      load_daemon_config(std::string(source ? source : ".") + "/firmware-config/unfurld.yaml");
+  ASSERT_TRUE(config) << config.error().message;
+  EXPECT_EQ(config->socket_path, "/run/unfurld/control.sock");
+  EXPECT_EQ(config->state_dir, "/var/lib/unfurld");
+  EXPECT_EQ(config->solver_threads, 2);
+}
+
+}  // namespace
+}  // namespace unfurl::daemon
