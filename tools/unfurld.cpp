@@ -29,6 +29,7 @@
 #include "unfurl/daemon/placeholder_run_steps.hpp"
 #include "unfurl/daemon/run_record.hpp"
 #include "unfurl/daemon/run_state_machine.hpp"
+#include "unfurl/daemon/solver_pool.hpp"
 #include "unfurl/daemon/systemd_notify.hpp"
 #include "unfurl/robot/robot_model.hpp"
 
@@ -111,7 +112,9 @@ int run(const std::string& config_path) {
     log::notice("arms parked after the interrupted run");
   }
 
-  ThreadPool pool(static_cast<size_t>(config->solver_threads));
+  std::unique_ptr<ThreadPool> pool_owner =
+      make_solver_pool(static_cast<size_t>(config->solver_threads));
+  ThreadPool& pool = *pool_owner;
   PlaceholderRunSteps steps(**rig, *config);
   RunStateMachine machine(steps, pool, store, config->run, [&] { return (*rig)->bus().estop(); });
   machine.set_estop_reset([&] { return (*rig)->bus().reset_estop(); });
@@ -129,14 +132,24 @@ int run(const std::string& config_path) {
   PoolProbe probe(pool, pool_beat);
   supervisor.set_before_tick([&] { probe.post(); });
 
+  ControlServer* control_server = nullptr;  // set below; the handler runs on its thread
   ControlHandler handler(*config, machine, steps, store, events, [&] {
     nlohmann::json health = hardware.health();
+    if (control_server) {
+      const ControlServerStats stats = control_server->stats();
+      health["control"] = {{"clients", stats.clients},
+                           {"requests", stats.requests},
+                           {"error_replies", stats.error_replies},
+                           {"dropped_slow", stats.dropped_slow},
+                           {"refused_full", stats.refused_full}};
+    }
     const Status alive = supervisor.all_alive();
     health["watchdog"] = {{"enabled", notifier.watchdog_usec() > 0},
                           {"threads", alive ? std::string("ok") : alive.error().message}};
     return health;
   });
   ControlServer server(std::move(socket->fd), handler, *policy);
+  control_server = &server;
   server.set_heartbeat([&] { server_beat.check_in(); });
   events.set_sink([&](const nlohmann::json& event) { server.publish("log", event); });
   machine.set_heartbeat([&] { run_beat.check_in(); });

@@ -226,7 +226,15 @@ bool ControlServer::flush_client(Client& client) {
                              client.output.size() - client.output_sent, MSG_NOSIGNAL);
     if (n < 0) {
       if (errno == EINTR) continue;
-      if (errno == EAGAIN || errno == EWOULDBLOCK) return true;
+      if (errno == EAGAIN || errno == EWOULDBLOCK) {
+        // A client that reads, but slower than replies arrive, never drains the buffer: drop
+        // the sent prefix now and then so that only unsent bytes take memory.
+        if (client.output_sent >= 64 * 1024) {
+          client.output.erase(0, client.output_sent);
+          client.output_sent = 0;
+        }
+        return true;
+      }
       return false;
     }
     client.output_sent += static_cast<size_t>(n);
