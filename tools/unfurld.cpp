@@ -55,28 +55,6 @@ Result<AccessPolicy> access_policy(const DaemonConfig& config) {
   return policy;
 }
 
-// The keep-alive for the solver pool: one probe task at a time; while the pool is busy it waits
-// in the queue, and a pool that runs nothing for solver_silence_ms trips the watchdog.
-class PoolProbe {
- public:
-  PoolProbe(ThreadPool& pool, Heartbeat& beat) : pool_(pool), beat_(beat) {}
-  void post() {
-    if (in_flight_.valid() &&
-        in_flight_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
-      return;
-    }
-    in_flight_ = pool_.submit([this](size_t) { beat_.check_in(); });
-  }
-  ~PoolProbe() {
-    if (in_flight_.valid()) in_flight_.wait();
-  }
-
- private:
-  ThreadPool& pool_;
-  Heartbeat& beat_;
-  std::future<void> in_flight_;
-};
-
 int run(const std::string& config_path) {
   auto config = load_daemon_config(config_path);
   if (!config) return fail(config.error().message);

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <thread>
 
 #include "unfurl/core/log.hpp"
@@ -25,6 +26,18 @@ std::unique_ptr<ThreadPool> make_solver_pool(size_t threads, int nice_increment)
   });
   builder.join();
   return pool;
+}
+
+PoolProbe::~PoolProbe() {
+  if (in_flight_.valid()) in_flight_.wait();
+}
+
+void PoolProbe::post() {
+  if (in_flight_.valid() &&
+      in_flight_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+    return;
+  }
+  in_flight_ = pool_.submit([this](size_t) { beat_.check_in(); });
 }
 
 }  // namespace unfurl::daemon

@@ -4,13 +4,30 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <thread>
 
+#include "unfurl/daemon/solver_pool.hpp"
 #include "unfurl/daemon/systemd_notify.hpp"
 
 namespace unfurl::daemon {
 namespace {
+
+int64_t hw_now() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+template <class Predicate>
+bool wait_for(Predicate done) {
+  for (int k = 0; k < 2000 && !done(); ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return done();
+}
 
 TEST(ThreadSupervisor, KeepAliveOnlyWhileEveryThreadChecksIn) {
   int64_t now_ns = 0;
@@ -56,6 +73,38 @@ TEST(ThreadSupervisor, AWatchedCounterThatStopsMovingTripsIt) {
   ASSERT_FALSE(alive);
   EXPECT_NE(alive.error().message.find("camera silent for 1200 ms"), std::string::npos)
       << alive.error().message;
+}
+
+TEST(PoolProbe, AHungSolverTaskStopsTheKeepAlive) {
+  int64_t now_ns = 0;
+  int sent = 0;
+  ThreadPool pool(1);
+  ThreadSupervisor supervisor([&] { ++sent; }, [&] { return now_ns; });
+  Heartbeat& beat = supervisor.enroll("solver pool", 1000);
+  PoolProbe probe(pool, beat);
+  supervisor.set_before_tick([&] { probe.post(); });
+  // The probe runs: the pool checks in (at the real clock, so use it from here on).
+  now_ns = hw_now();
+  supervisor.tick();
+  ASSERT_TRUE(wait_for([&] { return beat.last_ns() > 0; }));
+  // A task that hangs: the next probes queue behind it and nothing checks in any more.
+  std::atomic<bool> release{false};
+  auto hung = pool.submit([&](size_t) {
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  });
+  const int64_t hung_at = hw_now();
+  for (int k = 1; k <= 4; ++k) {
+    now_ns = hung_at + k * 500'000'000LL;
+    supervisor.tick();
+  }
+  auto alive = supervisor.all_alive();
+  ASSERT_FALSE(alive);
+  EXPECT_NE(alive.error().message.find("solver pool silent"), std::string::npos);
+  release = true;
+  hung.wait();
+  ASSERT_TRUE(wait_for([&] { return beat.last_ns() > hung_at; }));
+  now_ns = hw_now();
+  EXPECT_TRUE(supervisor.tick()) << "the probe queued behind the hung task checks in once freed";
 }
 
 TEST(SystemdNotifier, SendsDatagramsToNotifySocket) {
