@@ -310,6 +310,21 @@ TEST_F(UnfurldSystemTest, SocketActivatedDaemonNotifiesSystemdAndAnswersUnfurlct
   EXPECT_NE(last["runs"][0]["reason"].get<std::string>().find("not plugged in"), std::string::npos)
       << last.dump();
 
+  // estop: the frame reaches the drives at once, which report the latch back.
+  ASSERT_EQ(run_tool({ctl, "--socket", control, "estop"}).exit_code, 0);
+  bool latched = false;
+  std::string last_status;
+  for (int k = 0; k < 100 && !latched; ++k) {
+    ToolResult s = run_tool({ctl, "--socket", control, "--json", "status"});
+    last_status = s.out;
+    auto j = nlohmann::json::parse(s.out, nullptr, false);
+    latched =
+        !j.is_discarded() && j["estop_latched"] == true &&
+        j["health"]["devices"]["left arm"].get<std::string>().find("e-stop") != std::string::npos;
+    if (!latched) std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  }
+  EXPECT_TRUE(latched) << "the drives never reported the e-stop latch: " << last_status;
+
   ASSERT_EQ(kill(daemon_, SIGTERM), 0);
   EXPECT_TRUE(wait_for_notification("STOPPING=1", 10'000));
   int exit_status = 0;
