@@ -249,6 +249,25 @@ TEST_F(ControlServerTest, AStaleSocketIsReplacedALiveOneAndOtherFilesAreNot) {
   EXPECT_FALSE(acquire_control_socket({path_ + "x", "no-such-group-unfurl", 0660, 4}).ok());
 }
 
+TEST_F(ControlServerTest, ConnectionsBeyondTheLimitAreToldSoAndClosed) {
+  ControlServerOptions options;
+  options.max_clients = 2;
+  serve(owner_is_me(), options);
+  ControlClient a = client();
+  ControlClient b = client();
+  ASSERT_TRUE(a.call(make(Command::status), 2000));
+  ASSERT_TRUE(b.call(make(Command::status), 2000));
+  ControlClient c = client();
+  auto refusal = c.next(2000);
+  ASSERT_TRUE(refusal) << refusal.error().message;
+  EXPECT_EQ(refusal->error_code, ErrorCode::busy);
+  EXPECT_FALSE(c.next(2000).ok()) << "the refused connection stays open";
+  EXPECT_EQ(server_->stats().refused_full, 1u);
+  auto still = a.call(make(Command::status), 2000);
+  ASSERT_TRUE(still);
+  EXPECT_TRUE(still->ok);
+}
+
 TEST_F(ControlServerTest, ConnectingWithNoDaemonSaysNotRunning) {
   ConnectProblem problem = ConnectProblem::none;
   auto c = ControlClient::connect(path_, &problem);
