@@ -43,10 +43,47 @@ Belief Belief::uniform_one_gripper(std::span<const int> vertex_counts) {
   return belief;
 }
 
+Result<Belief> Belief::two_grippers(std::vector<std::vector<GraspState>> pairs,
+                                    std::vector<std::vector<double>> log_p) {
+  if (pairs.empty() || pairs.size() != log_p.size()) {
+    return Error{cat("two-gripper belief: ", pairs.size(), " pair lists for ", log_p.size(),
+                     " probability lists")};
+  }
+  for (size_t a = 0; a < pairs.size(); ++a) {
+    if (pairs[a].size() != log_p[a].size()) {
+      return Error{cat("two-gripper belief: article ", a, ": ", pairs[a].size(), " pairs, ",
+                       log_p[a].size(), " probabilities")};
+    }
+    std::vector<GraspState> sorted = pairs[a];
+    for (const auto& pair : sorted) {
+      if (pair.first_vertex < 0 || pair.second_vertex < 0 ||
+          pair.first_vertex == pair.second_vertex) {
+        return Error{cat("two-gripper belief: article ", a, ": pair (", pair.first_vertex, ", ",
+                         pair.second_vertex, ") is not two distinct vertices")};
+      }
+    }
+    std::sort(sorted.begin(), sorted.end(), [](const GraspState& x, const GraspState& y) {
+      return std::tie(x.first_vertex, x.second_vertex) < std::tie(y.first_vertex, y.second_vertex);
+    });
+    const auto repeated = std::adjacent_find(sorted.begin(), sorted.end());
+    if (repeated != sorted.end()) {
+      return Error{cat("two-gripper belief: article ", a, ": pair (", repeated->first_vertex, ", ",
+                       repeated->second_vertex, ") listed twice")};
+    }
+  }
+  Belief belief;
+  belief.phase_ = GraspPhase::two_grippers;
+  belief.pairs_ = std::move(pairs);
+  belief.log_p_ = std::move(log_p);
+  if (auto normalised = belief.normalise(); !normalised) return normalised.error();
+  return belief;
+}
+
 GraspState Belief::grasp_state(int article, int state) const {
   if (state < 0 || state >= state_count(article)) {
     throw std::out_of_range(cat("grasp_state: state ", state, " of article ", article));
   }
+  if (phase_ == GraspPhase::two_grippers) return pairs_[article][state];
   return GraspState{state, -1};
 }
 
@@ -151,6 +188,19 @@ size_t Belief::prune_by_mass(double pruned_mass_bound) {
     dropped_mass += state.probability;
     log_p_[state.article][state.state] = kNoMass;
     ++dropped;
+  }
+  if (phase_ == GraspPhase::two_grippers && dropped > 0) {
+    for (size_t a = 0; a < log_p_.size(); ++a) {
+      size_t kept = 0;
+      for (size_t s = 0; s < log_p_[a].size(); ++s) {
+        if (log_p_[a][s] == kNoMass) continue;
+        log_p_[a][kept] = log_p_[a][s];
+        pairs_[a][kept] = pairs_[a][s];
+        ++kept;
+      }
+      log_p_[a].resize(kept);
+      pairs_[a].resize(kept);
+    }
   }
   // The bound is below 1/2, so at least one state keeps its mass and this cannot fail.
   if (dropped > 0) (void)normalise();

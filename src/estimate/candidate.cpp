@@ -3,10 +3,12 @@
 #include <cmath>
 
 #include "unfurl/core/strings.hpp"
+#include "unfurl/sim/table_file.hpp"
 
 namespace unfurl::estimate {
 
-Result<CandidateArticle> make_candidate(std::string id, sim::HangingTable hanging) {
+Result<CandidateArticle> make_candidate(std::string id, sim::HangingTable hanging,
+                                        std::shared_ptr<const sim::ClothModel> model) {
   const auto where = [&](const std::string& field) {
     return cat("candidate ", id, ": hanging table: ", field);
   };
@@ -35,7 +37,12 @@ Result<CandidateArticle> make_candidate(std::string id, sim::HangingTable hangin
       }
     }
   }
-  return CandidateArticle{std::move(id), std::move(hanging)};
+  if (model && model->vertex_count() != n) {
+    return Error{cat("candidate ", id, ": model has ", model->vertex_count(),
+                     " vertices, its hanging table ", n)};
+  }
+  const uint64_t fingerprint = model ? sim::mesh_fingerprint(*model) : 0;
+  return CandidateArticle{std::move(id), std::move(hanging), std::move(model), fingerprint};
 }
 
 }  // namespace unfurl::estimate

@@ -68,4 +68,34 @@ void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArti
   (void)belief.normalise();
 }
 
+Belief second_grasp_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
+                               const EstimatorParameters& parameters, Gripper holding) {
+  detail::check_one_gripper_belief(belief, candidates, "second_grasp_transition");
+  std::vector<std::vector<GraspState>> pairs(size_t(belief.article_count()));
+  std::vector<std::vector<double>> log_p(pairs.size());
+  std::vector<double> row;
+  for (int a = 0; a < belief.article_count(); ++a) {
+    const auto& hanging = candidates[a].hanging;
+    const std::span<const double> held = belief.log_probabilities(a);
+    for (int i = 0; i < int(held.size()); ++i) {
+      if (held[i] == -std::numeric_limits<double>::infinity()) continue;
+      const double sum = exponentiated_row(hanging, i, parameters.lambda_per_m, row) - row[i];
+      // A one-vertex mesh has no second vertex to grasp; make_candidate allows it, the pair
+      // phase cannot use it.
+      if (!(sum > 0)) continue;
+      const double log_sum = std::log(sum);
+      for (int j = 0; j < int(row.size()); ++j) {
+        if (j == i || row[j] == 0) continue;
+        pairs[a].push_back(holding == Gripper::left ? GraspState{i, j} : GraspState{j, i});
+        log_p[a].push_back(held[i] + std::log(row[j]) - log_sum);
+      }
+    }
+  }
+  auto next = Belief::two_grippers(std::move(pairs), std::move(log_p));
+  // Only a belief without any mass fails, and check_one_gripper_belief's input is normalised.
+  if (!next) throw std::logic_error(cat("second_grasp_transition: ", next.error().message));
+  next->prune_by_mass();
+  return std::move(next).value();
+}
+
 }  // namespace unfurl::estimate

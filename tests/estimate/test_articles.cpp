@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -30,9 +31,10 @@ T require(Result<T> result) {
 
 CandidateArticle simulate(const garment::GarmentSpec& spec, ThreadPool& pool) {
   const auto mesh = require(garment::build_garment_mesh_near(spec, 100));
-  const auto model = require(sim::ClothModel::create(mesh.mesh, 1.03, spec.id));
-  return require(
-      make_candidate(spec.id, sim::compute_hanging_table(pool, model, sim::ipm_solver_factory())));
+  auto model = std::make_shared<const sim::ClothModel>(
+      require(sim::ClothModel::create(mesh.mesh, 1.03, spec.id)));
+  return require(make_candidate(
+      spec.id, sim::compute_hanging_table(pool, *model, sim::ipm_solver_factory()), model));
 }
 
 std::vector<CandidateArticle> make_towels() {

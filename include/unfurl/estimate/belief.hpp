@@ -7,10 +7,11 @@
 // Gaussian tail); a state with log-probability −∞ has no mass (pruned or impossible).
 //
 // Grasp states: while one gripper holds (GraspPhase::one_gripper) state s of article a is "vertex
-// s held", N_a states per article. The two-gripper phase (the contour update, a later increment)
-// adds ordered pairs (held by the left, held by the right), N_a² per article, stored sparsely as
-// the live pairs; the API below is written in (article, state index) → GraspState so it carries
-// over.
+// s held", N_a states per article, stored densely. While both hold (GraspPhase::two_grippers) a
+// state is an ordered pair (vertex in the left gripper, vertex in the right gripper), N_a² per
+// article; those are stored sparsely, as the list of pairs that the transition into the phase
+// gave mass (every pair with mass is there: none is left out but by prune_by_mass). The API is
+// written in (article, state index) → GraspState for both phases.
 //
 // Example usage:
 //   std::vector<int> vertex_counts;  // one per candidate, in order
@@ -35,12 +36,17 @@ namespace unfurl::estimate {
 inline constexpr double kPrunedMassBound = 1e-9;
 
 enum class GraspPhase {
-  one_gripper,  // state = the held vertex
+  one_gripper,   // state = the held vertex
+  two_grippers,  // state = (vertex in the left gripper, vertex in the right gripper)
 };
 
 struct GraspState {
-  int first_vertex = -1;   // held by the gripper that holds alone (the paper's g^l)
-  int second_vertex = -1;  // −1 while one gripper holds
+  // one_gripper: the held vertex (whichever gripper holds it, the paper's g^l).
+  // two_grippers: the vertex in the robot's left gripper.
+  int first_vertex = -1;
+  // two_grippers: the vertex in the right gripper; −1 while one gripper holds.
+  int second_vertex = -1;
+  friend bool operator==(const GraspState&, const GraspState&) = default;
 };
 
 struct StateProbability {
@@ -56,6 +62,11 @@ class Belief {
   // those. P(a, i) = 1 / (|A| · N_a): every article gets 1/|A| whatever its mesh resolution
   // (the paper's 1/(N|A|) when every mesh has N vertices). Every count must be positive.
   static Belief uniform_one_gripper(std::span<const int> vertex_counts);
+  // A two-gripper belief with the given pairs and (unnormalised) log-probabilities per article;
+  // normalised here. Fails when the sizes disagree, a pair repeats within an article or names a
+  // vertex twice, or nothing has mass.
+  static Result<Belief> two_grippers(std::vector<std::vector<GraspState>> pairs,
+                                     std::vector<std::vector<double>> log_p);
 
   GraspPhase phase() const { return phase_; }
   int article_count() const { return static_cast<int>(log_p_.size()); }
@@ -85,12 +96,14 @@ class Belief {
 
   // Drops the least probable states, smallest first, while the dropped total stays ≤
   // `pruned_mass_bound` (so ≥ 1 − bound of the mass is kept), then renormalises. Never by count.
-  // Returns the number of states dropped.
+  // Returns the number of states dropped. In the two-gripper phase the dropped pairs are removed
+  // from the lists (state indices change); in the one-gripper phase they stay, without mass.
   size_t prune_by_mass(double pruned_mass_bound = kPrunedMassBound);
 
  private:
   GraspPhase phase_ = GraspPhase::one_gripper;
-  std::vector<std::vector<double>> log_p_;  // [article][state]
+  std::vector<std::vector<double>> log_p_;      // [article][state]
+  std::vector<std::vector<GraspState>> pairs_;  // [article][state], two_grippers only
 };
 
 // log Σ exp(x) without overflow; −∞ for an empty or all −∞ input.

@@ -4,9 +4,12 @@
 // h_sim to compare a height with; a table with failed rows is recomputed, not half-used.
 #pragma once
 
+#include <cstdint>
+#include <memory>
 #include <string>
 
 #include "unfurl/core/result.hpp"
+#include "unfurl/sim/cloth_model.hpp"
 #include "unfurl/sim/tables.hpp"
 
 namespace unfurl::estimate {
@@ -14,12 +17,19 @@ namespace unfurl::estimate {
 struct CandidateArticle {
   std::string id;
   sim::HangingTable hanging;  // §IV-A depths d_ij and §IV-B heights h_sim(i)
+  // The mesh the tables were computed on: the contour update (§IV-C) simulates two-point grasps
+  // on it and renders its triangles. Null for a candidate made of tables only (the one-gripper
+  // updates need nothing else).
+  std::shared_ptr<const sim::ClothModel> model;
+  uint64_t mesh_fingerprint = 0;  // sim::mesh_fingerprint(*model), 0 without a model
 
   int vertex_count() const { return hanging.vertex_count; }
 };
 
 // Fails (naming the article, the field and the vertex) when the table's sizes disagree with its
-// vertex count, a row did not solve to optimality, or a depth or height is not finite.
-Result<CandidateArticle> make_candidate(std::string id, sim::HangingTable hanging);
+// vertex count, a row did not solve to optimality, a depth or height is not finite, or the model
+// has another vertex count than the table.
+Result<CandidateArticle> make_candidate(std::string id, sim::HangingTable hanging,
+                                        std::shared_ptr<const sim::ClothModel> model = nullptr);
 
 }  // namespace unfurl::estimate

@@ -25,4 +25,16 @@ std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
 void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArticle> candidates,
                                    const EstimatorParameters& parameters);
 
+enum class Gripper { left, right };
+
+// §IV-C's entry into the two-gripper phase: held by vertex i alone in `holding`, the free gripper
+// grasps the lowest point j and the first gripper keeps holding. P(a, i, j) = P(a, i) · T'_a(i →
+// j), T' the lowest-point row with j = i left out (a gripper cannot take the vertex the other one
+// holds) and renormalised. The result is the two-gripper belief over every pair that gets mass,
+// (i, j) stored as (left, right) = (i, j) when `holding` is the left gripper and (j, i) otherwise,
+// then pruned by mass (kPrunedMassBound). The article marginal does not change. Same
+// preconditions on `belief` as apply_lowest_point_transition.
+Belief second_grasp_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
+                               const EstimatorParameters& parameters, Gripper holding);
+
 }  // namespace unfurl::estimate

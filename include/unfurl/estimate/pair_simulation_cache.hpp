@@ -1,0 +1,79 @@
+// The two-point simulations of the contour update (§IV-C), cached by (article's mesh, unordered
+// pair, separation bucket) so that a grasp state costs one simulation per separation however
+// often it is scored (issue #4 §3). The robot sets the separation itself, so observations within
+// one run share a bucket, and runs on the same garments reuse each other's simulations.
+//
+// Canonical frame of a cached configuration: the lower vertex id held at (0, +s/2, 0), the other at
+// (0, −s/2, 0), s the bucket's separation, z up. Both grasps lie in the plane x = 0, so the
+// optimum lies in it too (solver.hpp); place_pair_configuration() moves it to the real grippers.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <span>
+#include <unordered_map>
+#include <utility>
+
+#include "unfurl/core/thread_pool.hpp"
+#include "unfurl/estimate/candidate.hpp"
+#include "unfurl/sim/tables.hpp"
+
+namespace unfurl::estimate {
+
+struct PairSimulation {
+  sim::SolveStatus status = sim::SolveStatus::numerical_failure;
+  double separation_m = 0;       // what it was solved at: the bucket's separation
+  Eigen::Matrix3Xf positions_m;  // canonical frame; empty unless status is optimal
+};
+
+class PairSimulationCache {
+ public:
+  // Bucket k holds separations in [(k − ½)·w, (k + ½)·w) and is simulated at k·w. 1 cm moves a
+  // hanging hem by about a pixel at the working distance, below the contour's noise.
+  explicit PairSimulationCache(double bucket_width_m = 0.01);
+
+  double bucket_width_m() const { return bucket_width_m_; }
+  int bucket_of(double separation_m) const;
+  double separation_of(int bucket) const { return bucket * bucket_width_m_; }
+
+  // The cached simulation of {first, second} (either order) at `bucket`, or null.
+  std::shared_ptr<const PairSimulation> find(const CandidateArticle& article, int first, int second,
+                                             int bucket) const;
+  // Simulates, on the pool (one solver per worker), every pair of `pairs` not yet cached at
+  // `bucket` and caches the results, failures included (a failure is an answer, not retried).
+  // Returns the number simulated. The article must have a model (std::invalid_argument).
+  size_t fill(ThreadPool& pool, const CandidateArticle& article,
+              std::span<const std::pair<int, int>> pairs, int bucket,
+              const sim::SolverFactory& make_solver);
+
+  size_t size() const;
+  void clear();
+
+ private:
+  struct Key {
+    uint64_t mesh = 0;
+    int low = 0, high = 0, bucket = 0;
+    friend bool operator==(const Key&, const Key&) = default;
+  };
+  struct KeyHash {
+    size_t operator()(const Key& key) const;
+  };
+  Key key_of(const CandidateArticle& article, int first, int second, int bucket) const;
+
+  double bucket_width_m_;
+  mutable std::mutex mutex_;
+  std::unordered_map<Key, std::shared_ptr<const PairSimulation>, KeyHash> entries_;
+};
+
+// The cached canonical configuration moved to the grippers: the vertex `left_vertex` at the
+// left gripper, `right_vertex` at the right one (either may be the lower id: the configuration is
+// mirrored through the plane between them when needed, which the strain limits do not see), the
+// pair's midpoint at the grippers' midpoint, its +y along the horizontal direction from the right
+// gripper to the left. Requires an optimal simulation.
+Eigen::Matrix3Xd place_pair_configuration(const PairSimulation& simulation, int left_vertex,
+                                          int right_vertex, const Eigen::Vector3d& left_gripper_m,
+                                          const Eigen::Vector3d& right_gripper_m);
+
+}  // namespace unfurl::estimate
