@@ -42,7 +42,8 @@ Result<CandidateArticle> make_candidate(std::string id, sim::HangingTable hangin
                      " vertices, its hanging table ", n)};
   }
   const uint64_t fingerprint = model ? sim::mesh_fingerprint(*model) : 0;
-  return CandidateArticle{std::move(id), std::move(hanging), std::move(model), fingerprint};
+  return CandidateArticle{std::move(id), std::move(hanging), std::move(model), fingerprint,
+                          nullptr};
 }
 
 }  // namespace unfurl::estimate

@@ -30,13 +30,24 @@ struct Painter {
 
   cv::Point at(const Eigen::Vector2d& p) const { return fixed(p - origin_px); }
 
+  // A region this large covers any image; OpenCV refuses thick lines past 32767 px.
+  static constexpr double kCoversAnyImagePx = 16000;
+
   void operator()(const CircleRegion& circle) const {
     if (!(circle.radius_px > 0)) return;
+    if (circle.radius_px >= kCoversAnyImagePx) {
+      mask.setTo(cv::Scalar(value));
+      return;
+    }
     cv::circle(mask, at(circle.centre_px), fixed_length(circle.radius_px), cv::Scalar(value),
                cv::FILLED, cv::LINE_8, kShift);
   }
   void operator()(const CapsuleRegion& capsule) const {
     if (!(capsule.radius_px > 0)) return;
+    if (capsule.radius_px >= kCoversAnyImagePx) {
+      mask.setTo(cv::Scalar(value));
+      return;
+    }
     // A thick line has round caps in OpenCV: exactly a capsule. Its thickness is an integer.
     const int thickness = std::max(1, static_cast<int>(std::ceil(2 * capsule.radius_px)));
     cv::line(mask, at(capsule.a_px), at(capsule.b_px), cv::Scalar(value), thickness, cv::LINE_8,
@@ -72,6 +83,11 @@ std::optional<CircleRegion> project_ball(const PinholeCamera& camera,
   if (distance <= radius_m) return CircleRegion{*centre, kEverywherePx};
   const double angular_radius = std::asin(radius_m / distance);
   const double off_axis = std::acos(std::clamp(in_camera.z() / distance, -1.0, 1.0));
+  // Entirely outside the cone through the image's corners: not in the image at all (a gripper
+  // parked beside the head, nearly 90° off the axis).
+  const double corner_angle =
+      std::atan(std::hypot((camera.width / 2.0) / camera.fx, (camera.height / 2.0) / camera.fy));
+  if (off_axis - angular_radius > corner_angle) return std::nullopt;
   if (off_axis + angular_radius >= M_PI / 2 - 1e-6) return CircleRegion{*centre, kEverywherePx};
   // Off the axis the ball images as an ellipse stretched away from the principal point; its far
   // end, at tan(off_axis + angular_radius), is the farthest point from the projected centre.

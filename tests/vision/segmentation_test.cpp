@@ -160,5 +160,20 @@ TEST(ProjectBall, CoversTheBallsImage) {
   EXPECT_FALSE(project_ball(camera, Eigen::Vector3d(0, 0, -1), 0.04));
 }
 
+TEST(ProjectBall, ABallBesideTheCameraIsNotInTheImageAndOneAtTheLensCoversIt) {
+  PinholeCamera camera;  // 640×480, fx = fy = 340: the image's corners lie 49.7° off the axis
+  // 80° off the axis, just in front of the lens plane: out of view.
+  const Eigen::Vector3d beside(0.4 * std::sin(80 * M_PI / 180), 0, 0.4 * std::cos(80 * M_PI / 180));
+  EXPECT_FALSE(project_ball(camera, beside, 0.035));
+  // Reaching the lens: everything is behind it.
+  const auto at_lens = project_ball(camera, Eigen::Vector3d(0, 0, 0.03), 0.035);
+  ASSERT_TRUE(at_lens);
+  cv::Mat1b mask(480, 640, uchar(0));
+  const std::vector<MaskRegion> regions{*at_lens,
+                                        CapsuleRegion{{0, 0}, {10, 10}, at_lens->radius_px}};
+  paint_regions(mask, regions, 255);
+  EXPECT_EQ(cv::countNonZero(mask), 640 * 480);
+}
+
 }  // namespace
 }  // namespace unfurl::vision

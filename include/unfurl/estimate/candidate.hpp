@@ -9,6 +9,7 @@
 #include <string>
 
 #include "unfurl/core/result.hpp"
+#include "unfurl/garment/garment_mesh.hpp"
 #include "unfurl/sim/cloth_model.hpp"
 #include "unfurl/sim/tables.hpp"
 
@@ -22,6 +23,8 @@ struct CandidateArticle {
   // updates need nothing else).
   std::shared_ptr<const sim::ClothModel> model;
   uint64_t mesh_fingerprint = 0;  // sim::mesh_fingerprint(*model), 0 without a model
+  // The garment mesh the model was made from (landmarks, rest coordinates, sheets), or null.
+  std::shared_ptr<const garment::GarmentMesh> garment;
 
   int vertex_count() const { return hanging.vertex_count; }
 };

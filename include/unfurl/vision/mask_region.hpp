@@ -39,7 +39,9 @@ void paint_regions(cv::Mat1b& mask, std::span<const MaskRegion> regions, uchar v
 
 // The image of a ball (a gripper) as a circle that covers it: nothing when its centre is not in
 // front of the camera. The radius reaches the far end of the ball's elliptic image (a covering
-// circle, a little larger than the ball off the optical axis), plus `margin_px`.
+// circle, a little larger than the ball off the optical axis), plus `margin_px`. Nothing either
+// when the ball lies wholly outside the cone through the image's corners (it cannot be seen); a
+// ball that reaches 90° off the axis while still in that cone covers the whole image.
 std::optional<CircleRegion> project_ball(const PinholeCamera& camera,
                                          const Eigen::Vector3d& centre_m, double radius_m,
                                          double margin_px = 2);

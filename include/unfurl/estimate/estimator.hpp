@@ -1,0 +1,68 @@
+// The §IV estimator as a sequence of observations and actions, in the order the robot makes them:
+//   pick up → observe_height → (lowest_point_regrasp → observe_height)×k → second_grasp →
+//   observe_two_gripper_view.
+// Each call checks that it comes in an order that makes sense (a height while two grippers hold,
+// a view before the second grasp are refused as errors, the belief untouched). The daemon's
+// state machine drives one of these; unfurl-identify and unfurl-eval replay recorded sequences
+// through the same calls.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "unfurl/core/result.hpp"
+#include "unfurl/core/thread_pool.hpp"
+#include "unfurl/estimate/belief.hpp"
+#include "unfurl/estimate/candidate.hpp"
+#include "unfurl/estimate/contour_update.hpp"
+#include "unfurl/estimate/estimator_parameters.hpp"
+#include "unfurl/estimate/observation.hpp"
+#include "unfurl/estimate/pair_simulation_cache.hpp"
+#include "unfurl/estimate/transition.hpp"
+
+namespace unfurl::estimate {
+
+class Estimator {
+ public:
+  // `candidates`, `cache` and `pool` must outlive the estimator; the cache may be shared by
+  // estimators run one after another (simulations carry over).
+  Estimator(std::span<const CandidateArticle> candidates, const EstimatorParameters& parameters,
+            PairSimulationCache& cache, ThreadPool& pool, const FrameOptions& frame_options = {});
+
+  // §IV-B: one gripper holds; `holding` is its tool pose, `others` any other gripper in view.
+  Result<vision::HeightMeasurement> observe_height(const vision::PinholeCamera& camera,
+                                                   const cv::Mat3b& frame,
+                                                   const Eigen::Isometry3d& holding,
+                                                   std::span<const Eigen::Isometry3d> others = {});
+  // §IV-A: the free gripper took the lowest point, the other let go.
+  Status lowest_point_regrasp();
+  // §IV-C: the free gripper took the lowest point, `holding` kept its grasp.
+  Status second_grasp(Gripper holding);
+  Result<ContourUpdateStats> observe_two_gripper_view(const vision::PinholeCamera& camera,
+                                                      const cv::Mat3b& frame,
+                                                      const Eigen::Isometry3d& left_tool,
+                                                      const Eigen::Isometry3d& right_tool);
+
+  const Belief& belief() const { return belief_; }
+  std::span<const CandidateArticle> candidates() const { return candidates_; }
+  const EstimatorParameters& parameters() const { return parameters_; }
+  const std::vector<double>& heights_m() const { return heights_m_; }
+  // The last two-gripper view (for pictures: observed contour, gripper points).
+  const std::optional<TwoGripperView>& last_view() const { return last_view_; }
+  PairSimulationCache& cache() { return cache_; }
+
+ private:
+  std::span<const CandidateArticle> candidates_;
+  EstimatorParameters parameters_;
+  PairSimulationCache& cache_;
+  ThreadPool& pool_;
+  FrameOptions frame_options_;
+  Belief belief_;
+  std::vector<double> heights_m_;
+  std::optional<TwoGripperView> last_view_;
+};
+
+}  // namespace unfurl::estimate

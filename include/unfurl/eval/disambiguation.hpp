@@ -1,0 +1,63 @@
+// Scoring a world sequence the way the paper's §VII-B does: replay the observations through the
+// estimator and compare its MAP (article, grasp) with the world's ground truth.
+//
+// Success (the paper's test): the MAP article is the one the world holds, and both MAP grasp
+// points lie within 5 cm, in the garment's rest shape, of the points the grippers really hold.
+// Every garment type here is mirror-symmetric (x → −x in the rest shape), and a silhouette
+// cannot tell a garment held at (p, q) from it held at the mirror images of p and q (the same
+// shape seen from the back), so the error is the smaller of the direct and the mirrored one;
+// both are reported.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "unfurl/core/thread_pool.hpp"
+#include "unfurl/estimate/candidate.hpp"
+#include "unfurl/estimate/contour_update.hpp"
+#include "unfurl/estimate/estimator.hpp"
+#include "unfurl/eval/world_sequence.hpp"
+
+namespace unfurl::eval {
+
+inline constexpr double kGraspToleranceM = 0.05;
+
+struct Disambiguation {
+  std::string garment_id;
+  std::uint64_t seed = 0;
+  std::string failure;    // why the estimator could not finish; empty when it did
+  int true_article = -1;  // index among the candidates; −1 when the true article is not one
+  int map_article = -1;
+  double map_article_probability = 0;  // its marginal
+  double map_state_probability = 0;
+  estimate::GraspState map_grasp;              // (left, right) vertices of the MAP article
+  std::array<int, 2> truth_vertices{-1, -1};   // on the true article's mesh (left, right)
+  std::array<int, 2> held_vertex_count{0, 0};  // world vertices pinned per gripper
+  double grasp_error_m = 0;         // min(direct, mirrored); +inf unless the article is right
+  double direct_grasp_error_m = 0;  // without the mirror
+  bool article_correct = false;
+  bool grasp_correct = false;  // article correct and grasp_error_m ≤ 5 cm
+  std::vector<double> heights_m;
+  size_t states_before_view = 0;
+  estimate::ContourUpdateStats contour;
+  double estimator_wall_s = 0;
+  std::optional<estimate::TwoGripperView> view;
+  vision::Contour map_predicted_px;  // the MAP state's predicted contour in the view
+};
+
+Disambiguation score_sequence(const WorldSequence& sequence,
+                              std::span<const estimate::CandidateArticle> candidates,
+                              const estimate::EstimatorParameters& parameters,
+                              estimate::PairSimulationCache& cache, ThreadPool& pool,
+                              const estimate::FrameOptions& frame_options = {});
+
+// Rest-shape distance between (a, b) on `mesh` and two catalogue points, the larger of the two,
+// directly and mirrored (x → −x).
+std::array<double, 2> grasp_errors_m(const garment::GarmentMesh& mesh, int left_vertex,
+                                     int right_vertex, const Eigen::Vector2d& left_truth_uv,
+                                     const Eigen::Vector2d& right_truth_uv);
+
+}  // namespace unfurl::eval

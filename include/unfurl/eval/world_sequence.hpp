@@ -1,0 +1,82 @@
+// A disambiguation sequence played in the world (MuJoCo cloth, its own noisy garment and mesh):
+// pick up the crumpled garment, regrasp the lowest point k times, take the lowest point with the
+// free gripper and spread, with a rendered head-camera frame after each step and the world's
+// ground truth beside it. What the estimator may see (frames, tool poses, which gripper holds)
+// and what only the scorer may see (truth) are kept in separate fields.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "unfurl/core/result.hpp"
+#include "unfurl/estimate/transition.hpp"
+#include "unfurl/garment/garment_spec.hpp"
+#include "unfurl/robot/robot_model.hpp"
+#include "unfurl/vision/camera_model.hpp"
+#include "unfurl/world/camera_render.hpp"
+#include "unfurl/world/ground_truth.hpp"
+#include "unfurl/world/scene_script.hpp"
+
+namespace unfurl::eval {
+
+enum class StepKind { pick_up, lowest_point_regrasp, second_grasp_and_spread };
+
+struct ObservedStep {
+  StepKind kind = StepKind::pick_up;
+  // Who holds after the step: for pick-up and regrasps the one gripper; for the spread the
+  // gripper that kept its grasp while the other took the lowest point.
+  estimate::Gripper holding = estimate::Gripper::left;
+  cv::Mat3b frame;                              // the left head camera, after the step settled
+  std::array<Eigen::Isometry3d, 2> tool_poses;  // [left, right], as forward kinematics gives them
+};
+
+struct WorldSequenceSettings {
+  int lowest_point_regrasps = 2;
+  // The two-point view spreads the grippers by this fraction of the last measured height (the
+  // paper spreads by the height itself, which leaves the cloth taut between far-apart points),
+  // capped so both grippers stay in the camera's view.
+  double separation_per_height = 0.8;
+  double max_separation_m = 0.6;
+  double min_separation_m = 0.15;
+  // Rounded down to a multiple of this, so that runs share separations and with them the
+  // estimator's cached simulations (a daemon can precompute those few in the background).
+  double separation_step_m = 0.05;
+  // Lower than the scene tool's default, so that the grippers and the top of the garment are in
+  // the head camera's view; the head looks at `view_target_m`.
+  world::SceneSettings scene{.hang_x_m = 0.45, .hang_z_m = 1.35};
+  Eigen::Vector3d view_target_m{0.45, 0.0, 0.85};
+  world::CameraNoise noise;
+};
+
+struct WorldSequence {
+  std::string garment_id;  // the catalogue id of what the world holds
+  std::uint64_t seed = 0;
+  vision::PinholeCamera camera;
+  std::vector<ObservedStep> steps;
+  // Ground truth after each step (same order), for the scorer only.
+  std::vector<world::GroundTruth> truth;
+  world::WorldGarment garment;
+  double world_wall_s = 0;
+  double separation_m = 0;  // what the spread used
+};
+
+// The head's left camera (intrinsics from `calibration`) with the head turned so that `target_m`
+// lies on its optical axis: the hanging garment fills the view, rather than the table the
+// calibration's default head pose looks at.
+Result<vision::PinholeCamera> head_camera_looking_at(const robot::RobotModel& robot,
+                                                     const vision::PinholeCamera& calibration,
+                                                     const Eigen::Vector3d& target_m);
+
+// The height the sequence needs for the separation comes from `measure_height` (the estimator's
+// own measurement of the last frame; the world does not hand out heights). Errors name the step.
+Result<WorldSequence> run_world_sequence(
+    const garment::GarmentSpec& spec, std::uint64_t seed, const vision::PinholeCamera& camera,
+    const WorldSequenceSettings& settings,
+    const std::function<Result<double>(const ObservedStep&)>& measure_height);
+
+}  // namespace unfurl::eval

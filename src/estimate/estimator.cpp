@@ -1,0 +1,81 @@
+#include "unfurl/estimate/estimator.hpp"
+
+#include <stdexcept>
+
+#include "unfurl/core/strings.hpp"
+#include "unfurl/estimate/height_model.hpp"
+
+namespace unfurl::estimate {
+
+namespace {
+
+Belief initial_belief(std::span<const CandidateArticle> candidates) {
+  if (candidates.empty()) throw std::invalid_argument("Estimator: no candidate articles");
+  std::vector<int> counts;
+  for (const auto& c : candidates) counts.push_back(c.vertex_count());
+  return Belief::uniform_one_gripper(counts);
+}
+
+}  // namespace
+
+Estimator::Estimator(std::span<const CandidateArticle> candidates,
+                     const EstimatorParameters& parameters, PairSimulationCache& cache,
+                     ThreadPool& pool, const FrameOptions& frame_options)
+    : candidates_(candidates),
+      parameters_(parameters),
+      cache_(cache),
+      pool_(pool),
+      frame_options_(frame_options),
+      belief_(initial_belief(candidates)) {}
+
+Result<vision::HeightMeasurement> Estimator::observe_height(
+    const vision::PinholeCamera& camera, const cv::Mat3b& frame, const Eigen::Isometry3d& holding,
+    std::span<const Eigen::Isometry3d> others) {
+  if (belief_.phase() != GraspPhase::one_gripper) {
+    return Error{"estimator: a height is observed while one gripper holds, but both hold"};
+  }
+  auto height = estimate::observe_height(camera, frame, holding, others, frame_options_);
+  if (!height) return height.error();
+  if (auto applied = apply_height_observation(belief_, candidates_, height->height_m, parameters_);
+      !applied) {
+    return applied.error();
+  }
+  belief_.prune_by_mass();
+  heights_m_.push_back(height->height_m);
+  return height;
+}
+
+Status Estimator::lowest_point_regrasp() {
+  if (belief_.phase() != GraspPhase::one_gripper) {
+    return Error{"estimator: a lowest-point regrasp needs one gripper holding, both hold"};
+  }
+  apply_lowest_point_transition(belief_, candidates_, parameters_);
+  belief_.prune_by_mass();
+  return {};
+}
+
+Status Estimator::second_grasp(Gripper holding) {
+  if (belief_.phase() != GraspPhase::one_gripper) {
+    return Error{"estimator: the second grasp needs one gripper holding, both hold already"};
+  }
+  belief_ = second_grasp_transition(belief_, candidates_, parameters_, holding);
+  return {};
+}
+
+Result<ContourUpdateStats> Estimator::observe_two_gripper_view(
+    const vision::PinholeCamera& camera, const cv::Mat3b& frame, const Eigen::Isometry3d& left_tool,
+    const Eigen::Isometry3d& right_tool) {
+  if (belief_.phase() != GraspPhase::two_grippers) {
+    return Error{"estimator: a two-gripper view needs both grippers holding (second_grasp first)"};
+  }
+  auto view = estimate::observe_two_gripper_view(camera, frame, left_tool, right_tool, parameters_,
+                                                 frame_options_);
+  if (!view) return view.error();
+  auto stats = apply_contour_observation(belief_, candidates_, *view, parameters_, cache_, pool_);
+  if (!stats) return stats.error();
+  belief_.prune_by_mass();
+  last_view_ = std::move(view).value();
+  return stats;
+}
+
+}  // namespace unfurl::estimate

@@ -1,0 +1,108 @@
+#include "unfurl/eval/disambiguation.hpp"
+
+#include <chrono>
+#include <limits>
+
+#include "unfurl/core/strings.hpp"
+#include "unfurl/world/cloth_world.hpp"
+
+namespace unfurl::eval {
+
+std::array<double, 2> grasp_errors_m(const garment::GarmentMesh& mesh, int left_vertex,
+                                     int right_vertex, const Eigen::Vector2d& left_truth_uv,
+                                     const Eigen::Vector2d& right_truth_uv) {
+  const Eigen::Vector2d left = mesh.rest_uv_m.col(left_vertex);
+  const Eigen::Vector2d right = mesh.rest_uv_m.col(right_vertex);
+  const Eigen::Vector2d flip(-1, 1);
+  const double direct = std::max((left - left_truth_uv).norm(), (right - right_truth_uv).norm());
+  const double mirrored = std::max((left - left_truth_uv.cwiseProduct(flip)).norm(),
+                                   (right - right_truth_uv.cwiseProduct(flip)).norm());
+  return {direct, mirrored};
+}
+
+Disambiguation score_sequence(const WorldSequence& sequence,
+                              std::span<const estimate::CandidateArticle> candidates,
+                              const estimate::EstimatorParameters& parameters,
+                              estimate::PairSimulationCache& cache, ThreadPool& pool,
+                              const estimate::FrameOptions& frame_options) {
+  const auto started = std::chrono::steady_clock::now();
+  Disambiguation result;
+  result.garment_id = sequence.garment_id;
+  result.seed = sequence.seed;
+  result.grasp_error_m = result.direct_grasp_error_m = std::numeric_limits<double>::infinity();
+  for (size_t a = 0; a < candidates.size(); ++a) {
+    if (candidates[a].id == sequence.garment_id) result.true_article = int(a);
+  }
+  const auto finish = [&](std::string failure) {
+    result.failure = std::move(failure);
+    result.estimator_wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return result;
+  };
+
+  estimate::Estimator estimator(candidates, parameters, cache, pool, frame_options);
+  for (size_t k = 0; k < sequence.steps.size(); ++k) {
+    const ObservedStep& step = sequence.steps[k];
+    const int holder = step.holding == estimate::Gripper::left ? 0 : 1;
+    if (step.kind == StepKind::lowest_point_regrasp) {
+      if (auto s = estimator.lowest_point_regrasp(); !s) return finish(s.error().message);
+    }
+    if (step.kind != StepKind::second_grasp_and_spread) {
+      const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
+      auto height =
+          estimator.observe_height(sequence.camera, step.frame, step.tool_poses[holder], other);
+      if (!height) return finish(cat("step ", k + 1, ": ", height.error().message));
+      continue;
+    }
+    if (auto s = estimator.second_grasp(step.holding); !s) return finish(s.error().message);
+    result.states_before_view = estimator.belief().live_state_count();
+    auto stats = estimator.observe_two_gripper_view(sequence.camera, step.frame, step.tool_poses[0],
+                                                    step.tool_poses[1]);
+    if (!stats) return finish(cat("two-gripper view: ", stats.error().message));
+    result.contour = *stats;
+  }
+  result.heights_m = estimator.heights_m();
+  result.view = estimator.last_view();
+  const estimate::Belief& belief = estimator.belief();
+  if (belief.phase() != estimate::GraspPhase::two_grippers) {
+    return finish("the sequence has no two-gripper view");
+  }
+  const auto best = belief.map();
+  result.map_article = best.article;
+  result.map_grasp = best.grasp;
+  result.map_state_probability = best.probability;
+  result.map_article_probability = belief.article_marginal()[best.article];
+  result.article_correct = best.article == result.true_article;
+
+  const world::GroundTruth& truth = sequence.truth.back();
+  for (int g = 0; g < 2; ++g) result.held_vertex_count[g] = int(truth.held[g].size());
+  if (result.true_article >= 0 && !truth.held[0].empty() && !truth.held[1].empty()) {
+    const auto& mesh = *candidates[result.true_article].garment;
+    for (int g = 0; g < 2; ++g) {
+      result.truth_vertices[g] = world::nearest_model_vertex(mesh, truth.held[g].front());
+    }
+    if (result.article_correct) {
+      const auto errors = grasp_errors_m(mesh, best.grasp.first_vertex, best.grasp.second_vertex,
+                                         truth.held[0].front().catalogue_uv_m,
+                                         truth.held[1].front().catalogue_uv_m);
+      result.direct_grasp_error_m = errors[0];
+      result.grasp_error_m = std::min(errors[0], errors[1]);
+      result.grasp_correct = result.grasp_error_m <= kGraspToleranceM;
+    }
+  }
+  if (result.view) {
+    const auto& article = candidates[best.article];
+    const auto options = estimate::contour_options_for(*result.view, parameters);
+    const auto simulation = cache.find(article, best.grasp.first_vertex, best.grasp.second_vertex,
+                                       cache.bucket_of(result.view->separation_m()));
+    if (options && simulation && simulation->status == sim::SolveStatus::optimal) {
+      if (auto predicted = estimate::predict_state_contour(article, best.grasp, *simulation,
+                                                           *result.view, *options)) {
+        result.map_predicted_px = std::move(predicted).value();
+      }
+    }
+  }
+  return finish("");
+}
+
+}  // namespace unfurl::eval

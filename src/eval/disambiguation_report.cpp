@@ -1,0 +1,147 @@
+#include "unfurl/eval/disambiguation_report.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "unfurl/align/contour_features.hpp"
+#include "unfurl/align/dtw.hpp"
+#include "unfurl/core/atomic_file.hpp"
+#include "unfurl/core/strings.hpp"
+#include "unfurl/vision/render.hpp"
+
+namespace unfurl::eval {
+
+namespace {
+
+struct PaperRow {
+  const char* article;
+  const char* grasp;
+};
+
+// Table I of the paper (§VII-B).
+PaperRow paper_row(const std::string& setting) {
+  if (setting == "correct") return {"–", "94.87%"};
+  if (setting == "variants") return {"64.10%", "94.87%"};
+  return {"92.31%", "89.74%"};
+}
+
+const char* setting_title(const std::string& setting) {
+  if (setting == "correct") return "Correct article only";
+  if (setting == "variants") return "With transformed articles (±10 cm)";
+  return "All test articles";
+}
+
+std::string percent(int count, int total) {
+  if (total == 0) return "–";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f%% (%d/%d)", 100.0 * count / total, count, total);
+  return text;
+}
+
+cv::Point pixel(const Eigen::Vector2d& p) {
+  return {int(std::lround(p.x())), int(std::lround(p.y()))};
+}
+
+void draw_polyline(cv::Mat3b& image, const vision::Contour& contour, const cv::Scalar& colour) {
+  for (size_t k = 1; k < contour.size(); ++k) {
+    cv::line(image, pixel(contour[k - 1]), pixel(contour[k]), colour, 2, cv::LINE_AA);
+  }
+}
+
+std::string verdict(const Disambiguation& r, std::span<const std::string> ids) {
+  if (!r.failure.empty()) return cat("FAILED: ", r.failure);
+  const std::string article =
+      r.map_article >= 0 && r.map_article < int(ids.size()) ? ids[r.map_article] : "?";
+  char text[200];
+  std::snprintf(text, sizeof text, "MAP %s (P=%.2f) (%d,%d); truth %s (%d,%d); error %.3f m",
+                article.c_str(), r.map_article_probability, r.map_grasp.first_vertex,
+                r.map_grasp.second_vertex, r.garment_id.c_str(), r.truth_vertices[0],
+                r.truth_vertices[1], r.grasp_error_m);
+  return text;
+}
+
+}  // namespace
+
+cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation& result,
+                            const estimate::EstimatorParameters& parameters) {
+  if (sequence.steps.empty()) return {};
+  cv::Mat3b image = sequence.steps.back().frame.clone();
+  if (!result.view) return image;
+  const auto& observed = result.view->observed_px;
+  const auto& predicted = result.map_predicted_px;
+  if (!predicted.empty() && !observed.empty()) {
+    const auto a = align::compute_features(predicted, parameters.feature_weights);
+    const auto b = align::compute_features(observed, parameters.feature_weights);
+    const auto alignment = align::dtw_align(a, b);
+    for (size_t k = 0; k < alignment.path.size(); k += 4) {
+      const auto [i, j] = alignment.path[k];
+      cv::line(image, pixel(predicted[i]), pixel(observed[j]), cv::Scalar(0, 220, 255), 1,
+               cv::LINE_AA);
+    }
+    draw_polyline(image, predicted, cv::Scalar(255, 0, 255));
+  }
+  draw_polyline(image, observed, cv::Scalar(0, 255, 0));
+  return image;
+}
+
+Status write_disambiguation_report(const std::string& dir, std::span<const SettingResults> settings,
+                                   const std::string& command) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) return Error{cat(dir, ": ", error.message())};
+  std::ostringstream md;
+  md << "# Disambiguation in the world (the paper's §VII-B, Table I)\n\n"
+     << "Command: `" << command << "`\n\n"
+     << "Each run: a fresh MuJoCo world with its own noisy copy of the garment, crumpled (seeded), "
+        "picked up, lowest point regrasped, then held by two grippers; the estimator sees only "
+        "the rendered camera frames and the grippers' poses. Success: the MAP article is the "
+        "true one and both MAP grasp points lie within 5 cm (rest shape, up to the garment's "
+        "mirror symmetry) of the points really held. Pictures: observed contour green, the MAP "
+        "state's predicted contour magenta, DTW correspondences yellow.\n\n"
+     << "| candidate set | correct article (ours) | correct grasp, 5 cm (ours) | paper: article "
+        "| paper: grasp | runs | world failures |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& s : settings) {
+    int scored = 0, article = 0, grasp = 0;
+    for (const auto& run : s.runs) {
+      ++scored;
+      article += run.result.article_correct;
+      grasp += run.result.grasp_correct;
+    }
+    const PaperRow paper = paper_row(s.setting);
+    md << "| " << setting_title(s.setting) << " | "
+       << (s.setting == "correct" ? std::string("–") : percent(article, scored)) << " | "
+       << percent(grasp, scored) << " | " << paper.article << " | " << paper.grasp << " | "
+       << scored << " | " << s.world_failures.size() << " |\n";
+  }
+  for (const auto& s : settings) {
+    md << "\n## " << setting_title(s.setting) << "\n\n";
+    for (const auto& w : s.world_failures) md << "- world failure (not scored): " << w << "\n";
+    md << "\n| run | garment | seed | result | MAP | grasp error (m) | held vertices (L/R) | "
+          "live states at the view | simulations | estimator s | picture |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (size_t k = 0; k < s.runs.size(); ++k) {
+      const auto& run = s.runs[k];
+      const auto& r = run.result;
+      const std::string png = cat(s.setting, "-", k, ".png");
+      if (!run.picture.empty()) {
+        if (auto written = vision::write_png(cat(dir, "/", png), run.picture); !written) {
+          return written;
+        }
+      }
+      const char* outcome = !r.failure.empty()  ? "failed"
+                            : r.grasp_correct   ? "ok"
+                            : r.article_correct ? "wrong grasp"
+                                                : "wrong article";
+      md << "| " << k << " | " << r.garment_id << " | " << r.seed << " | " << outcome << " | "
+         << verdict(r, run.candidate_ids) << " | " << r.grasp_error_m << " | "
+         << r.held_vertex_count[0] << "/" << r.held_vertex_count[1] << " | " << r.states_before_view
+         << " | " << r.contour.simulated << " | " << r.estimator_wall_s << " | "
+         << (run.picture.empty() ? "" : cat("![](", png, ")")) << " |\n";
+    }
+  }
+  return write_file_atomic(cat(dir, "/report.md"), md.str());
+}
+
+}  // namespace unfurl::eval

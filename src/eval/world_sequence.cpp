@@ -1,0 +1,115 @@
+#include "unfurl/eval/world_sequence.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "unfurl/core/strings.hpp"
+#include "unfurl/world/cloth_world.hpp"
+#include "unfurl/world/motion.hpp"
+#include "unfurl/world/world_garment.hpp"
+
+namespace unfurl::eval {
+
+namespace {
+
+int holder_of(const world::ClothWorld& world) {
+  for (int g : {world::kLeftGripper, world::kRightGripper}) {
+    if (!world.grasp(g).vertices.empty()) return g;
+  }
+  return -1;
+}
+
+estimate::Gripper side_of(int gripper) {
+  return gripper == world::kLeftGripper ? estimate::Gripper::left : estimate::Gripper::right;
+}
+
+}  // namespace
+
+Result<vision::PinholeCamera> head_camera_looking_at(const robot::RobotModel& robot,
+                                                     const vision::PinholeCamera& calibration,
+                                                     const Eigen::Vector3d& target_m) {
+  auto angles = robot.head_angles_to_look_at(target_m, robot::StereoEye::left);
+  if (!angles) return angles.error();
+  vision::PinholeCamera camera = calibration;
+  camera.world_from_camera =
+      robot.head_camera_pose(angles->pan_rad, angles->tilt_rad, robot::StereoEye::left);
+  return camera;
+}
+
+Result<WorldSequence> run_world_sequence(
+    const garment::GarmentSpec& spec, std::uint64_t seed, const vision::PinholeCamera& camera,
+    const WorldSequenceSettings& settings,
+    const std::function<Result<double>(const ObservedStep&)>& measure_height) {
+  const auto started = std::chrono::steady_clock::now();
+  auto garment = world::make_world_garment(spec, seed);
+  if (!garment) return garment.error();
+  const world::ClothParameters parameters;
+  const world::TableBox table;
+  const double radius_m =
+      parameters.sphere_radius_per_edge * world::mean_edge_length_m(garment->mesh.mesh);
+  auto cloth = world::ClothWorld::create(
+      garment->mesh.mesh,
+      world::layout_flat(garment->mesh, table, radius_m, table.centre_m.head<2>(),
+                         1.6 + double(seed % 7)),
+      parameters, table);
+  if (!cloth) return cloth.error();
+  world::ClothWorld& world = **cloth;
+  for (int g : {world::kLeftGripper, world::kRightGripper}) {
+    world.set_gripper_pose(g, world::park_pose(g));
+  }
+  if (auto crumpled = world::crumple(world, seed); !crumpled) {
+    return Error{cat("crumple: ", crumpled.error().message)};
+  }
+
+  WorldSequence sequence;
+  sequence.garment_id = spec.id;
+  sequence.seed = seed;
+  sequence.camera = camera;
+  uint64_t frame_seed = seed * 1000;
+  const auto record = [&](StepKind kind, estimate::Gripper holding) {
+    ObservedStep step;
+    step.kind = kind;
+    step.holding = holding;
+    step.tool_poses = {world.gripper_pose(world::kLeftGripper),
+                       world.gripper_pose(world::kRightGripper)};
+    const Eigen::Matrix3Xd x = world.positions_m();
+    step.frame =
+        world::render_camera_frame(camera, world::scene_of(world, x), settings.noise, ++frame_seed);
+    sequence.steps.push_back(std::move(step));
+    sequence.truth.push_back(world::ground_truth(world, *garment));
+  };
+
+  world::SceneSettings scene = settings.scene;
+  if (auto s = world::run_step(world, world::SceneStep::pick_up, scene); !s) {
+    return Error{cat("pick-up: ", s.error().message)};
+  }
+  record(StepKind::pick_up, side_of(holder_of(world)));
+  for (int k = 0; k < settings.lowest_point_regrasps; ++k) {
+    if (auto s = world::run_step(world, world::SceneStep::grasp_lowest, scene); !s) {
+      return Error{cat("lowest-point regrasp ", k + 1, ": ", s.error().message)};
+    }
+    record(StepKind::lowest_point_regrasp, side_of(holder_of(world)));
+  }
+  auto height = measure_height(sequence.steps.back());
+  if (!height) return Error{cat("height before the spread: ", height.error().message)};
+  const double wanted_m = std::clamp(settings.separation_per_height * *height,
+                                     settings.min_separation_m, settings.max_separation_m);
+  scene.spread_sep_m = settings.separation_step_m > 0
+                           ? std::max(settings.min_separation_m,
+                                      std::floor(wanted_m / settings.separation_step_m + 1e-9) *
+                                          settings.separation_step_m)
+                           : wanted_m;
+  sequence.separation_m = scene.spread_sep_m;
+  const int holder = holder_of(world);
+  if (auto s = world::run_step(world, world::SceneStep::spread, scene); !s) {
+    return Error{cat("spread: ", s.error().message)};
+  }
+  record(StepKind::second_grasp_and_spread, side_of(holder));
+  sequence.garment = std::move(garment).value();
+  sequence.world_wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return sequence;
+}
+
+}  // namespace unfurl::eval

@@ -1,0 +1,204 @@
+// unfurl-eval: the paper's experiments in the world (MuJoCo cloth, independent of our simulator).
+//
+//   unfurl-eval disambiguation --candidates garments/test --garments garments/test --runs 40
+//       --seed 1 --out out/eval [--jobs 2] [--settings correct,variants,all] [--regrasps 2]
+//       [--tables build/tables]
+//
+// §VII-B, Table I: each run crumples a garment of --garments in a fresh world, picks it up,
+// regrasps the lowest point, spreads it between both grippers, and the estimator identifies the
+// article and grasp state from the camera frames alone. The same world runs are scored in each
+// setting: `correct` (the true article is the only candidate), `variants` (it and four ±10 cm size
+// variants, the paper's experiment 2), `all` (every article of --candidates). The report
+// (report.md + PNGs) lists every failure with its cause and picture.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <cstdio>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "unfurl/core/strings.hpp"
+#include "unfurl/core/thread_pool.hpp"
+#include "unfurl/estimate/candidate_set.hpp"
+#include "unfurl/eval/disambiguation.hpp"
+#include "unfurl/eval/disambiguation_report.hpp"
+#include "unfurl/garment/garment_spec.hpp"
+#include "unfurl/robot/robot_model.hpp"
+#include "unfurl/vision/camera_model.hpp"
+
+namespace {
+
+using namespace unfurl;
+
+struct Args {
+  std::string candidates = "garments/test", garments = "garments/test", out = "out/eval";
+  std::string calibration = "firmware-config/camera.yaml", robot = "firmware-config/pr2.yaml";
+  std::string tables;
+  std::string settings = "correct,variants,all";
+  int runs = 40, jobs = 2, regrasps = 2;
+  std::uint64_t seed = 1;
+};
+
+int fail(const std::string& message) {
+  std::cerr << "unfurl-eval: " << message << "\n";
+  return 1;
+}
+
+// The paper's experiment 2: the true article and four size variants, ±10 cm on its first two
+// measurements.
+Result<std::vector<garment::GarmentSpec>> with_variants(const garment::GarmentSpec& spec) {
+  std::vector<garment::GarmentSpec> specs{spec};
+  const auto& names = garment::measurement_names(spec.type);
+  for (size_t m = 0; m < std::min<size_t>(2, names.size()); ++m) {
+    for (double delta : {-0.10, +0.10}) {
+      auto variant = garment::make_variant(spec, names[m], delta);
+      if (!variant) return variant.error();
+      specs.push_back(std::move(variant).value());
+    }
+  }
+  return specs;
+}
+
+int run_disambiguation(const Args& args) {
+  auto calibration = vision::load_camera_calibration(args.calibration);
+  if (!calibration) return fail(calibration.error().message);
+  auto robot = robot::load_robot_model(args.robot);
+  if (!robot) return fail(robot.error().message);
+  eval::WorldSequenceSettings world_settings;
+  world_settings.lowest_point_regrasps = args.regrasps;
+  auto camera =
+      eval::head_camera_looking_at(*robot, calibration->stereo.left, world_settings.view_target_m);
+  if (!camera) return fail(cat("head camera: ", camera.error().message));
+  auto truth_specs = garment::load_garment_dir(args.garments);
+  if (!truth_specs) return fail(truth_specs.error().message);
+  auto candidate_specs = garment::load_garment_dir(args.candidates);
+  if (!candidate_specs) return fail(candidate_specs.error().message);
+  const auto wanted = split(args.settings, ',');
+  for (const auto& s : wanted) {
+    if (s != "correct" && s != "variants" && s != "all") {
+      return fail(cat("--settings: unknown setting '", s, "' (known: correct, variants, all)"));
+    }
+  }
+  const auto wants = [&](const std::string& s) {
+    return std::find(wanted.begin(), wanted.end(), s) != wanted.end();
+  };
+
+  ThreadPool pool(2);
+  estimate::CandidateOptions candidate_options;
+  candidate_options.table_cache_dir = args.tables;
+  std::fprintf(stderr, "candidates: building %zu articles (meshes, hanging tables)\n",
+               candidate_specs->size());
+  auto all = estimate::build_candidates(*candidate_specs, pool, candidate_options,
+                                        [](size_t done, size_t total, const std::string& id) {
+                                          std::fprintf(stderr, "  [%zu/%zu] %s\n", done, total,
+                                                       id.c_str());
+                                        });
+  if (!all) return fail(all.error().message);
+
+  // The world runs, `jobs` at a time (MuJoCo runs on one thread each).
+  std::vector<Result<eval::WorldSequence>> sequences(size_t(args.runs), Error{"not run"});
+  std::atomic<int> next{0}, done{0};
+  std::mutex print;
+  const estimate::EstimatorParameters parameters;
+  const estimate::FrameOptions frame_options;
+  const auto worker = [&] {
+    for (int run; (run = next++) < args.runs;) {
+      const auto& spec = (*truth_specs)[size_t(run) % truth_specs->size()];
+      const std::uint64_t seed = args.seed * 100000 + std::uint64_t(run);
+      sequences[size_t(run)] = eval::run_world_sequence(
+          spec, seed, *camera, world_settings,
+          [&](const eval::ObservedStep& step) -> Result<double> {
+            const int holder = step.holding == estimate::Gripper::left ? 0 : 1;
+            auto h = estimate::observe_height(*camera, step.frame, step.tool_poses[holder], {},
+                                              frame_options);
+            if (!h) return h.error();
+            return h->height_m;
+          });
+      std::lock_guard lock(print);
+      std::fprintf(stderr, "world [%d/%d] %s seed %llu: %s\n", ++done, args.runs, spec.id.c_str(),
+                   static_cast<unsigned long long>(seed),
+                   sequences[size_t(run)] ? "ok" : sequences[size_t(run)].error().message.c_str());
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 0; j < std::max(1, args.jobs); ++j) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+
+  estimate::PairSimulationCache cache;
+  std::vector<eval::SettingResults> results;
+  for (const std::string setting : {"correct", "variants", "all"}) {
+    if (!wants(setting)) continue;
+    eval::SettingResults out;
+    out.setting = setting;
+    for (int run = 0; run < args.runs; ++run) {
+      const auto& sequence = sequences[size_t(run)];
+      if (!sequence) {
+        out.world_failures.push_back(cat("run ", run, ": ", sequence.error().message));
+        continue;
+      }
+      std::vector<estimate::CandidateArticle> own;
+      std::span<const estimate::CandidateArticle> candidates = *all;
+      const auto truth_spec =
+          std::find_if(truth_specs->begin(), truth_specs->end(),
+                       [&](const auto& s) { return s.id == sequence->garment_id; });
+      if (setting != "all") {
+        std::vector<garment::GarmentSpec> specs{*truth_spec};
+        if (setting == "variants") {
+          auto v = with_variants(*truth_spec);
+          if (!v) return fail(v.error().message);
+          specs = std::move(v).value();
+        }
+        auto built = estimate::build_candidates(specs, pool, candidate_options);
+        if (!built) return fail(built.error().message);
+        own = std::move(built).value();
+        candidates = own;
+      }
+      eval::RunRecord record;
+      record.result =
+          eval::score_sequence(*sequence, candidates, parameters, cache, pool, frame_options);
+      for (const auto& c : candidates) record.candidate_ids.push_back(c.id);
+      record.picture = eval::alignment_picture(*sequence, record.result, parameters);
+      const auto& scored = record.result;
+      std::fprintf(stderr,
+                   "%s [%d/%d] %s: %s%s article %s, grasp error %.3f m, %zu states, %.1f s\n",
+                   setting.c_str(), run + 1, args.runs, sequence->garment_id.c_str(),
+                   scored.failure.empty() ? "" : "FAILED: ", scored.failure.c_str(),
+                   scored.article_correct ? "right" : "wrong", scored.grasp_error_m,
+                   scored.contour.states, scored.estimator_wall_s);
+      out.runs.push_back(std::move(record));
+    }
+    results.push_back(std::move(out));
+  }
+  auto written = eval::write_disambiguation_report(
+      args.out, results,
+      cat("unfurl-eval disambiguation --candidates ", args.candidates, " --garments ",
+          args.garments, " --runs ", args.runs, " --seed ", args.seed, " --regrasps ",
+          args.regrasps));
+  if (!written) return fail(written.error().message);
+  std::fprintf(stderr, "report: %s/report.md\n", args.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"unfurl-eval: the paper's experiments in the simulated world"};
+  app.require_subcommand(1);
+  Args args;
+  auto* dis = app.add_subcommand("disambiguation", "§VII-B, Table I: identify article and grasp");
+  dis->add_option("--candidates", args.candidates, "candidate garments (directory)");
+  dis->add_option("--garments", args.garments, "garments the world holds (directory)");
+  dis->add_option("--runs", args.runs, "world runs")->check(CLI::PositiveNumber);
+  dis->add_option("--seed", args.seed, "seed of the first run");
+  dis->add_option("--out", args.out, "report directory");
+  dis->add_option("--jobs", args.jobs, "worlds run in parallel")->check(CLI::Range(1, 16));
+  dis->add_option("--settings", args.settings, "comma-separated: correct,variants,all");
+  dis->add_option("--regrasps", args.regrasps, "lowest-point regrasps before the spread")
+      ->check(CLI::Range(0, 10));
+  dis->add_option("--tables", args.tables, "hanging-table cache directory");
+  dis->add_option("--calibration", args.calibration, "camera calibration (YAML)");
+  dis->add_option("--robot", args.robot, "robot model (YAML): the head that carries the cameras");
+  CLI11_PARSE(app, argc, argv);
+  if (dis->parsed()) return run_disambiguation(args);
+  return 2;
+}
