@@ -50,11 +50,16 @@ Result<vision::ContourOptions> contour_options_for(const TwoGripperView& view,
                                                    const EstimatorParameters& parameters) {
   const auto left = view.camera.project(view.left_gripper_m);
   const auto right = view.camera.project(view.right_gripper_m);
+  const auto where = [](const std::optional<Eigen::Vector2d>& px) {
+    return px ? cat("at pixel (", px->x(), ", ", px->y(), ")") : std::string("behind the camera");
+  };
   if (!left || !view.camera.in_image(*left)) {
-    return Error{"two-gripper view: the left gripper is not in the camera's image"};
+    return Error{cat("two-gripper view: the left gripper is not in the camera's image (",
+                     where(left), ")")};
   }
   if (!right || !view.camera.in_image(*right)) {
-    return Error{"two-gripper view: the right gripper is not in the camera's image"};
+    return Error{cat("two-gripper view: the right gripper is not in the camera's image (",
+                     where(right), ")")};
   }
   vision::ContourOptions options;
   options.points = parameters.contour_points;

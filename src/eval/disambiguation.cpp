@@ -8,16 +8,29 @@
 
 namespace unfurl::eval {
 
-std::array<double, 2> grasp_errors_m(const garment::GarmentMesh& mesh, int left_vertex,
-                                     int right_vertex, const Eigen::Vector2d& left_truth_uv,
-                                     const Eigen::Vector2d& right_truth_uv) {
+GraspError grasp_error(const garment::GarmentMesh& mesh, int left_vertex, int right_vertex,
+                       const Eigen::Vector2d& left_truth_uv,
+                       const Eigen::Vector2d& right_truth_uv) {
   const Eigen::Vector2d left = mesh.rest_uv_m.col(left_vertex);
   const Eigen::Vector2d right = mesh.rest_uv_m.col(right_vertex);
-  const Eigen::Vector2d flip(-1, 1);
-  const double direct = std::max((left - left_truth_uv).norm(), (right - right_truth_uv).norm());
-  const double mirrored = std::max((left - left_truth_uv.cwiseProduct(flip)).norm(),
-                                   (right - right_truth_uv.cwiseProduct(flip)).norm());
-  return {direct, mirrored};
+  const double top_m = mesh.rest_uv_m.row(1).maxCoeff();
+  const bool towel = mesh.type == garment::GarmentType::towel;
+  GraspError error;
+  error.best_m = std::numeric_limits<double>::infinity();
+  for (int mirror_x = 0; mirror_x < 2; ++mirror_x) {
+    for (int mirror_y = 0; mirror_y < (towel ? 2 : 1); ++mirror_y) {
+      const auto image = [&](Eigen::Vector2d p) {
+        if (mirror_x) p.x() = -p.x();
+        if (mirror_y) p.y() = top_m - p.y();
+        return p;
+      };
+      const double e =
+          std::max((left - image(left_truth_uv)).norm(), (right - image(right_truth_uv)).norm());
+      if (!mirror_x && !mirror_y) error.direct_m = e;
+      error.best_m = std::min(error.best_m, e);
+    }
+  }
+  return error;
 }
 
 Disambiguation score_sequence(const WorldSequence& sequence,
@@ -82,11 +95,11 @@ Disambiguation score_sequence(const WorldSequence& sequence,
       result.truth_vertices[g] = world::nearest_model_vertex(mesh, truth.held[g].front());
     }
     if (result.article_correct) {
-      const auto errors = grasp_errors_m(mesh, best.grasp.first_vertex, best.grasp.second_vertex,
-                                         truth.held[0].front().catalogue_uv_m,
-                                         truth.held[1].front().catalogue_uv_m);
-      result.direct_grasp_error_m = errors[0];
-      result.grasp_error_m = std::min(errors[0], errors[1]);
+      const GraspError error =
+          grasp_error(mesh, best.grasp.first_vertex, best.grasp.second_vertex,
+                      truth.held[0].front().catalogue_uv_m, truth.held[1].front().catalogue_uv_m);
+      result.direct_grasp_error_m = error.direct_m;
+      result.grasp_error_m = error.best_m;
       result.grasp_correct = result.grasp_error_m <= kGraspToleranceM;
     }
   }

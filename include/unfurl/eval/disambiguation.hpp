@@ -5,8 +5,9 @@
 // points lie within 5 cm, in the garment's rest shape, of the points the grippers really hold.
 // Every garment type here is mirror-symmetric (x → −x in the rest shape), and a silhouette
 // cannot tell a garment held at (p, q) from it held at the mirror images of p and q (the same
-// shape seen from the back), so the error is the smaller of the direct and the mirrored one;
-// both are reported.
+// shape seen from the back); a towel is also symmetric top to bottom (y → length − y). So the
+// error is the smallest over the garment's symmetries (the direct one is reported too): held at
+// a symmetric image of the truth, the garment hangs, looks and unfolds the same.
 #pragma once
 
 #include <array>
@@ -54,10 +55,14 @@ Disambiguation score_sequence(const WorldSequence& sequence,
                               estimate::PairSimulationCache& cache, ThreadPool& pool,
                               const estimate::FrameOptions& frame_options = {});
 
-// Rest-shape distance between (a, b) on `mesh` and two catalogue points, the larger of the two,
-// directly and mirrored (x → −x).
-std::array<double, 2> grasp_errors_m(const garment::GarmentMesh& mesh, int left_vertex,
-                                     int right_vertex, const Eigen::Vector2d& left_truth_uv,
-                                     const Eigen::Vector2d& right_truth_uv);
+struct GraspError {
+  double direct_m = 0;  // the larger of the two rest-shape distances
+  double best_m = 0;    // the same, smallest over the garment's symmetries
+};
+
+// Rest-shape distances between (left, right) vertices of `mesh` and the two catalogue points
+// really held.
+GraspError grasp_error(const garment::GarmentMesh& mesh, int left_vertex, int right_vertex,
+                       const Eigen::Vector2d& left_truth_uv, const Eigen::Vector2d& right_truth_uv);
 
 }  // namespace unfurl::eval

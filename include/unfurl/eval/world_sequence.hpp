@@ -41,7 +41,7 @@ struct WorldSequenceSettings {
   // paper spreads by the height itself, which leaves the cloth taut between far-apart points),
   // capped so both grippers stay in the camera's view.
   double separation_per_height = 0.8;
-  double max_separation_m = 0.6;
+  double max_separation_m = 0.45;
   double min_separation_m = 0.15;
   // Rounded down to a multiple of this, so that runs share separations and with them the
   // estimator's cached simulations (a daemon can precompute those few in the background).
@@ -49,7 +49,7 @@ struct WorldSequenceSettings {
   // Lower than the scene tool's default, so that the grippers and the top of the garment are in
   // the head camera's view; the head looks at `view_target_m`.
   world::SceneSettings scene{.hang_x_m = 0.45, .hang_z_m = 1.35};
-  Eigen::Vector3d view_target_m{0.45, 0.0, 0.85};
+  Eigen::Vector3d view_target_m{0.45, 0.0, 1.1};
   world::CameraNoise noise;
 };
 
