@@ -20,6 +20,7 @@
 #include "unfurl/core/strings.hpp"
 #include "unfurl/core/thread_pool.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
+#include "unfurl/estimate/estimator_config.hpp"
 #include "unfurl/eval/disambiguation.hpp"
 #include "unfurl/eval/disambiguation_report.hpp"
 #include "unfurl/garment/garment_spec.hpp"
@@ -33,11 +34,17 @@ using namespace unfurl;
 struct Args {
   std::string candidates = "garments/test", garments = "garments/test", out = "out/eval";
   std::string calibration = "firmware-config/camera.yaml", robot = "firmware-config/pr2.yaml";
-  std::string tables;
+  std::string tables, estimator;
   std::string settings = "correct,variants,all";
   int runs = 40, jobs = 2, regrasps = 2;
   std::uint64_t seed = 1;
 };
+
+std::string cat_list(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : ", ") + item;
+  return out;
+}
 
 int fail(const std::string& message) {
   std::cerr << "unfurl-eval: " << message << "\n";
@@ -95,34 +102,21 @@ int run_disambiguation(const Args& args) {
                                         });
   if (!all) return fail(all.error().message);
 
-  // The world runs, `jobs` at a time (MuJoCo runs on one thread each).
-  std::vector<Result<eval::WorldSequence>> sequences(size_t(args.runs), Error{"not run"});
-  std::atomic<int> next{0}, done{0};
-  std::mutex print;
-  const estimate::EstimatorParameters parameters;
+  estimate::EstimatorParameters parameters;
+  std::string parameters_note = "placeholder parameters (no estimator file)";
+  if (!args.estimator.empty()) {
+    auto config = estimate::load_estimator_config(args.estimator);
+    if (!config) return fail(config.error().message);
+    parameters = config->parameters;
+    parameters_note = cat(args.estimator, " (fitted on ", cat_list(config->training_set), ")");
+  }
+  std::fprintf(stderr, "estimator parameters: %s\n", parameters_note.c_str());
   const estimate::FrameOptions frame_options;
-  const auto worker = [&] {
-    for (int run; (run = next++) < args.runs;) {
-      const auto& spec = (*truth_specs)[size_t(run) % truth_specs->size()];
-      const std::uint64_t seed = args.seed * 100000 + std::uint64_t(run);
-      sequences[size_t(run)] = eval::run_world_sequence(
-          spec, seed, *camera, world_settings,
-          [&](const eval::ObservedStep& step) -> Result<double> {
-            const int holder = step.holding == estimate::Gripper::left ? 0 : 1;
-            auto h = estimate::observe_height(*camera, step.frame, step.tool_poses[holder], {},
-                                              frame_options);
-            if (!h) return h.error();
-            return h->height_m;
-          });
-      std::lock_guard lock(print);
-      std::fprintf(stderr, "world [%d/%d] %s seed %llu: %s\n", ++done, args.runs, spec.id.c_str(),
-                   static_cast<unsigned long long>(seed),
-                   sequences[size_t(run)] ? "ok" : sequences[size_t(run)].error().message.c_str());
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int j = 0; j < std::max(1, args.jobs); ++j) threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
+  const auto sequences = eval::run_world_sequences(
+      *truth_specs, args.runs, args.seed, *camera, world_settings, args.jobs,
+      [](int done, int total, const std::string& line) {
+        std::fprintf(stderr, "world [%d/%d] %s\n", done, total, line.c_str());
+      });
 
   estimate::PairSimulationCache cache;
   std::vector<eval::SettingResults> results;
@@ -169,11 +163,11 @@ int run_disambiguation(const Args& args) {
     }
     results.push_back(std::move(out));
   }
-  auto written = eval::write_disambiguation_report(
-      args.out, results,
+  const std::string command =
       cat("unfurl-eval disambiguation --candidates ", args.candidates, " --garments ",
           args.garments, " --runs ", args.runs, " --seed ", args.seed, " --regrasps ",
-          args.regrasps));
+          args.regrasps, args.estimator.empty() ? "" : cat(" --estimator ", args.estimator));
+  auto written = eval::write_disambiguation_report(args.out, results, command, parameters_note);
   if (!written) return fail(written.error().message);
   std::fprintf(stderr, "report: %s/report.md\n", args.out.c_str());
   return 0;
@@ -196,6 +190,8 @@ int main(int argc, char** argv) {
   dis->add_option("--regrasps", args.regrasps, "lowest-point regrasps before the spread")
       ->check(CLI::Range(0, 10));
   dis->add_option("--tables", args.tables, "hanging-table cache directory");
+  dis->add_option("--estimator", args.estimator,
+                  "fitted parameters (firmware-config/estimator.yaml); without: placeholders");
   dis->add_option("--calibration", args.calibration, "camera calibration (YAML)");
   dis->add_option("--robot", args.robot, "robot model (YAML): the head that carries the cameras");
   CLI11_PARSE(app, argc, argv);

@@ -54,8 +54,8 @@ Result<vision::ContourOptions> contour_options_for(const TwoGripperView& view,
     return px ? cat("at pixel (", px->x(), ", ", px->y(), ")") : std::string("behind the camera");
   };
   if (!left || !view.camera.in_image(*left)) {
-    return Error{cat("two-gripper view: the left gripper is not in the camera's image (",
-                     where(left), ")")};
+    return Error{
+        cat("two-gripper view: the left gripper is not in the camera's image (", where(left), ")")};
   }
   if (!right || !view.camera.in_image(*right)) {
     return Error{cat("two-gripper view: the right gripper is not in the camera's image (",

@@ -87,13 +87,13 @@ cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation&
 }
 
 Status write_disambiguation_report(const std::string& dir, std::span<const SettingResults> settings,
-                                   const std::string& command) {
+                                   const std::string& command, const std::string& parameters_note) {
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (error) return Error{cat(dir, ": ", error.message())};
   std::ostringstream md;
   md << "# Disambiguation in the world (the paper's §VII-B, Table I)\n\n"
-     << "Command: `" << command << "`\n\n"
+     << "Command: `" << command << "`\n\nEstimator parameters: " << parameters_note << "\n\n"
      << "Each run: a fresh MuJoCo world with its own noisy copy of the garment, crumpled (seeded), "
         "picked up, lowest point regrasped, then held by two grippers; the estimator sees only "
         "the rendered camera frames and the grippers' poses. Success: the MAP article is the "

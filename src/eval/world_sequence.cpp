@@ -1,10 +1,14 @@
 #include "unfurl/eval/world_sequence.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <mutex>
+#include <thread>
 
 #include "unfurl/core/strings.hpp"
+#include "unfurl/estimate/observation.hpp"
 #include "unfurl/world/cloth_world.hpp"
 #include "unfurl/world/motion.hpp"
 #include "unfurl/world/world_garment.hpp"
@@ -110,6 +114,41 @@ Result<WorldSequence> run_world_sequence(
   sequence.world_wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return sequence;
+}
+
+std::vector<Result<WorldSequence>> run_world_sequences(
+    std::span<const garment::GarmentSpec> specs, int runs, std::uint64_t base_seed,
+    const vision::PinholeCamera& camera, const WorldSequenceSettings& settings, int jobs,
+    const std::function<void(int, int, const std::string&)>& progress) {
+  std::vector<Result<WorldSequence>> sequences(size_t(std::max(runs, 0)), Error{"not run"});
+  if (specs.empty()) return sequences;
+  std::atomic<int> next{0};
+  int done = 0;
+  std::mutex report;
+  const auto measure = [&](const ObservedStep& step) -> Result<double> {
+    const int holder = step.holding == estimate::Gripper::left ? 0 : 1;
+    auto height = estimate::observe_height(camera, step.frame, step.tool_poses[holder]);
+    if (!height) return height.error();
+    return height->height_m;
+  };
+  const auto worker = [&] {
+    for (int run; (run = next++) < runs;) {
+      const auto& spec = specs[size_t(run) % specs.size()];
+      const std::uint64_t seed = base_seed * 100000 + std::uint64_t(run);
+      auto sequence = run_world_sequence(spec, seed, camera, settings, measure);
+      const std::string line = cat(spec.id, " seed ", seed, ": ",
+                                   sequence ? cat("ok, ", std::lround(sequence->world_wall_s), " s")
+                                            : sequence.error().message);
+      sequences[size_t(run)] = std::move(sequence);
+      std::lock_guard lock(report);
+      ++done;
+      if (progress) progress(done, runs, line);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 0; j < std::clamp(jobs, 1, 16); ++j) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  return sequences;
 }
 
 }  // namespace unfurl::eval

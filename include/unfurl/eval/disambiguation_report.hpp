@@ -33,6 +33,6 @@ cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation&
 // Writes dir/report.md and dir/<setting>-<run>.png atomically; `command` is quoted in the report
 // so anyone can rerun it.
 Status write_disambiguation_report(const std::string& dir, std::span<const SettingResults> settings,
-                                   const std::string& command);
+                                   const std::string& command, const std::string& parameters_note);
 
 }  // namespace unfurl::eval

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <opencv2/core.hpp>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -78,5 +79,14 @@ Result<WorldSequence> run_world_sequence(
     const garment::GarmentSpec& spec, std::uint64_t seed, const vision::PinholeCamera& camera,
     const WorldSequenceSettings& settings,
     const std::function<Result<double>(const ObservedStep&)>& measure_height);
+
+// `runs` sequences, run r on specs[r mod |specs|] with seed base_seed·100000 + r, `jobs` worlds
+// at a time (MuJoCo runs on one thread each). The heights for the spread come from the
+// estimator's own measurement of the frame (estimate::observe_height). `progress(done, runs,
+// line)` after each, from the worker that finished it (serialised).
+std::vector<Result<WorldSequence>> run_world_sequences(
+    std::span<const garment::GarmentSpec> specs, int runs, std::uint64_t base_seed,
+    const vision::PinholeCamera& camera, const WorldSequenceSettings& settings, int jobs,
+    const std::function<void(int, int, const std::string&)>& progress = {});
 
 }  // namespace unfurl::eval

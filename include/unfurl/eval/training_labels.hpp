@@ -1,0 +1,36 @@
+// Labels for the parameter fit, from a world sequence on a training garment and the world's
+// ground truth: which vertex was held before and after each lowest-point grasp, the observed
+// height beside the simulated one of the vertex really held, and the DTW cost of the true grasp
+// state in the two-gripper view.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "unfurl/core/thread_pool.hpp"
+#include "unfurl/estimate/candidate.hpp"
+#include "unfurl/estimate/estimator_parameters.hpp"
+#include "unfurl/estimate/observation.hpp"
+#include "unfurl/estimate/pair_simulation_cache.hpp"
+#include "unfurl/estimate/parameter_fit.hpp"
+#include "unfurl/eval/world_sequence.hpp"
+
+namespace unfurl::eval {
+
+struct TrainingLabels {
+  std::vector<estimate::LabelledTransition> transitions;
+  std::vector<double> height_residuals_m;  // observed − h_sim(true held vertex)
+  std::optional<double> true_state_cost;   // DTW cost of the true (left, right) state
+  std::vector<std::string> skipped;        // observations that could not be labelled, and why
+};
+
+// `article` is the index of the sequence's garment among `candidates`. The contour cost uses
+// `parameters`' contour settings (points, weights, band).
+TrainingLabels label_sequence(const WorldSequence& sequence,
+                              std::span<const estimate::CandidateArticle> candidates, int article,
+                              const estimate::EstimatorParameters& parameters,
+                              estimate::PairSimulationCache& cache, ThreadPool& pool,
+                              const estimate::FrameOptions& frame_options = {});
+
+}  // namespace unfurl::eval

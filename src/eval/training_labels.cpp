@@ -1,0 +1,89 @@
+#include "unfurl/eval/training_labels.hpp"
+
+#include "unfurl/align/contour_features.hpp"
+#include "unfurl/align/dtw.hpp"
+#include "unfurl/core/strings.hpp"
+#include "unfurl/estimate/contour_update.hpp"
+
+namespace unfurl::eval {
+
+TrainingLabels label_sequence(const WorldSequence& sequence,
+                              std::span<const estimate::CandidateArticle> candidates, int article,
+                              const estimate::EstimatorParameters& parameters,
+                              estimate::PairSimulationCache& cache, ThreadPool& pool,
+                              const estimate::FrameOptions& frame_options) {
+  TrainingLabels labels;
+  const auto& candidate = candidates[article];
+  const auto& mesh = *candidate.garment;
+  const auto held_vertex = [&](size_t step, int gripper) -> std::optional<int> {
+    const auto& held = sequence.truth[step].held[gripper];
+    if (held.empty()) return std::nullopt;
+    return world::nearest_model_vertex(mesh, held.front());
+  };
+  const auto index = [](estimate::Gripper g) { return g == estimate::Gripper::left ? 0 : 1; };
+  for (size_t k = 0; k < sequence.steps.size(); ++k) {
+    const ObservedStep& step = sequence.steps[k];
+    const int holder = index(step.holding);
+    if (step.kind != StepKind::second_grasp_and_spread) {
+      const auto held = held_vertex(k, holder);
+      if (!held) {
+        labels.skipped.push_back(cat("step ", k + 1, ": the world says nothing is held"));
+        continue;
+      }
+      if (step.kind == StepKind::lowest_point_regrasp && k > 0) {
+        const int before = index(sequence.steps[k - 1].holding);
+        if (const auto previous = held_vertex(k - 1, before)) {
+          labels.transitions.push_back({article, *previous, *held, false});
+        }
+      }
+      const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
+      auto height = estimate::observe_height(sequence.camera, step.frame, step.tool_poses[holder],
+                                             other, frame_options);
+      if (!height) {
+        labels.skipped.push_back(cat("step ", k + 1, ": ", height.error().message));
+        continue;
+      }
+      labels.height_residuals_m.push_back(height->height_m - candidate.hanging.height_m[*held]);
+      continue;
+    }
+    // The spread: the holder kept its vertex, the other gripper took the lowest point.
+    const auto kept = held_vertex(k, holder), grasped = held_vertex(k, 1 - holder);
+    if (!kept || !grasped || *kept == *grasped) {
+      labels.skipped.push_back(cat("spread: the grasps do not map to two distinct vertices"));
+      continue;
+    }
+    labels.transitions.push_back({article, *kept, *grasped, true});
+    auto view = estimate::observe_two_gripper_view(sequence.camera, step.frame, step.tool_poses[0],
+                                                   step.tool_poses[1], parameters, frame_options);
+    if (!view) {
+      labels.skipped.push_back(cat("spread: ", view.error().message));
+      continue;
+    }
+    const int left = *held_vertex(k, 0), right = *held_vertex(k, 1);
+    const int bucket = cache.bucket_of(view->separation_m());
+    const std::array<std::pair<int, int>, 1> pair{std::pair{left, right}};
+    cache.fill(pool, candidate, pair, bucket, sim::ipm_solver_factory());
+    const auto simulation = cache.find(candidate, left, right, bucket);
+    if (!simulation || simulation->status != sim::SolveStatus::optimal) {
+      labels.skipped.push_back(
+          cat("spread: the true pair does not simulate at ", cache.separation_of(bucket), " m"));
+      continue;
+    }
+    auto options = estimate::contour_options_for(*view, parameters);
+    if (!options) continue;
+    auto predicted =
+        estimate::predict_state_contour(candidate, {left, right}, *simulation, *view, *options);
+    if (!predicted) {
+      labels.skipped.push_back(cat("spread: ", predicted.error().message));
+      continue;
+    }
+    align::DtwOptions dtw;
+    dtw.band = parameters.dtw_band;
+    labels.true_state_cost = align::dtw_cost(
+        align::compute_features(*predicted, parameters.feature_weights),
+        align::compute_features(view->observed_px, parameters.feature_weights), dtw);
+  }
+  return labels;
+}
+
+}  // namespace unfurl::eval

@@ -1,0 +1,182 @@
+// unfurl-fit: fits the estimator's parameters by maximum likelihood on the training garments,
+// from labelled observations generated in the world (ground truth from the world).
+//
+//   unfurl-fit --train garments/train --runs 36 --out firmware-config/estimator.yaml
+//       [--test garments/test] [--seed 7] [--jobs 2] [--tables DIR] [--regrasps 2]
+//
+// Refuses a training set that shares a garment with the test set (same id, or same type and
+// measurements within 5 mm): parameters fitted on test garments would make the evaluation
+// meaningless. Fits λ (lowest-point transitions), μ and σ_h (height residuals), f and d (DTW
+// costs of the true grasp state); the feature weights are kept as given (not fitted yet).
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "unfurl/core/atomic_file.hpp"
+#include "unfurl/core/strings.hpp"
+#include "unfurl/core/thread_pool.hpp"
+#include "unfurl/estimate/candidate_set.hpp"
+#include "unfurl/estimate/estimator_config.hpp"
+#include "unfurl/estimate/parameter_fit.hpp"
+#include "unfurl/eval/training_labels.hpp"
+#include "unfurl/eval/world_sequence.hpp"
+#include "unfurl/garment/garment_spec.hpp"
+#include "unfurl/robot/robot_model.hpp"
+#include "unfurl/vision/camera_model.hpp"
+
+namespace {
+
+using namespace unfurl;
+
+struct Args {
+  std::string train = "garments/train", test = "garments/test";
+  std::string out = "firmware-config/estimator.yaml";
+  std::string calibration = "firmware-config/camera.yaml", robot = "firmware-config/pr2.yaml";
+  std::string tables;
+  int runs = 36, jobs = 2, regrasps = 2;
+  std::uint64_t seed = 7;
+};
+
+int fail(const std::string& message) {
+  std::cerr << "unfurl-fit: " << message << "\n";
+  return 1;
+}
+
+bool same_garment(const garment::GarmentSpec& a, const garment::GarmentSpec& b) {
+  if (a.id == b.id) return true;
+  if (a.type != b.type) return false;
+  for (const auto& [name, value] : a.measurements_m) {
+    if (std::abs(value - b.measurements_m.at(name)) > 0.005) return false;
+  }
+  return true;
+}
+
+void progress_bar(const char* what, int done, int total, const std::string& line) {
+  const int width = 30, filled = total > 0 ? width * done / total : width;
+  std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d  %s\033[K", what, filled,
+               "##############################", width - filled, "", done, total, line.c_str());
+  if (done == total) std::fprintf(stderr, "\n");
+}
+
+int run(const Args& args) {
+  auto train = garment::load_garment_dir(args.train);
+  if (!train) return fail(train.error().message);
+  auto test = garment::load_garment_dir(args.test);
+  if (!test) return fail(cat("--test: ", test.error().message));
+  for (const auto& t : *train) {
+    for (const auto& u : *test) {
+      if (same_garment(t, u)) {
+        return fail(cat("refusing to fit: training garment ", t.id, " (", t.source,
+                        ") is the test garment ", u.id, " (", u.source,
+                        "); fit on garments the evaluation never sees"));
+      }
+    }
+  }
+  auto calibration = vision::load_camera_calibration(args.calibration);
+  if (!calibration) return fail(calibration.error().message);
+  auto robot = robot::load_robot_model(args.robot);
+  if (!robot) return fail(robot.error().message);
+  eval::WorldSequenceSettings world_settings;
+  world_settings.lowest_point_regrasps = args.regrasps;
+  auto camera =
+      eval::head_camera_looking_at(*robot, calibration->stereo.left, world_settings.view_target_m);
+  if (!camera) return fail(cat("head camera: ", camera.error().message));
+
+  ThreadPool pool(2);
+  estimate::CandidateOptions candidate_options;
+  candidate_options.table_cache_dir = args.tables;
+  auto candidates = estimate::build_candidates(
+      *train, pool, candidate_options, [](size_t done, size_t total, const std::string& id) {
+        progress_bar("tables", int(done), int(total), id);
+      });
+  if (!candidates) return fail(candidates.error().message);
+
+  const auto sequences =
+      eval::run_world_sequences(*train, args.runs, args.seed, *camera, world_settings, args.jobs,
+                                [](int done, int total, const std::string& line) {
+                                  progress_bar("world ", done, total, line);
+                                });
+
+  const estimate::EstimatorParameters start;
+  estimate::PairSimulationCache cache;
+  std::vector<estimate::LabelledTransition> transitions;
+  std::vector<double> residuals, costs;
+  int world_failures = 0, skipped = 0;
+  for (size_t r = 0; r < sequences.size(); ++r) {
+    progress_bar("labels", int(r + 1), int(sequences.size()), "");
+    if (!sequences[r]) {
+      ++world_failures;
+      continue;
+    }
+    int article = -1;
+    for (size_t a = 0; a < candidates->size(); ++a) {
+      if ((*candidates)[a].id == sequences[r]->garment_id) article = int(a);
+    }
+    const auto labels =
+        eval::label_sequence(*sequences[r], *candidates, article, start, cache, pool);
+    transitions.insert(transitions.end(), labels.transitions.begin(), labels.transitions.end());
+    residuals.insert(residuals.end(), labels.height_residuals_m.begin(),
+                     labels.height_residuals_m.end());
+    if (labels.true_state_cost) costs.push_back(*labels.true_state_cost);
+    skipped += int(labels.skipped.size());
+    for (const auto& why : labels.skipped) {
+      std::fprintf(stderr, "  %s seed %llu: skipped %s\n", sequences[r]->garment_id.c_str(),
+                   static_cast<unsigned long long>(sequences[r]->seed), why.c_str());
+    }
+  }
+  if (transitions.empty() || residuals.size() < 2 || costs.size() < 2) {
+    return fail(cat("too few labelled observations (", transitions.size(), " transitions, ",
+                    residuals.size(), " heights, ", costs.size(), " view costs, ", world_failures,
+                    " world failures)"));
+  }
+  const auto lambda = estimate::fit_lambda(transitions, *candidates);
+  const auto height = estimate::fit_gaussian(residuals, 0.005);
+  const auto contour = estimate::fit_contour_density(costs);
+
+  estimate::EstimatorConfig config;
+  config.parameters = start;
+  config.parameters.lambda_per_m = lambda.lambda_per_m;
+  config.parameters.mu_m = height.mean;
+  config.parameters.sigma_h_m = height.sigma;
+  config.parameters.contour_uniform_cost = contour.uniform_cost;
+  config.parameters.contour_decay_per_cost = contour.decay_per_cost;
+  for (const auto& spec : *train) config.training_set.push_back(spec.id);
+  config.fitted_by = cat("unfurl-fit --train ", args.train, " --runs ", args.runs, " --seed ",
+                         args.seed, " --regrasps ", args.regrasps);
+  const std::string summary =
+      cat("Maximum-likelihood fit on the training garments in the world (never the test set).\n",
+          "Regenerate: ", config.fitted_by, "\n", "lambda from ", lambda.samples,
+          " lowest-point transitions (log-likelihood ", lambda.log_likelihood, ")\n",
+          "mu, sigma_h from ", height.samples, " heights; f, d from ", contour.samples,
+          " true-state DTW costs (log-likelihood ", contour.log_likelihood, ")\n",
+          "Feature weights are not fitted (the defaults of align/contour_features.hpp).\n",
+          world_failures, " world runs failed, ", skipped, " observations skipped.");
+  if (auto written = write_file_atomic(args.out, to_yaml(config, summary)); !written) {
+    return fail(written.error().message);
+  }
+  std::printf("%s\nwrote %s: lambda %.1f /m, mu %.4f m, sigma_h %.4f m, f %.1f, d %.5f\n",
+              summary.c_str(), args.out.c_str(), lambda.lambda_per_m, height.mean, height.sigma,
+              contour.uniform_cost, contour.decay_per_cost);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"unfurl-fit: maximum-likelihood estimator parameters from training garments"};
+  Args args;
+  app.add_option("--train", args.train, "training garments (directory)");
+  app.add_option("--test", args.test, "the test set, which the training set must not overlap");
+  app.add_option("--runs", args.runs, "world runs")->check(CLI::PositiveNumber);
+  app.add_option("--out", args.out, "estimator parameters file (YAML), written atomically");
+  app.add_option("--seed", args.seed, "seed of the first run");
+  app.add_option("--jobs", args.jobs, "worlds run in parallel")->check(CLI::Range(1, 16));
+  app.add_option("--regrasps", args.regrasps, "lowest-point regrasps per run")
+      ->check(CLI::Range(0, 10));
+  app.add_option("--tables", args.tables, "hanging-table cache directory");
+  app.add_option("--calibration", args.calibration, "camera calibration (YAML)");
+  app.add_option("--robot", args.robot, "robot model (YAML)");
+  CLI11_PARSE(app, argc, argv);
+  return run(args);
+}
