@@ -85,6 +85,10 @@ Result<WorldSequence> run_world_sequence(
   };
 
   world::SceneSettings scene = settings.scene;
+  // Spread across the line of sight, the left gripper on the image's left.
+  Eigen::Vector2d sight(scene.hang_x_m - camera.centre_m().x(),
+                        scene.hang_y_m - camera.centre_m().y());
+  if (sight.norm() > 1e-6) scene.spread_axis = Eigen::Vector2d(-sight.y(), sight.x()).normalized();
   if (auto s = world::run_step(world, world::SceneStep::pick_up, scene); !s) {
     return Error{cat("pick-up: ", s.error().message)};
   }

@@ -17,8 +17,11 @@ int holding_gripper(const ClothWorld& world) {
   return -1;
 }
 
-Eigen::Isometry3d hang_pose(const SceneSettings& settings, double y_m = 0.0) {
-  return pose_from_above({settings.hang_x_m, y_m, settings.hang_z_m});
+// `offset_m` along the spread axis (towards the left gripper's side).
+Eigen::Isometry3d hang_pose(const SceneSettings& settings, double offset_m = 0.0) {
+  const Eigen::Vector2d at =
+      Eigen::Vector2d(settings.hang_x_m, settings.hang_y_m) + offset_m * settings.spread_axis;
+  return pose_from_above({at.x(), at.y(), settings.hang_z_m});
 }
 
 Status settle(ClothWorld& world, const SceneSettings& settings) {
@@ -27,26 +30,44 @@ Status settle(ClothWorld& world, const SceneSettings& settings) {
   return {};
 }
 
-// The free gripper takes the lowest point from the side (the paper's lowest-point regrasp).
+// The free gripper takes the lowest point from the side (the paper's lowest-point regrasp). The
+// cloth swings as the gripper comes near, so, as a robot re-reading its camera would, it takes
+// the lowest point again before the last approach and, after a miss, backs off and tries again
+// (at most kLowestPointAttempts times).
+constexpr int kLowestPointAttempts = 3;
+
 Result<int> grasp_lowest_with_free_gripper(ClothWorld& world, int holder,
                                            const SceneSettings& settings) {
   const int free = holder == kLeftGripper ? kRightGripper : kLeftGripper;
-  const Eigen::Matrix3Xd x = world.positions_m();
-  Eigen::Index lowest = 0;
-  x.row(2).minCoeff(&lowest);
-  const Eigen::Vector3d point = x.col(lowest);
-  if (auto s = move_gripper(world, free, pose_sideways(point - Eigen::Vector3d(0.12, 0, 0)),
-                            settings.move_speed_m_s);
-      !s) {
-    return s.error();
+  const auto lowest_point = [&] {
+    const Eigen::Matrix3Xd x = world.positions_m();
+    Eigen::Index lowest = 0;
+    x.row(2).minCoeff(&lowest);
+    return Eigen::Vector3d(x.col(lowest));
+  };
+  const Eigen::Vector3d back_off(0.12, 0, 0);
+  for (int attempt = 0; attempt < kLowestPointAttempts; ++attempt) {
+    if (auto s = move_gripper(world, free, pose_sideways(lowest_point() - back_off),
+                              settings.move_speed_m_s);
+        !s) {
+      return s.error();
+    }
+    if (auto s = settle(world, settings); !s) return s.error();
+    if (auto s =
+            move_gripper(world, free, pose_sideways(lowest_point()), settings.approach_speed_m_s);
+        !s)
+      return s.error();
+    if (!world.close_gripper(free).vertices.empty()) return free;
+    world.open_gripper(free);
+    if (auto s = move_gripper(world, free,
+                              pose_sideways(world.gripper_pose(free).translation() - back_off),
+                              settings.approach_speed_m_s);
+        !s)
+      return s.error();
   }
-  if (auto s = move_gripper(world, free, pose_sideways(point), settings.approach_speed_m_s); !s)
-    return s.error();
-  if (world.close_gripper(free).vertices.empty()) {
-    return Error{cat("scene: the ", free == kLeftGripper ? "left" : "right",
-                     " gripper closed on nothing at the lowest point")};
-  }
-  return free;
+  return Error{cat("scene: the ", free == kLeftGripper ? "left" : "right",
+                   " gripper closed on nothing at the lowest point (", kLowestPointAttempts,
+                   " attempts)")};
 }
 
 }  // namespace

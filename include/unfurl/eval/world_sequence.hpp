@@ -47,10 +47,12 @@ struct WorldSequenceSettings {
   // Rounded down to a multiple of this, so that runs share separations and with them the
   // estimator's cached simulations (a daemon can precompute those few in the background).
   double separation_step_m = 0.05;
-  // Lower than the scene tool's default, so that the grippers and the top of the garment are in
-  // the head camera's view; the head looks at `view_target_m`.
-  world::SceneSettings scene{.hang_x_m = 0.45, .hang_z_m = 1.35};
-  Eigen::Vector3d view_target_m{0.45, 0.0, 1.1};
+  // Where the garment hangs: beside the table (which spans y ±0.6 from x 0.6 on), about a metre
+  // from the head, so that a garment hanging a metre below the grippers fits the camera's 70°
+  // vertical view; in front of the table the head is ~0.3 m away and sees it foreshortened. The
+  // head looks at `view_target_m`; the grippers spread across the camera's line of sight.
+  world::SceneSettings scene{.hang_x_m = 0.55, .hang_y_m = 0.85, .hang_z_m = 1.35};
+  Eigen::Vector3d view_target_m{0.55, 0.85, 0.9};
   world::CameraNoise noise;
 };
 

@@ -19,9 +19,13 @@ std::string_view to_string(SceneStep step);
 Result<std::vector<SceneStep>> parse_script(std::string_view text);
 
 struct SceneSettings {
-  double hang_x_m = 0.45;           // where a held garment hangs: in front of the table's edge
-  double hang_z_m = 1.5;            // gripper height while hanging
-  double spread_sep_m = 0.4;        // gripper separation of the two-point view
+  double hang_x_m = 0.45;  // where a held garment hangs: in front of the table's edge
+  double hang_y_m = 0.0;
+  double hang_z_m = 1.5;      // gripper height while hanging
+  double spread_sep_m = 0.4;  // gripper separation of the two-point view
+  // Horizontal unit direction from the right gripper to the left one in the two-point view (the
+  // robot's +y by default; across the camera's line of sight when the head looks sideways).
+  Eigen::Vector2d spread_axis{0.0, 1.0};
   double move_speed_m_s = 0.8;      // carrying moves (the approaches are slower)
   double approach_speed_m_s = 0.4;  // the last few centimetres to a grasp
   // Settled: no vertex moved more than this over the window (what a camera needs, not rest).

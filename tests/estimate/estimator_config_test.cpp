@@ -1,0 +1,87 @@
+#include "unfurl/estimate/estimator_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace unfurl::estimate {
+namespace {
+
+const char* kValid = R"(format: unfurl-estimator-1
+training_set: [tshirt_xl, tea_towel]
+fitted_by: "unfurl-fit --train garments/train"
+lambda_per_m: 95.5
+height:
+  mu_m: -0.004
+  sigma_h_m: 0.018
+contour:
+  uniform_cost: 610
+  decay_per_cost: 0.004
+  points: 120
+  dtw_band: 12
+  weights:
+    position: 1
+    first_derivative: 8
+    second_derivative: 40
+)";
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+TEST(EstimatorConfig, ParsesEveryField) {
+  const auto config = parse_estimator_config(kValid, "estimator.yaml");
+  ASSERT_TRUE(config) << config.error().message;
+  EXPECT_EQ(config->training_set, (std::vector<std::string>{"tshirt_xl", "tea_towel"}));
+  EXPECT_EQ(config->fitted_by, "unfurl-fit --train garments/train");
+  const auto& p = config->parameters;
+  EXPECT_DOUBLE_EQ(p.lambda_per_m, 95.5);
+  EXPECT_DOUBLE_EQ(p.mu_m, -0.004);
+  EXPECT_DOUBLE_EQ(p.sigma_h_m, 0.018);
+  EXPECT_DOUBLE_EQ(p.contour_uniform_cost, 610);
+  EXPECT_DOUBLE_EQ(p.contour_decay_per_cost, 0.004);
+  EXPECT_EQ(p.contour_points, 120);
+  EXPECT_EQ(p.dtw_band, 12);
+  EXPECT_DOUBLE_EQ(p.feature_weights.first_derivative, 8);
+  EXPECT_DOUBLE_EQ(p.feature_weights.second_derivative, 40);
+}
+
+TEST(EstimatorConfig, WritesWhatItReads) {
+  const auto config = parse_estimator_config(kValid, "estimator.yaml");
+  ASSERT_TRUE(config);
+  const std::string text = to_yaml(*config, "fitted\non two lines");
+  EXPECT_EQ(text.rfind("# fitted\n# on two lines\n", 0), 0u);
+  const auto again = parse_estimator_config(text, "again.yaml");
+  ASSERT_TRUE(again) << again.error().message << "\n" << text;
+  EXPECT_EQ(to_yaml(*again), to_yaml(*config));
+}
+
+TEST(EstimatorConfig, BadFilesNameTheLineFieldAndProblem) {
+  const struct {
+    std::string text, expected;
+  } cases[] = {
+      {replaced(kValid, "sigma_h_m: 0.018", "sigma_h_m: -0.018"),
+       "estimator.yaml:7: height.sigma_h_m: must be positive"},
+      {replaced(kValid, "lambda_per_m: 95.5", "lambda_per_m: fast"), "lambda_per_m"},
+      {replaced(kValid, "points: 120", "points: 2"), "contour.points"},
+      {replaced(kValid, "dtw_band: 12", "dtw_band: 1.5"), "contour.dtw_band"},
+      {replaced(kValid, "  mu_m: -0.004\n", ""), "mu_m"},
+      {replaced(kValid, "format: unfurl-estimator-1", "format: unfurl-estimator-0"), "format"},
+      {replaced(kValid, "    position: 1\n", "    position: 1\n    curvature: 3\n"), "curvature"},
+      {replaced(kValid, "training_set: [tshirt_xl, tea_towel]", "training_set: []"),
+       "training_set"},
+      {"format: [unclosed", "not valid YAML"},
+      {"- a list", "expected a mapping"},
+  };
+  for (const auto& c : cases) {
+    const auto config = parse_estimator_config(c.text, "estimator.yaml");
+    ASSERT_FALSE(config) << c.expected;
+    EXPECT_NE(config.error().message.find(c.expected), std::string::npos) << config.error().message;
+  }
+  EXPECT_FALSE(load_estimator_config("/nonexistent/estimator.yaml"));
+}
+
+}  // namespace
+}  // namespace unfurl::estimate

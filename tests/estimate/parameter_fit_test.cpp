@@ -1,0 +1,72 @@
+// The fits recover known parameters from samples drawn from the model itself: a test of the
+// maximum-likelihood arithmetic. (The real fit uses world observations: unfurl-fit.)
+#include "unfurl/estimate/parameter_fit.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "test_articles.hpp"
+#include "unfurl/estimate/contour_likelihood.hpp"
+#include "unfurl/estimate/transition.hpp"
+
+namespace unfurl::estimate {
+namespace {
+
+TEST(FitLambda, RecoversTheSoftmaxSharpnessFromDrawnTransitions) {
+  const auto& towels = testing::towels();
+  std::mt19937 rng(11);
+  for (const double truth : {30.0, 150.0}) {
+    std::vector<LabelledTransition> samples;
+    for (int k = 0; k < 400; ++k) {
+      const int article = k % 3;
+      const int held =
+          std::uniform_int_distribution<int>(0, towels[article].vertex_count() - 1)(rng);
+      const auto row = lowest_point_row(towels[article].hanging, held, truth);
+      const int grasped = std::discrete_distribution<int>(row.begin(), row.end())(rng);
+      if (grasped == held) continue;
+      samples.push_back({article, held, grasped, false});
+    }
+    const auto fit = fit_lambda(samples, towels);
+    EXPECT_NEAR(fit.lambda_per_m, truth, 0.2 * truth);
+    EXPECT_EQ(fit.samples, samples.size());
+  }
+  const std::vector<LabelledTransition> bad{{0, 0, 0, true}};
+  EXPECT_THROW(fit_lambda(bad, towels), std::invalid_argument);
+}
+
+TEST(FitGaussian, IsTheSampleMeanAndMlSpreadWithAFloor) {
+  const std::vector<double> residuals{0.01, 0.03, 0.02, 0.00};
+  const auto fit = fit_gaussian(residuals, 0.001);
+  EXPECT_NEAR(fit.mean, 0.015, 1e-12);
+  EXPECT_NEAR(fit.sigma, std::sqrt(0.000125), 1e-12);
+  EXPECT_NEAR(fit_gaussian(std::vector<double>{0.02, 0.02}, 0.005).sigma, 0.005, 1e-15);
+}
+
+TEST(FitContourDensity, RecoversFAndDFromDrawnCosts) {
+  EstimatorParameters truth;
+  truth.contour_uniform_cost = 300;
+  truth.contour_decay_per_cost = 0.01;
+  // Inverse-CDF draws: mass f/(f + 1/d) uniform on [0, f), the rest f + Exp(d).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double uniform_mass = 300 / (300 + 100.0);
+  std::vector<double> costs;
+  for (int k = 0; k < 4000; ++k) {
+    const double x = u(rng);
+    costs.push_back(x < uniform_mass
+                        ? 300 * x / uniform_mass
+                        : 300 - std::log(1 - (x - uniform_mass) / (1 - uniform_mass)) / 0.01);
+  }
+  const auto fit = fit_contour_density(costs);
+  EXPECT_NEAR(fit.uniform_cost, 300, 15);
+  EXPECT_NEAR(fit.decay_per_cost, 0.01, 0.001);
+  // The fitted density is at least as likely as the truth on these samples.
+  double truth_ll = 0;
+  for (double c : costs) truth_ll += contour_log_likelihood(c, truth);
+  EXPECT_GE(fit.log_likelihood, truth_ll - 1e-6);
+  EXPECT_THROW(fit_contour_density(std::vector<double>{5.0, 5.0}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace unfurl::estimate
