@@ -47,8 +47,8 @@ LINK_LIBS = -Wl,--start-group $(LIBS) -Wl,--end-group
 
 TOOL_SRCS := $(wildcard tools/*.cpp)
 TOOLS := $(patsubst tools/%.cpp,$(BUILD)/bin/%,$(TOOL_SRCS))
-TEST_MODULES := $(notdir $(wildcard tests/*))
-TEST_MODULES := $(filter-out data,$(TEST_MODULES))
+TEST_MODULES := $(patsubst tests/%/,%,$(wildcard tests/*/))
+TEST_MODULES := $(filter-out data support,$(TEST_MODULES))
 TESTS := $(foreach m,$(TEST_MODULES),$(BUILD)/tests/$(m)_test)
 BENCH_SRCS := $(wildcard bench/*.cpp)
 BENCHES := $(patsubst bench/%.cpp,$(BUILD)/bench/%,$(BENCH_SRCS))

@@ -67,15 +67,10 @@ Result<std::vector<garment::GarmentSpec>> with_variants(const garment::GarmentSp
 }
 
 int run_disambiguation(const Args& args) {
-  auto calibration = vision::load_camera_calibration(args.calibration);
-  if (!calibration) return fail(calibration.error().message);
-  auto robot = robot::load_robot_model(args.robot);
-  if (!robot) return fail(robot.error().message);
   eval::WorldSequenceSettings world_settings;
   world_settings.lowest_point_regrasps = args.regrasps;
-  auto camera =
-      eval::head_camera_looking_at(*robot, calibration->stereo.left, world_settings.view_target_m);
-  if (!camera) return fail(cat("head camera: ", camera.error().message));
+  auto camera = eval::load_head_camera(args.calibration, args.robot, world_settings.view_target_m);
+  if (!camera) return fail(camera.error().message);
   auto truth_specs = garment::load_garment_dir(args.garments);
   if (!truth_specs) return fail(truth_specs.error().message);
   auto candidate_specs = garment::load_garment_dir(args.candidates);

@@ -73,15 +73,10 @@ int run(const Args& args) {
       }
     }
   }
-  auto calibration = vision::load_camera_calibration(args.calibration);
-  if (!calibration) return fail(calibration.error().message);
-  auto robot = robot::load_robot_model(args.robot);
-  if (!robot) return fail(robot.error().message);
   eval::WorldSequenceSettings world_settings;
   world_settings.lowest_point_regrasps = args.regrasps;
-  auto camera =
-      eval::head_camera_looking_at(*robot, calibration->stereo.left, world_settings.view_target_m);
-  if (!camera) return fail(cat("head camera: ", camera.error().message));
+  auto camera = eval::load_head_camera(args.calibration, args.robot, world_settings.view_target_m);
+  if (!camera) return fail(camera.error().message);
 
   ThreadPool pool(2);
   estimate::CandidateOptions candidate_options;

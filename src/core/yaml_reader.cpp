@@ -7,6 +7,19 @@
 
 namespace unfurl {
 
+Result<YAML::Node> YamlReader::parse_mapping(const std::string& yaml_text,
+                                             const std::string& source, const std::string& what) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    return Error{cat(source, e.mark.line >= 0 ? cat(":", e.mark.line + 1) : "",
+                     ": not valid YAML: ", e.msg)};
+  }
+  if (!root || !root.IsMap()) return Error{cat(source, ": expected ", what)};
+  return root;
+}
+
 std::string YamlReader::where(const YAML::Node& node) const {
   const YAML::Mark mark = node.Mark();
   if (mark.line < 0) return cat(source_, ": ");

@@ -126,20 +126,12 @@ Result<EstimatorConfig> read(const YamlReader& reader, const YAML::Node& root) {
 
 Result<EstimatorConfig> parse_estimator_config(const std::string& yaml_text,
                                                const std::string& source) {
-  YAML::Node root;
+  auto root = YamlReader::parse_mapping(
+      yaml_text, source,
+      "a mapping with format, training_set, fitted_by, lambda_per_m, height, contour");
+  if (!root) return root.error();
   try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    return Error{cat(source, e.mark.line >= 0 ? cat(":", e.mark.line + 1) : "",
-                     ": not valid YAML: ", e.msg)};
-  }
-  if (!root || !root.IsMap()) {
-    return Error{cat(source,
-                     ": expected a mapping with format, training_set, fitted_by, "
-                     "lambda_per_m, height, contour")};
-  }
-  try {
-    return read(YamlReader(source), root);
+    return read(YamlReader(source), *root);
   } catch (const YAML::Exception& e) {
     return Error{cat(source, ": malformed: ", e.msg)};
   }

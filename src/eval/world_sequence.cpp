@@ -41,6 +41,18 @@ Result<vision::PinholeCamera> head_camera_looking_at(const robot::RobotModel& ro
   return camera;
 }
 
+Result<vision::PinholeCamera> load_head_camera(const std::string& calibration_path,
+                                               const std::string& robot_path,
+                                               const Eigen::Vector3d& target_m) {
+  auto calibration = vision::load_camera_calibration(calibration_path);
+  if (!calibration) return calibration.error();
+  auto robot = robot::load_robot_model(robot_path);
+  if (!robot) return robot.error();
+  auto camera = head_camera_looking_at(*robot, calibration->stereo.left, target_m);
+  if (!camera) return Error{cat("head camera: ", camera.error().message)};
+  return camera;
+}
+
 Result<WorldSequence> run_world_sequence(
     const garment::GarmentSpec& spec, std::uint64_t seed, const vision::PinholeCamera& camera,
     const WorldSequenceSettings& settings,

@@ -499,18 +499,11 @@ ArmJoints RobotModel::mid_range(Side side) const {
 }
 
 Result<RobotModel> parse_robot_model(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
+  auto root = YamlReader::parse_mapping(yaml_text, source,
+                                        "a mapping with format, base, torso, table, arms, head");
+  if (!root) return root.error();
   try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    return Error{cat(source, e.mark.line >= 0 ? cat(":", e.mark.line + 1) : "",
-                     ": not valid YAML: ", e.msg)};
-  }
-  if (!root || !root.IsMap()) {
-    return Error{cat(source, ": expected a mapping with format, base, torso, table, arms, head")};
-  }
-  try {
-    return Reader(source).model(root);
+    return Reader(source).model(*root);
   } catch (const YAML::Exception& e) {
     // yaml-cpp throws on some malformed shapes (e.g. a mapping key that is itself a list).
     return Error{cat(source, e.mark.line >= 0 ? cat(":", e.mark.line + 1) : "", ": ", e.msg)};

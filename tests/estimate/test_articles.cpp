@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/test_support.hpp"
+
 #include <algorithm>
 #include <cstdlib>
 #include <memory>
@@ -18,16 +20,8 @@ namespace unfurl::estimate::testing {
 
 namespace {
 
-std::string source_dir() {
-  const char* dir = std::getenv("UNFURL_SOURCE_DIR");
-  return dir ? dir : ".";
-}
-
-template <class T>
-T require(Result<T> result) {
-  if (!result) throw std::runtime_error(result.error().message);
-  return std::move(result).value();
-}
+using testing_support::require;
+using testing_support::source_dir;
 
 CandidateArticle simulate(const garment::GarmentSpec& spec, ThreadPool& pool) {
   const auto mesh = require(garment::build_garment_mesh_near(spec, 100));

@@ -7,6 +7,8 @@
 // mechanics; the estimator's accuracy is measured in the independent world (unfurl-eval).
 #include <gtest/gtest.h>
 
+#include "../support/test_support.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -29,16 +31,8 @@
 namespace unfurl::estimate {
 namespace {
 
-std::string source_dir() {
-  const char* dir = std::getenv("UNFURL_SOURCE_DIR");
-  return dir ? dir : ".";
-}
-
-template <class T>
-T require(Result<T> result) {
-  if (!result) throw std::runtime_error(result.error().message);
-  return std::move(result).value();
-}
+using testing_support::require;
+using testing_support::source_dir;
 
 double total_mass(const Belief& belief) {
   double total = 0;

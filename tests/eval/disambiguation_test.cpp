@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/test_support.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 
@@ -17,16 +19,8 @@
 namespace unfurl::eval {
 namespace {
 
-std::string source_dir() {
-  const char* dir = std::getenv("UNFURL_SOURCE_DIR");
-  return dir ? dir : ".";
-}
-
-template <class T>
-T require(Result<T> result) {
-  if (!result) throw std::runtime_error(result.error().message);
-  return std::move(result).value();
-}
+using testing_support::require;
+using testing_support::source_dir;
 
 TEST(GraspError, CountsTheGarmentsSymmetriesAndNothingElse) {
   const auto towel_spec =

@@ -23,6 +23,11 @@ namespace unfurl {
 class YamlReader {
  public:
   explicit YamlReader(std::string source) : source_(std::move(source)) {}
+
+  // Parses a whole document that must be a mapping: "source:LINE: not valid YAML: …", or
+  // "source: expected <what>" for anything but a mapping.
+  static Result<YAML::Node> parse_mapping(const std::string& yaml_text, const std::string& source,
+                                          const std::string& what);
   const std::string& source() const { return source_; }
 
   // "file:LINE: " (yaml-cpp's 0-based line made 1-based), just "file: " when unknown.

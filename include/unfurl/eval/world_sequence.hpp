@@ -75,6 +75,12 @@ Result<vision::PinholeCamera> head_camera_looking_at(const robot::RobotModel& ro
                                                      const vision::PinholeCamera& calibration,
                                                      const Eigen::Vector3d& target_m);
 
+// The same from the calibration file (its left camera's intrinsics) and the robot model file;
+// errors name the file.
+Result<vision::PinholeCamera> load_head_camera(const std::string& calibration_path,
+                                               const std::string& robot_path,
+                                               const Eigen::Vector3d& target_m);
+
 // The height the sequence needs for the separation comes from `measure_height` (the estimator's
 // own measurement of the last frame; the world does not hand out heights). Errors name the step.
 Result<WorldSequence> run_world_sequence(
