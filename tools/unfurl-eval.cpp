@@ -2,7 +2,7 @@
 //
 //   unfurl-eval disambiguation --candidates garments/test --garments garments/test --runs 40
 //       --seed 1 --out out/eval [--jobs 2] [--settings correct,variants,all] [--regrasps 2]
-//       [--tables build/tables]
+//       [--tables build/tables] [--estimator firmware-config/estimator.yaml] [--record DIR]
 //
 // §VII-B, Table I: each run crumples a garment of --garments in a fresh world, picks it up,
 // regrasps the lowest point, spreads it between both grippers, and the estimator identifies the
@@ -23,6 +23,7 @@
 #include "unfurl/estimate/estimator_config.hpp"
 #include "unfurl/eval/disambiguation.hpp"
 #include "unfurl/eval/disambiguation_report.hpp"
+#include "unfurl/eval/observation_file.hpp"
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
@@ -34,7 +35,7 @@ using namespace unfurl;
 struct Args {
   std::string candidates = "garments/test", garments = "garments/test", out = "out/eval";
   std::string calibration = "firmware-config/camera.yaml", robot = "firmware-config/pr2.yaml";
-  std::string tables, estimator;
+  std::string tables, estimator, record;
   std::string settings = "correct,variants,all";
   int runs = 40, jobs = 2, regrasps = 2;
   std::uint64_t seed = 1;
@@ -113,6 +114,15 @@ int run_disambiguation(const Args& args) {
         std::fprintf(stderr, "world [%d/%d] %s\n", done, total, line.c_str());
       });
 
+  if (!args.record.empty()) {
+    for (const auto& sequence : sequences) {
+      if (!sequence) continue;
+      const std::string dir = cat(args.record, "/", sequence->garment_id, "-", sequence->seed);
+      if (auto s = eval::write_observations(dir, eval::observable_part(*sequence)); !s) {
+        return fail(s.error().message);
+      }
+    }
+  }
   estimate::PairSimulationCache cache;
   std::vector<eval::SettingResults> results;
   for (const std::string setting : {"correct", "variants", "all"}) {
@@ -185,6 +195,9 @@ int main(int argc, char** argv) {
   dis->add_option("--regrasps", args.regrasps, "lowest-point regrasps before the spread")
       ->check(CLI::Range(0, 10));
   dis->add_option("--tables", args.tables, "hanging-table cache directory");
+  dis->add_option("--record", args.record,
+                  "also write each run's observations (DIR/<garment>-<seed>/observations.json, "
+                  "replayable with unfurl-identify)");
   dis->add_option("--estimator", args.estimator,
                   "fitted parameters (firmware-config/estimator.yaml); without: placeholders");
   dis->add_option("--calibration", args.calibration, "camera calibration (YAML)");

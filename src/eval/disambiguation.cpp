@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "unfurl/core/strings.hpp"
+#include "unfurl/eval/observation_file.hpp"
 #include "unfurl/world/cloth_world.hpp"
 
 namespace unfurl::eval {
@@ -54,26 +55,10 @@ Disambiguation score_sequence(const WorldSequence& sequence,
   };
 
   estimate::Estimator estimator(candidates, parameters, cache, pool, frame_options);
-  for (size_t k = 0; k < sequence.steps.size(); ++k) {
-    const ObservedStep& step = sequence.steps[k];
-    const int holder = step.holding == estimate::Gripper::left ? 0 : 1;
-    if (step.kind == StepKind::lowest_point_regrasp) {
-      if (auto s = estimator.lowest_point_regrasp(); !s) return finish(s.error().message);
-    }
-    if (step.kind != StepKind::second_grasp_and_spread) {
-      const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
-      auto height =
-          estimator.observe_height(sequence.camera, step.frame, step.tool_poses[holder], other);
-      if (!height) return finish(cat("step ", k + 1, ": ", height.error().message));
-      continue;
-    }
-    if (auto s = estimator.second_grasp(step.holding); !s) return finish(s.error().message);
-    result.states_before_view = estimator.belief().live_state_count();
-    auto stats = estimator.observe_two_gripper_view(sequence.camera, step.frame, step.tool_poses[0],
-                                                    step.tool_poses[1]);
-    if (!stats) return finish(cat("two-gripper view: ", stats.error().message));
-    result.contour = *stats;
-  }
+  auto replayed = replay(observable_part(sequence), estimator);
+  if (!replayed) return finish(replayed.error().message);
+  result.states_before_view = replayed->states_before_view;
+  if (replayed->contour) result.contour = *replayed->contour;
   result.heights_m = estimator.heights_m();
   result.view = estimator.last_view();
   const estimate::Belief& belief = estimator.belief();

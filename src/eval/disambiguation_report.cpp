@@ -64,16 +64,12 @@ std::string verdict(const Disambiguation& r, std::span<const std::string> ids) {
 
 }  // namespace
 
-cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation& result,
-                            const estimate::EstimatorParameters& parameters) {
-  if (sequence.steps.empty()) return {};
-  cv::Mat3b image = sequence.steps.back().frame.clone();
-  if (!result.view) return image;
-  const auto& observed = result.view->observed_px;
-  const auto& predicted = result.map_predicted_px;
+cv::Mat3b draw_alignment(const cv::Mat3b& frame, const vision::Contour& observed,
+                         const vision::Contour& predicted, const align::FeatureWeights& weights) {
+  cv::Mat3b image = frame.clone();
   if (!predicted.empty() && !observed.empty()) {
-    const auto a = align::compute_features(predicted, parameters.feature_weights);
-    const auto b = align::compute_features(observed, parameters.feature_weights);
+    const auto a = align::compute_features(predicted, weights);
+    const auto b = align::compute_features(observed, weights);
     const auto alignment = align::dtw_align(a, b);
     for (size_t k = 0; k < alignment.path.size(); k += 4) {
       const auto [i, j] = alignment.path[k];
@@ -84,6 +80,14 @@ cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation&
   }
   draw_polyline(image, observed, cv::Scalar(0, 255, 0));
   return image;
+}
+
+cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation& result,
+                            const estimate::EstimatorParameters& parameters) {
+  if (sequence.steps.empty()) return {};
+  if (!result.view) return sequence.steps.back().frame.clone();
+  return draw_alignment(sequence.steps.back().frame, result.view->observed_px,
+                        result.map_predicted_px, parameters.feature_weights);
 }
 
 Status write_disambiguation_report(const std::string& dir, std::span<const SettingResults> settings,

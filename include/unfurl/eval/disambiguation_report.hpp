@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "unfurl/align/contour_features.hpp"
 #include "unfurl/core/result.hpp"
 #include "unfurl/eval/disambiguation.hpp"
 
@@ -25,8 +26,13 @@ struct SettingResults {
   std::vector<std::string> world_failures;  // runs the world could not play (not scored)
 };
 
-// The view frame with the observed contour (green), the MAP prediction (magenta) and every 4th
-// DTW correspondence (yellow), captioned with the verdict. Empty when the run has no view.
+// `frame` with the observed contour (green), a predicted one (magenta) and every 4th DTW
+// correspondence between them (yellow), like the paper's Figs. 5–6.
+cv::Mat3b draw_alignment(const cv::Mat3b& frame, const vision::Contour& observed,
+                         const vision::Contour& predicted, const align::FeatureWeights& weights);
+
+// The run's view frame through draw_alignment with the MAP prediction. Empty when the run has no
+// frames.
 cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation& result,
                             const estimate::EstimatorParameters& parameters);
 

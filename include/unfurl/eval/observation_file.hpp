@@ -1,0 +1,48 @@
+// Recorded observation sequences: what the estimator saw in a run (camera, and per step the kind,
+// the holding gripper, the left head camera's frame and both tool poses), so a run can be
+// replayed through the estimator later (`unfurl-identify`) with other candidates or parameters.
+// Ground truth is never in this file.
+//
+// DIR/observations.json, frames beside it as PNG:
+//   {"format": "unfurl-observations-1", "garment": "tshirt_m", "seed": 7,
+//    "camera": {"width_px": 640, "height_px": 480, "fx_px": 340, "fy_px": 340, "cx_px": 319.5,
+//               "cy_px": 239.5, "world_from_camera": [16 numbers, row-major 4×4]},
+//    "steps": [{"kind": "pick_up" | "lowest_point_regrasp" | "second_grasp_and_spread",
+//               "holding": "left" | "right", "frame": "step-0.png",
+//               "left_tool": [16 numbers], "right_tool": [16 numbers]}, …]}
+// ("garment" and "seed" say where it came from; the estimator does not read them.)
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "unfurl/core/result.hpp"
+#include "unfurl/estimate/estimator.hpp"
+#include "unfurl/eval/world_sequence.hpp"
+
+namespace unfurl::eval {
+
+struct ObservationSequence {
+  std::string garment_id;  // informational
+  std::uint64_t seed = 0;  // informational
+  vision::PinholeCamera camera;
+  std::vector<ObservedStep> steps;
+};
+
+ObservationSequence observable_part(const WorldSequence& sequence);
+
+// Writes DIR/observations.json and the frames (atomically each). Creates DIR.
+Status write_observations(const std::string& dir, const ObservationSequence& sequence);
+// Reads `path` (…/observations.json) and the frames it names, relative to its directory. Errors
+// name the file, the field and the value.
+Result<ObservationSequence> read_observations(const std::string& path);
+
+// Feeds the steps to `estimator` in order (height after the pick-up and each regrasp, the second
+// grasp and the contour before the view). Errors name the step.
+struct ReplayOutcome {
+  size_t states_before_view = 0;
+  std::optional<estimate::ContourUpdateStats> contour;
+};
+Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Estimator& estimator);
+
+}  // namespace unfurl::eval

@@ -1,0 +1,208 @@
+#include "unfurl/eval/observation_file.hpp"
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "unfurl/core/atomic_file.hpp"
+#include "unfurl/core/strings.hpp"
+#include "unfurl/vision/render.hpp"
+
+namespace unfurl::eval {
+
+namespace {
+
+constexpr const char* kFormat = "unfurl-observations-1";
+
+const char* to_string(StepKind kind) {
+  switch (kind) {
+    case StepKind::pick_up:
+      return "pick_up";
+    case StepKind::lowest_point_regrasp:
+      return "lowest_point_regrasp";
+    case StepKind::second_grasp_and_spread:
+      return "second_grasp_and_spread";
+  }
+  return "?";
+}
+
+nlohmann::json matrix_json(const Eigen::Isometry3d& pose) {
+  nlohmann::json out = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) out.push_back(pose.matrix()(r, c));
+  }
+  return out;
+}
+
+Result<Eigen::Isometry3d> matrix_from(const nlohmann::json& value, const std::string& where) {
+  if (!value.is_array() || value.size() != 16) {
+    return Error{cat(where, ": must be 16 numbers (a row-major 4×4 pose)")};
+  }
+  Eigen::Matrix4d m;
+  for (int k = 0; k < 16; ++k) {
+    if (!value[k].is_number()) return Error{cat(where, "[", k, "]: not a number")};
+    m(k / 4, k % 4) = value[k].get<double>();
+  }
+  const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+  if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0 ||
+      m.row(3) != Eigen::RowVector4d(0, 0, 0, 1) || !m.allFinite()) {
+    return Error{cat(where, ": not a rigid transform (rotation orthonormal, last row 0 0 0 1)")};
+  }
+  Eigen::Isometry3d pose;
+  pose.matrix() = m;
+  return pose;
+}
+
+Result<double> number(const nlohmann::json& object, const std::string& key,
+                      const std::string& where) {
+  if (!object.contains(key)) return Error{cat(where, ".", key, ": missing")};
+  if (!object[key].is_number()) return Error{cat(where, ".", key, ": not a number")};
+  return object[key].get<double>();
+}
+
+}  // namespace
+
+ObservationSequence observable_part(const WorldSequence& sequence) {
+  return {sequence.garment_id, sequence.seed, sequence.camera, sequence.steps};
+}
+
+Status write_observations(const std::string& dir, const ObservationSequence& sequence) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) return Error{cat(dir, ": ", error.message())};
+  const auto& c = sequence.camera;
+  nlohmann::json doc{{"format", kFormat},
+                     {"garment", sequence.garment_id},
+                     {"seed", sequence.seed},
+                     {"camera",
+                      {{"width_px", c.width},
+                       {"height_px", c.height},
+                       {"fx_px", c.fx},
+                       {"fy_px", c.fy},
+                       {"cx_px", c.cx},
+                       {"cy_px", c.cy},
+                       {"world_from_camera", matrix_json(c.world_from_camera)}}}};
+  doc["steps"] = nlohmann::json::array();
+  for (size_t k = 0; k < sequence.steps.size(); ++k) {
+    const auto& step = sequence.steps[k];
+    const std::string frame = cat("step-", k, ".png");
+    if (auto s = vision::write_png(cat(dir, "/", frame), step.frame); !s) return s;
+    doc["steps"].push_back({{"kind", to_string(step.kind)},
+                            {"holding", step.holding == estimate::Gripper::left ? "left" : "right"},
+                            {"frame", frame},
+                            {"left_tool", matrix_json(step.tool_poses[0])},
+                            {"right_tool", matrix_json(step.tool_poses[1])}});
+  }
+  return write_file_atomic(cat(dir, "/observations.json"), doc.dump(1) + "\n");
+}
+
+Result<ObservationSequence> read_observations(const std::string& path) {
+  auto text = read_file(path);
+  if (!text) return text.error();
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(*text);
+  } catch (const nlohmann::json::parse_error& e) {
+    return Error{cat(path, ": not valid JSON: ", e.what())};
+  }
+  if (!doc.is_object() || doc.value("format", "") != kFormat) {
+    return Error{cat(path, ": format: must be ", kFormat)};
+  }
+  ObservationSequence sequence;
+  if (doc.contains("garment") && doc["garment"].is_string()) sequence.garment_id = doc["garment"];
+  if (doc.contains("seed") && doc["seed"].is_number_unsigned()) sequence.seed = doc["seed"];
+  if (!doc.contains("camera") || !doc["camera"].is_object())
+    return Error{cat(path, ": camera: missing")};
+  const auto& camera = doc["camera"];
+  const std::string cw = cat(path, ": camera");
+  auto width = number(camera, "width_px", cw), height = number(camera, "height_px", cw);
+  auto fx = number(camera, "fx_px", cw), fy = number(camera, "fy_px", cw);
+  auto cx = number(camera, "cx_px", cw), cy = number(camera, "cy_px", cw);
+  for (const auto* r : {&width, &height, &fx, &fy, &cx, &cy}) {
+    if (!*r) return r->error();
+  }
+  if (*width < 1 || *height < 1 || *fx <= 0 || *fy <= 0) {
+    return Error{cat(cw, ": image size and focal lengths must be positive")};
+  }
+  sequence.camera.width = int(*width), sequence.camera.height = int(*height);
+  sequence.camera.fx = *fx, sequence.camera.fy = *fy, sequence.camera.cx = *cx,
+  sequence.camera.cy = *cy;
+  auto pose = matrix_from(camera.value("world_from_camera", nlohmann::json()),
+                          cat(cw, ".world_from_camera"));
+  if (!pose) return pose.error();
+  sequence.camera.world_from_camera = *pose;
+  if (!doc.contains("steps") || !doc["steps"].is_array() || doc["steps"].empty()) {
+    return Error{cat(path, ": steps: must be a non-empty list")};
+  }
+  const std::filesystem::path base = std::filesystem::path(path).parent_path();
+  for (size_t k = 0; k < doc["steps"].size(); ++k) {
+    const auto& s = doc["steps"][k];
+    const std::string where = cat(path, ": steps[", k, "]");
+    if (!s.is_object()) return Error{cat(where, ": must be an object")};
+    ObservedStep step;
+    const std::string kind = s.value("kind", "");
+    if (kind == "pick_up")
+      step.kind = StepKind::pick_up;
+    else if (kind == "lowest_point_regrasp")
+      step.kind = StepKind::lowest_point_regrasp;
+    else if (kind == "second_grasp_and_spread")
+      step.kind = StepKind::second_grasp_and_spread;
+    else {
+      return Error{cat(where, ".kind: '", kind,
+                       "' (known: pick_up, lowest_point_regrasp, second_grasp_and_spread)")};
+    }
+    const std::string holding = s.value("holding", "");
+    if (holding != "left" && holding != "right") {
+      return Error{cat(where, ".holding: '", holding, "' (left or right)")};
+    }
+    step.holding = holding == "left" ? estimate::Gripper::left : estimate::Gripper::right;
+    auto left = matrix_from(s.value("left_tool", nlohmann::json()), cat(where, ".left_tool"));
+    if (!left) return left.error();
+    auto right = matrix_from(s.value("right_tool", nlohmann::json()), cat(where, ".right_tool"));
+    if (!right) return right.error();
+    step.tool_poses = {*left, *right};
+    const std::string frame = s.value("frame", "");
+    const std::string frame_path = (base / frame).string();
+    step.frame = cv::imread(frame_path, cv::IMREAD_COLOR);
+    if (frame.empty() || step.frame.empty()) {
+      return Error{cat(where, ".frame: '", frame, "' is not a readable image (", frame_path, ")")};
+    }
+    if (step.frame.cols != sequence.camera.width || step.frame.rows != sequence.camera.height) {
+      return Error{cat(where, ".frame: ", step.frame.cols, "×", step.frame.rows, ", the camera is ",
+                       sequence.camera.width, "×", sequence.camera.height)};
+    }
+    sequence.steps.push_back(std::move(step));
+  }
+  return sequence;
+}
+
+Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Estimator& estimator) {
+  ReplayOutcome outcome;
+  for (size_t k = 0; k < sequence.steps.size(); ++k) {
+    const ObservedStep& step = sequence.steps[k];
+    const int holder = step.holding == estimate::Gripper::left ? 0 : 1;
+    if (step.kind == StepKind::lowest_point_regrasp) {
+      if (auto s = estimator.lowest_point_regrasp(); !s) {
+        return Error{cat("step ", k + 1, ": ", s.error().message)};
+      }
+    }
+    if (step.kind != StepKind::second_grasp_and_spread) {
+      const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
+      auto height =
+          estimator.observe_height(sequence.camera, step.frame, step.tool_poses[holder], other);
+      if (!height) return Error{cat("step ", k + 1, ": ", height.error().message)};
+      continue;
+    }
+    if (auto s = estimator.second_grasp(step.holding); !s) {
+      return Error{cat("step ", k + 1, ": ", s.error().message)};
+    }
+    outcome.states_before_view = estimator.belief().live_state_count();
+    auto stats = estimator.observe_two_gripper_view(sequence.camera, step.frame, step.tool_poses[0],
+                                                    step.tool_poses[1]);
+    if (!stats) return Error{cat("step ", k + 1, ": two-gripper view: ", stats.error().message)};
+    outcome.contour = *stats;
+  }
+  return outcome;
+}
+
+}  // namespace unfurl::eval

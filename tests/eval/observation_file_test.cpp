@@ -1,0 +1,93 @@
+#include "unfurl/eval/observation_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/core.hpp>
+
+#include "../support/test_support.hpp"
+#include "unfurl/core/atomic_file.hpp"
+
+namespace unfurl::eval {
+namespace {
+
+using testing_support::require;
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+ObservationSequence sample() {
+  ObservationSequence s;
+  s.garment_id = "hand_towel";
+  s.seed = 42;
+  s.camera.width = 64, s.camera.height = 48, s.camera.fx = 50, s.camera.fy = 51;
+  s.camera.cx = 31.5, s.camera.cy = 23.5;
+  s.camera.world_from_camera =
+      Eigen::Translation3d(0.1, 0.2, 1.5) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY());
+  cv::RNG rng(3);
+  for (StepKind kind : {StepKind::pick_up, StepKind::second_grasp_and_spread}) {
+    ObservedStep step;
+    step.kind = kind;
+    step.holding = kind == StepKind::pick_up ? estimate::Gripper::left : estimate::Gripper::right;
+    step.frame = cv::Mat3b(48, 64);
+    rng.fill(step.frame, cv::RNG::UNIFORM, 0, 256);
+    step.tool_poses = {Eigen::Isometry3d(Eigen::Translation3d(0.5, 0.3, 1.3)),
+                       Eigen::Isometry3d(Eigen::Translation3d(0.5, -0.3, 1.3) *
+                                         Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitX()))};
+    s.steps.push_back(step);
+  }
+  return s;
+}
+
+TEST(ObservationFile, ReadsBackWhatItWrote) {
+  const auto dir = fresh_dir("unfurl-observations-test");
+  const ObservationSequence written = sample();
+  ASSERT_TRUE(write_observations(dir.string(), written));
+  const auto read = require(read_observations((dir / "observations.json").string()));
+  EXPECT_EQ(read.garment_id, "hand_towel");
+  EXPECT_EQ(read.seed, 42u);
+  EXPECT_EQ(read.camera.fy, 51);
+  EXPECT_TRUE(read.camera.world_from_camera.isApprox(written.camera.world_from_camera, 1e-12));
+  ASSERT_EQ(read.steps.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(read.steps[k].kind, written.steps[k].kind);
+    EXPECT_EQ(read.steps[k].holding, written.steps[k].holding);
+    EXPECT_TRUE(read.steps[k].tool_poses[1].isApprox(written.steps[k].tool_poses[1], 1e-12));
+    EXPECT_EQ(cv::norm(read.steps[k].frame, written.steps[k].frame, cv::NORM_INF), 0);  // PNG
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ObservationFile, BadFilesNameTheFieldAndTheProblem) {
+  const auto dir = fresh_dir("unfurl-observations-bad");
+  ASSERT_TRUE(write_observations(dir.string(), sample()));
+  const std::string path = (dir / "observations.json").string();
+  const std::string good = require(read_file(path));
+  const auto with = [&](const std::string& from, const std::string& to) {
+    std::string text = good;
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    EXPECT_TRUE(write_file_atomic(path, text));
+    auto result = read_observations(path);
+    EXPECT_FALSE(result);
+    return result ? std::string() : result.error().message;
+  };
+  EXPECT_NE(with("\"pick_up\"", "\"pick_down\"").find("steps[0].kind: 'pick_down'"),
+            std::string::npos);
+  EXPECT_NE(with("\"right\"", "\"middle\"").find("steps[1].holding"), std::string::npos);
+  EXPECT_NE(with("step-1.png", "step-9.png").find("steps[1].frame: 'step-9.png'"),
+            std::string::npos);
+  EXPECT_NE(with("\"fx_px\": 50", "\"fx_px\": -50").find("focal"), std::string::npos);
+  EXPECT_NE(with("unfurl-observations-1", "unfurl-observations-0").find("format"),
+            std::string::npos);
+  EXPECT_NE(with("{", "[").find("not valid JSON"), std::string::npos);
+  EXPECT_FALSE(read_observations((dir / "missing.json").string()));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace unfurl::eval

@@ -1,0 +1,188 @@
+// unfurl-identify: replays a recorded observation sequence (unfurl-eval --record, or a run of the
+// daemon) through the estimator and prints the posterior.
+//
+//   unfurl-identify --candidates garments/test [more dirs or .yaml files]
+//       --observations DIR/observations.json [--top 5] [--json] [--png OUT.png]
+//       [--estimator firmware-config/estimator.yaml] [--tables DIR]
+//
+// --png draws the two-gripper view with the observed contour, the MAP state's predicted contour
+// and the DTW correspondences (the paper's Figs. 5–6) beside the belief over the MAP article's
+// outline: per vertex, the probability that a gripper holds it.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "unfurl/core/strings.hpp"
+#include "unfurl/core/thread_pool.hpp"
+#include "unfurl/estimate/candidate_set.hpp"
+#include "unfurl/estimate/estimator.hpp"
+#include "unfurl/estimate/estimator_config.hpp"
+#include "unfurl/eval/disambiguation_report.hpp"
+#include "unfurl/eval/observation_file.hpp"
+#include "unfurl/garment/garment_spec.hpp"
+#include "unfurl/vision/render.hpp"
+
+namespace {
+
+using namespace unfurl;
+
+int fail(const std::string& message) {
+  std::cerr << "unfurl-identify: " << message << "\n";
+  return 1;
+}
+
+// The landmark of the article nearest (in the rest shape) to vertex v, and how far.
+std::string nearest_landmark(const garment::GarmentMesh& mesh, int v) {
+  std::string best = "?";
+  double best_m = 1e9;
+  for (const auto& [name, id] : mesh.landmarks) {
+    const double d = (mesh.rest_uv_m.col(id) - mesh.rest_uv_m.col(v)).norm();
+    if (d < best_m) best_m = d, best = name;
+  }
+  char text[96];
+  std::snprintf(text, sizeof text, "%s +%.0f cm", best.c_str(), best_m * 100);
+  return text;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"unfurl-identify: the posterior over (article, grasp state) of a recorded run"};
+  std::vector<std::string> candidate_paths{"garments/test"};
+  std::string observations, png, estimator_path, tables;
+  int top = 5;
+  bool json = false;
+  app.add_option("--candidates", candidate_paths, "garment directories or .yaml files");
+  app.add_option("--observations", observations, "observations.json")->required();
+  app.add_option("--top", top, "grasp states to list")->check(CLI::Range(1, 1000));
+  app.add_flag("--json", json, "machine-readable output");
+  app.add_option("--png", png, "picture: contour alignment and belief over the outline");
+  app.add_option("--estimator", estimator_path, "fitted parameters (estimator.yaml)");
+  app.add_option("--tables", tables, "hanging-table cache directory");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<garment::GarmentSpec> specs;
+  for (const auto& path : candidate_paths) {
+    if (std::filesystem::is_directory(path)) {
+      auto dir = garment::load_garment_dir(path);
+      if (!dir) return fail(dir.error().message);
+      specs.insert(specs.end(), dir->begin(), dir->end());
+    } else {
+      auto spec = garment::load_garment(path);
+      if (!spec) return fail(spec.error().message);
+      specs.push_back(std::move(spec).value());
+    }
+  }
+  if (specs.empty()) return fail("--candidates: no garments");
+  estimate::EstimatorParameters parameters;
+  if (!estimator_path.empty()) {
+    auto config = estimate::load_estimator_config(estimator_path);
+    if (!config) return fail(config.error().message);
+    parameters = config->parameters;
+  }
+  auto sequence = eval::read_observations(observations);
+  if (!sequence) return fail(sequence.error().message);
+
+  ThreadPool pool(2);
+  estimate::CandidateOptions options;
+  options.table_cache_dir = tables;
+  auto candidates = estimate::build_candidates(specs, pool, options);
+  if (!candidates) return fail(candidates.error().message);
+  estimate::PairSimulationCache cache;
+  estimate::Estimator estimator(*candidates, parameters, cache, pool);
+  auto replayed = eval::replay(*sequence, estimator);
+  if (!replayed) return fail(cat(observations, ": ", replayed.error().message));
+
+  const estimate::Belief& belief = estimator.belief();
+  const auto marginal = belief.article_marginal();
+  const auto best = belief.map();
+  const auto states = belief.top_k(top);
+  const auto describe = [&](const estimate::StateProbability& s) {
+    const auto& mesh = *(*candidates)[s.article].garment;
+    nlohmann::json state{{"article", (*candidates)[s.article].id},
+                         {"probability", s.probability},
+                         {"left_vertex", s.grasp.first_vertex},
+                         {"left_near", nearest_landmark(mesh, s.grasp.first_vertex)}};
+    if (s.grasp.second_vertex >= 0) {
+      state["right_vertex"] = s.grasp.second_vertex;
+      state["right_near"] = nearest_landmark(mesh, s.grasp.second_vertex);
+    }
+    return state;
+  };
+  nlohmann::json out{{"map", describe(best)}, {"entropy_nats", belief.entropy_nats()}};
+  out["articles"] = nlohmann::json::object();
+  for (size_t a = 0; a < candidates->size(); ++a)
+    out["articles"][(*candidates)[a].id] = marginal[a];
+  out["top"] = nlohmann::json::array();
+  for (const auto& s : states) out["top"].push_back(describe(s));
+  out["heights_m"] = estimator.heights_m();
+  if (replayed->contour) {
+    out["contour"] = {{"states", replayed->contour->states},
+                      {"simulations", replayed->contour->simulated},
+                      {"separation_m", replayed->contour->separation_m},
+                      {"wall_ms", replayed->contour->wall_ms}};
+  }
+  if (json) {
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::printf("MAP: %s, left %s, right %s (P = %.3f)\n",
+                out["map"]["article"].get<std::string>().c_str(),
+                out["map"]["left_near"].get<std::string>().c_str(),
+                out["map"].value("right_near", std::string("-")).c_str(), best.probability);
+    std::printf("articles:");
+    for (size_t a = 0; a < candidates->size(); ++a) {
+      std::printf(" %s %.3f", (*candidates)[a].id.c_str(), marginal[a]);
+    }
+    std::printf("\nentropy %.2f nats; top %d:\n", belief.entropy_nats(), top);
+    for (const auto& s : out["top"]) {
+      std::printf("  %.4f %s: left %s, right %s\n", s["probability"].get<double>(),
+                  s["article"].get<std::string>().c_str(),
+                  s["left_near"].get<std::string>().c_str(),
+                  s.value("right_near", std::string("-")).c_str());
+    }
+  }
+
+  if (!png.empty()) {
+    const auto& article = (*candidates)[best.article];
+    cv::Mat3b left;
+    const auto& view = estimator.last_view();
+    if (view) {
+      vision::Contour predicted;
+      const auto simulation = cache.find(article, best.grasp.first_vertex, best.grasp.second_vertex,
+                                         cache.bucket_of(view->separation_m()));
+      const auto contour_options = estimate::contour_options_for(*view, parameters);
+      if (simulation && simulation->status == sim::SolveStatus::optimal && contour_options) {
+        if (auto p = estimate::predict_state_contour(article, best.grasp, *simulation, *view,
+                                                     *contour_options)) {
+          predicted = std::move(p).value();
+        }
+      }
+      left = eval::draw_alignment(sequence->steps.back().frame, view->observed_px, predicted,
+                                  parameters.feature_weights);
+    } else {
+      left = sequence->steps.back().frame.clone();
+    }
+    Eigen::VectorXd held = Eigen::VectorXd::Zero(article.vertex_count());
+    for (int s = 0; s < belief.state_count(best.article); ++s) {
+      const auto g = belief.grasp_state(best.article, s);
+      const double p = belief.probability(best.article, s) / marginal[best.article];
+      held[g.first_vertex] += p;
+      if (g.second_vertex >= 0) held[g.second_vertex] += p;
+    }
+    const cv::Mat map = vision::render_value_map(
+        article.garment->mesh.rest_m, article.garment->mesh.triangles, held, {},
+        cat("P(held) over ", article.id), "", left.cols, left.rows);
+    cv::Mat3b right;
+    if (map.channels() == 3)
+      right = map;
+    else
+      cv::cvtColor(map, right, cv::COLOR_GRAY2BGR);
+    cv::Mat3b both;
+    cv::hconcat(left, right, both);
+    if (auto s = vision::write_png(png, both); !s) return fail(s.error().message);
+  }
+  return 0;
+}
