@@ -38,7 +38,7 @@ LDFLAGS := -pthread $(SANFLAGS)
 LDLIBS = $(PKG_LIBS) -lmujoco -lccd -lcholmod -lamd -lcolamd -lsuitesparseconfig $(SDPA_LIBS) -lgmp -lmpfr
 
 # Modules in dependency order (a module may use only those before it); see docs/ARCHITECTURE.md.
-MODULES := core garment sim vision align estimate robot hw world
+MODULES := core garment sim vision align estimate robot plan hw world
 
 module_srcs = $(wildcard src/$(1)/*.cpp)
 module_objs = $(patsubst src/%.cpp,$(BUILD)/obj/%.o,$(call module_srcs,$(1)))

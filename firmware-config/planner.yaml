@@ -1,0 +1,46 @@
+# Regrasp planner parameters (§VI of the paper; loaded by unfurl::plan::load_planner_config).
+# Metres and radians. Every field is required; an unknown field, a missing one or a value out of
+# its range is refused with file:line, the field and the value.
+
+format: unfurl-planner-1
+
+# Algorithm 2: vertex s is graspable when no vertex farther than geodesic_threshold_m (d1) from
+# it on the surface lies closer than euclidean_threshold_m (d2) to it in space. The paper gives
+# no values. d2 is about half the vertex spacing of a ~300-triangle garment mesh (6-8 cm), so a
+# layer folded over s almost always has a vertex within d2 of it; d1 is about two edges, so the
+# vertices around s on its own layer never count against it. Ranges: each in [0.001, 10] m and
+# d2 <= d1 (on a flat sheet the two distances agree, so d2 > d1 would make flat cloth ungraspable).
+graspable:
+  geodesic_threshold_m: 0.15
+  euclidean_threshold_m: 0.04
+
+# Where the garment is laid (plan/lay_down.hpp): the hanging shape is laid flat with the grippers'
+# line near_edge_margin_m in from the table's near edge ([0, 1] m) and their midpoint
+# lateral_offset_m left of the table's centre line ([-1, 1] m); what hung lowest lies farthest
+# from the robot.
+lay_down:
+  near_edge_margin_m: 0.05
+  lateral_offset_m: 0.0
+
+# The grasps of the next pair, from above (robot/reach.hpp grasp_pose_from_above): the tool point
+# height_above_table_m ([0, 0.05] m) over the laid-down vertex, closing along the yaw
+# ([-pi, pi], 0 = along the robot's x). The left arm takes the pair's first vertex, the right arm
+# its second. check_reach: false plans as the paper did, without the arms. reach_grid_m
+# ([0, 0.05] m, 0 = exact): reach answers are cached per cell of this pitch on the table and
+# evaluated at the cell's centre; the plan's own grasps are re-checked at their exact points.
+grasp:
+  height_above_table_m: 0.005
+  left_yaw_rad: 0.0
+  right_yaw_rad: 0.0
+  check_reach: true
+  reach_grid_m: 0.01
+
+# Edge costs of the graspability graph: per_regrasp (> 0) for every step, plus per grasp
+# reach_margin_weight * max(0, 1 - joint_limit_margin / reach_margin_reference_rad) (weight in
+# [0, 1e6], reference in [0.001, pi] rad): 0 plans the fewest steps, a positive weight prefers
+# grasps away from the joint limits among them (or over an extra step if the weight exceeds
+# per_regrasp).
+cost:
+  per_regrasp: 1.0
+  reach_margin_weight: 0.0
+  reach_margin_reference_rad: 0.3

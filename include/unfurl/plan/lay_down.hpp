@@ -1,0 +1,59 @@
+// The lay-down step of §VI: "the robot drags the cloth onto the table in a way that preserves the
+// configuration that was present when the cloth was held in the air under gravity. The friction
+// force of the table on the cloth acts similarly to gravity."
+//
+// Placement (the paper leaves it open; ours, with its parameters in firmware-config/planner.yaml,
+// section lay_down): the grippers lower the garment onto the table's near edge and draw back, so
+// the hanging shape is laid flat with the grippers' line along the near edge and what hung lowest
+// farthest from the robot. In the table top's frame (x away from the robot, y left, origin at
+// the middle of the near edge on the top surface) a hanging point at depth d below the
+// grippers' height and lateral offset a from the grippers' midpoint (positive towards the left
+// gripper) lands at
+//     x = near_edge_margin_m + d,  y = lateral_offset_m + a,  z = 0.
+// The out-of-plane coordinate of the hang is dropped: the table holds the cloth flat (the
+// solver's two-point optima lie exactly in the grippers' vertical plane, solver.hpp, so for
+// them this is a rigid motion and every distance of the hang is kept).
+//
+// The table is the robot model's box (firmware-config/pr2.yaml: its −x face is the near edge,
+// its +z face the top), so a table moved in the config moves the laid garment with it.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "unfurl/core/result.hpp"
+#include "unfurl/robot/robot_model.hpp"
+
+namespace unfurl::plan {
+
+struct LayDownPlacement {
+  double near_edge_margin_m = 0.05;  // from the near edge to the grippers' line, on the table
+  double lateral_offset_m = 0.0;     // the grippers' midpoint from the table's centre line (+ left)
+};
+
+struct LaidDown {
+  Eigen::Matrix3Xd positions_m;  // robot (world) frame, on the table top, one column per vertex
+  // 1 where the vertex lies on the table top (inside its extent); a vertex past the far or side
+  // edges would hang off the table, so the lay-down assumption does not hold for it.
+  std::vector<uint8_t> on_table;
+  int off_table_count = 0;
+  Eigen::Vector3d left_gripper_m = Eigen::Vector3d::Zero();  // where the grippers let go
+  Eigen::Vector3d right_gripper_m = Eigen::Vector3d::Zero();
+};
+
+// Lays down the configuration `hanging_m` (3×N, z up, any frame with z vertical) held by vertex
+// `left_vertex` in the left gripper and `right_vertex` in the right one. The lateral axis is the
+// direction from the right gripper to the left one, so a PairTable record (i at +y, j at −y)
+// laid with (left, right) = (j, i) comes out mirrored, as the robot would lay it.
+// Errors: ids out of range or equal, non-finite positions, grippers closer than 1 mm or at
+// heights more than 1 cm apart (not a two-point hang at equal height), a vertex more than 1 cm
+// above the grippers (not a hang under gravity).
+Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, int right_vertex,
+                          const robot::OrientedBox& table, const LayDownPlacement& placement);
+
+// The same from a PairTable record's vertex-major positions (3 × vertex_count floats).
+Result<LaidDown> lay_down(const std::vector<float>& hanging_m, int left_vertex, int right_vertex,
+                          const robot::OrientedBox& table, const LayDownPlacement& placement);
+
+}  // namespace unfurl::plan

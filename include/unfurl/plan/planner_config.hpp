@@ -1,0 +1,43 @@
+// The regrasp planner's parameters, loaded from firmware-config/planner.yaml (the file documents
+// every field, its unit and its range). Every failure is an Error naming file:line, the field and
+// the value, e.g. "planner.yaml:7: graspable.euclidean_threshold_m: must be positive, got -0.04".
+#pragma once
+
+#include <string>
+
+#include "unfurl/core/result.hpp"
+#include "unfurl/plan/graspable.hpp"
+#include "unfurl/plan/lay_down.hpp"
+
+namespace unfurl::plan {
+
+struct GraspParameters {
+  double height_above_table_m = 0.005;  // the tool point above the laid-down vertex
+  double left_yaw_rad = 0.0;            // closing direction of a from-above grasp (reach.hpp)
+  double right_yaw_rad = 0.0;
+  bool check_reach = true;  // false: every on-table graspable vertex is taken as reachable
+  // Reach answers are cached on a grid of this pitch over the table, evaluated at the cell
+  // centre (0: every point exactly). The plan's own grasps are re-checked exactly.
+  double reach_grid_m = 0.01;
+};
+
+struct CostParameters {
+  double per_regrasp = 1.0;  // every lay-down-and-regrasp step
+  // Added per grasp: weight · max(0, 1 − joint_limit_margin / reference), i.e. up to `weight`
+  // for a grasp at a joint limit and nothing for one with at least `reference` to spare.
+  double reach_margin_weight = 0.0;
+  double reach_margin_reference_rad = 0.3;
+};
+
+struct PlannerConfig {
+  GraspabilityThresholds graspable;
+  LayDownPlacement lay_down;
+  GraspParameters grasp;
+  CostParameters cost;
+};
+
+Result<PlannerConfig> load_planner_config(const std::string& path);
+// Parses a document; `source` names it in every message.
+Result<PlannerConfig> parse_planner_config(const std::string& yaml_text, const std::string& source);
+
+}  // namespace unfurl::plan

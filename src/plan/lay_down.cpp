@@ -1,0 +1,79 @@
+#include "unfurl/plan/lay_down.hpp"
+
+#include <cmath>
+
+#include "unfurl/core/strings.hpp"
+
+namespace unfurl::plan {
+
+namespace {
+
+constexpr double kMinSeparationM = 1e-3;
+constexpr double kHeightToleranceM = 0.01;
+
+}  // namespace
+
+Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, int right_vertex,
+                          const robot::OrientedBox& table, const LayDownPlacement& placement) {
+  const int n = static_cast<int>(hanging_m.cols());
+  if (left_vertex < 0 || left_vertex >= n || right_vertex < 0 || right_vertex >= n) {
+    return Error{cat("lay_down: grasped vertices (", left_vertex, ", ", right_vertex,
+                     ") out of range for ", n, " vertices")};
+  }
+  if (left_vertex == right_vertex) {
+    return Error{cat("lay_down: both grippers hold vertex ", left_vertex)};
+  }
+  if (!hanging_m.allFinite()) return Error{"lay_down: hanging positions are not all finite"};
+  const Eigen::Vector3d left = hanging_m.col(left_vertex), right = hanging_m.col(right_vertex);
+  if (std::abs(left.z() - right.z()) > kHeightToleranceM) {
+    return Error{cat("lay_down: grippers at heights ", left.z(), " and ", right.z(),
+                     " m; a two-point hang holds them level")};
+  }
+  Eigen::Vector3d lateral(left.x() - right.x(), left.y() - right.y(), 0);
+  const double separation = lateral.norm();
+  if (separation < kMinSeparationM) {
+    return Error{cat("lay_down: grippers ", separation, " m apart (vertices ", left_vertex, ", ",
+                     right_vertex, ")")};
+  }
+  lateral /= separation;
+  const Eigen::Vector3d midpoint = (left + right) / 2;
+  const double top_z = hanging_m.row(2).maxCoeff();
+  if (top_z > midpoint.z() + kHeightToleranceM) {
+    return Error{cat("lay_down: a vertex lies ", top_z - midpoint.z(),
+                     " m above the grippers; not a hang under gravity")};
+  }
+
+  // Table-top frame: origin at the middle of the near edge on the top surface.
+  const Eigen::Vector3d& half = table.half_extents_m;
+  LaidDown out;
+  out.positions_m.resize(3, n);
+  out.on_table.assign(size_t(n), 1);
+  for (int v = 0; v < n; ++v) {
+    const Eigen::Vector3d relative = hanging_m.col(v) - midpoint;
+    const double depth = -relative.z();
+    const double along = relative.dot(lateral);
+    const Eigen::Vector3d in_box(-half.x() + placement.near_edge_margin_m + depth,
+                                 placement.lateral_offset_m + along, half.z());
+    out.positions_m.col(v) = table.pose * in_box;
+    if (in_box.x() < -half.x() || in_box.x() > half.x() || std::abs(in_box.y()) > half.y()) {
+      out.on_table[size_t(v)] = 0;
+      ++out.off_table_count;
+    }
+  }
+  out.left_gripper_m = out.positions_m.col(left_vertex);
+  out.right_gripper_m = out.positions_m.col(right_vertex);
+  return out;
+}
+
+Result<LaidDown> lay_down(const std::vector<float>& hanging_m, int left_vertex, int right_vertex,
+                          const robot::OrientedBox& table, const LayDownPlacement& placement) {
+  if (hanging_m.size() % 3 != 0) {
+    return Error{cat("lay_down: ", hanging_m.size(), " position values are not 3 per vertex")};
+  }
+  const Eigen::Matrix3Xd positions =
+      Eigen::Map<const Eigen::Matrix3Xf>(hanging_m.data(), 3, Eigen::Index(hanging_m.size() / 3))
+          .cast<double>();
+  return lay_down(positions, left_vertex, right_vertex, table, placement);
+}
+
+}  // namespace unfurl::plan

@@ -1,0 +1,79 @@
+// The shipped firmware-config/planner.yaml loads; bad documents are refused naming the field and
+// the value.
+#include "unfurl/plan/planner_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "test_meshes.hpp"
+#include "unfurl/core/atomic_file.hpp"
+
+namespace unfurl::plan {
+namespace {
+
+std::string shipped_text() {
+  return testing::require(read_file(testing::source_dir() + "/firmware-config/planner.yaml"));
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+void expect_refused(const std::string& text, const std::string& needle1,
+                    const std::string& needle2) {
+  const auto config = parse_planner_config(text, "planner.yaml");
+  ASSERT_FALSE(config.ok());
+  EXPECT_NE(config.error().message.find("planner.yaml:"), std::string::npos)
+      << config.error().message;
+  EXPECT_NE(config.error().message.find(needle1), std::string::npos) << config.error().message;
+  EXPECT_NE(config.error().message.find(needle2), std::string::npos) << config.error().message;
+}
+
+TEST(PlannerConfig, ShippedFileLoads) {
+  const auto config = load_planner_config(testing::source_dir() + "/firmware-config/planner.yaml");
+  ASSERT_TRUE(config.ok()) << config.error().message;
+  EXPECT_DOUBLE_EQ(config->graspable.geodesic_m, 0.15);
+  EXPECT_DOUBLE_EQ(config->graspable.euclidean_m, 0.04);
+  EXPECT_DOUBLE_EQ(config->lay_down.near_edge_margin_m, 0.05);
+  EXPECT_TRUE(config->grasp.check_reach);
+  EXPECT_DOUBLE_EQ(config->cost.per_regrasp, 1.0);
+}
+
+TEST(PlannerConfig, NegativeThresholdNamesFieldAndValue) {
+  expect_refused(
+      replaced(shipped_text(), "euclidean_threshold_m: 0.04", "euclidean_threshold_m: -0.04"),
+      "graspable.euclidean_threshold_m", "-0.04");
+}
+
+TEST(PlannerConfig, EuclideanAboveGeodesicIsRefused) {
+  expect_refused(
+      replaced(shipped_text(), "euclidean_threshold_m: 0.04", "euclidean_threshold_m: 0.2"),
+      "graspable.euclidean_threshold_m", "geodesic_threshold_m");
+}
+
+TEST(PlannerConfig, TextWhereANumberBelongsIsRefused) {
+  expect_refused(replaced(shipped_text(), "near_edge_margin_m: 0.05", "near_edge_margin_m: wide"),
+                 "lay_down.near_edge_margin_m", "'wide'");
+}
+
+TEST(PlannerConfig, MisspeltAndMissingFieldsAreRefused) {
+  expect_refused(replaced(shipped_text(), "per_regrasp:", "per_regrsp:"), "cost.per_regrsp",
+                 "unknown field");
+  expect_refused(replaced(shipped_text(), "  check_reach: true\n", ""), "grasp.check_reach",
+                 "missing");
+  expect_refused(replaced(shipped_text(), "check_reach: true", "check_reach: maybe"),
+                 "grasp.check_reach", "'maybe'");
+}
+
+TEST(PlannerConfig, WrongFormatAndBrokenYamlAreRefused) {
+  expect_refused(replaced(shipped_text(), "unfurl-planner-1", "unfurl-planner-9"), "format",
+                 "unfurl-planner-9");
+  expect_refused("graspable: [1, 2\n", "not valid YAML", "");
+}
+
+}  // namespace
+}  // namespace unfurl::plan
