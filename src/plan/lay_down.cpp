@@ -37,12 +37,6 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
   }
   lateral /= separation;
   const Eigen::Vector3d midpoint = (left + right) / 2;
-  const double top_z = hanging_m.row(2).maxCoeff();
-  if (top_z > midpoint.z() + kHeightToleranceM) {
-    return Error{cat("lay_down: a vertex lies ", top_z - midpoint.z(),
-                     " m above the grippers; not a hang under gravity")};
-  }
-
   // Table-top frame: origin at the middle of the near edge on the top surface.
   const Eigen::Vector3d& half = table.half_extents_m;
   LaidDown out;

@@ -46,9 +46,11 @@ struct LaidDown {
 // `left_vertex` in the left gripper and `right_vertex` in the right one. The lateral axis is the
 // direction from the right gripper to the left one, so a PairTable record (i at +y, j at −y)
 // laid with (left, right) = (j, i) comes out mirrored, as the robot would lay it.
+// Cloth above the grippers' height (the optimum of Σz may lift a few vertices between close
+// grippers to let the rest hang lower; ~2 cm in the small towel's table) lands between the
+// grippers' line and the near edge, or off the table when the margin is smaller.
 // Errors: ids out of range or equal, non-finite positions, grippers closer than 1 mm or at
-// heights more than 1 cm apart (not a two-point hang at equal height), a vertex more than 1 cm
-// above the grippers (not a hang under gravity).
+// heights more than 1 cm apart (not a two-point hang at equal height).
 Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, int right_vertex,
                           const robot::OrientedBox& table, const LayDownPlacement& placement);
 

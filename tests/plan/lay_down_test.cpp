@@ -1,0 +1,142 @@
+// The drag-preserving lay-down (§VI) of real two-point hangs of the small towel onto the table of
+// firmware-config/pr2.yaml (near edge x = 0.40, top z = 0.72).
+#include "unfurl/plan/lay_down.hpp"
+
+#include <gtest/gtest.h>
+
+#include "test_articles.hpp"
+#include "test_meshes.hpp"
+
+namespace unfurl::plan {
+namespace {
+
+using testing::require;
+using testing::small_towel;
+
+const robot::RobotModel& pr2() {
+  static const robot::RobotModel model =
+      require(robot::load_robot_model(testing::source_dir() + "/firmware-config/pr2.yaml"));
+  return model;
+}
+
+Eigen::Matrix3Xd hanging_of(const sim::PairRecord& record) {
+  return Eigen::Map<const Eigen::Matrix3Xf>(record.positions_m.data(), 3,
+                                            Eigen::Index(record.positions_m.size() / 3))
+      .cast<double>();
+}
+
+const sim::PairRecord& top_corners() {
+  const auto& towel = small_towel();
+  const auto& record = towel.record(towel.landmark("top_left"), towel.landmark("top_right"));
+  EXPECT_EQ(record.status, sim::SolveStatus::optimal);
+  return record;
+}
+
+TEST(LayDown, GrippersAtTheNearEdgeAndTheHangLaidFlatAwayFromTheRobot) {
+  const auto& record = top_corners();
+  const LayDownPlacement placement{0.05, 0.0};
+  const auto laid =
+      require(lay_down(record.positions_m, record.first, record.second, pr2().table, placement));
+  const double top = pr2().table_top_z_m(), edge = 0.40;
+  // PairTable: `first` at +sep/2 on y, so held by the left gripper it stays on the left.
+  EXPECT_NEAR(laid.left_gripper_m.x(), edge + 0.05, 1e-6);
+  EXPECT_NEAR(laid.right_gripper_m.x(), edge + 0.05, 1e-6);
+  EXPECT_NEAR(laid.left_gripper_m.y(), record.separation_m / 2, 1e-6);
+  EXPECT_NEAR(laid.right_gripper_m.y(), -record.separation_m / 2, 1e-6);
+  const Eigen::Matrix3Xd hanging = hanging_of(record);
+  EXPECT_NEAR(laid.positions_m.row(2).minCoeff(), top, 1e-9);
+  EXPECT_NEAR(laid.positions_m.row(2).maxCoeff(), top, 1e-9);
+  // The lowest hanging vertex lies farthest out, at its depth below the grippers.
+  int lowest = 0;
+  hanging.row(2).minCoeff(&lowest);
+  int farthest = 0;
+  laid.positions_m.row(0).maxCoeff(&farthest);
+  EXPECT_EQ(lowest, farthest);
+  EXPECT_NEAR(laid.positions_m(0, farthest), edge + 0.05 - hanging(2, lowest), 1e-6);
+  EXPECT_GT(laid.positions_m(0, farthest), edge + 0.3);  // a 0.40 m towel hangs ~0.4 m
+  // The two-point optimum lies in the grippers' plane, so laying it down is a rigid motion.
+  EXPECT_LT(hanging.row(0).cwiseAbs().maxCoeff(), 1e-9);
+  for (int a = 0; a < hanging.cols(); a += 3) {
+    for (int b = a + 1; b < hanging.cols(); b += 5) {
+      EXPECT_NEAR((laid.positions_m.col(a) - laid.positions_m.col(b)).norm(),
+                  (hanging.col(a) - hanging.col(b)).norm(), 1e-6);
+    }
+  }
+  EXPECT_EQ(laid.off_table_count, 0);
+}
+
+TEST(LayDown, SwappedGrippersLayTheMirrorImage) {
+  const auto& record = top_corners();
+  const LayDownPlacement placement{0.05, 0.1};
+  const auto laid =
+      require(lay_down(record.positions_m, record.first, record.second, pr2().table, placement));
+  const auto swapped =
+      require(lay_down(record.positions_m, record.second, record.first, pr2().table, placement));
+  for (int v = 0; v < laid.positions_m.cols(); ++v) {
+    EXPECT_NEAR(swapped.positions_m(0, v), laid.positions_m(0, v), 1e-9);
+    EXPECT_NEAR(swapped.positions_m(1, v) - 0.1, -(laid.positions_m(1, v) - 0.1), 1e-9);
+  }
+  EXPECT_NEAR(swapped.left_gripper_m.y(), 0.1 + record.separation_m / 2, 1e-6);
+}
+
+TEST(LayDown, EveryPairOfTheTableLaysDownOnTheTable) {
+  const auto& towel = small_towel();
+  int laid_count = 0;
+  for (const auto& record : towel.pairs.records) {
+    if (record.status != sim::SolveStatus::optimal) continue;
+    const auto laid = lay_down(record.positions_m, record.first, record.second, pr2().table, {});
+    ASSERT_TRUE(laid.ok()) << record.first << "," << record.second << ": " << laid.error().message;
+    // A few vertices may lie a little above the grippers (between them); they land between the
+    // grippers' line and the near edge.
+    EXPECT_GE(laid->positions_m.row(0).minCoeff(), 0.45 - 0.03);
+    EXPECT_EQ(laid->off_table_count, 0);
+    ++laid_count;
+  }
+  EXPECT_GT(laid_count, int(towel.pairs.records.size() * 9 / 10));
+}
+
+TEST(LayDown, TheGarmentMovesWithTheTableAndVerticesPastItsEdgeAreFlagged) {
+  const auto& record = top_corners();
+  robot::OrientedBox table = pr2().table;
+  table.pose.translation() += Eigen::Vector3d(0.3, -0.2, 0.1);
+  const auto moved = require(lay_down(record.positions_m, record.first, record.second, table, {}));
+  const auto here =
+      require(lay_down(record.positions_m, record.first, record.second, pr2().table, {}));
+  EXPECT_TRUE(moved.positions_m.isApprox(
+      here.positions_m.colwise() + Eigen::Vector3d(0.3, -0.2, 0.1), 1e-9));
+  // A table 0.2 m deep holds only what hung less than 0.15 m below the grippers.
+  table = pr2().table;
+  table.half_extents_m.x() = 0.1;
+  table.pose.translation().x() = 0.5;
+  const auto shallow =
+      require(lay_down(record.positions_m, record.first, record.second, table, {}));
+  const Eigen::Matrix3Xd hanging = hanging_of(record);
+  int off = 0;
+  for (int v = 0; v < hanging.cols(); ++v) {
+    const bool beyond = -hanging(2, v) > 0.15 + 1e-6;
+    if (std::abs(-hanging(2, v) - 0.15) < 1e-4) continue;  // on the edge itself
+    EXPECT_EQ(shallow.on_table[size_t(v)], beyond ? 0 : 1) << v;
+    off += beyond;
+  }
+  EXPECT_GT(off, 0);
+  EXPECT_GE(shallow.off_table_count, off);
+}
+
+TEST(LayDown, RefusesWhatIsNotATwoPointHang) {
+  const auto& record = top_corners();
+  const auto& table = pr2().table;
+  const int n = small_towel().pairs.vertex_count;
+  EXPECT_FALSE(lay_down(record.positions_m, record.first, record.first, table, {}).ok());
+  EXPECT_FALSE(lay_down(record.positions_m, record.first, n, table, {}).ok());
+  Eigen::Matrix3Xd tilted = hanging_of(record);
+  tilted(2, record.second) -= 0.05;
+  const auto uneven = lay_down(tilted, record.first, record.second, table, {});
+  ASSERT_FALSE(uneven.ok());
+  EXPECT_NE(uneven.error().message.find("heights"), std::string::npos) << uneven.error().message;
+  Eigen::Matrix3Xd broken = hanging_of(record);
+  broken(0, 3) = std::nan("");
+  EXPECT_FALSE(lay_down(broken, record.first, record.second, table, {}).ok());
+}
+
+}  // namespace
+}  // namespace unfurl::plan
