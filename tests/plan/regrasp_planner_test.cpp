@@ -1,0 +1,287 @@
+// The regrasp planner (§VI, Algorithm 1, with reach) on the simulated small towel (0.25 × 0.40 m)
+// and the PR2 of firmware-config/pr2.yaml.
+#include "unfurl/plan/regrasp_planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <deque>
+
+#include "test_articles.hpp"
+#include "test_meshes.hpp"
+
+namespace unfurl::plan {
+namespace {
+
+using testing::require;
+using testing::small_towel;
+
+const robot::RobotModel& pr2() {
+  static const robot::RobotModel model =
+      require(robot::load_robot_model(testing::source_dir() + "/firmware-config/pr2.yaml"));
+  return model;
+}
+
+PlannerConfig shipped_config() {
+  return require(load_planner_config(testing::source_dir() + "/firmware-config/planner.yaml"));
+}
+
+struct Towel {
+  const testing::SimulatedArticle& article = small_towel();
+  int top_left = article.landmark("top_left"), top_right = article.landmark("top_right");
+  int bottom_left = article.landmark("bottom_left"),
+      bottom_right = article.landmark("bottom_right");
+};
+
+RegraspPlanner make_planner(const robot::RobotModel& robot, const PlannerConfig& config,
+                            const sim::PairTable* pairs = nullptr) {
+  const auto& article = small_towel();
+  RegraspPlanner planner(article.geodesic_m, pairs ? *pairs : article.pairs, robot, config);
+  planner.set_vertex_names(article.garment.landmarks);
+  return planner;
+}
+
+// Every step starts where the last ended, grasps vertices graspable and on the table in the
+// laid-down configuration it starts from, at their laid-down points, and the last ends at the goal.
+void expect_valid_plan(RegraspPlanner& planner, const Plan& plan, GraspState start,
+                       std::array<int, 2> desired, bool reach_checked) {
+  GraspState at = start;
+  double cost = 0;
+  for (const PlanStep& step : plan.steps) {
+    EXPECT_EQ(step.from, at);
+    const auto laid = require(planner.laid_down(step.from));
+    const auto* graspable = planner.graspable(step.from.left, step.from.right);
+    ASSERT_NE(graspable, nullptr);
+    for (const GraspTarget* target : {&step.left, &step.right}) {
+      EXPECT_TRUE(std::binary_search(graspable->begin(), graspable->end(), target->vertex));
+      EXPECT_TRUE(laid.on_table[size_t(target->vertex)]);
+      EXPECT_TRUE(target->table_point_m.isApprox(laid.positions_m.col(target->vertex)));
+      EXPECT_TRUE(target->reach.reachable) << target->reach.reason;
+      if (reach_checked) {
+        EXPECT_EQ(target->reach.failure, robot::ReachFailure::none);
+      }
+    }
+    EXPECT_EQ(step.left.vertex, step.to.left);
+    EXPECT_EQ(step.right.vertex, step.to.right);
+    cost += step.cost;
+    at = step.to;
+  }
+  EXPECT_TRUE((at == GraspState{desired[0], desired[1]}) ||
+              (at == GraspState{desired[1], desired[0]}));
+  EXPECT_NEAR(plan.cost, cost, 1e-9);
+}
+
+PlannerConfig without_reach() {
+  PlannerConfig config = shipped_config();
+  config.grasp.check_reach = false;
+  return config;
+}
+
+TEST(RegraspPlanner, HeldByOneLongSideTheOtherSideIsOneRegraspAway) {
+  const Towel towel;
+  auto planner = make_planner(pr2(), shipped_config());
+  const GraspState start{towel.top_left, towel.bottom_left};
+  const std::array goal{towel.top_right, towel.bottom_right};
+  const auto outcome = planner.plan(start, goal);
+  ASSERT_TRUE(outcome.ok()) << outcome.explanation;
+  ASSERT_EQ(outcome.plan->steps.size(), 1u);
+  expect_valid_plan(planner, *outcome.plan, start, goal, true);
+  // Laid down, the free side lies a towel's width (0.25 m) beyond the grippers' line.
+  const auto& step = outcome.plan->steps[0];
+  EXPECT_NEAR(step.left.table_point_m.x(), 0.45 + 0.25, 0.03);
+  EXPECT_NEAR(step.right.table_point_m.x(), 0.45 + 0.25, 0.03);
+  EXPECT_NEAR(step.left.table_point_m.z(), pr2().table_top_z_m(), 1e-9);
+  EXPECT_NEAR(step.left.pose.translation().z(), pr2().table_top_z_m() + 0.005, 1e-9);
+}
+
+TEST(RegraspPlanner, AStateThatIsTheGoalNeedsNoStepInEitherOrder) {
+  const Towel towel;
+  auto planner = make_planner(pr2(), shipped_config());
+  for (const GraspState start :
+       {GraspState{towel.top_left, towel.top_right}, GraspState{towel.top_right, towel.top_left}}) {
+    const auto outcome = planner.plan(start, {towel.top_left, towel.top_right});
+    ASSERT_TRUE(outcome.ok()) << outcome.explanation;
+    EXPECT_TRUE(outcome.plan->steps.empty());
+    EXPECT_EQ(outcome.plan->cost, 0);
+    EXPECT_EQ(outcome.states_expanded, 0u);
+  }
+}
+
+// Held by the top corners, the bottom corners are laid 0.45 m out (x ≈ 0.85), past what the arms
+// reach from above: the paper's planner would send the robot there in one step; ours goes round.
+TEST(RegraspPlanner, ReachFilteringReplacesAnUnreachableDirectStepByTwoReachableOnes) {
+  const Towel towel;
+  const GraspState start{towel.top_left, towel.top_right};
+  const std::array goal{towel.bottom_left, towel.bottom_right};
+
+  auto paper = make_planner(pr2(), without_reach());
+  const auto direct = paper.plan(start, goal);
+  ASSERT_TRUE(direct.ok()) << direct.explanation;
+  ASSERT_EQ(direct.plan->steps.size(), 1u);
+  expect_valid_plan(paper, *direct.plan, start, goal, false);
+  const auto& step = direct.plan->steps[0];
+  EXPECT_GT(step.left.table_point_m.x(), 0.8);
+  for (const auto& [target, side] :
+       {std::pair{&step.left, robot::Side::left}, std::pair{&step.right, robot::Side::right}}) {
+    const auto answer = robot::check_reach(pr2(), side, target->pose, nullptr);
+    EXPECT_FALSE(answer.reachable) << robot::to_string(side);
+  }
+
+  auto planner = make_planner(pr2(), shipped_config());
+  const auto outcome = planner.plan(start, goal);
+  ASSERT_TRUE(outcome.ok()) << outcome.explanation;
+  EXPECT_EQ(outcome.plan->steps.size(), 2u);
+  expect_valid_plan(planner, *outcome.plan, start, goal, true);
+  for (const auto& s : outcome.plan->steps) {
+    EXPECT_LT(s.left.table_point_m.x(), 0.8);
+    EXPECT_LT(s.right.table_point_m.x(), 0.8);
+  }
+}
+
+TEST(RegraspPlanner, TableOutOfReachIsExplainedNamingTheVerticesAndTheArms) {
+  const Towel towel;
+  robot::RobotModel far = pr2();
+  far.table.pose.translation().x() += 1.0;  // near edge at x = 1.40
+  const GraspState start{towel.top_left, towel.bottom_left};
+  const std::array goal{towel.top_right, towel.bottom_right};
+
+  auto unchecked = make_planner(far, without_reach());
+  ASSERT_TRUE(unchecked.plan(start, goal).ok());  // graspable: only reach removes the step
+
+  auto planner = make_planner(far, shipped_config());
+  const auto outcome = planner.plan(start, goal);
+  ASSERT_FALSE(outcome.ok());
+  EXPECT_EQ(outcome.reason, NoPlanReason::goal_unreachable);
+  for (const char* needle : {"(top_right)", "(bottom_right)", "left arm", "right arm",
+                             "no IK solution", "reachable in none"}) {
+    EXPECT_NE(outcome.explanation.find(needle), std::string::npos)
+        << needle << " in: " << outcome.explanation;
+  }
+  EXPECT_EQ(outcome.states_expanded, 1u);  // nothing is reachable from the start
+}
+
+// The implicit graph, walked independently: breadth-first over ordered pairs, successors the
+// ordered pairs of graspable on-table vertices of the laid-down configuration.
+int bfs_steps(RegraspPlanner& planner, GraspState start, std::array<int, 2> goal) {
+  const auto& article = small_towel();
+  const int n = planner.vertex_count();
+  std::vector<int> depth(size_t(n) * n, -1);
+  std::deque<GraspState> queue{start};
+  depth[size_t(start.left) * n + start.right] = 0;
+  while (!queue.empty()) {
+    const GraspState u = queue.front();
+    queue.pop_front();
+    const int d = depth[size_t(u.left) * n + u.right];
+    if ((u == GraspState{goal[0], goal[1]}) || (u == GraspState{goal[1], goal[0]})) return d;
+    const auto laid = planner.laid_down(u);
+    if (!laid) continue;
+    const auto ids =
+        graspable_vertices(article.geodesic_m, laid->positions_m, planner.config().graspable);
+    for (int s : ids) {
+      for (int t : ids) {
+        if (s == t || !laid->on_table[size_t(s)] || !laid->on_table[size_t(t)]) continue;
+        int& seen = depth[size_t(s) * n + t];
+        if (seen >= 0) continue;
+        seen = d + 1;
+        queue.push_back({s, t});
+      }
+    }
+  }
+  return -1;
+}
+
+TEST(RegraspPlanner, FindsAsFewStepsAsABreadthFirstWalkOfTheGraph) {
+  const Towel towel;
+  auto planner = make_planner(pr2(), without_reach());
+  const int n = planner.vertex_count();
+  int multi_step = 0;
+  for (int k = 0; k < 12; ++k) {
+    const GraspState start{(k * 7) % n, (k * 11 + 3) % n};
+    if (start.left == start.right || !planner.laid_down(start).ok()) continue;
+    const std::array goal{towel.top_left, towel.top_right};
+    const int expected = bfs_steps(planner, start, goal);
+    const auto outcome = planner.plan(start, goal);
+    SCOPED_TRACE(::testing::Message() << "start " << start.left << "," << start.right);
+    if (expected < 0) {
+      EXPECT_FALSE(outcome.ok());
+      continue;
+    }
+    ASSERT_TRUE(outcome.ok()) << outcome.explanation;
+    EXPECT_EQ(int(outcome.plan->steps.size()), expected);
+    expect_valid_plan(planner, *outcome.plan, start, goal, false);
+    multi_step += expected > 1;
+  }
+  EXPECT_GT(multi_step, 0);
+}
+
+// Held by two outline vertices the towel's sheets hang on top of each other, so the interior
+// vertex deepest inside them always has its back copy on it. (A grasp on an interior vertex pulls
+// one sheet off the other and can make it graspable: the table here keeps only outline pairs.)
+TEST(RegraspPlanner, AVertexDeepInsideTheTwoLayersIsNeverGraspable) {
+  const Towel towel;
+  const auto& garment = small_towel().garment;
+  sim::PairTable outline_pairs = small_towel().pairs;
+  std::erase_if(outline_pairs.records,
+                [&](const sim::PairRecord& r) { return r.second >= garment.outline_vertex_count; });
+  int deep = -1;
+  double deepest = 0;
+  for (int v = garment.outline_vertex_count; v < garment.mesh.vertex_count(); ++v) {
+    const Eigen::Vector2d uv = garment.rest_uv_m.col(v);
+    const double inside = std::min({0.125 - std::abs(uv.x()), uv.y(), 0.40 - uv.y()});
+    if (inside > deepest) deepest = inside, deep = v;
+  }
+  ASSERT_GT(2 * deepest, shipped_config().graspable.geodesic_m);
+  auto planner = make_planner(pr2(), without_reach(), &outline_pairs);
+  const auto outcome = planner.plan({towel.top_left, towel.bottom_left}, {towel.top_right, deep});
+  ASSERT_FALSE(outcome.ok());
+  EXPECT_EQ(outcome.reason, NoPlanReason::goal_never_graspable);
+  EXPECT_NE(outcome.explanation.find(::testing::PrintToString(deep)), std::string::npos)
+      << outcome.explanation;
+  EXPECT_GT(outcome.states_expanded, 50u);  // it looked everywhere it could go
+}
+
+TEST(RegraspPlanner, RefusesBadRequestsAndStartsWithoutASimulation) {
+  const Towel towel;
+  sim::PairTable pairs = small_towel().pairs;
+  for (auto& r : pairs.records) {
+    if (r.first == std::min(towel.top_left, towel.bottom_left) &&
+        r.second == std::max(towel.top_left, towel.bottom_left)) {
+      r.status = sim::SolveStatus::infeasible;
+    }
+  }
+  auto planner = make_planner(pr2(), shipped_config(), &pairs);
+  const auto unsimulated =
+      planner.plan({towel.top_left, towel.bottom_left}, {towel.top_right, towel.bottom_right});
+  EXPECT_EQ(unsimulated.reason, NoPlanReason::start_not_simulated);
+  EXPECT_NE(unsimulated.explanation.find("top_left"), std::string::npos);
+  const int n = planner.vertex_count();
+  EXPECT_EQ(planner.plan({0, 0}, {1, 2}).reason, NoPlanReason::invalid_request);
+  EXPECT_EQ(planner.plan({0, n}, {1, 2}).reason, NoPlanReason::invalid_request);
+  EXPECT_EQ(planner.plan({0, 1}, {2, 2}).reason, NoPlanReason::invalid_request);
+  EXPECT_EQ(planner.plan({-1, 1}, {2, 3}).reason, NoPlanReason::invalid_request);
+}
+
+// With a reach-margin weight the plan's steps cost more than one each, and every step's cost is
+// what its grasps' exact margins say.
+TEST(RegraspPlanner, ReachMarginCostsAddToTheSteps) {
+  const Towel towel;
+  PlannerConfig config = shipped_config();
+  config.cost.reach_margin_weight = 0.5;
+  config.cost.reach_margin_reference_rad = 1.0;
+  auto planner = make_planner(pr2(), config);
+  const GraspState start{towel.top_left, towel.top_right};
+  const std::array goal{towel.bottom_left, towel.bottom_right};
+  const auto outcome = planner.plan(start, goal);
+  ASSERT_TRUE(outcome.ok()) << outcome.explanation;
+  expect_valid_plan(planner, *outcome.plan, start, goal, true);
+  for (const auto& step : outcome.plan->steps) {
+    const auto cost = [](double margin) { return 0.5 * std::max(0.0, 1.0 - margin); };
+    EXPECT_NEAR(step.cost,
+                1.0 + cost(step.left.reach.joint_limit_margin_rad) +
+                    cost(step.right.reach.joint_limit_margin_rad),
+                1e-12);
+  }
+  EXPECT_GT(outcome.plan->cost, double(outcome.plan->steps.size()));
+}
+
+}  // namespace
+}  // namespace unfurl::plan
