@@ -1,0 +1,80 @@
+// Executing a step (§VI, Fig. 8): where are the next grasp points on the real, laid-down cloth?
+// "We then simulate the minimum-energy configuration for the grasp state g_a and extract the
+// predicted contour. ... We then align this predicted contour to the actual cloth contour using
+// the dynamic time warping method ... find the two pixels in the predicted contour corresponding
+// to points g_b^l and g_b^r. Next, we follow the alignment to get the corresponding pixels in the
+// actual contour and determine the 3D coordinates."
+//
+// Here: the predicted contour is vision::predict_contour of the laid-down mesh (lay_down.hpp)
+// seen by the head camera; the observed one is extract_contour of the segmented table frame,
+// both closed and opened at the same place (the contour point nearest to where the left gripper
+// let go, projected), so the anchored DTW (align/dtw.hpp) starts them together. A grasp vertex's
+// predicted pixel is the predicted contour point nearest to its projection; the observed pixels
+// aligned to that point (the middle one when the path holds it for several) is where it is seen;
+// that pixel's ray meets the table plane at the 3D point, grasped from above.
+//
+// The grasp vertices should lie on the garment's outline (the paper's desired and intermediate
+// grasps do): an interior vertex's pixel is reported with its distance to the contour
+// (`vertex_to_contour_px`), and it is refused past `max_vertex_to_contour_px`.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <opencv2/core.hpp>
+#include <span>
+
+#include "unfurl/align/contour_features.hpp"
+#include "unfurl/align/dtw.hpp"
+#include "unfurl/core/result.hpp"
+#include "unfurl/plan/lay_down.hpp"
+#include "unfurl/plan/planner_config.hpp"
+#include "unfurl/plan/regrasp_planner.hpp"
+#include "unfurl/vision/camera_model.hpp"
+#include "unfurl/vision/contour.hpp"
+#include "unfurl/vision/mask_region.hpp"
+
+namespace unfurl::plan {
+
+struct GraspTargetOptions {
+  int contour_points = 200;  // M of both contours
+  // Position weighs less than for hanging contours (align's defaults, 1/10/50): a laid garment's
+  // usual error is a shift or turn of the whole outline, which position features charge along the
+  // whole contour and so pull the alignment off the corners; shape (tangent, curvature) is what
+  // finds them. With 1/10/50 the corners of a towel turned 5° and shifted 2.8 cm were found
+  // 3.6 cm off, with 0.3/10/50 within 6 mm (M = 100 or 200; grasp_targets_test, two of its cases
+  // — the third case was not used to choose). To be refitted on world frames.
+  align::FeatureWeights weights{0.3, 10.0, 50.0};
+  align::DtwOptions dtw;
+  double max_vertex_to_contour_px = 12;
+};
+
+struct LocatedGrasp {
+  int vertex = -1;
+  Eigen::Vector2d vertex_px = Eigen::Vector2d::Zero();  // the laid-down vertex projected
+  int predicted_index = -1;                             // into LocatedGrasps::predicted
+  int observed_index = -1;                              // into LocatedGrasps::observed
+  double vertex_to_contour_px = 0;
+  Eigen::Vector3d point_m = Eigen::Vector3d::Zero();  // on the table plane
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+};
+
+struct LocatedGrasps {
+  LocatedGrasp left, right;
+  vision::Contour predicted, observed;
+  align::DtwAlignment alignment;  // (predicted index, observed index)
+};
+
+// `laid`: the predicted on-table configuration of the state being laid down, `triangles` its
+// mesh's. `observed_mask`: the segmented table frame of `camera` (the same exclusions applied as
+// `exclude`). `next`: the vertices the left and right grippers grasp next. Errors: no garment in
+// a mask, a grasp vertex behind the camera or farther than max_vertex_to_contour_px from the
+// predicted contour, a pixel whose ray misses the table.
+Result<LocatedGrasps> locate_grasp_targets(const vision::PinholeCamera& camera,
+                                           const vision::Plane& table, const LaidDown& laid,
+                                           std::span<const std::array<int, 3>> triangles,
+                                           const cv::Mat1b& observed_mask, GraspState next,
+                                           const GraspParameters& grasp,
+                                           const GraspTargetOptions& options = {},
+                                           std::span<const vision::MaskRegion> exclude = {});
+
+}  // namespace unfurl::plan

@@ -1,0 +1,92 @@
+#include "unfurl/plan/grasp_targets.hpp"
+
+#include <limits>
+
+#include "unfurl/core/strings.hpp"
+#include "unfurl/robot/reach.hpp"
+#include "unfurl/vision/measure.hpp"
+#include "unfurl/vision/silhouette.hpp"
+
+namespace unfurl::plan {
+
+namespace {
+
+Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::Plane& table,
+                            const LaidDown& laid, int vertex, double yaw_rad,
+                            const GraspParameters& grasp, const GraspTargetOptions& options,
+                            const LocatedGrasps& contours) {
+  LocatedGrasp out;
+  out.vertex = vertex;
+  if (vertex < 0 || vertex >= laid.positions_m.cols()) {
+    return Error{cat("grasp targets: vertex ", vertex, " out of range")};
+  }
+  const auto projected = camera.project(laid.positions_m.col(vertex));
+  if (!projected) {
+    return Error{cat("grasp targets: vertex ", vertex, " is not in front of the camera")};
+  }
+  out.vertex_px = *projected;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < int(contours.predicted.size()); ++i) {
+    const double d = (contours.predicted[size_t(i)] - out.vertex_px).norm();
+    if (d < nearest) nearest = d, out.predicted_index = i;
+  }
+  out.vertex_to_contour_px = nearest;
+  if (nearest > options.max_vertex_to_contour_px) {
+    return Error{cat("grasp targets: vertex ", vertex, " projects ", nearest,
+                     " px from the predicted contour (at most ", options.max_vertex_to_contour_px,
+                     "): not on the garment's outline as seen")};
+  }
+  // The observed points the path pairs with the predicted one; the middle of them.
+  int first = -1, last = -1;
+  for (const auto& [i, j] : contours.alignment.path) {
+    if (i != out.predicted_index) continue;
+    if (first < 0) first = j;
+    last = j;
+  }
+  out.observed_index = (first + last) / 2;
+  const auto point =
+      vision::table_point(camera, contours.observed[size_t(out.observed_index)], table);
+  if (!point) return Error{cat("grasp targets: vertex ", vertex, ": ", point.error().message)};
+  out.point_m = *point;
+  out.pose = robot::grasp_pose_from_above(
+      out.point_m + Eigen::Vector3d(0, 0, grasp.height_above_table_m), yaw_rad);
+  return out;
+}
+
+}  // namespace
+
+Result<LocatedGrasps> locate_grasp_targets(const vision::PinholeCamera& camera,
+                                           const vision::Plane& table, const LaidDown& laid,
+                                           std::span<const std::array<int, 3>> triangles,
+                                           const cv::Mat1b& observed_mask, GraspState next,
+                                           const GraspParameters& grasp,
+                                           const GraspTargetOptions& options,
+                                           std::span<const vision::MaskRegion> exclude) {
+  const auto start = camera.project(laid.left_gripper_m);
+  if (!start) return Error{"grasp targets: where the left gripper let go is behind the camera"};
+  vision::ContourOptions contour_options;
+  contour_options.points = options.contour_points;
+  contour_options.start_px = *start;
+  LocatedGrasps out;
+  auto predicted =
+      vision::predict_contour(camera, laid.positions_m, triangles, contour_options, exclude);
+  if (!predicted) {
+    return Error{cat("grasp targets: predicted contour: ", predicted.error().message)};
+  }
+  auto observed = vision::extract_contour(observed_mask, contour_options);
+  if (!observed) return Error{cat("grasp targets: observed contour: ", observed.error().message)};
+  out.predicted = std::move(predicted).value();
+  out.observed = std::move(observed).value();
+  const auto predicted_features = align::compute_features(out.predicted, options.weights);
+  const auto observed_features = align::compute_features(out.observed, options.weights);
+  out.alignment = align::dtw_align(predicted_features, observed_features, options.dtw);
+  auto left = locate(camera, table, laid, next.left, grasp.left_yaw_rad, grasp, options, out);
+  if (!left) return left.error();
+  auto right = locate(camera, table, laid, next.right, grasp.right_yaw_rad, grasp, options, out);
+  if (!right) return right.error();
+  out.left = *left;
+  out.right = *right;
+  return out;
+}
+
+}  // namespace unfurl::plan

@@ -1,0 +1,132 @@
+// Fig. 8 on synthetic frames: the small towel laid down from one long side (top_left,
+// bottom_left), observed by the head camera of firmware-config/camera.yaml as a rendered
+// silhouette of a perturbed copy of the predicted configuration (turned, shifted, shortened);
+// the other two corners are found by following the DTW alignment and must land near where they
+// really are.
+#include "unfurl/plan/grasp_targets.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "test_articles.hpp"
+#include "test_meshes.hpp"
+#include "unfurl/vision/silhouette.hpp"
+
+namespace unfurl::plan {
+namespace {
+
+using testing::require;
+using testing::small_towel;
+
+struct Scene {
+  vision::CameraCalibration calibration = require(
+      vision::load_camera_calibration(testing::source_dir() + "/firmware-config/camera.yaml"));
+  robot::RobotModel robot =
+      require(robot::load_robot_model(testing::source_dir() + "/firmware-config/pr2.yaml"));
+  const testing::SimulatedArticle& towel = small_towel();
+  GraspState held{towel.landmark("top_left"), towel.landmark("bottom_left")};
+  GraspState next{towel.landmark("top_right"), towel.landmark("bottom_right")};
+  LaidDown laid;
+
+  Scene() {
+    const auto& record = towel.record(held.left, held.right);
+    laid = require(lay_down(record.positions_m, held.left, held.right, robot.table, {}));
+  }
+};
+
+// The laid-down cloth turned by `yaw_rad` about the vertical through the grippers' midpoint,
+// stretched by `scale_x` away from the near edge and shifted by `shift_m`.
+Eigen::Matrix3Xd perturbed(const LaidDown& laid, double yaw_rad, double scale_x,
+                           const Eigen::Vector3d& shift_m) {
+  const Eigen::Vector3d pivot = (laid.left_gripper_m + laid.right_gripper_m) / 2;
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).matrix();
+  Eigen::Matrix3Xd out = laid.positions_m;
+  for (int v = 0; v < out.cols(); ++v) {
+    Eigen::Vector3d p = laid.positions_m.col(v) - pivot;
+    p.x() *= scale_x;
+    out.col(v) = pivot + turn * p + shift_m;
+  }
+  return out;
+}
+
+void expect_found(const Scene& scene, const Eigen::Matrix3Xd& truth, double tolerance_m,
+                  double* worst_naive_m = nullptr) {
+  const auto& triangles = scene.towel.garment.mesh.triangles;
+  const auto& camera = scene.calibration.stereo.left;
+  const cv::Mat1b observed = vision::render_silhouette(camera, truth, triangles);
+  const auto found = locate_grasp_targets(camera, scene.calibration.table, scene.laid, triangles,
+                                          observed, scene.next, GraspParameters{});
+  ASSERT_TRUE(found.ok()) << found.error().message;
+  double naive = 0;
+  for (const LocatedGrasp* grasp : {&found->left, &found->right}) {
+    const Eigen::Vector3d true_point = truth.col(grasp->vertex);
+    SCOPED_TRACE(::testing::Message() << "vertex " << grasp->vertex);
+    EXPECT_LT((grasp->point_m - true_point).norm(), tolerance_m)
+        << "found " << grasp->point_m.transpose() << " true " << true_point.transpose();
+    EXPECT_NEAR(grasp->point_m.z(), scene.robot.table_top_z_m(), 1e-6);
+    EXPECT_LT(grasp->vertex_to_contour_px, 3);  // corners are on the outline
+    EXPECT_NEAR(grasp->pose.translation().z(), scene.robot.table_top_z_m() + 0.005, 1e-9);
+    EXPECT_TRUE(grasp->pose.linear().col(2).isApprox(-Eigen::Vector3d::UnitZ()));
+    naive = std::max(naive, (scene.laid.positions_m.col(grasp->vertex) - true_point).norm());
+  }
+  EXPECT_EQ(found.value().left.vertex, scene.next.left);
+  EXPECT_EQ(found.value().right.vertex, scene.next.right);
+  if (worst_naive_m) *worst_naive_m = naive;
+}
+
+TEST(GraspTargets, AnObservationThatMatchesThePredictionGivesTheLaidDownPoints) {
+  const Scene scene;
+  expect_found(scene, scene.laid.positions_m, 0.01);
+}
+
+TEST(GraspTargets, FollowingTheAlignmentFindsTheCornersOfATurnedAndShiftedTowel) {
+  const Scene scene;
+  const double yaw = 5 * std::numbers::pi / 180;
+  double naive = 0;
+  expect_found(scene, perturbed(scene.laid, yaw, 1.0, {0.02, -0.02, 0}), 0.01, &naive);
+  EXPECT_GT(naive, 0.035);  // taking the predicted points as they are would miss by more
+}
+
+TEST(GraspTargets, FollowingTheAlignmentFindsTheCornersOfAShorterLaidTowel) {
+  const Scene scene;
+  double naive = 0;
+  expect_found(scene, perturbed(scene.laid, -0.05, 0.85, {0.0, 0.015, 0}), 0.01, &naive);
+  EXPECT_GT(naive, 0.035);
+}
+
+// Not one of the cases the default feature weights were chosen on.
+TEST(GraspTargets, FollowingTheAlignmentFindsTheCornersOfALongerTurnedTowel) {
+  const Scene scene;
+  double naive = 0;
+  expect_found(scene, perturbed(scene.laid, -0.06, 1.08, {-0.01, -0.025, 0}), 0.015, &naive);
+  EXPECT_GT(naive, 0.03);
+}
+
+TEST(GraspTargets, AnInteriorVertexOrAnEmptyFrameIsRefused) {
+  const Scene scene;
+  const auto& triangles = scene.towel.garment.mesh.triangles;
+  const auto& camera = scene.calibration.stereo.left;
+  const cv::Mat1b observed = vision::render_silhouette(camera, scene.laid.positions_m, triangles);
+  const auto& garment = scene.towel.garment;
+  int interior = -1;
+  double deepest = 0;
+  for (int v = garment.outline_vertex_count; v < garment.mesh.vertex_count(); ++v) {
+    const Eigen::Vector2d uv = garment.rest_uv_m.col(v);
+    const double inside = std::min({0.125 - std::abs(uv.x()), uv.y(), 0.40 - uv.y()});
+    if (inside > deepest) deepest = inside, interior = v;
+  }
+  const auto refused =
+      locate_grasp_targets(camera, scene.calibration.table, scene.laid, triangles, observed,
+                           {scene.next.left, interior}, GraspParameters{});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("from the predicted contour"), std::string::npos)
+      << refused.error().message;
+  const cv::Mat1b empty(observed.size(), uchar(0));
+  EXPECT_FALSE(locate_grasp_targets(camera, scene.calibration.table, scene.laid, triangles, empty,
+                                    scene.next, GraspParameters{})
+                   .ok());
+}
+
+}  // namespace
+}  // namespace unfurl::plan
