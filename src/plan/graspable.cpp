@@ -28,25 +28,33 @@ GraspabilityChecker::GraspabilityChecker(const Eigen::MatrixXd& geodesic_m,
 const std::vector<uint8_t>& GraspabilityChecker::graspable(const Eigen::Matrix3Xd& positions_m) {
   const int n = vertex_count();
   assert(positions_m.cols() == n);
+  // Sorted along the axis of largest extent: a two-point hang lies in one vertical plane and a
+  // laid-down garment in the table's, so along one axis every vertex may be at the same place.
+  int axis = 0;
+  if (n > 0) {
+    const Eigen::Vector3d extent =
+        positions_m.rowwise().maxCoeff() - positions_m.rowwise().minCoeff();
+    extent.maxCoeff(&axis);
+  }
   order_.resize(size_t(n));
   std::iota(order_.begin(), order_.end(), 0);
   std::sort(order_.begin(), order_.end(), [&](int a, int b) {
-    return positions_m(0, a) < positions_m(0, b) ||
-           (positions_m(0, a) == positions_m(0, b) && a < b);
+    return positions_m(axis, a) < positions_m(axis, b) ||
+           (positions_m(axis, a) == positions_m(axis, b) && a < b);
   });
-  sorted_x_.resize(size_t(n));
-  for (int k = 0; k < n; ++k) sorted_x_[size_t(k)] = positions_m(0, order_[size_t(k)]);
+  sorted_.resize(size_t(n));
+  for (int k = 0; k < n; ++k) sorted_[size_t(k)] = positions_m(axis, order_[size_t(k)]);
   flags_.assign(size_t(n), 1);
 
   const double d1 = thresholds_.geodesic_m, d2 = thresholds_.euclidean_m;
-  // Only vertices with |x_i − x_s| < d₂ can be within d₂; the window [lo, hi) of the sorted order
-  // slides with s.
+  // Only vertices less than d₂ from s along the axis can be within d₂ of it; the window [lo, hi) of
+  // the sorted order slides with s.
   int lo = 0, hi = 0;
   for (int k = 0; k < n; ++k) {
     const int s = order_[size_t(k)];
-    const double xs = sorted_x_[size_t(k)];
-    while (sorted_x_[size_t(lo)] <= xs - d2) ++lo;
-    while (hi < n && sorted_x_[size_t(hi)] < xs + d2) ++hi;
+    const double xs = sorted_[size_t(k)];
+    while (sorted_[size_t(lo)] <= xs - d2) ++lo;
+    while (hi < n && sorted_[size_t(hi)] < xs + d2) ++hi;
     const auto column = geodesic_m_.col(s);
     const Eigen::Vector3d ps = positions_m.col(s);
     for (int m = lo; m < hi; ++m) {

@@ -9,10 +9,10 @@
 // which is the physics (a grasp from above there takes both layers). Outline vertices, where
 // the paper's desired grasps are, are not affected.
 //
-// Cost: the vertices are sorted along x once per configuration and each vertex checks only those
-// within d₂ in x: O(N log N + N·w), w the vertices in a slab of width 2·d₂ (tens for a garment
-// of ~300 vertices at d₂ of a few cm), instead of Algorithm 2's N² pairs. `graspable_reference`
-// is Algorithm 2 literally, for the tests. Measured in bench/plan_bench.cpp.
+// Cost: the vertices are sorted along the configuration's longest axis and each vertex checks
+// only those less than d₂ from it along that axis: O(N log N + N·w), w the vertices in a slab of
+// width 2·d₂, instead of Algorithm 2's N² pairs. `graspable_reference` is Algorithm 2 literally,
+// for the tests. Measured in bench/plan_bench.cpp.
 #pragma once
 
 #include <Eigen/Core>
@@ -47,8 +47,8 @@ class GraspabilityChecker {
  private:
   const Eigen::MatrixXd& geodesic_m_;
   GraspabilityThresholds thresholds_;
-  std::vector<int> order_;  // vertex ids sorted by x
-  std::vector<double> sorted_x_;
+  std::vector<int> order_;  // vertex ids sorted along the longest axis
+  std::vector<double> sorted_;
   std::vector<uint8_t> flags_;
 };
 
