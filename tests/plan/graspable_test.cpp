@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "test_articles.hpp"
 #include "test_meshes.hpp"
 #include "unfurl/garment/garment_mesh.hpp"
 #include "unfurl/garment/garment_spec.hpp"
@@ -112,6 +113,29 @@ TEST(Graspable, AgreesWithTheLiteralAlgorithmOnCrumpledSheets) {
     mixed += count > 0 && count < positions.cols();
   }
   EXPECT_GT(mixed, 10);  // the comparison saw both answers
+}
+
+// Two-point hangs lie in the plane x = 0 (so sorting along x alone would see no spread).
+TEST(Graspable, AgreesWithTheLiteralAlgorithmOnEveryHangOfTheSmallTowel) {
+  const auto& towel = testing::small_towel();
+  const GraspabilityThresholds thresholds{0.15, 0.04};
+  GraspabilityChecker checker(towel.geodesic_m, thresholds);
+  int configurations = 0, not_graspable = 0;
+  for (const auto& record : towel.pairs.records) {
+    if (record.status != sim::SolveStatus::optimal) continue;
+    const Eigen::Matrix3Xd hang =
+        Eigen::Map<const Eigen::Matrix3Xf>(record.positions_m.data(), 3, towel.pairs.vertex_count)
+            .cast<double>();
+    const auto& flags = checker.graspable(hang);
+    for (int v = 0; v < hang.cols(); ++v) {
+      ASSERT_EQ(flags[size_t(v)] == 1, graspable_reference(towel.geodesic_m, hang, v, thresholds))
+          << "pair " << record.first << "," << record.second << " vertex " << v;
+      not_graspable += flags[size_t(v)] == 0;
+    }
+    ++configurations;
+  }
+  EXPECT_GT(configurations, 1000);
+  EXPECT_GT(not_graspable, 0);
 }
 
 TEST(Graspable, TwoSidedTowelFlatKeepsItsOutlineButNotItsDeepInterior) {
