@@ -25,7 +25,8 @@ lay_down:
 # The grasps of the next pair, from above (robot/reach.hpp grasp_pose_from_above): the tool point
 # height_above_table_m ([0, 0.05] m) over the laid-down vertex, closing along the yaw
 # ([-pi, pi], 0 = along the robot's x). The left arm takes the pair's first vertex, the right arm
-# its second. check_reach: false plans as the paper did, without the arms. reach_grid_m
+# its second. check_reach: false plans as the paper did, without the arms. allow_crossed_arms:
+# false keeps the left arm's grasp left of (or level with) the right arm's. reach_grid_m
 # ([0, 0.05] m, 0 = exact): reach answers are cached per cell of this pitch on the table and
 # evaluated at the cell's centre; the plan's own grasps are re-checked at their exact points.
 grasp:
@@ -33,6 +34,7 @@ grasp:
   left_yaw_rad: 0.0
   right_yaw_rad: 0.0
   check_reach: true
+  allow_crossed_arms: false
   reach_grid_m: 0.01
 
 # Edge costs of the graspability graph: per_regrasp (> 0) for every step, plus per grasp

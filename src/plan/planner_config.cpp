@@ -114,9 +114,9 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
     return s.error();
   }
 
-  auto grasp = reader.section(
-      root, "grasp",
-      {"height_above_table_m", "left_yaw_rad", "right_yaw_rad", "check_reach", "reach_grid_m"});
+  auto grasp = reader.section(root, "grasp",
+                              {"height_above_table_m", "left_yaw_rad", "right_yaw_rad",
+                               "check_reach", "allow_crossed_arms", "reach_grid_m"});
   if (!grasp) return grasp.error();
   if (auto s = reader.read(*grasp, "grasp", "height_above_table_m", 0, 0.05, "in [0, 0.05] m",
                            config.grasp.height_above_table_m);
@@ -131,6 +131,11 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
     }
   }
   if (auto s = reader.read_bool(*grasp, "grasp", "check_reach", config.grasp.check_reach); !s) {
+    return s.error();
+  }
+  if (auto s =
+          reader.read_bool(*grasp, "grasp", "allow_crossed_arms", config.grasp.allow_crossed_arms);
+      !s) {
     return s.error();
   }
   if (auto s = reader.read(*grasp, "grasp", "reach_grid_m", 0, 0.05, "in [0, 0.05] m",

@@ -248,9 +248,13 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
         }
       }
     }
+    const Eigen::Vector3d table_left = robot_.table.pose.linear().col(1);
+    const bool crossing_allowed = config_.grasp.allow_crossed_arms;
     for (const Candidate& s : left) {
+      const double s_left = laid->positions_m.col(s.vertex).dot(table_left);
       for (const Candidate& t : right) {
         if (s.vertex == t.vertex) continue;
+        if (!crossing_allowed && s_left < laid->positions_m.col(t.vertex).dot(table_left)) continue;
         const size_t v = index(s.vertex, t.vertex);
         if (closed[v]) continue;
         const bool goal = is_goal(s.vertex, t.vertex);

@@ -40,6 +40,7 @@ TEST(PlannerConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(config->graspable.euclidean_m, 0.04);
   EXPECT_DOUBLE_EQ(config->lay_down.near_edge_margin_m, 0.05);
   EXPECT_TRUE(config->grasp.check_reach);
+  EXPECT_FALSE(config->grasp.allow_crossed_arms);
   EXPECT_DOUBLE_EQ(config->cost.per_regrasp, 1.0);
 }
 

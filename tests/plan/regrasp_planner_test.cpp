@@ -191,7 +191,9 @@ int bfs_steps(RegraspPlanner& planner, GraspState start, std::array<int, 2> goal
 
 TEST(RegraspPlanner, FindsAsFewStepsAsABreadthFirstWalkOfTheGraph) {
   const Towel towel;
-  auto planner = make_planner(pr2(), without_reach());
+  PlannerConfig config = without_reach();
+  config.grasp.allow_crossed_arms = true;  // the paper's graph, as bfs_steps walks it
+  auto planner = make_planner(pr2(), config);
   const int n = planner.vertex_count();
   int multi_step = 0;
   for (int k = 0; k < 12; ++k) {
@@ -258,6 +260,35 @@ TEST(RegraspPlanner, RefusesBadRequestsAndStartsWithoutASimulation) {
   EXPECT_EQ(planner.plan({0, n}, {1, 2}).reason, NoPlanReason::invalid_request);
   EXPECT_EQ(planner.plan({0, 1}, {2, 2}).reason, NoPlanReason::invalid_request);
   EXPECT_EQ(planner.plan({-1, 1}, {2, 3}).reason, NoPlanReason::invalid_request);
+}
+
+// By default the left arm never grasps right of the right arm; the same requests with crossing
+// allowed do cross somewhere (the arms can reach across: the reach test alone allows it).
+TEST(RegraspPlanner, ArmsDoNotCrossUnlessAllowed) {
+  const Towel towel;
+  const std::vector<std::pair<GraspState, std::array<int, 2>>> requests = {
+      {{towel.top_left, towel.bottom_right}, {towel.top_right, towel.bottom_right}},
+      {{towel.top_left, towel.bottom_right}, {towel.bottom_left, towel.bottom_right}},
+      {{towel.top_left, towel.bottom_left}, {towel.bottom_left, towel.bottom_right}},
+      {{towel.top_left, towel.top_right}, {towel.bottom_left, towel.bottom_right}},
+      {{towel.top_left, towel.top_right}, {towel.top_right, towel.bottom_right}}};
+  PlannerConfig crossing = shipped_config();
+  crossing.grasp.allow_crossed_arms = true;
+  int crossed = 0;
+  for (const PlannerConfig& config : {shipped_config(), crossing}) {
+    auto planner = make_planner(pr2(), config);
+    for (const auto& [start, goal] : requests) {
+      const auto outcome = planner.plan(start, goal);
+      ASSERT_TRUE(outcome.ok()) << outcome.explanation;
+      expect_valid_plan(planner, *outcome.plan, start, goal, true);
+      for (const auto& step : outcome.plan->steps) {
+        const bool crosses = step.left.table_point_m.y() < step.right.table_point_m.y();
+        EXPECT_TRUE(config.grasp.allow_crossed_arms || !crosses);
+        crossed += crosses;
+      }
+    }
+  }
+  EXPECT_GT(crossed, 0);
 }
 
 // With a reach-margin weight the plan's steps cost more than one each, and every step's cost is

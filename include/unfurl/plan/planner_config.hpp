@@ -16,6 +16,9 @@ struct GraspParameters {
   double left_yaw_rad = 0.0;            // closing direction of a from-above grasp (reach.hpp)
   double right_yaw_rad = 0.0;
   bool check_reach = true;  // false: every on-table graspable vertex is taken as reachable
+  // false: the left arm's grasp may not lie right of the right arm's (along the table's y), so
+  // the arms never cross over the table to grasp.
+  bool allow_crossed_arms = false;
   // Reach answers are cached on a grid of this pitch over the table, evaluated at the cell
   // centre (0: every point exactly). The plan's own grasps are re-checked exactly.
   double reach_grid_m = 0.01;

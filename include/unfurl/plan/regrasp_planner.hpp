@@ -6,7 +6,8 @@
 // successors are the ordered pairs (s, t), s ≠ t, of vertices graspable (Algorithm 2) in that
 // laid-down configuration, on the table, with s reachable by the left arm and t by the right one
 // in a from-above grasp at their laid-down points (robot/reach.hpp; left arm for the pair's
-// first vertex, right arm for its second, each checked against the table). The graph is never
+// first vertex, right arm for its second, each checked against the table; unless
+// grasp.allow_crossed_arms, s must not lie right of t on the table). The graph is never
 // built: a state's successors are the product of its two candidate sets, made when the state is
 // expanded. Graspable sets are cached per unordered pair (mirroring the hang does not change
 // them), reach answers per table cell of `reach_grid_m` and arm.
