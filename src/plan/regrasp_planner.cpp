@@ -316,7 +316,8 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
   outcome.reason = NoPlanReason::goal_never_together;
   outcome.explanation =
       cat(vertex_label(desired[0]), " and ", vertex_label(desired[1]),
-          " are each graspable and reachable, but never both in one configuration", cover);
+          " are each graspable and reachable, but never both in one configuration",
+          config_.grasp.allow_crossed_arms ? "" : " without crossing the arms", cover);
   return std::nullopt;
 }
 
