@@ -26,7 +26,9 @@ lay_down:
 # height_above_table_m ([0, 0.05] m) over the laid-down vertex, closing along the yaw
 # ([-pi, pi], 0 = along the robot's x). The left arm takes the pair's first vertex, the right arm
 # its second. check_reach: false plans as the paper did, without the arms. allow_crossed_arms:
-# false keeps the left arm's grasp left of (or level with) the right arm's. reach_grid_m
+# false keeps the left arm's grasp left of (or level with) the right arm's. min_separation_m
+# ([0, 1] m): the two grasps at least this far apart (two palms closer than ~0.1 m collide, which
+# the per-arm reach test cannot see). reach_grid_m
 # ([0, 0.05] m, 0 = exact): reach answers are cached per cell of this pitch on the table and
 # evaluated at the cell's centre; the plan's own grasps are re-checked at their exact points.
 grasp:
@@ -35,6 +37,7 @@ grasp:
   right_yaw_rad: 0.0
   check_reach: true
   allow_crossed_arms: false
+  min_separation_m: 0.12
   reach_grid_m: 0.01
 
 # Edge costs of the graspability graph: per_regrasp (> 0) for every step, plus per grasp

@@ -114,9 +114,10 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
     return s.error();
   }
 
-  auto grasp = reader.section(root, "grasp",
-                              {"height_above_table_m", "left_yaw_rad", "right_yaw_rad",
-                               "check_reach", "allow_crossed_arms", "reach_grid_m"});
+  auto grasp =
+      reader.section(root, "grasp",
+                     {"height_above_table_m", "left_yaw_rad", "right_yaw_rad", "check_reach",
+                      "allow_crossed_arms", "min_separation_m", "reach_grid_m"});
   if (!grasp) return grasp.error();
   if (auto s = reader.read(*grasp, "grasp", "height_above_table_m", 0, 0.05, "in [0, 0.05] m",
                            config.grasp.height_above_table_m);
@@ -135,6 +136,11 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
   }
   if (auto s =
           reader.read_bool(*grasp, "grasp", "allow_crossed_arms", config.grasp.allow_crossed_arms);
+      !s) {
+    return s.error();
+  }
+  if (auto s = reader.read(*grasp, "grasp", "min_separation_m", 0, 1, "in [0, 1] m",
+                           config.grasp.min_separation_m);
       !s) {
     return s.error();
   }

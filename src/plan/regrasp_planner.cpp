@@ -239,7 +239,11 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
       const Eigen::Vector3d point = laid->positions_m.col(v);
       for (int side = 0; side < 2; ++side) {
         const CellReach& cell = cell_reach(sides[side], point);
-        if (cell.reachable) {
+        const bool refused_exactly =
+            !forbidden_targets_.empty() &&
+            forbidden_targets_.count((uint64_t(u) * 2 + uint64_t(side)) * uint64_t(n) +
+                                     uint64_t(v));
+        if (cell.reachable && !refused_exactly) {
           (side == 0 ? left : right).push_back({v, margin_cost(cell.margin_rad)});
           if (k >= 0) ++seen.reach[size_t(k)][size_t(side)];
         } else if (k >= 0 && seen.refusal[size_t(k)][size_t(side)].empty()) {
@@ -250,11 +254,17 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
     }
     const Eigen::Vector3d table_left = robot_.table.pose.linear().col(1);
     const bool crossing_allowed = config_.grasp.allow_crossed_arms;
+    const double min_separation_squared =
+        config_.grasp.min_separation_m * config_.grasp.min_separation_m;
     for (const Candidate& s : left) {
       const double s_left = laid->positions_m.col(s.vertex).dot(table_left);
       for (const Candidate& t : right) {
         if (s.vertex == t.vertex) continue;
         if (!crossing_allowed && s_left < laid->positions_m.col(t.vertex).dot(table_left)) continue;
+        if ((laid->positions_m.col(s.vertex) - laid->positions_m.col(t.vertex)).squaredNorm() <
+            min_separation_squared) {
+          continue;
+        }
         const size_t v = index(s.vertex, t.vertex);
         if (closed[v]) continue;
         const bool goal = is_goal(s.vertex, t.vertex);
@@ -317,7 +327,8 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
   outcome.explanation =
       cat(vertex_label(desired[0]), " and ", vertex_label(desired[1]),
           " are each graspable and reachable, but never both in one configuration",
-          config_.grasp.allow_crossed_arms ? "" : " without crossing the arms", cover);
+          config_.grasp.allow_crossed_arms ? "" : " without crossing the arms",
+          cat(" at least ", config_.grasp.min_separation_m, " m apart"), cover);
   return std::nullopt;
 }
 
@@ -368,6 +379,7 @@ PlanOutcome RegraspPlanner::plan(GraspState start, std::array<int, 2> desired) {
     return outcome;
   }
   forbidden_edges_.clear();
+  forbidden_targets_.clear();
   const size_t states = size_t(n) * size_t(n);
   std::string last_failure;
   for (int attempt = 0; attempt < kMaxSearches; ++attempt) {
@@ -391,8 +403,16 @@ PlanOutcome RegraspPlanner::plan(GraspState start, std::array<int, 2> desired) {
     last_failure =
         cat("(", bad.from.left, ", ", bad.from.right, ") → (", bad.to.left, ", ", bad.to.right,
             "): ", bad.left.reach.reachable ? bad.right.reach.reason : bad.left.reach.reason);
-    forbidden_edges_.insert(uint64_t(size_t(bad.from.left) * n + size_t(bad.from.right)) * states +
-                            size_t(bad.to.left) * n + size_t(bad.to.right));
+    const uint64_t from = uint64_t(bad.from.left) * uint64_t(n) + uint64_t(bad.from.right);
+    if (!bad.left.reach.reachable ||
+        bad.right.reach.failure != robot::ReachFailure::collides_with_other_arm) {
+      // One arm cannot take that vertex from this lay-down whatever the other does.
+      const bool left_failed = !bad.left.reach.reachable;
+      forbidden_targets_.insert((from * 2 + (left_failed ? 0 : 1)) * uint64_t(n) +
+                                uint64_t(left_failed ? bad.to.left : bad.to.right));
+    } else {
+      forbidden_edges_.insert(from * states + uint64_t(bad.to.left) * n + uint64_t(bad.to.right));
+    }
   }
   outcome.reason = NoPlanReason::verification_failed;
   outcome.explanation =

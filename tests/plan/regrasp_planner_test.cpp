@@ -291,6 +291,32 @@ TEST(RegraspPlanner, ArmsDoNotCrossUnlessAllowed) {
   EXPECT_GT(crossed, 0);
 }
 
+// Reach is searched on 1 cm cells and the plan re-checked exactly, the right arm against the
+// left one: what fails there (a cell centre reachable, its point not; the arms colliding) is
+// removed and the search repeated. From every outline pair to the top corners, the plans found
+// pass the exact check, and some needed a second search.
+TEST(RegraspPlanner, PlansSurviveTheirExactCheckAfterRemovingWhatFailed) {
+  const Towel towel;
+  auto planner = make_planner(pr2(), shipped_config());
+  const int outline = small_towel().garment.outline_vertex_count;
+  const std::array goal{towel.top_left, towel.top_right};
+  int planned = 0, researched = 0;
+  for (int a = 0; a < outline; a += 2) {
+    for (int b = 1; b < outline; b += 3) {
+      if (a == b) continue;
+      SCOPED_TRACE(::testing::Message() << "start " << a << "," << b);
+      const auto outcome = planner.plan({a, b}, goal);
+      EXPECT_NE(outcome.reason, NoPlanReason::verification_failed) << outcome.explanation;
+      if (!outcome.ok()) continue;
+      expect_valid_plan(planner, *outcome.plan, {a, b}, goal, true);
+      ++planned;
+      researched += outcome.searches > 1;
+    }
+  }
+  EXPECT_GT(planned, 40);
+  EXPECT_GT(researched, 0);
+}
+
 // With a reach-margin weight the plan's steps cost more than one each, and every step's cost is
 // what its grasps' exact margins say.
 TEST(RegraspPlanner, ReachMarginCostsAddToTheSteps) {

@@ -19,6 +19,10 @@ struct GraspParameters {
   // false: the left arm's grasp may not lie right of the right arm's (along the table's y), so
   // the arms never cross over the table to grasp.
   bool allow_crossed_arms = false;
+  // The two grasps of a pair at least this far apart on the table: the palms (capsules of 4.5 cm
+  // radius in pr2.yaml) of two grippers closer than ~0.1 m collide, which the per-arm reach test
+  // cannot see (only the plan's exact check, with both arms, does).
+  double min_separation_m = 0.12;
   // Reach answers are cached on a grid of this pitch over the table, evaluated at the cell
   // centre (0: every point exactly). The plan's own grasps are re-checked exactly.
   double reach_grid_m = 0.01;

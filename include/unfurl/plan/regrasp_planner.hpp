@@ -7,7 +7,8 @@
 // laid-down configuration, on the table, with s reachable by the left arm and t by the right one
 // in a from-above grasp at their laid-down points (robot/reach.hpp; left arm for the pair's
 // first vertex, right arm for its second, each checked against the table; unless
-// grasp.allow_crossed_arms, s must not lie right of t on the table). The graph is never
+// grasp.allow_crossed_arms, s must not lie right of t on the table; s and t at least
+// grasp.min_separation_m apart). The graph is never
 // built: a state's successors are the product of its two candidate sets, made when the state is
 // expanded. Graspable sets are cached per unordered pair (mirroring the hang does not change
 // them), reach answers per table cell of `reach_grid_m` and arm.
@@ -18,8 +19,10 @@
 // (planner_config.hpp). The goal is the desired pair in either gripper order.
 //
 // Verification: the plan's own grasps are then checked at their exact points, the right arm also
-// against the left arm at its solution (both grasp at once). A step that fails is removed from
-// the graph and the search repeated (at most 16 times).
+// against the left arm at its solution (both grasp at once). What fails is removed from the
+// graph — the vertex for that arm from that lay-down when one arm alone cannot take it (a cell
+// centre reachable, its point not), the one step when the arms collide — and the search repeated
+// (at most 16 times).
 //
 // Cost: O(N log N) per expanded state for its graspable set (cached) plus |L|·|R| relaxations;
 // N² states at most. Threading: a planner is used by one thread at a time (its caches are not
@@ -149,7 +152,8 @@ class RegraspPlanner {
   GraspabilityChecker checker_;
   std::unordered_map<uint64_t, CellReach> reach_cache_;
   CellReach exact_scratch_;
-  std::unordered_set<uint64_t> forbidden_edges_;
+  std::unordered_set<uint64_t> forbidden_edges_;    // (state, successor): the arms collide
+  std::unordered_set<uint64_t> forbidden_targets_;  // (state, side, vertex): one arm cannot
   std::map<int, std::string> names_;
 };
 
