@@ -41,6 +41,7 @@ TEST(PlannerConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(config->lay_down.near_edge_margin_m, 0.05);
   EXPECT_TRUE(config->grasp.check_reach);
   EXPECT_FALSE(config->grasp.allow_crossed_arms);
+  EXPECT_DOUBLE_EQ(config->grasp.min_separation_m, 0.12);
   EXPECT_DOUBLE_EQ(config->cost.per_regrasp, 1.0);
 }
 
@@ -54,6 +55,11 @@ TEST(PlannerConfig, EuclideanAboveGeodesicIsRefused) {
   expect_refused(
       replaced(shipped_text(), "euclidean_threshold_m: 0.04", "euclidean_threshold_m: 0.2"),
       "graspable.euclidean_threshold_m", "geodesic_threshold_m");
+}
+
+TEST(PlannerConfig, SeparationBeyondAMetreIsRefused) {
+  expect_refused(replaced(shipped_text(), "min_separation_m: 0.12", "min_separation_m: 1.5"),
+                 "grasp.min_separation_m", "1.5");
 }
 
 TEST(PlannerConfig, TextWhereANumberBelongsIsRefused) {
