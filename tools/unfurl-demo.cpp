@@ -1,16 +1,28 @@
-// unfurl-demo: what `make demo` runs until the daemon exists (issue #2): a t-shirt from the test
-// catalogue simulated held by its two shoulders and held by one sleeve cuff, each solved by our
-// interior-point method and by SDPA for reference, drawn front-on as PNGs, with a summary.
+// unfurl-demo: what `make demo` runs until the daemon drives a whole run (issue #5):
+// 1. a t-shirt from the test catalogue simulated held by its two shoulders and held by one sleeve
+//    cuff, each solved by our interior-point method and by SDPA for reference, drawn as PNGs;
+// 2. the estimator in the world: a crumpled t-shirt in the MuJoCo world is picked up, its lowest
+//    point regrasped twice, spread between both grippers, and the estimator names the article
+//    and the held points from the head camera's frames alone, among the seven test articles;
+//    scored against the world's ground truth. Pictures: every camera view, the contour alignment.
 //
 //   unfurl-demo [--garment garments/test/tshirt_m.yaml] [--out out/demo] [--no-sdpa]
+//       [--no-world] [--candidates garments/test] [--seed 1] [--tables build/tables]
 #include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"
+#include "unfurl/core/thread_pool.hpp"
+#include "unfurl/estimate/candidate_set.hpp"
+#include "unfurl/estimate/estimator_config.hpp"
+#include "unfurl/eval/disambiguation.hpp"
+#include "unfurl/eval/disambiguation_report.hpp"
+#include "unfurl/eval/world_sequence.hpp"
 #include "unfurl/garment/garment_mesh.hpp"
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/sim/ipm_solver.hpp"
@@ -26,6 +38,88 @@ struct Scene {
   std::vector<std::pair<std::string, unfurl::sim::GraspPoint>> grasps;  // landmark → grasp
 };
 
+// Part 2 of the demo; appends its section to `summary`. The value says whether the estimator got
+// the article and both grasp points right; an error, that the run could not be made.
+unfurl::Result<bool> identify_in_world(const unfurl::garment::GarmentSpec& truth,
+                                       const std::string& candidates_dir,
+                                       const std::string& tables_dir, std::uint64_t seed,
+                                       const std::string& out_dir, std::ostringstream& summary) {
+  using namespace unfurl;
+  eval::WorldSequenceSettings settings;
+  auto camera = eval::load_head_camera("firmware-config/camera.yaml", "firmware-config/pr2.yaml",
+                                       settings.view_target_m);
+  if (!camera) return camera.error();
+  auto specs = garment::load_garment_dir(candidates_dir);
+  if (!specs) return specs.error();
+  estimate::EstimatorParameters parameters;
+  std::string parameters_note = "placeholder parameters";
+  if (auto config = estimate::load_estimator_config("firmware-config/estimator.yaml")) {
+    parameters = config->parameters;
+    parameters_note = "firmware-config/estimator.yaml (fitted on garments/train)";
+  }
+  ThreadPool pool(2);
+  estimate::CandidateOptions options;
+  options.table_cache_dir = tables_dir;
+  std::cout << "unfurl-demo: world: candidate articles (meshes, hanging tables)\n";
+  auto candidates = estimate::build_candidates(
+      *specs, pool, options, [](size_t done, size_t total, const std::string& id) {
+        std::cout << "  [" << done << "/" << total << "] " << id << "\n" << std::flush;
+      });
+  if (!candidates) return candidates.error();
+  std::cout << "unfurl-demo: world: crumpling " << truth.id << " (seed " << seed
+            << "), pick-up, 2 lowest-point regrasps, spread ...\n"
+            << std::flush;
+  auto sequences = eval::run_world_sequences(std::span(&truth, 1), 1, seed, *camera, settings, 1);
+  if (!sequences[0]) return Error{cat("world: ", sequences[0].error().message)};
+  std::cout << "unfurl-demo: world: estimating (every live grasp state of " << candidates->size()
+            << " articles is simulated; a few minutes on 2 cores) ...\n"
+            << std::flush;
+  estimate::PairSimulationCache cache;
+  const auto result = eval::score_sequence(*sequences[0], *candidates, parameters, cache, pool);
+  if (!result.failure.empty()) return Error{cat("estimator: ", result.failure)};
+  std::vector<cv::Mat3b> views;
+  for (const auto& step : sequences[0]->steps) {
+    cv::Mat3b small;
+    cv::resize(step.frame, small, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+    views.push_back(small);
+  }
+  cv::Mat3b strip;
+  cv::hconcat(views, strip);
+  for (const auto& [name, image] :
+       {std::pair<std::string, cv::Mat>{"world-views.png", strip},
+        {"world-alignment.png", eval::alignment_picture(*sequences[0], result, parameters)}}) {
+    if (auto s = vision::write_png(out_dir + "/" + name, image); !s) return s.error();
+  }
+  const auto& map_id = (*candidates)[result.map_article].id;
+  summary << "\n## The estimator in the world\n\n"
+          << "A crumpled `" << truth.id << "` (the world's own noisy copy and mesh, seed " << seed
+          << ") picked up, its lowest point regrasped twice, then held by both grippers. The "
+             "estimator ("
+          << parameters_note
+          << ") saw only the head camera's frames and the "
+             "grippers' poses; candidates: every article of `"
+          << candidates_dir << "`.\n\n"
+          << "- heights measured:";
+  for (double h : result.heights_m) summary << " " << h << " m";
+  summary << "\n- grasp states scored at the view: " << result.contour.states << " ("
+          << result.contour.simulated << " simulations, " << result.contour.wall_ms / 1000
+          << " s on 2 threads)\n"
+          << "- MAP: `" << map_id << "` (P = " << result.map_article_probability
+          << "), held vertices (" << result.map_grasp.first_vertex << ", "
+          << result.map_grasp.second_vertex << "); truth (" << result.truth_vertices[0] << ", "
+          << result.truth_vertices[1] << ")\n"
+          << "- verdict: article " << (result.article_correct ? "right" : "WRONG")
+          << ", grasp error " << result.grasp_error_m << " m ("
+          << (result.grasp_correct ? "within" : "NOT within") << " 5 cm)\n\n"
+          << "Camera views after each step: ![views](world-views.png)\n\n"
+          << "Observed contour (green), the MAP state's predicted contour (magenta), DTW "
+             "correspondences (yellow): ![alignment](world-alignment.png)\n";
+  std::cout << "unfurl-demo: world: MAP " << map_id << ", article "
+            << (result.article_correct ? "right" : "wrong") << ", grasp error "
+            << result.grasp_error_m << " m\n";
+  return result.grasp_correct;
+}
+
 int fail(const std::string& message) {
   std::cerr << "unfurl-demo: " << message << "\n";
   return 1;
@@ -40,6 +134,13 @@ int main(int argc, char** argv) {
   app.add_option("--garment", garment_path, "garment file (YAML)");
   app.add_option("--out", out_dir, "output directory");
   app.add_flag("--no-sdpa", no_sdpa, "skip the SDPA reference solves");
+  bool no_world = false;
+  std::string candidates_dir = "garments/test", tables_dir = "build/tables";
+  std::uint64_t seed = 1;
+  app.add_flag("--no-world", no_world, "skip the identification in the world");
+  app.add_option("--candidates", candidates_dir, "candidate articles for the estimator");
+  app.add_option("--seed", seed, "the world's seed (crumpling, noise)");
+  app.add_option("--tables", tables_dir, "hanging-table cache directory");
   CLI11_PARSE(app, argc, argv);
 
   auto spec = unfurl::garment::load_garment(garment_path);
@@ -137,12 +238,18 @@ int main(int argc, char** argv) {
             << " | " << diff << " | " << r.max_strain << " | " << lowest << " | ![" << scene.name
             << "](" << png << ") |\n";
   }
+  if (!no_world) {
+    auto identified = identify_in_world(*spec, candidates_dir, tables_dir, seed, out_dir, summary);
+    if (!identified) return fail(identified.error().message);
+    // A wrong estimate is a result, reported in the summary, not a failed demo: the demo fails
+    // when a step cannot be made.
+    if (!*identified) std::cout << "unfurl-demo: the estimate was wrong this time (summary.md)\n";
+  }
   summary << "\nReproduce: `make demo` (or `build/bin/unfurl-demo --garment " << garment_path
-          << " --out " << out_dir << "`).\n";
+          << " --out " << out_dir << " --seed " << seed << "`).\n";
   if (auto s = unfurl::write_file_atomic(out_dir + "/summary.md", summary.str()); !s) {
     return fail(s.error().message);
   }
-  std::cout << "unfurl-demo: wrote " << out_dir << "/summary.md, " << out_dir << "/shoulders.png, "
-            << out_dir << "/cuff.png\n";
+  std::cout << "unfurl-demo: wrote " << out_dir << "/summary.md and its pictures\n";
   return all_ok ? 0 : 1;
 }
