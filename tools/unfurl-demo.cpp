@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <iostream>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -75,7 +76,13 @@ unfurl::Result<bool> identify_in_world(const unfurl::garment::GarmentSpec& truth
             << " articles is simulated; a few minutes on 2 cores) ...\n"
             << std::flush;
   estimate::PairSimulationCache cache;
-  const auto result = eval::score_sequence(*sequences[0], *candidates, parameters, cache, pool);
+  const auto result = eval::score_sequence(
+      *sequences[0], *candidates, parameters, cache, pool, {}, [](size_t done, size_t total) {
+        std::printf("\r  contour update: %zu / %zu (simulations, then scored states)\033[K", done,
+                    total);
+        if (done == total) std::printf("\n");
+        std::fflush(stdout);
+      });
   if (!result.failure.empty()) return Error{cat("estimator: ", result.failure)};
   std::vector<cv::Mat3b> views;
   for (const auto& step : sequences[0]->steps) {

@@ -1,9 +1,11 @@
 #include "unfurl/estimate/contour_update.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 
 #include "unfurl/align/contour_features.hpp"
@@ -80,13 +82,26 @@ Result<vision::Contour> predict_state_contour(const CandidateArticle& article,
                                  view.exclude);
 }
 
-Result<ContourUpdateStats> apply_contour_observation(Belief& belief,
-                                                     std::span<const CandidateArticle> candidates,
-                                                     const TwoGripperView& view,
-                                                     const EstimatorParameters& parameters,
-                                                     PairSimulationCache& cache, ThreadPool& pool,
-                                                     const sim::SolverFactory& make_solver) {
+Result<ContourUpdateStats> apply_contour_observation(
+    Belief& belief, std::span<const CandidateArticle> candidates, const TwoGripperView& view,
+    const EstimatorParameters& parameters, PairSimulationCache& cache, ThreadPool& pool,
+    const sim::SolverFactory& make_solver, const ContourProgress& progress) {
   const auto started = std::chrono::steady_clock::now();
+  // Throttled progress from the workers: at most every 0.5 s, and once at the end.
+  std::atomic<size_t> done{0};
+  size_t total = 0;
+  std::mutex progress_mutex;
+  auto last_report = started;
+  const auto tick = [&] {
+    const size_t now_done = ++done;
+    if (!progress) return;
+    std::unique_lock lock(progress_mutex, std::try_to_lock);
+    if (!lock) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_report < std::chrono::milliseconds(500)) return;
+    last_report = now;
+    progress(now_done, total);
+  };
   check_two_gripper_belief(belief, candidates);
   ContourUpdateStats stats;
   stats.separation_m = view.separation_m();
@@ -108,8 +123,9 @@ Result<ContourUpdateStats> apply_contour_observation(Belief& belief,
     std::shared_ptr<const PairSimulation> simulation;
   };
   std::vector<Job> jobs;
+  std::vector<std::vector<std::pair<int, int>>> pairs_of(size_t(belief.article_count()));
   for (int a = 0; a < belief.article_count(); ++a) {
-    std::vector<std::pair<int, int>> pairs;
+    std::vector<std::pair<int, int>>& pairs = pairs_of[size_t(a)];
     for (int s = 0; s < belief.state_count(a); ++s) {
       if (belief.log_probability(a, s) == kNoMass) continue;
       const GraspState g = belief.grasp_state(a, s);
@@ -120,7 +136,14 @@ Result<ContourUpdateStats> apply_contour_observation(Belief& belief,
     std::sort(pairs.begin(), pairs.end());
     pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
     stats.pairs += pairs.size();
-    stats.simulated += cache.fill(pool, candidates[a], pairs, bucket, make_solver);
+  }
+  // The total counts every pair, cached or not: an estimate that only errs towards done.
+  total = stats.pairs + jobs.size();
+  for (int a = 0; a < belief.article_count(); ++a) {
+    const size_t before = done;
+    stats.simulated +=
+        cache.fill(pool, candidates[a], pairs_of[size_t(a)], bucket, make_solver, tick);
+    done = before + pairs_of[size_t(a)].size();
   }
   for (auto& job : jobs) {
     const GraspState g = belief.grasp_state(job.article, job.state);
@@ -155,7 +178,9 @@ Result<ContourUpdateStats> apply_contour_observation(Belief& belief,
     }
     const auto features = align::compute_features(*predicted, parameters.feature_weights);
     costs[k] = align::dtw_cost(features, observed, dtw_options, &workspaces[worker]);
+    tick();
   });
+  if (progress) progress(total, total);
 
   double worst_scored = -1, best_scored = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k < jobs.size(); ++k) {

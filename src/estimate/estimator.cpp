@@ -71,7 +71,8 @@ Result<ContourUpdateStats> Estimator::observe_two_gripper_view(
   auto view = estimate::observe_two_gripper_view(camera, frame, left_tool, right_tool, parameters_,
                                                  frame_options_);
   if (!view) return view.error();
-  auto stats = apply_contour_observation(belief_, candidates_, *view, parameters_, cache_, pool_);
+  auto stats = apply_contour_observation(belief_, candidates_, *view, parameters_, cache_, pool_,
+                                         sim::ipm_solver_factory(), progress_);
   if (!stats) return stats.error();
   belief_.prune_by_mass();
   last_view_ = std::move(view).value();

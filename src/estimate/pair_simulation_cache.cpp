@@ -51,7 +51,8 @@ std::shared_ptr<const PairSimulation> PairSimulationCache::find(const CandidateA
 
 size_t PairSimulationCache::fill(ThreadPool& pool, const CandidateArticle& article,
                                  std::span<const std::pair<int, int>> pairs, int bucket,
-                                 const sim::SolverFactory& make_solver) {
+                                 const sim::SolverFactory& make_solver,
+                                 const std::function<void()>& simulated_one) {
   std::vector<Key> missing;
   {
     std::lock_guard lock(mutex_);
@@ -78,6 +79,7 @@ size_t PairSimulationCache::fill(ThreadPool& pool, const CandidateArticle& artic
                    simulation->separation_m = separation_m;
                    if (result.optimal()) simulation->positions_m = result.positions_m.cast<float>();
                    results[k] = std::move(simulation);
+                   if (simulated_one) simulated_one();
                  });
   std::lock_guard lock(mutex_);
   for (size_t k = 0; k < missing.size(); ++k) entries_.emplace(missing[k], std::move(results[k]));

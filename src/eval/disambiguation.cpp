@@ -38,7 +38,8 @@ Disambiguation score_sequence(const WorldSequence& sequence,
                               std::span<const estimate::CandidateArticle> candidates,
                               const estimate::EstimatorParameters& parameters,
                               estimate::PairSimulationCache& cache, ThreadPool& pool,
-                              const estimate::FrameOptions& frame_options) {
+                              const estimate::FrameOptions& frame_options,
+                              const estimate::ContourProgress& progress) {
   const auto started = std::chrono::steady_clock::now();
   Disambiguation result;
   result.garment_id = sequence.garment_id;
@@ -55,6 +56,7 @@ Disambiguation score_sequence(const WorldSequence& sequence,
   };
 
   estimate::Estimator estimator(candidates, parameters, cache, pool, frame_options);
+  estimator.set_progress(progress);
   auto replayed = replay(observable_part(sequence), estimator);
   if (!replayed) return finish(replayed.error().message);
   result.states_before_view = replayed->states_before_view;

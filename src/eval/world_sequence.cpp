@@ -143,7 +143,8 @@ std::vector<Result<WorldSequence>> run_world_sequences(
   std::mutex report;
   const auto measure = [&](const ObservedStep& step) -> Result<double> {
     const int holder = step.holding == estimate::Gripper::left ? 0 : 1;
-    auto height = estimate::observe_height(camera, step.frame, step.tool_poses[holder]);
+    const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
+    auto height = estimate::observe_height(camera, step.frame, step.tool_poses[holder], other);
     if (!height) return height.error();
     return height->height_m;
   };

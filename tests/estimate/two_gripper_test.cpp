@@ -14,6 +14,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <numeric>
 
 #include "test_articles.hpp"
@@ -283,10 +284,21 @@ TEST(ContourObservation, FindsTheTowelAndBothHeldCornersFromAnIndependentMesh) {
       towel_pair_error_m(*towels[0].model, best.grasp, scene.left_rest, scene.right_rest, 0.9),
       0.05);
   EXPECT_GT(belief.article_marginal()[0], 0.99);
-  // The same observation again comes entirely from the cache.
-  const auto again = apply_contour_observation(belief, towels, scene.view, parameters, cache, pool);
+  // The same observation again comes entirely from the cache; progress ends at its total.
+  std::mutex mutex;
+  std::vector<std::pair<size_t, size_t>> reports;
+  const auto again =
+      apply_contour_observation(belief, towels, scene.view, parameters, cache, pool,
+                                sim::ipm_solver_factory(), [&](size_t done, size_t total) {
+                                  std::lock_guard lock(mutex);
+                                  reports.emplace_back(done, total);
+                                });
   ASSERT_TRUE(again);
   EXPECT_EQ(again->simulated, 0u);
+  ASSERT_FALSE(reports.empty());
+  EXPECT_EQ(reports.back().first, reports.back().second);
+  EXPECT_EQ(reports.back().second, again->pairs + again->states);
+  for (const auto& [done, total] : reports) EXPECT_LE(done, total);
 }
 
 TEST(ContourObservation, PairsThatCannotSpanTheSeparationLoseTheirMass) {

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -66,6 +67,11 @@ Result<vision::Contour> predict_state_contour(const CandidateArticle& article,
                                               const TwoGripperView& view,
                                               const vision::ContourOptions& options);
 
+// Progress of a contour update: `done` of `total` work items (simulations, then scored states).
+// Called from the pool's workers, about twice a second: it must be thread-safe and quick (the
+// daemon checks its run thread in with the watchdog from here).
+using ContourProgress = std::function<void(size_t done, size_t total)>;
+
 // Applies the observation. The belief must be in the two-gripper phase with one article per
 // candidate, in order (std::invalid_argument otherwise), and every candidate must have a model.
 // Fails, leaving the belief unchanged, when the view is unusable (grippers not apart, a gripper
@@ -74,6 +80,7 @@ Result<vision::Contour> predict_state_contour(const CandidateArticle& article,
 Result<ContourUpdateStats> apply_contour_observation(
     Belief& belief, std::span<const CandidateArticle> candidates, const TwoGripperView& view,
     const EstimatorParameters& parameters, PairSimulationCache& cache, ThreadPool& pool,
-    const sim::SolverFactory& make_solver = sim::ipm_solver_factory());
+    const sim::SolverFactory& make_solver = sim::ipm_solver_factory(),
+    const ContourProgress& progress = {});
 
 }  // namespace unfurl::estimate

@@ -46,6 +46,10 @@ class Estimator {
                                                       const Eigen::Isometry3d& left_tool,
                                                       const Eigen::Isometry3d& right_tool);
 
+  // Progress of the contour update, which can take minutes with a cold cache (contour_update.hpp:
+  // called from the pool's workers).
+  void set_progress(ContourProgress progress) { progress_ = std::move(progress); }
+
   const Belief& belief() const { return belief_; }
   std::span<const CandidateArticle> candidates() const { return candidates_; }
   const EstimatorParameters& parameters() const { return parameters_; }
@@ -63,6 +67,7 @@ class Estimator {
   Belief belief_;
   std::vector<double> heights_m_;
   std::optional<TwoGripperView> last_view_;
+  ContourProgress progress_;
 };
 
 }  // namespace unfurl::estimate

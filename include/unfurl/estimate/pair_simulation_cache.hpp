@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <span>
@@ -44,9 +45,11 @@ class PairSimulationCache {
   // Simulates, on the pool (one solver per worker), every pair of `pairs` not yet cached at
   // `bucket` and caches the results, failures included (a failure is an answer, not retried).
   // Returns the number simulated. The article must have a model (std::invalid_argument).
+  // `simulated_one` (may be empty) is called from the pool's workers after each simulation.
   size_t fill(ThreadPool& pool, const CandidateArticle& article,
               std::span<const std::pair<int, int>> pairs, int bucket,
-              const sim::SolverFactory& make_solver);
+              const sim::SolverFactory& make_solver,
+              const std::function<void()>& simulated_one = {});
 
   size_t size() const;
   void clear();

@@ -53,7 +53,8 @@ Disambiguation score_sequence(const WorldSequence& sequence,
                               std::span<const estimate::CandidateArticle> candidates,
                               const estimate::EstimatorParameters& parameters,
                               estimate::PairSimulationCache& cache, ThreadPool& pool,
-                              const estimate::FrameOptions& frame_options = {});
+                              const estimate::FrameOptions& frame_options = {},
+                              const estimate::ContourProgress& progress = {});
 
 struct GraspError {
   double direct_m = 0;  // the larger of the two rest-shape distances
