@@ -202,7 +202,11 @@ int main(int argc, char** argv) {
                   "fitted parameters (firmware-config/estimator.yaml); without: placeholders");
   dis->add_option("--calibration", args.calibration, "camera calibration (YAML)");
   dis->add_option("--robot", args.robot, "robot model (YAML): the head that carries the cameras");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // 2: usage (README's exit statuses)
+  }
   if (dis->parsed()) return run_disambiguation(args);
   return 2;
 }

@@ -172,6 +172,10 @@ int main(int argc, char** argv) {
   app.add_option("--tables", args.tables, "hanging-table cache directory");
   app.add_option("--calibration", args.calibration, "camera calibration (YAML)");
   app.add_option("--robot", args.robot, "robot model (YAML)");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // 2: usage (README's exit statuses)
+  }
   return run(args);
 }

@@ -3,7 +3,7 @@
 //
 //   unfurl-identify --candidates garments/test [more dirs or .yaml files]
 //       --observations DIR/observations.json [--top 5] [--json] [--png OUT.png]
-//       [--estimator firmware-config/estimator.yaml] [--tables DIR]
+//       [--estimator firmware-config/estimator.yaml] [--tables DIR] [--triangles 300]
 //
 // --png draws the two-gripper view with the observed contour, the MAP state's predicted contour
 // and the DTW correspondences (the paper's Figs. 5–6) beside the belief over the MAP article's
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   CLI::App app{"unfurl-identify: the posterior over (article, grasp state) of a recorded run"};
   std::vector<std::string> candidate_paths{"garments/test"};
   std::string observations, png, estimator_path, tables;
-  int top = 5;
+  int top = 5, triangles = 300;
   bool json = false;
   app.add_option("--candidates", candidate_paths, "garment directories or .yaml files");
   app.add_option("--observations", observations, "observations.json")->required();
@@ -62,7 +62,13 @@ int main(int argc, char** argv) {
   app.add_option("--png", png, "picture: contour alignment and belief over the outline");
   app.add_option("--estimator", estimator_path, "fitted parameters (estimator.yaml)");
   app.add_option("--tables", tables, "hanging-table cache directory");
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--triangles", triangles, "candidate meshes' size (the paper's: ~300)")
+      ->check(CLI::Range(20, 5000));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // 2: usage (README's exit statuses)
+  }
 
   std::vector<garment::GarmentSpec> specs;
   for (const auto& path : candidate_paths) {
@@ -89,6 +95,7 @@ int main(int argc, char** argv) {
   ThreadPool pool(2);
   estimate::CandidateOptions options;
   options.table_cache_dir = tables;
+  options.target_triangles = triangles;
   auto candidates = estimate::build_candidates(specs, pool, options);
   if (!candidates) return fail(candidates.error().message);
   estimate::PairSimulationCache cache;
