@@ -32,6 +32,9 @@ camera:
 solver_threads: 2  # the solver pool shared by estimator and planner (2 cores on the robot PC)
 
 robot_model: pr2.yaml
+camera_calibration: camera.yaml  # the head cameras' intrinsics; extrinsics come from the head joints
+# The fitted estimator parameters (unfurl-fit); the built-in defaults when the file is missing.
+estimator_config: estimator.yaml
 garments_dir: ../garments/test  # the default candidate catalogue of `start`
 tables_dir: ../tables           # unfurl-tables --out
 
@@ -45,6 +48,18 @@ run:
   lowest_point_regrasps: 2  # k of §IV-A, always done
   max_extra_regrasps: 3     # more while the belief is not confident
   max_reconfigure_steps: 8
+
+# Where a held garment hangs while the head camera looks at it (docs/ARCHITECTURE.md, "The hang
+# geometry"): in front of the table's edge (x = 0.40), where both arms reach it with the tool
+# horizontal and the free arm reaches its lowest point; the head looks below it.
+hang:
+  point_m: [0.37, -0.20, 1.40]
+  look_at_m: [0.40, -0.20, 0.90]
+  spread_sep_m: 0.30  # gripper separation of the two-point view
+
+identify:
+  min_probability: 0.5  # the MAP's probability for a confident identification
+settle_frames: 15       # camera frames (10 Hz) waited after a motion before a frame is used
 
 timeouts_ms:
   bring_up: 20000        # CAN reports and the first camera frame, before READY=1

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 
 #include "unfurl/core/log.hpp"
@@ -25,13 +26,15 @@
 #include "unfurl/daemon/control_socket.hpp"
 #include "unfurl/daemon/daemon_config.hpp"
 #include "unfurl/daemon/event_log.hpp"
+#include "unfurl/daemon/garment_run_steps.hpp"
 #include "unfurl/daemon/hardware_rig.hpp"
-#include "unfurl/daemon/placeholder_run_steps.hpp"
 #include "unfurl/daemon/run_record.hpp"
 #include "unfurl/daemon/run_state_machine.hpp"
 #include "unfurl/daemon/solver_pool.hpp"
 #include "unfurl/daemon/systemd_notify.hpp"
+#include "unfurl/estimate/estimator_config.hpp"
 #include "unfurl/robot/robot_model.hpp"
+#include "unfurl/vision/camera_model.hpp"
 
 namespace {
 
@@ -60,6 +63,18 @@ int run(const std::string& config_path) {
   if (!config) return fail(config.error().message);
   auto robot = robot::load_robot_model(config->robot_model);
   if (!robot) return fail(robot.error().message);
+  auto calibration = vision::load_camera_calibration(config->camera_calibration);
+  if (!calibration) return fail(calibration.error().message);
+  // The fitted parameters when estimator.yaml exists (unfurl-fit), the defaults otherwise.
+  estimate::EstimatorParameters parameters;
+  if (std::filesystem::exists(config->estimator_config)) {
+    auto fitted = estimate::load_estimator_config(config->estimator_config);
+    if (!fitted) return fail(fitted.error().message);
+    parameters = fitted->parameters;
+    log::info(cat("estimator parameters from ", config->estimator_config));
+  } else {
+    log::info(cat("estimator parameters: defaults (no ", config->estimator_config, ")"));
+  }
   auto policy = access_policy(*config);
   if (!policy) return fail(policy.error().message);
 
@@ -93,7 +108,7 @@ int run(const std::string& config_path) {
   std::unique_ptr<ThreadPool> pool_owner =
       make_solver_pool(static_cast<size_t>(config->solver_threads));
   ThreadPool& pool = *pool_owner;
-  PlaceholderRunSteps steps(**rig, *config);
+  GarmentRunSteps steps(**rig, *robot, *config, *calibration, parameters);
   RunStateMachine machine(steps, pool, store, config->run, [&] { return (*rig)->bus().estop(); });
   machine.set_estop_reset([&] { return (*rig)->bus().reset_estop(); });
   EventLog events;

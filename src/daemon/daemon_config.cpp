@@ -79,7 +79,8 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
   if (auto s =
           r.known_keys(root, "",
                        {"control", "state_dir", "can", "camera", "solver_threads", "robot_model",
-                        "garments_dir", "tables_dir", "park", "run", "timeouts_ms"});
+                        "garments_dir", "tables_dir", "park", "run", "timeouts_ms", "hang",
+                        "camera_calibration", "estimator_config", "identify", "settle_frames"});
       !s) {
     return s.error();
   }
@@ -212,6 +213,49 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
       *target = *value;
     }
   }
+  for (auto [key, target, file] :
+       {std::tuple{"camera_calibration", &c.camera_calibration, "camera.yaml"},
+        std::tuple{"estimator_config", &c.estimator_config, "estimator.yaml"}}) {
+    auto value = p.text(root, "", key, false, true);
+    if (!value) return value.error();
+    *target = value->empty() ? base_dir + "/" + file : *value;
+  }
+  if (const YAML::Node hang = root["hang"]; hang) {
+    if (auto s = r.known_keys(hang, "hang", {"point_m", "look_at_m", "spread_sep_m"}); !s) {
+      return s.error();
+    }
+    for (auto [key, target] :
+         {std::pair{"point_m", &c.hang.point_m}, std::pair{"look_at_m", &c.hang.look_at_m}}) {
+      if (const YAML::Node node = hang[key]; node) {
+        auto value = r.vector3(node, cat("hang.", key));
+        if (!value) return value.error();
+        *target = *value;
+      }
+    }
+    if (const YAML::Node node = hang["spread_sep_m"]; node) {
+      auto value = r.number(node, "hang.spread_sep_m");
+      if (!value) return value.error();
+      if (!(*value >= 0.05 && *value <= 1.0)) {
+        return r.error(node, "hang.spread_sep_m", cat("expected 0.05..1.0 m, got ", r.shown(node)));
+      }
+      c.hang.spread_sep_m = *value;
+    }
+  }
+  if (const YAML::Node identify = root["identify"]; identify) {
+    if (auto s = r.known_keys(identify, "identify", {"min_probability"}); !s) return s.error();
+    if (const YAML::Node node = identify["min_probability"]; node) {
+      auto value = r.number(node, "identify.min_probability");
+      if (!value) return value.error();
+      if (!(*value > 0 && *value <= 1)) {
+        return r.error(node, "identify.min_probability",
+                       cat("expected a probability in (0, 1], got ", r.shown(node)));
+      }
+      c.identify_min_probability = *value;
+    }
+  }
+  auto settle = p.integer(root, "", "settle_frames", 15, 0, 600);
+  if (!settle) return settle.error();
+  c.settle_frames = *settle;
   return c;
 }
 

@@ -64,6 +64,12 @@ hw::RawImage raw_image(const cv::Mat3b& image) {
   return raw;
 }
 
+// Where the garment is laid out before crumpling: 0.25 m behind the table's front edge, where
+// both arms reach it from above (pr2.yaml's table centre, x = 0.8, is beyond both arms).
+Eigen::Vector2d layout_centre(const TableBox& table) {
+  return {table.centre_m.x() - table.half_size_m.x() + 0.25, table.centre_m.y()};
+}
+
 }  // namespace
 
 struct ServedWorld::State {
@@ -104,8 +110,8 @@ Result<std::unique_ptr<ServedWorld>> ServedWorld::create(const WorldGarment& gar
   const double radius_m = parameters.sphere_radius_per_edge * mean_edge_length_m(garment.mesh.mesh);
   auto cloth = ClothWorld::create(
       garment.mesh.mesh,
-      layout_flat(garment.mesh, table, radius_m, table.centre_m.head<2>(), 1.6 + seed % 7),
-      parameters, table);
+      layout_flat(garment.mesh, table, radius_m, layout_centre(table), 1.6 + seed % 7), parameters,
+      table);
   if (!cloth) return cloth.error();
   state->cloth = std::move(*cloth);
   for (int g : {kLeftGripper, kRightGripper}) state->cloth->set_gripper_pose(g, park_pose(g));
@@ -144,8 +150,17 @@ void apply_gripper_command(ClothWorld& cloth, hw::DriveEmulator& drives, int g,
                            holding ? command.force_n : 0.0, holding);
 }
 
+// The head cameras as the emulated head joints point them: the calibration's intrinsics, the
+// extrinsics from the head kinematics, so the daemon can look where it needs to.
 Status send_frame(hw::CameraStreamSender& camera, const ClothWorld& cloth,
-                  const vision::StereoRig& cameras, std::uint64_t seed, std::uint64_t sequence) {
+                  const vision::StereoRig& calibration, const robot::RobotModel& robot,
+                  const std::array<double, hw::kHeadJointCount>& head_rad, std::uint64_t seed,
+                  std::uint64_t sequence) {
+  vision::StereoRig cameras = calibration;
+  cameras.left.world_from_camera =
+      robot.head_camera_pose(head_rad[0], head_rad[1], robot::StereoEye::left);
+  cameras.right.world_from_camera =
+      robot.head_camera_pose(head_rad[0], head_rad[1], robot::StereoEye::right);
   const Eigen::Matrix3Xd x = cloth.positions_m();
   const RenderScene scene = scene_of(cloth, x);
   hw::StereoFrame frame;
@@ -207,7 +222,9 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
     }
     if (camera && elapsed_s >= next_frame_s) {
       next_frame_s += 1.0 / s.options.camera_rate_hz;
-      if (auto sent = send_frame(*camera, cloth, s.cameras, s.seed, frame_sequence++); !sent) {
+      if (auto sent = send_frame(*camera, cloth, s.cameras, s.robot, drives.head_positions(),
+                                 s.seed, frame_sequence++);
+          !sent) {
         log::notice(cat("world: camera client dropped: ", sent.error().message));
         camera.reset();
       }

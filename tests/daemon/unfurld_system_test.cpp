@@ -21,10 +21,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/daemon/run_record.hpp"
+#include "unfurl/robot/robot_model.hpp"
 
 extern char** environ;
 
@@ -193,6 +195,7 @@ class UnfurldSystemTest : public ::testing::Test {
                                      "--camera",      dir_ + "/camera.sock",
                                      "--robot",       source_ + "/firmware-config/pr2.yaml",
                                      "--calibration", source_ + "/firmware-config/camera.yaml",
+                                     "--truth",       dir_ + "/truth.json",
                                      "--fast"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
@@ -210,8 +213,9 @@ class UnfurldSystemTest : public ::testing::Test {
         "control:\n  socket: " + dir_ + "/unused.sock\n" + "state_dir: " + dir_ + "/state\n" +
         "can:\n  transport: loopback\n  loopback_socket: " + dir_ + "/can.sock\n" +
         "camera:\n  socket: " + dir_ + "/camera.sock\n" + "solver_threads: 2\n" +
-        "robot_model: " + source_ + "/firmware-config/pr2.yaml\n" + "garments_dir: " + source_ +
-        "/garments/test\n" + "tables_dir: " + dir_ + "/tables\n" +
+        "robot_model: " + source_ + "/firmware-config/pr2.yaml\n" +
+        "camera_calibration: " + source_ + "/firmware-config/camera.yaml\n" +
+        "garments_dir: " + source_ + "/garments/test\n" + "tables_dir: " + dir_ + "/tables\n" +
         "park:\n  left_rad: [0.6, 1.0, 1.5, -1.8, 0.0, -0.8, 0.0]\n"
         "  right_rad: [-0.6, 1.0, -1.5, -1.8, 0.0, -0.8, 0.0]\n"
         "timeouts_ms:\n  bring_up: 60000\n  park: 60000\n";
@@ -296,9 +300,20 @@ TEST_F(UnfurldSystemTest, SocketActivatedDaemonNotifiesSystemdAndAnswersUnfurlct
   EXPECT_EQ(run_tool({ctl, "--socket", control, "frobnicate"}).exit_code, 2);
   EXPECT_EQ(run_tool({ctl, "--socket", dir_ + "/nobody.sock", "status"}).exit_code, 3);
 
-  // A run with the placeholder steps fails before anything moves, parks, and is recorded.
+  // A run with the real steps: the head finds the heap, an arm picks the towel up (the world's
+  // truth says a gripper holds garment vertices), then a cancel mid-run parks the arms (the
+  // truth's gripper positions are the park pose's) and the run is recorded as cancelled.
   ASSERT_EQ(run_tool({ctl, "--socket", control, "start", "--article", "hand_towel"}).exit_code, 0);
-  ASSERT_TRUE(wait_for_notification("Failed", 30'000)) << "the run never failed";
+  ASSERT_TRUE(wait_for_notification("LowestPointRegrasp", 60'000))
+      << "the run never got past PickUp";
+  const auto read_truth = [&] {
+    auto text = read_file(dir_ + "/truth.json");
+    return nlohmann::json::parse(text ? *text : std::string("{}"), nullptr, false);
+  };
+  auto truth = read_truth();
+  ASSERT_FALSE(truth.is_discarded());
+  EXPECT_TRUE(!truth["held"]["left"].empty() || !truth["held"]["right"].empty()) << truth.dump();
+  ASSERT_EQ(run_tool({ctl, "--socket", control, "cancel"}).exit_code, 0);
   ASSERT_TRUE(wait_for_notification("STATUS=idle", 60'000)) << "the run never ended";
   ToolResult listed = run_tool({ctl, "--socket", control, "--json", "runs", "--last", "1"});
   ASSERT_EQ(listed.exit_code, 0);
@@ -306,9 +321,23 @@ TEST_F(UnfurldSystemTest, SocketActivatedDaemonNotifiesSystemdAndAnswersUnfurlct
   ASSERT_FALSE(last.is_discarded()) << listed.out;
   ASSERT_EQ(last["runs"].size(), 1u);
   EXPECT_EQ(last["runs"][0]["id"], "run-000002");
-  EXPECT_EQ(last["runs"][0]["result"], "failed");
-  EXPECT_NE(last["runs"][0]["reason"].get<std::string>().find("not plugged in"), std::string::npos)
-      << last.dump();
+  EXPECT_EQ(last["runs"][0]["result"], "cancelled") << last.dump();
+  auto robot = robot::load_robot_model(source_ + "/firmware-config/pr2.yaml");
+  ASSERT_TRUE(robot) << robot.error().message;
+  const robot::ArmJoints left_park{0.6, 1.0, 1.5, -1.8, 0.0, -0.8, 0.0};
+  const robot::ArmJoints right_park{-0.6, 1.0, -1.5, -1.8, 0.0, -0.8, 0.0};
+  // The truth file is rewritten at least once a simulated second.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  truth = read_truth();
+  ASSERT_FALSE(truth.is_discarded());
+  for (auto [name, side, q] : {std::tuple{"left", robot::Side::left, left_park},
+                               std::tuple{"right", robot::Side::right, right_park}}) {
+    const Eigen::Vector3d park = robot->tool_pose(side, q).translation();
+    const auto& at = truth["gripper_position_m"][name];
+    ASSERT_EQ(at.size(), 3u) << truth.dump();
+    const Eigen::Vector3d there(at[0].get<double>(), at[1].get<double>(), at[2].get<double>());
+    EXPECT_LT((there - park).norm(), 0.02) << name << " gripper not parked: " << truth.dump();
+  }
 
   // estop: the frame reaches the drives at once, which report the latch back.
   ASSERT_EQ(run_tool({ctl, "--socket", control, "estop"}).exit_code, 0);
@@ -361,7 +390,8 @@ TEST(UnfurldStartUp, RefusesABadConfigAndAWrongActivationSocket) {
   std::string config = *shipped;
   const std::string state = "state_dir: /var/lib/unfurld";
   config.replace(config.find(state), state.size(), "state_dir: " + dir + "/state");
-  for (const char* relative : {"robot_model: ", "garments_dir: ", "tables_dir: "}) {
+  for (const char* relative :
+       {"robot_model: ", "garments_dir: ", "tables_dir: ", "camera_calibration: "}) {
     const size_t at = config.find(relative);
     ASSERT_NE(at, std::string::npos);
     config.insert(at + std::strlen(relative), source + "/firmware-config/");

@@ -3,6 +3,7 @@
 // and from the installed tree. A bad file is refused naming file:line, field and value.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <string>
 #include <vector>
@@ -13,6 +14,15 @@
 namespace unfurl::daemon {
 
 enum class CanTransportKind { loopback, socketcan };
+
+// Where a held garment hangs for the observations and where the head looks (docs/ARCHITECTURE.md,
+// "The hang geometry"): reachable by both arms, with the tool horizontal (a from-above grasp is
+// out of reach this high).
+struct HangConfig {
+  Eigen::Vector3d point_m{0.37, -0.20, 1.40};
+  Eigen::Vector3d look_at_m{0.40, -0.20, 0.90};
+  double spread_sep_m = 0.30;  // gripper separation of the two-point view
+};
 
 struct DaemonConfig {
   std::string source;  // the file, for messages
@@ -42,6 +52,12 @@ struct DaemonConfig {
   int solver_silence_ms = 60'000;  // a pool that runs no probe task this long trips the watchdog
   int run_silence_ms = 30'000;     // a run thread that does not check in this long trips it
   RunPolicy run;
+  HangConfig hang;
+  std::string camera_calibration;  // camera.yaml: the head cameras' intrinsics and the table
+  // estimator.yaml (estimate/estimator_config.hpp); the defaults when the file does not exist.
+  std::string estimator_config;
+  double identify_min_probability = 0.5;  // the MAP's probability for a confident identify
+  int settle_frames = 15;                 // camera frames waited after a motion (10 Hz)
 };
 
 Result<DaemonConfig> load_daemon_config(const std::string& path);

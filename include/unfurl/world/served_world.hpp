@@ -41,7 +41,9 @@ struct ServeOptions {
 class ServedWorld {
  public:
   // Builds and crumples the cloth (seeded) and starts listening on both sockets, so that a
-  // client may connect as soon as this returns.
+  // client may connect as soon as this returns. `cameras` gives the intrinsics; the extrinsics of
+  // every frame come from the emulated head joints (RobotModel::head_camera_pose), so the frames
+  // look where the daemon pointed the head.
   static Result<std::unique_ptr<ServedWorld>> create(const WorldGarment& garment,
                                                      const robot::RobotModel& robot,
                                                      const vision::StereoRig& cameras,

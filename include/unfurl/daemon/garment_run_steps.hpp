@@ -1,0 +1,106 @@
+// The RunSteps unfurld runs: the disambiguation part of a run (§IV) done for real on the hardware
+// rig — the head camera finds the garment, the arms move through IK joint targets, the grippers
+// close on the cloth, and the estimator (estimate::Estimator) updates its belief from the frames.
+// plan and reconfigure_step fail the run: the planner (§VI) is not integrated yet.
+//
+// The motions, as the world's scripted sequence makes them (src/world/scene_script.cpp):
+// - pick_up: head at the table, the heap in both images (segmentation) → stereo point of the
+//   silhouettes' centroids (table plane as fallback) → from-above grasp 2 cm into the heap,
+//   close, lift above the table, carry to the hang pose (config.hang, tool horizontal).
+// - lowest_point_regrasp: the lowest garment pixel in both images → triangulated → the free
+//   gripper approaches it sideways, re-reads it before the last 12 cm, closes (3 attempts); the
+//   holder lets go and parks; the new holder carries the garment to the hang pose.
+// - measure_height / the height before each regrasp: Estimator::observe_height with the camera
+//   from the head's measured joints (RobotModel::head_camera_pose). Every hang is observed once.
+// - two_point_view: the free gripper takes the lowest point while the holder keeps its grasp,
+//   both move level and apart across the line of sight, observe_two_gripper_view.
+// - identify: the MAP (article, grasp state); confident at config.identify_min_probability.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include "unfurl/daemon/daemon_config.hpp"
+#include "unfurl/daemon/hardware_rig.hpp"
+#include "unfurl/daemon/run_steps.hpp"
+#include "unfurl/estimate/candidate.hpp"
+#include "unfurl/estimate/estimator.hpp"
+#include "unfurl/estimate/pair_simulation_cache.hpp"
+#include "unfurl/hw/stereo_frame.hpp"
+#include "unfurl/robot/robot_model.hpp"
+#include "unfurl/vision/camera_model.hpp"
+
+namespace unfurl::daemon {
+
+class GarmentRunSteps final : public RunSteps {
+ public:
+  // `rig`, `robot`, `config` must outlive the steps. `calibration` gives the cameras' intrinsics
+  // and the table plane; the extrinsics come from the head joints at each frame.
+  GarmentRunSteps(HardwareRig& rig, const robot::RobotModel& robot, const DaemonConfig& config,
+                  vision::CameraCalibration calibration,
+                  const estimate::EstimatorParameters& parameters);
+  ~GarmentRunSteps() override;
+
+  Status begin(const RunRequest& request, StepContext& ctx) override;
+  Result<StepReport> pick_up(StepContext& ctx) override;
+  Result<StepReport> lowest_point_regrasp(StepContext& ctx, int index) override;
+  Result<StepReport> measure_height(StepContext& ctx) override;
+  Result<StepReport> two_point_view(StepContext& ctx) override;
+  Result<StepReport> identify(StepContext& ctx) override;
+  Result<StepReport> plan(StepContext& ctx) override;
+  Result<StepReport> reconfigure_step(StepContext& ctx, int index) override;
+  Status park(StepContext& ctx) override;
+  nlohmann::json belief(int top) const override;
+  nlohmann::json plan_summary() const override { return nullptr; }
+
+ private:
+  struct Frame {
+    hw::StereoFrame frame;
+    vision::StereoRig cameras;  // as the head pointed when it was taken
+  };
+  Result<robot::ArmJoints> measured_joints(hw::Side side) const;
+  Result<Eigen::Isometry3d> measured_tool(hw::Side side) const;
+  // Joint-space move to `q`, every joint arriving together; waits until there (1e-2 rad).
+  Status move_arm(hw::Side side, const robot::ArmJoints& q, double speed_rad_s, StepContext& ctx);
+  Status move_arms(const robot::ArmJoints& left_q, const robot::ArmJoints& right_q,
+                   double speed_rad_s, StepContext& ctx);
+  // IK for `target` with the other arm where it is now (collision-checked); the error says why
+  // not.
+  Result<robot::ArmJoints> reach(hw::Side side, const Eigen::Isometry3d& target,
+                                 const char* what) const;
+  Status move_to(hw::Side side, const Eigen::Isometry3d& target, double speed_rad_s,
+                 const char* what, StepContext& ctx);
+  Status point_head(const Eigen::Vector3d& target_m, StepContext& ctx);
+  // A pair taken at least `frames` camera frames after now (the cloth settles meanwhile).
+  Result<Frame> settled_frame(StepContext& ctx, int frames);
+  Status close_gripper(hw::Side side, bool& holding, StepContext& ctx);
+  Status open_gripper(hw::Side side, StepContext& ctx);
+  Result<Eigen::Vector3d> lowest_point(const Frame& frame);
+  // The free gripper takes the lowest point of the garment the holder holds.
+  Status grasp_lowest_point(hw::Side free, StepContext& ctx);
+  Result<nlohmann::json> observe_pending_height(StepContext& ctx);
+  Eigen::Isometry3d hang_pose(hw::Side side, double offset_m = 0.0) const;
+  void snapshot_belief();
+  nlohmann::json map_summary() const;
+
+  HardwareRig& rig_;
+  const robot::RobotModel& robot_;
+  const DaemonConfig& config_;
+  vision::CameraCalibration calibration_;
+  estimate::EstimatorParameters parameters_;
+
+  std::vector<estimate::CandidateArticle> candidates_;
+  std::unique_ptr<estimate::PairSimulationCache> cache_;
+  std::unique_ptr<estimate::Estimator> estimator_;
+  std::optional<hw::Side> holder_;
+  bool height_pending_ = false;
+  std::string last_lowest_;  // how lowest_point() found its answer, for the progress line
+  Eigen::Vector2d spread_axis_ = Eigen::Vector2d::UnitY();
+
+  mutable std::mutex mutex_;
+  nlohmann::json belief_snapshot_;  // top states, for belief() from the control thread
+};
+
+}  // namespace unfurl::daemon

@@ -1,0 +1,711 @@
+#include "unfurl/daemon/garment_run_steps.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "unfurl/core/strings.hpp"
+#include "unfurl/daemon/placeholder_run_steps.hpp"
+#include "unfurl/estimate/candidate_set.hpp"
+#include "unfurl/estimate/observation.hpp"
+#include "unfurl/robot/reach.hpp"
+#include "unfurl/vision/contour.hpp"
+#include "unfurl/vision/measure.hpp"
+#include "unfurl/vision/render.hpp"
+#include "unfurl/vision/segmentation.hpp"
+
+namespace unfurl::daemon {
+namespace {
+
+constexpr double kCarrySpeed_rad_s = 1.5;
+constexpr double kApproachSpeed_rad_s = 0.5;
+constexpr double kAtTarget_rad = 1e-2;
+// A grasp closes only once the arm is this close to its target (1e-2 rad at the shoulder is
+// ~1 cm at the jaws, as much as they tolerate).
+constexpr double kAtGraspTarget_rad = 1e-3;
+constexpr double kIntoJaws_m = 0.02;
+constexpr double kPreGraspHeight_m = 0.12;  // above a table grasp
+constexpr double kBackOff_m = 0.12;         // behind an air grasp, along the approach
+constexpr double kLiftZ_m = 1.15;           // above the table before carrying to the hang
+constexpr double kGraspForce_n = 30.0;
+constexpr int kLowestPointAttempts = 3;
+constexpr int kMotionTimeout_ms = 20'000;
+constexpr int kGripperTimeout_ms = 3'000;
+
+robot::Side robot_side(hw::Side side) {
+  return side == hw::Side::left ? robot::Side::left : robot::Side::right;
+}
+hw::Side other(hw::Side side) {
+  return side == hw::Side::left ? hw::Side::right : hw::Side::left;
+}
+const char* name_of(hw::Side side) {
+  return side == hw::Side::left ? "left" : "right";
+}
+estimate::Gripper estimator_side(hw::Side side) {
+  return side == hw::Side::left ? estimate::Gripper::left : estimate::Gripper::right;
+}
+
+cv::Mat3b to_mat(const hw::RawImage& raw) {
+  cv::Mat3b image(raw.height, raw.width);
+  if (raw.bgr.size() == static_cast<size_t>(raw.width) * raw.height * 3) {
+    std::memcpy(image.data, raw.bgr.data(), raw.bgr.size());
+  }
+  return image;
+}
+
+nlohmann::json vec(const Eigen::Vector3d& v) {
+  return {std::round(v.x() * 1e4) / 1e4, std::round(v.y() * 1e4) / 1e4,
+          std::round(v.z() * 1e4) / 1e4};
+}
+
+std::optional<Eigen::Vector2d> centroid(const cv::Mat1b& mask) {
+  const cv::Moments m = cv::moments(mask, true);
+  if (m.m00 < 1) return std::nullopt;
+  return Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00);
+}
+
+}  // namespace
+
+GarmentRunSteps::GarmentRunSteps(HardwareRig& rig, const robot::RobotModel& robot,
+                                 const DaemonConfig& config, vision::CameraCalibration calibration,
+                                 const estimate::EstimatorParameters& parameters)
+    : rig_(rig),
+      robot_(robot),
+      config_(config),
+      calibration_(std::move(calibration)),
+      parameters_(parameters) {}
+
+GarmentRunSteps::~GarmentRunSteps() = default;
+
+Status GarmentRunSteps::begin(const RunRequest& request, StepContext& ctx) {
+  auto specs = load_candidates(request.garments_dir, request.articles);
+  if (!specs) return specs.error();
+  estimate::CandidateOptions options;
+  options.table_cache_dir = config_.tables_dir;
+  if (!options.table_cache_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.table_cache_dir, ec);
+    if (ec) {
+      return Error{cat("tables_dir ", options.table_cache_dir, ": cannot create: ", ec.message())};
+    }
+  }
+  ctx.progress(cat("candidates: ", specs->size(), " articles from ", request.garments_dir,
+                   " (hanging tables cached in ", config_.tables_dir, ")"));
+  ctx.check_in();
+  auto candidates = estimate::build_candidates(
+      *specs, ctx.solver_pool(), options, [&](size_t done, size_t total, const std::string& id) {
+        ctx.check_in();
+        ctx.progress(cat("candidates: ", done, "/", total, " ", id));
+      });
+  if (!candidates) return Error{cat("candidates: ", candidates.error().message)};
+  estimator_.reset();
+  candidates_ = std::move(*candidates);
+  cache_ = std::make_unique<estimate::PairSimulationCache>();
+  estimator_ =
+      std::make_unique<estimate::Estimator>(candidates_, parameters_, *cache_, ctx.solver_pool());
+  holder_.reset();
+  height_pending_ = false;
+  snapshot_belief();
+  return {};
+}
+
+// --- robot state and motion -------------------------------------------------------------------
+
+Result<robot::ArmJoints> GarmentRunSteps::measured_joints(hw::Side side) const {
+  auto state = rig_.arm(side).joint_states();
+  if (!state) return state.error();
+  robot::ArmJoints q;
+  for (int j = 0; j < robot::kArmDof; ++j)
+    q[j] = state->joints[static_cast<size_t>(j)].position_rad;
+  return q;
+}
+
+Result<Eigen::Isometry3d> GarmentRunSteps::measured_tool(hw::Side side) const {
+  auto q = measured_joints(side);
+  if (!q) return q.error();
+  return robot_.tool_pose(robot_side(side), *q);
+}
+
+Status GarmentRunSteps::move_arms(const robot::ArmJoints& left_q, const robot::ArmJoints& right_q,
+                                  double speed_rad_s, StepContext& ctx) {
+  if (ctx.estopped()) return Error{"e-stop: not moving"};
+  const robot::ArmJoints* targets[2] = {&left_q, &right_q};
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    auto now = measured_joints(side);
+    if (!now) return now.error();
+    const robot::ArmJoints& q = *targets[static_cast<int>(side)];
+    const double largest = std::max((q - *now).cwiseAbs().maxCoeff(), 1e-6);
+    std::vector<double> position(robot::kArmDof), velocity(robot::kArmDof);
+    for (int j = 0; j < robot::kArmDof; ++j) {
+      position[j] = q[j];
+      // Every joint arrives together: the path is a straight line in joint space.
+      velocity[j] = std::max(0.05, speed_rad_s * std::abs(q[j] - (*now)[j]) / largest);
+    }
+    if (auto s = rig_.arm(side).set_joint_targets(position, velocity); !s) return s;
+  }
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(kMotionTimeout_ms);
+  while (true) {
+    if (ctx.estopped()) return Error{"e-stop during a motion"};
+    bool there = true;
+    for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+      auto now = measured_joints(side);
+      if (!now) return now.error();
+      there =
+          there && (*now - *targets[static_cast<int>(side)]).cwiseAbs().maxCoeff() < kAtTarget_rad;
+    }
+    if (there) return {};
+    if (std::chrono::steady_clock::now() >= deadline) {
+      return Error{cat("the arms did not reach their targets within ", kMotionTimeout_ms, " ms")};
+    }
+    ctx.check_in();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+Status GarmentRunSteps::move_arm(hw::Side side, const robot::ArmJoints& q, double speed_rad_s,
+                                 StepContext& ctx) {
+  auto still = measured_joints(other(side));
+  if (!still) return still.error();
+  return side == hw::Side::left ? move_arms(q, *still, speed_rad_s, ctx)
+                                : move_arms(*still, q, speed_rad_s, ctx);
+}
+
+Result<robot::ArmJoints> GarmentRunSteps::reach(hw::Side side, const Eigen::Isometry3d& target,
+                                                const char* what) const {
+  auto other_q = measured_joints(other(side));
+  if (!other_q) return other_q.error();
+  const robot::ReachAnswer answer = robot::check_reach(robot_, robot_side(side), target, &*other_q);
+  if (!answer.reachable) {
+    const Eigen::Vector3d p = target.translation();
+    return Error{cat(what, ": the ", name_of(side), " arm cannot reach (", p.x(), ", ", p.y(), ", ",
+                     p.z(), "): ", answer.reason)};
+  }
+  return answer.q;
+}
+
+Status GarmentRunSteps::move_to(hw::Side side, const Eigen::Isometry3d& target, double speed_rad_s,
+                                const char* what, StepContext& ctx) {
+  auto q = reach(side, target, what);
+  if (!q) return q.error();
+  if (auto s = move_arm(side, *q, speed_rad_s, ctx); !s)
+    return Error{cat(what, ": ", s.error().message)};
+  return {};
+}
+
+Status GarmentRunSteps::point_head(const Eigen::Vector3d& target_m, StepContext& ctx) {
+  auto angles = robot_.head_angles_to_look_at(target_m, robot::StereoEye::left);
+  if (!angles) return Error{cat("head: ", angles.error().message)};
+  const std::vector<double> position = {angles->pan_rad, angles->tilt_rad};
+  const std::vector<double> velocity = {1.0, 1.0};
+  if (auto s = rig_.head().set_joint_targets(position, velocity); !s) return s;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(kMotionTimeout_ms);
+  while (true) {
+    auto state = rig_.head().joint_states();
+    if (!state) return state.error();
+    if (std::abs(state->joints[0].position_rad - position[0]) < kAtTarget_rad &&
+        std::abs(state->joints[1].position_rad - position[1]) < kAtTarget_rad) {
+      return {};
+    }
+    if (std::chrono::steady_clock::now() >= deadline) {
+      return Error{cat("head: not at its target within ", kMotionTimeout_ms, " ms")};
+    }
+    ctx.check_in();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+Result<GarmentRunSteps::Frame> GarmentRunSteps::settled_frame(StepContext& ctx, int frames) {
+  auto first = rig_.camera().latest_frame();
+  if (!first) return Error{cat("camera: ", first.error().message)};
+  const uint64_t wanted = first->sequence + static_cast<uint64_t>(std::max(frames, 1));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (true) {
+    auto frame = rig_.camera().latest_frame();
+    if (!frame) return Error{cat("camera: ", frame.error().message)};
+    if (frame->sequence >= wanted) {
+      auto head = rig_.head().joint_states();
+      if (!head) return head.error();
+      Frame out{std::move(*frame), calibration_.stereo};
+      const double pan = head->joints[0].position_rad, tilt = head->joints[1].position_rad;
+      out.cameras.left.world_from_camera =
+          robot_.head_camera_pose(pan, tilt, robot::StereoEye::left);
+      out.cameras.right.world_from_camera =
+          robot_.head_camera_pose(pan, tilt, robot::StereoEye::right);
+      return out;
+    }
+    if (std::chrono::steady_clock::now() >= deadline) {
+      return Error{cat("camera: no new frame for 30 s (waiting for ", frames, " frames)")};
+    }
+    ctx.check_in();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+Status GarmentRunSteps::close_gripper(hw::Side side, bool& holding, StepContext& ctx) {
+  if (ctx.estopped()) return Error{"e-stop: not closing"};
+  if (auto s = rig_.gripper(side).close(kGraspForce_n); !s) return s;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(kGripperTimeout_ms);
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto state = rig_.gripper(side).state();
+    if (!state) return state.error();
+    if (state->closing && (state->holding || state->opening_m < 0.02)) {
+      holding = state->holding;
+      return {};
+    }
+    ctx.check_in();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return Error{cat("the ", name_of(side), " gripper did not report closed within ",
+                   kGripperTimeout_ms, " ms")};
+}
+
+Status GarmentRunSteps::open_gripper(hw::Side side, StepContext& ctx) {
+  if (ctx.estopped()) return Error{"e-stop: not opening"};
+  if (auto s = rig_.gripper(side).open(); !s) return s;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(kGripperTimeout_ms);
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto state = rig_.gripper(side).state();
+    if (!state) return state.error();
+    if (!state->closing && !state->holding) return {};
+    ctx.check_in();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return Error{cat("the ", name_of(side), " gripper did not report open within ",
+                   kGripperTimeout_ms, " ms")};
+}
+
+Eigen::Isometry3d GarmentRunSteps::hang_pose(hw::Side side, double offset_m) const {
+  Eigen::Vector3d at = config_.hang.point_m;
+  at.head<2>() += offset_m * spread_axis_;
+  return robot::grasp_pose_sideways(at, robot_side(side));
+}
+
+// --- perception -------------------------------------------------------------------------------
+
+Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
+  std::vector<Eigen::Isometry3d> tools;
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    auto tool = measured_tool(side);
+    if (!tool) return tool.error();
+    tools.push_back(*tool);
+  }
+  if (!holder_) return Error{"lowest point: nothing is held"};
+  const vision::PinholeCamera& left_camera = frame.cameras.left;
+  const vision::PinholeCamera& right_camera = frame.cameras.right;
+  const cv::Mat1b left = vision::segment_garment(to_mat(frame.frame.left), {},
+                                                 estimate::gripper_regions(left_camera, tools));
+  const cv::Mat1b right = vision::segment_garment(to_mat(frame.frame.right), {},
+                                                  estimate::gripper_regions(right_camera, tools));
+  auto left_px = vision::lowest_mask_point(left);
+  if (!left_px) return Error{"lowest point: no garment in the left image"};
+  if (left_px->y() >= left.rows - 2) {
+    return Error{"lowest point: the garment reaches the bottom of the left image (out of view)"};
+  }
+  // A first guess from the left image alone: the lowest pixel's ray meets the vertical plane
+  // through the holding gripper that faces the camera (where a hanging garment mostly lies).
+  const Eigen::Vector3d gripper = tools[static_cast<size_t>(*holder_)].translation();
+  Eigen::Vector3d facing = left_camera.centre_m() - gripper;
+  facing.z() = 0;
+  if (facing.norm() < 1e-6) return Error{"lowest point: the camera is above the gripper"};
+  const auto guess =
+      vision::intersect(left_camera.ray(*left_px), vision::Plane{gripper, facing.normalized()});
+  if (!guess) return Error{"lowest point: the lowest pixel's ray misses the garment's plane"};
+  // The same point in the right image: on the same row (a rectified pair), in the garment run
+  // nearest to where the guess's disparity puts it. A garment with two tips at about the same
+  // height has a different lowest pixel in each image, so the right image's own lowest pixel is
+  // not used.
+  Eigen::Vector2d right_px = Eigen::Vector2d::Constant(-1);
+  const double depth_m = (left_camera.world_from_camera.inverse() * *guess).z();
+  const double expected_u =
+      left_px->x() -
+      (depth_m > 0.05 ? left_camera.fx * (frame.cameras.baseline_m() / depth_m) : 0.0);
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (int dv = 0; dv <= 3 && !std::isfinite(best_distance); ++dv) {
+    for (int v : {static_cast<int>(left_px->y()) - dv, static_cast<int>(left_px->y()) + dv}) {
+      if (v < 0 || v >= right.rows) continue;
+      for (int u = 0; u < right.cols;) {
+        if (!right(v, u)) {
+          ++u;
+          continue;
+        }
+        int end = u;
+        while (end + 1 < right.cols && right(v, end + 1)) ++end;
+        const double centre = 0.5 * (u + end);
+        if (std::abs(centre - expected_u) < best_distance) {
+          best_distance = std::abs(centre - expected_u);
+          right_px = Eigen::Vector2d(centre, v);
+        }
+        u = end + 1;
+      }
+    }
+  }
+  if (const char* dir = std::getenv("UNFURL_DEBUG_DIR"); dir) {
+    for (int eye = 0; eye < 2; ++eye) {
+      cv::Mat3b shown = to_mat(eye == 0 ? frame.frame.left : frame.frame.right);
+      const Eigen::Vector2d& px = eye == 0 ? *left_px : right_px;
+      cv::circle(shown, cv::Point(int(px.x()), int(px.y())), 5, {0, 0, 255}, 2);
+      (void)vision::write_png(cat(dir, "/lowest_", eye, "_", frame.frame.sequence, ".png"), shown);
+    }
+  }
+  if (right_px.x() >= 0) {
+    // A wrong run on the row still triangulates exactly: the point must also hang below the
+    // gripper, near it horizontally, and at about the guess's depth.
+    if (auto point = vision::triangulate(frame.cameras, *left_px, right_px);
+        point && point->reprojection_error_px < 3.0 && point->point_m.z() < gripper.z() - 0.1 &&
+        (point->point_m - gripper).head<2>().norm() < 0.6 &&
+        std::abs((left_camera.world_from_camera.inverse() * point->point_m).z() - depth_m) <
+            0.3 * depth_m) {
+      last_lowest_ = cat("stereo, left px (", left_px->x(), ", ", left_px->y(), "), right px (",
+                         right_px.x(), ", ", right_px.y(), ")");
+      return point->point_m;
+    }
+  }
+  last_lowest_ = cat("gripper plane, left px (", left_px->x(), ", ", left_px->y(), "), camera at (",
+                     left_camera.centre_m().x(), ", ", left_camera.centre_m().y(), ", ",
+                     left_camera.centre_m().z(), "), gripper (", gripper.x(), ", ", gripper.y(),
+                     ", ", gripper.z(), ")");
+  return *guess;
+}
+
+Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx) {
+  if (!holder_) return Error{"height: nothing is held"};
+  auto frame = settled_frame(ctx, config_.settle_frames);
+  if (!frame) return frame.error();
+  auto holding = measured_tool(*holder_);
+  if (!holding) return holding.error();
+  auto free_tool = measured_tool(other(*holder_));
+  if (!free_tool) return free_tool.error();
+  const std::vector<Eigen::Isometry3d> others = {*free_tool};
+  auto height =
+      estimator_->observe_height(frame->cameras.left, to_mat(frame->frame.left), *holding, others);
+  height_pending_ = false;
+  snapshot_belief();
+  if (!height) return Error{cat("height: ", height.error().message)};
+  return nlohmann::json{{"kind", "height"},
+                        {"holding", name_of(*holder_)},
+                        {"height_m", std::round(height->height_m * 1e4) / 1e4},
+                        {"lowest_point_m", vec(height->lowest_point_m)},
+                        {"frame", frame->frame.sequence}};
+}
+
+// --- the steps --------------------------------------------------------------------------------
+
+Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
+  if (!estimator_) return Error{"pick up: begin() did not run"};
+  if (auto s = rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); }); !s)
+    return Error{cat("pick up: ", s.error().message)};
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    if (auto s = open_gripper(side, ctx); !s) return Error{cat("pick up: ", s.error().message)};
+  }
+  // The heap lies where the world lays garments out: behind the table's front edge.
+  const double front_x = robot_.table.pose.translation().x() - robot_.table.half_extents_m.x();
+  const double top_z = robot_.table_top_z_m();
+  if (auto s = point_head({front_x + 0.25, robot_.table.pose.translation().y(), top_z}, ctx); !s)
+    return Error{cat("pick up: ", s.error().message)};
+  auto frame = settled_frame(ctx, 3);
+  if (!frame) return Error{cat("pick up: ", frame.error().message)};
+  const cv::Mat1b left = vision::segment_garment(to_mat(frame->frame.left), {}, {});
+  const cv::Mat1b right = vision::segment_garment(to_mat(frame->frame.right), {}, {});
+  const auto left_centre = centroid(left), right_centre = centroid(right);
+  if (!left_centre || !right_centre) {
+    return Error{"pick up: no garment on the table in the head camera"};
+  }
+  // The grasp goes where the heap is deepest in the image (farthest from its outline: a
+  // crumpled heap's centroid may lie on the table between folds); the right image's point is on
+  // the same row (rectified pair), shifted by the silhouettes' disparity.
+  cv::Mat1f distance;
+  cv::distanceTransform(left, distance, cv::DIST_L2, 5);
+  cv::Point deepest;
+  cv::minMaxLoc(distance, nullptr, nullptr, nullptr, &deepest);
+  const Eigen::Vector2d left_px(deepest.x, deepest.y);
+  const Eigen::Vector2d right_px(deepest.x - (left_centre->x() - right_centre->x()), deepest.y);
+  if (const char* dir = std::getenv("UNFURL_DEBUG_DIR"); dir) {
+    cv::Mat3b shown = to_mat(frame->frame.left);
+    cv::circle(shown, deepest, 4, {0, 0, 255}, 2);
+    cv::circle(shown, cv::Point(int(left_centre->x()), int(left_centre->y())), 4, {255, 0, 0}, 2);
+    (void)vision::write_png(cat(dir, "/pick_up_left.png"), shown);
+  }
+  Eigen::Vector3d heap;
+  if (auto stereo = vision::triangulate(frame->cameras, left_px, right_px);
+      stereo && stereo->point_m.z() > top_z - 0.02) {
+    heap = stereo->point_m;
+  } else {
+    auto on_table = vision::table_point(frame->cameras.left, left_px, calibration_.table);
+    if (!on_table) return Error{cat("pick up: ", on_table.error().message)};
+    heap = *on_table;
+  }
+  // 3 cm into the heap, never below the table (the fingers stop on it).
+  Eigen::Vector3d grasp = heap;
+  grasp.z() = std::max(top_z + 0.005, heap.z() - 0.03);
+  const hw::Side side = grasp.y() >= 0 ? hw::Side::left : hw::Side::right;
+  ctx.progress(cat("pick up: heap at (", grasp.x(), ", ", grasp.y(), ", ", grasp.z(), "), the ",
+                   name_of(side), " arm grasps from above"));
+  const Eigen::Isometry3d above =
+      robot::grasp_pose_from_above(grasp + Eigen::Vector3d(0, 0, kPreGraspHeight_m), 0.0);
+  if (auto s = move_to(side, above, kCarrySpeed_rad_s, "pick up (above the heap)", ctx); !s)
+    return s.error();
+  if (auto s = move_to(side, robot::grasp_pose_from_above(grasp, 0.0), kApproachSpeed_rad_s,
+                       "pick up (grasp)", ctx);
+      !s)
+    return s.error();
+  bool holding = false;
+  if (auto s = close_gripper(side, holding, ctx); !s)
+    return Error{cat("pick up: ", s.error().message)};
+  if (!holding) {
+    (void)open_gripper(side, ctx);
+    (void)move_to(side, above, kApproachSpeed_rad_s, "pick up (back off)", ctx);
+    return Error{"pick up: the gripper closed on nothing"};
+  }
+  holder_ = side;
+  if (auto s = move_to(side, robot::grasp_pose_from_above({grasp.x(), grasp.y(), kLiftZ_m}, 0.0),
+                       kCarrySpeed_rad_s, "pick up (lift)", ctx);
+      !s)
+    return s.error();
+  if (auto s = point_head(config_.hang.look_at_m, ctx); !s)
+    return Error{cat("pick up: ", s.error().message)};
+  if (auto s = move_to(side, hang_pose(side), kCarrySpeed_rad_s, "pick up (to the hang)", ctx); !s)
+    return s.error();
+  height_pending_ = true;
+  StepReport report;
+  report.summary = cat("picked up with the ", name_of(side), " gripper, hanging at the hang pose");
+  report.observation = {{"kind", "pick_up"},
+                        {"gripper", name_of(side)},
+                        {"heap_m", vec(heap)},
+                        {"grasp_m", vec(grasp)}};
+  return report;
+}
+
+Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
+  const hw::Side holder = other(free);
+  const double approach_sign = 1.0;
+  for (int attempt = 0; attempt < kLowestPointAttempts; ++attempt) {
+    auto frame = settled_frame(ctx, config_.settle_frames);
+    if (!frame) return frame.error();
+    auto low = lowest_point(*frame);
+    if (!low) return low.error();
+    ctx.progress(
+        cat("lowest point at (", low->x(), ", ", low->y(), ", ", low->z(), ") by ", last_lowest_));
+    Eigen::Isometry3d pose = robot::grasp_pose_sideways(*low, robot_side(free));
+    Eigen::Isometry3d back = pose;
+    back.translation() -= approach_sign * kBackOff_m * pose.linear().col(2);
+    if (auto s = move_to(free, back, kCarrySpeed_rad_s, "lowest point (behind it)", ctx); !s)
+      return s;
+    // The cloth swings as the gripper comes near: the lowest point again before the last
+    // approach, as the world's own sequence does.
+    auto again = settled_frame(ctx, std::max(3, config_.settle_frames / 2));
+    if (!again) return again.error();
+    auto low_again = lowest_point(*again);
+    if (!low_again) return low_again.error();
+    // The jaws close over the 5 cm behind the finger tips: the point goes 2 cm between them.
+    pose = robot::grasp_pose_sideways(*low_again + Eigen::Vector3d(0, 0, 0.005), robot_side(free));
+    pose.translation() += kIntoJaws_m * pose.linear().col(2);
+    if (auto s = move_to(free, pose, kApproachSpeed_rad_s, "lowest point (grasp)", ctx); !s)
+      return s;
+    bool holding = false;
+    if (auto s = close_gripper(free, holding, ctx); !s) return s;
+    if (holding) {
+      ctx.progress(cat("lowest point: the ", name_of(free), " gripper holds it (attempt ",
+                       attempt + 1, ")"));
+      return {};
+    }
+    if (auto s = open_gripper(free, ctx); !s) return s;
+    Eigen::Isometry3d retreat = pose;
+    retreat.translation() -= kBackOff_m * pose.linear().col(2);
+    if (auto s = move_to(free, retreat, kApproachSpeed_rad_s, "lowest point (back off)", ctx); !s)
+      return s;
+    if (ctx.stop_requested()) return Error{"lowest point: stopped"};
+  }
+  (void)holder;
+  return Error{cat("lowest point: the ", name_of(free), " gripper closed on nothing (",
+                   kLowestPointAttempts, " attempts)")};
+}
+
+Result<StepReport> GarmentRunSteps::lowest_point_regrasp(StepContext& ctx, int index) {
+  if (!holder_) return Error{"lowest-point regrasp: nothing is held"};
+  StepReport report;
+  nlohmann::json observations = nlohmann::json::array();
+  if (height_pending_) {
+    auto height = observe_pending_height(ctx);
+    if (!height)
+      return Error{cat("lowest-point regrasp ", index + 1, ": ", height.error().message)};
+    observations.push_back(*height);
+  }
+  if (ctx.stop_requested()) return Error{"lowest-point regrasp: stopped"};
+  const hw::Side holder = *holder_, free = other(holder);
+  if (auto s = grasp_lowest_point(free, ctx); !s) {
+    return Error{cat("lowest-point regrasp ", index + 1, ": ", s.error().message)};
+  }
+  if (auto s = open_gripper(holder, ctx); !s) return s.error();
+  holder_ = free;
+  if (auto s = estimator_->lowest_point_regrasp(); !s) return s.error();
+  snapshot_belief();
+  const auto& park = config_.park_rad[static_cast<int>(holder)];
+  robot::ArmJoints park_q;
+  for (int j = 0; j < robot::kArmDof; ++j) park_q[j] = park[static_cast<size_t>(j)];
+  if (auto s = move_arm(holder, park_q, kCarrySpeed_rad_s, ctx); !s)
+    return Error{
+        cat("lowest-point regrasp: parking the ", name_of(holder), " arm: ", s.error().message)};
+  if (auto s = move_to(free, hang_pose(free), kCarrySpeed_rad_s,
+                       "lowest-point regrasp (to the hang)", ctx);
+      !s)
+    return s.error();
+  height_pending_ = true;
+  report.summary = cat("lowest point regrasped: the ", name_of(free), " gripper holds");
+  observations.push_back({{"kind", "lowest_point_regrasp"}, {"holding", name_of(free)}});
+  report.observation = observations;
+  report.belief = belief(5);
+  const auto best = estimator_->belief().map();
+  report.confident = best.probability >= config_.identify_min_probability;
+  return report;
+}
+
+Result<StepReport> GarmentRunSteps::measure_height(StepContext& ctx) {
+  if (!holder_) return Error{"measure height: nothing is held"};
+  auto height = observe_pending_height(ctx);
+  if (!height) return Error{cat("measure height: ", height.error().message)};
+  StepReport report;
+  report.summary = cat("height ", (*height)["height_m"].get<double>(), " m");
+  report.observation = *height;
+  report.belief = belief(5);
+  return report;
+}
+
+Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
+  if (!holder_) return Error{"two-point view: nothing is held"};
+  const hw::Side holder = *holder_, free = other(holder);
+  if (height_pending_) {
+    if (auto height = observe_pending_height(ctx); !height) {
+      return Error{cat("two-point view: ", height.error().message)};
+    }
+  }
+  if (auto s = grasp_lowest_point(free, ctx); !s) {
+    return Error{cat("two-point view: ", s.error().message)};
+  }
+  if (auto s = estimator_->second_grasp(estimator_side(holder)); !s) return s.error();
+  snapshot_belief();
+  // Spread across the camera's line of sight, the left gripper on the image's left.
+  auto first = settled_frame(ctx, 1);
+  if (!first) return first.error();
+  const Eigen::Vector3d eye = first->cameras.left.centre_m();
+  const Eigen::Vector2d sight = config_.hang.point_m.head<2>() - eye.head<2>();
+  if (sight.norm() > 1e-6) spread_axis_ = Eigen::Vector2d(-sight.y(), sight.x()).normalized();
+  const double half_m = config_.hang.spread_sep_m / 2;
+  for (double fraction : {0.3, 1.0}) {
+    auto left_q = reach(hw::Side::left, hang_pose(hw::Side::left, half_m * fraction), "spread");
+    if (!left_q) return left_q.error();
+    auto right_q = reach(hw::Side::right, hang_pose(hw::Side::right, -half_m * fraction), "spread");
+    if (!right_q) return right_q.error();
+    if (auto s = move_arms(*left_q, *right_q,
+                           fraction < 1 ? kCarrySpeed_rad_s : kApproachSpeed_rad_s, ctx);
+        !s)
+      return Error{cat("spread: ", s.error().message)};
+  }
+  auto frame = settled_frame(ctx, config_.settle_frames);
+  if (!frame) return frame.error();
+  auto left_tool = measured_tool(hw::Side::left);
+  if (!left_tool) return left_tool.error();
+  auto right_tool = measured_tool(hw::Side::right);
+  if (!right_tool) return right_tool.error();
+  auto stats = estimator_->observe_two_gripper_view(frame->cameras.left, to_mat(frame->frame.left),
+                                                    *left_tool, *right_tool);
+  snapshot_belief();
+  if (!stats) return Error{cat("two-point view: ", stats.error().message)};
+  StepReport report;
+  report.summary = cat("two-point view at ", std::round(stats->separation_m * 100) / 100,
+                       " m: ", stats->states, " states scored, ", stats->simulated, " simulated");
+  report.observation = {{"kind", "two_point_view"},
+                        {"separation_m", stats->separation_m},
+                        {"states", stats->states},
+                        {"pairs", stats->pairs},
+                        {"simulated", stats->simulated},
+                        {"infeasible", stats->infeasible},
+                        {"solver_failures", stats->solver_failures},
+                        {"contour_failures", stats->contour_failures},
+                        {"frame", frame->frame.sequence}};
+  report.belief = belief(5);
+  return report;
+}
+
+nlohmann::json GarmentRunSteps::map_summary() const {
+  const auto best = estimator_->belief().map();
+  return {{"article", candidates_.at(static_cast<size_t>(best.article)).id},
+          {"probability", best.probability},
+          {"left_vertex", best.grasp.first_vertex},
+          {"right_vertex", best.grasp.second_vertex}};
+}
+
+Result<StepReport> GarmentRunSteps::identify(StepContext&) {
+  if (!estimator_) return Error{"identify: begin() did not run"};
+  const nlohmann::json best = map_summary();
+  StepReport report;
+  report.confident = best["probability"].get<double>() >= config_.identify_min_probability;
+  report.summary = cat("identified ", best["article"].get<std::string>(),
+                       " with p = ", std::round(best["probability"].get<double>() * 1000) / 1000,
+                       report.confident ? "" : " (below the threshold: not sure)");
+  report.observation = {
+      {"kind", "identify"}, {"map", best}, {"min_probability", config_.identify_min_probability}};
+  report.belief = belief(5);
+  return report;
+}
+
+Result<StepReport> GarmentRunSteps::plan(StepContext&) {
+  return Error{"plan: planner not integrated yet (the plan module, issue #5 §1)"};
+}
+
+Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext&, int) {
+  return Error{"reconfigure: planner not integrated yet (the plan module, issue #5 §1)"};
+}
+
+Status GarmentRunSteps::park(StepContext& ctx) {
+  return rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); });
+}
+
+void GarmentRunSteps::snapshot_belief() {
+  nlohmann::json snapshot = nullptr;
+  if (estimator_) {
+    const estimate::Belief& b = estimator_->belief();
+    snapshot = nlohmann::json::object();
+    snapshot["phase"] =
+        b.phase() == estimate::GraspPhase::one_gripper ? "one_gripper" : "two_grippers";
+    snapshot["entropy_nats"] = b.entropy_nats();
+    nlohmann::json articles = nlohmann::json::object();
+    const auto marginal = b.article_marginal();
+    for (size_t a = 0; a < marginal.size() && a < candidates_.size(); ++a) {
+      articles[candidates_[a].id] = marginal[a];
+    }
+    snapshot["articles"] = articles;
+    nlohmann::json top = nlohmann::json::array();
+    for (const auto& s : b.top_k(20)) {
+      top.push_back({{"article", candidates_.at(static_cast<size_t>(s.article)).id},
+                     {"probability", s.probability},
+                     {"first_vertex", s.grasp.first_vertex},
+                     {"second_vertex", s.grasp.second_vertex}});
+    }
+    snapshot["top"] = top;
+  }
+  std::lock_guard lock(mutex_);
+  belief_snapshot_ = std::move(snapshot);
+}
+
+nlohmann::json GarmentRunSteps::belief(int top) const {
+  std::lock_guard lock(mutex_);
+  if (belief_snapshot_.is_null()) return nullptr;
+  nlohmann::json out = belief_snapshot_;
+  auto& states = out["top"];
+  if (static_cast<int>(states.size()) > std::max(top, 0)) {
+    states.erase(states.begin() + std::max(top, 0), states.end());
+  }
+  return out;
+}
+
+}  // namespace unfurl::daemon
