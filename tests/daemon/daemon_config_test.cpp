@@ -75,6 +75,33 @@ TEST(DaemonConfig, BadFilesNameLineFieldAndValue) {
   expect_refused(replaced(kGood, "state_dir: /var/lib/unfurld\n", ""), "state_dir: missing");
 }
 
+// The hang geometry and the identify threshold: defaults without the sections, values when given,
+// bad values refused with the field.
+TEST(DaemonConfig, HangAndIdentifySections) {
+  auto defaults = parse_daemon_config(kGood, "unfurld.yaml", "/etc/unfurl");
+  ASSERT_TRUE(defaults) << defaults.error().message;
+  EXPECT_EQ(defaults->camera_calibration, "/etc/unfurl/camera.yaml");
+  EXPECT_EQ(defaults->estimator_config, "/etc/unfurl/estimator.yaml");
+  const std::string with_hang = kGood +
+                                "hang:\n  point_m: [0.3, -0.1, 1.3]\n  spread_sep_m: 0.25\n"
+                                "identify:\n  min_probability: 0.8\nsettle_frames: 4\n";
+  auto config = parse_daemon_config(with_hang, "unfurld.yaml", "/etc/unfurl");
+  ASSERT_TRUE(config) << config.error().message;
+  EXPECT_DOUBLE_EQ(config->hang.point_m.y(), -0.1);
+  EXPECT_DOUBLE_EQ(config->hang.spread_sep_m, 0.25);
+  EXPECT_DOUBLE_EQ(config->hang.look_at_m.z(), HangConfig{}.look_at_m.z());
+  EXPECT_DOUBLE_EQ(config->identify_min_probability, 0.8);
+  EXPECT_EQ(config->settle_frames, 4);
+  expect_refused(replaced(with_hang, "spread_sep_m: 0.25", "spread_sep_m: 3"),
+                 "hang.spread_sep_m: expected 0.05..1.0 m");
+  expect_refused(replaced(with_hang, "min_probability: 0.8", "min_probability: 0"),
+                 "identify.min_probability: expected a probability in (0, 1]");
+  expect_refused(replaced(with_hang, "point_m: [0.3, -0.1, 1.3]", "point_m: [0.3]"),
+                 "hang.point_m");
+  expect_refused(replaced(with_hang, "  spread_sep_m", "  spread_m"),
+                 "hang.spread_m: unknown field");
+}
+
 TEST(DaemonConfig, TheShippedConfigLoads) {
   const char* source = std::getenv("UNFURL_SOURCE_DIR");
   auto config =

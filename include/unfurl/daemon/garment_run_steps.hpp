@@ -15,6 +15,8 @@
 // - two_point_view: the free gripper takes the lowest point while the holder keeps its grasp,
 //   both move level and apart across the line of sight, observe_two_gripper_view.
 // - identify: the MAP (article, grasp state); confident at config.identify_min_probability.
+// With UNFURL_DEBUG_DIR set, the frames behind the pick-up and every lowest-point reading are
+// written there as PNGs with the chosen pixels marked (for looking at what the daemon saw).
 #pragma once
 
 #include <memory>
