@@ -325,11 +325,19 @@ Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
   // height has a different lowest pixel in each image, so the right image's own lowest pixel is
   // not used.
   Eigen::Vector2d right_px = Eigen::Vector2d::Constant(-1);
+  // When both images' own lowest pixels lie on one row (a single lowest tip), they are the point.
+  const auto right_lowest = vision::lowest_mask_point(right);
+  const bool same_tip = right_lowest && std::abs(right_lowest->y() - left_px->y()) <= 2.0 &&
+                        right_lowest->x() < left_px->x();
   const double depth_m = (left_camera.world_from_camera.inverse() * *guess).z();
   const double expected_u =
       left_px->x() -
       (depth_m > 0.05 ? left_camera.fx * (frame.cameras.baseline_m() / depth_m) : 0.0);
   double best_distance = std::numeric_limits<double>::infinity();
+  if (same_tip) {
+    right_px = *right_lowest;
+    best_distance = 0;
+  }
   for (int dv = 0; dv <= 3 && !std::isfinite(best_distance); ++dv) {
     for (int v : {static_cast<int>(left_px->y()) - dv, static_cast<int>(left_px->y()) + dv}) {
       if (v < 0 || v >= right.rows) continue;
@@ -363,8 +371,8 @@ Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
     if (auto point = vision::triangulate(frame.cameras, *left_px, right_px);
         point && point->reprojection_error_px < 3.0 && point->point_m.z() < gripper.z() - 0.1 &&
         (point->point_m - gripper).head<2>().norm() < 0.6 &&
-        std::abs((left_camera.world_from_camera.inverse() * point->point_m).z() - depth_m) <
-            0.3 * depth_m) {
+        (same_tip || std::abs((left_camera.world_from_camera.inverse() * point->point_m).z() -
+                              depth_m) < 0.3 * depth_m)) {
       last_lowest_ = cat("stereo, left px (", left_px->x(), ", ", left_px->y(), "), right px (",
                          right_px.x(), ", ", right_px.y(), ")");
       return point->point_m;
