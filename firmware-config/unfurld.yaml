@@ -53,8 +53,8 @@ run:
 # geometry"): in front of the table's edge (x = 0.40), where both arms reach it with the tool
 # horizontal and the free arm reaches its lowest point; the head looks below it.
 hang:
-  point_m: [0.37, -0.20, 1.40]
-  look_at_m: [0.40, -0.20, 0.90]
+  point_m: [0.37, -0.35, 1.40]
+  look_at_m: [0.40, -0.35, 0.90]
   spread_sep_m: 0.30  # gripper separation of the two-point view
 
 identify:

@@ -504,10 +504,19 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
     ctx.progress(
         cat("lowest point at (", low->x(), ", ", low->y(), ", ", low->z(), ") by ", last_lowest_));
     Eigen::Isometry3d pose = robot::grasp_pose_sideways(*low, robot_side(free));
-    Eigen::Isometry3d back = pose;
-    back.translation() -= approach_sign * kBackOff_m * pose.linear().col(2);
-    if (auto s = move_to(free, back, kCarrySpeed_rad_s, "lowest point (behind it)", ctx); !s)
-      return s;
+    // Behind the point along the approach; nearer when the arm cannot get that far back (a low
+    // point close to the robot).
+    Result<robot::ArmJoints> back_q = Error{"no back-off tried"};
+    for (double back_off_m : {kBackOff_m, 0.08, 0.04}) {
+      Eigen::Isometry3d back = pose;
+      back.translation() -= approach_sign * back_off_m * pose.linear().col(2);
+      back_q = reach(free, back, "lowest point (behind it)");
+      if (back_q) break;
+    }
+    if (!back_q) return back_q.error();
+    if (auto s = move_arm(free, *back_q, kCarrySpeed_rad_s, ctx); !s) {
+      return Error{cat("lowest point (behind it): ", s.error().message)};
+    }
     // The cloth swings as the gripper comes near: the lowest point again before the last
     // approach, as the world's own sequence does.
     auto again = settled_frame(ctx, std::max(3, config_.settle_frames / 2));
@@ -572,8 +581,10 @@ Result<StepReport> GarmentRunSteps::lowest_point_regrasp(StepContext& ctx, int i
   observations.push_back({{"kind", "lowest_point_regrasp"}, {"holding", name_of(free)}});
   report.observation = observations;
   report.belief = belief(5);
-  const auto best = estimator_->belief().map();
-  report.confident = best.probability >= config_.identify_min_probability;
+  // The regrasps decide the article; the grasp state is the two-point view's to decide.
+  const auto marginal = estimator_->belief().article_marginal();
+  report.confident = !marginal.empty() && *std::max_element(marginal.begin(), marginal.end()) >=
+                                              config_.identify_min_probability;
   return report;
 }
 

@@ -19,8 +19,8 @@ enum class CanTransportKind { loopback, socketcan };
 // "The hang geometry"): reachable by both arms, with the tool horizontal (a from-above grasp is
 // out of reach this high).
 struct HangConfig {
-  Eigen::Vector3d point_m{0.37, -0.20, 1.40};
-  Eigen::Vector3d look_at_m{0.40, -0.20, 0.90};
+  Eigen::Vector3d point_m{0.37, -0.35, 1.40};
+  Eigen::Vector3d look_at_m{0.40, -0.35, 0.90};
   double spread_sep_m = 0.30;  // gripper separation of the two-point view
 };
 
