@@ -7,21 +7,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "../support/test_support.hpp"
 #include "unfurl/core/result.hpp"
 #include "unfurl/garment/mesh.hpp"
 
 namespace unfurl::plan::testing {
 
-inline std::string source_dir() {
-  const char* dir = std::getenv("UNFURL_SOURCE_DIR");
-  return dir ? dir : ".";
-}
-
-template <class T>
-T require(Result<T> result) {
-  if (!result) throw std::runtime_error(result.error().message);
-  return std::move(result).value();
-}
+using testing_support::require;
+using testing_support::source_dir;
 
 // (cells + 1)² vertices spaced `pitch_m` apart in the z = 0 plane, centred on the origin; vertex
 // (a, b) is a·(cells + 1) + b at u = (a − cells/2)·pitch, v = (b − cells/2)·pitch.

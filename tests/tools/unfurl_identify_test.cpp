@@ -26,22 +26,8 @@ namespace {
 using testing_support::require;
 using testing_support::source_dir;
 
-struct ToolRun {
-  int exit_code = -1;
-  std::string out;
-};
-
-ToolRun run_identify(const std::string& args) {
-  const char* bin = std::getenv("UNFURL_BIN");
-  const std::string command =
-      std::string(bin ? bin : "build/bin") + "/unfurl-identify " + args + " 2>&1";
-  ToolRun result;
-  FILE* pipe = popen(command.c_str(), "r");
-  char buffer[4096];
-  while (pipe && fgets(buffer, sizeof buffer, pipe)) result.out += buffer;
-  const int status = pipe ? pclose(pipe) : -1;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
+testing_support::ToolRun run_identify(const std::string& args) {
+  return testing_support::run_tool("unfurl-identify", args, true);
 }
 
 // The hand towel held by a corner and its lowest point, spread 0.4 m apart in front of the

@@ -7,24 +7,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../support/test_support.hpp"
+
 namespace {
 
-struct ToolRun {
-  int exit_code = -1;
-  std::string out;
-};
+using unfurl::testing_support::ToolRun;
 
 ToolRun run(const std::string& args) {
-  const char* bin = std::getenv("UNFURL_BIN");
-  const std::string command =
-      std::string(bin ? bin : "build/bin") + "/unfurl-sim " + args + " 2>/dev/null";
-  ToolRun result;
-  FILE* pipe = popen(command.c_str(), "r");
-  char buffer[4096];
-  while (pipe && fgets(buffer, sizeof buffer, pipe)) result.out += buffer;
-  const int status = pipe ? pclose(pipe) : -1;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
+  return unfurl::testing_support::run_tool("unfurl-sim", args, false);
 }
 
 class UnfurlSim : public ::testing::Test {
