@@ -11,7 +11,7 @@
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"
-#include "unfurl/daemon/placeholder_run_steps.hpp"
+#include "unfurl/daemon/candidate_catalogue.hpp"
 #include "unfurl/garment/garment_spec.hpp"
 
 namespace unfurl::daemon {

@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "unfurl/core/strings.hpp"
-#include "unfurl/daemon/placeholder_run_steps.hpp"
+#include "unfurl/daemon/candidate_catalogue.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/observation.hpp"
 #include "unfurl/robot/reach.hpp"

@@ -10,14 +10,9 @@
 namespace unfurl::plan {
 namespace {
 
+using testing::pr2;
 using testing::require;
 using testing::small_towel;
-
-const robot::RobotModel& pr2() {
-  static const robot::RobotModel model =
-      require(robot::load_robot_model(testing::source_dir() + "/firmware-config/pr2.yaml"));
-  return model;
-}
 
 Eigen::Matrix3Xd hanging_of(const sim::PairRecord& record) {
   return Eigen::Map<const Eigen::Matrix3Xf>(record.positions_m.data(), 3,

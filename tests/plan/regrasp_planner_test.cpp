@@ -12,14 +12,9 @@
 namespace unfurl::plan {
 namespace {
 
+using testing::pr2;
 using testing::require;
 using testing::small_towel;
-
-const robot::RobotModel& pr2() {
-  static const robot::RobotModel model =
-      require(robot::load_robot_model(testing::source_dir() + "/firmware-config/pr2.yaml"));
-  return model;
-}
 
 PlannerConfig shipped_config() {
   return require(load_planner_config(testing::source_dir() + "/firmware-config/planner.yaml"));

@@ -10,11 +10,19 @@
 #include "../support/test_support.hpp"
 #include "unfurl/core/result.hpp"
 #include "unfurl/garment/mesh.hpp"
+#include "unfurl/robot/robot_model.hpp"
 
 namespace unfurl::plan::testing {
 
 using testing_support::require;
 using testing_support::source_dir;
+
+// firmware-config/pr2.yaml, loaded once per test binary.
+inline const robot::RobotModel& pr2() {
+  static const robot::RobotModel model =
+      require(robot::load_robot_model(source_dir() + "/firmware-config/pr2.yaml"));
+  return model;
+}
 
 // (cells + 1)² vertices spaced `pitch_m` apart in the z = 0 plane, centred on the origin; vertex
 // (a, b) is a·(cells + 1) + b at u = (a − cells/2)·pitch, v = (b − cells/2)·pitch.
