@@ -20,8 +20,13 @@
 format: unfurl-robot-1
 
 base:
-  # base_footprint in the world; the world frame is base_footprint itself.
+  # base_footprint in the world where the base starts; the world frame is that base_footprint.
   pose_in_world: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
+  # The base drives straight back along its x axis (CAN node 19, "base travel") so that a held
+  # garment hangs in front of it and clear of the table (docs/ARCHITECTURE.md, "The hang
+  # geometry"); it never drives forward of where it started, at the table.
+  travel_limits_m: [-0.8, 0.0]
+  travel_speed_m_s: 0.3
 
 torso:
   # torso_lift_link at zero lift: base_link origin (-0.05, 0, 0.739675) + footprint 0.051.

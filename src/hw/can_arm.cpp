@@ -20,6 +20,10 @@ std::vector<uint8_t> CanArm::head_nodes() {
   return {kHeadPanNode, kHeadTiltNode};
 }
 
+std::vector<uint8_t> CanArm::base_nodes() {
+  return {kBaseTravelNode};
+}
+
 Status CanArm::on_configure() {
   if (nodes_.empty()) return Error{"no joints"};
   if (limits_.size() != nodes_.size())

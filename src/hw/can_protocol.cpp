@@ -291,7 +291,7 @@ uint8_t gripper_node(Side side) {
 }
 
 bool is_joint_node(uint8_t node) {
-  return node >= kLeftArmFirstNode && node <= kHeadTiltNode;
+  return (node >= kLeftArmFirstNode && node <= kHeadTiltNode) || node == kBaseTravelNode;
 }
 
 bool is_gripper_node(uint8_t node) {
@@ -307,6 +307,7 @@ std::string node_name(uint8_t node) {
   if (node == kHeadTiltNode) return "head tilt";
   if (node == kLeftGripperNode) return "left gripper";
   if (node == kRightGripperNode) return "right gripper";
+  if (node == kBaseTravelNode) return "base travel";
   return cat("node ", int(node), " (unassigned)");
 }
 

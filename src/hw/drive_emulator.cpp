@@ -1,6 +1,7 @@
 #include "unfurl/hw/drive_emulator.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 #include "unfurl/core/strings.hpp"
@@ -23,6 +24,11 @@ int gripper_index(uint8_t node) {
 }
 
 }  // namespace
+
+int joint_slot(uint8_t node) {
+  assert(is_joint_node(node));
+  return node == kBaseTravelNode ? kJointNodeCount - 1 : node - 1;
+}
 
 DriveEmulator::DriveEmulator(const DriveEmulatorOptions& options) : options_(options) {
   for (int i = 0; i < kJointNodeCount; ++i) {
@@ -96,7 +102,7 @@ Status DriveEmulator::handle_message(const Message& message, uint32_t frame_id, 
   }
   if (const auto* target = std::get_if<JointTarget>(&message)) {
     if (!enabled()) return {};  // stopped drives ignore targets; their state says why
-    const DriveJointLimits& limits = options_.limits[target->node - 1];
+    const DriveJointLimits& limits = options_.limits[joint_slot(target->node)];
     const auto refuse = [&](FaultCode code, const std::string& why) -> Status {
       queue(DriveFault{target->node, code, true, static_cast<uint16_t>(frame_id)});
       queue(DriveFault{target->node, code, false, static_cast<uint16_t>(frame_id)});
@@ -110,7 +116,7 @@ Status DriveEmulator::handle_message(const Message& message, uint32_t frame_id, 
       return refuse(FaultCode::over_velocity_limit,
                     cat("velocity limit ", target->velocity_limit_rad_s, " rad/s > ",
                         limits.max_velocity_rad_s));
-    Joint& joint = joints_[target->node - 1];
+    Joint& joint = joints_[joint_slot(target->node)];
     joint.target_rad = target->position_rad;
     joint.velocity_limit_rad_s = target->velocity_limit_rad_s;
     return {};
@@ -133,8 +139,9 @@ uint8_t DriveEmulator::joint_status(const Joint& joint) const {
 }
 
 void DriveEmulator::emit_states() {
-  for (uint8_t node = 1; node <= kJointNodeCount; ++node) {
-    const Joint& joint = joints_[node - 1];
+  for (uint8_t node = 1; node <= kLastNode; ++node) {
+    if (!is_joint_node(node)) continue;
+    const Joint& joint = joints_[joint_slot(node)];
     queue(JointState{
         node, std::clamp(joint.position_rad, -kMaxJointPositionRad, kMaxJointPositionRad),
         std::clamp(joint.velocity_rad_s, -kMaxJointVelocityRadS, kMaxJointVelocityRadS),
@@ -195,17 +202,21 @@ std::vector<CanFrame> DriveEmulator::take_outgoing() {
 std::array<double, kArmJointCount> DriveEmulator::arm_positions(Side side) const {
   std::array<double, kArmJointCount> positions;
   for (int j = 0; j < kArmJointCount; ++j)
-    positions[j] = joints_[arm_joint_node(side, j) - 1].position_rad;
+    positions[j] = joints_[joint_slot(arm_joint_node(side, j))].position_rad;
   return positions;
 }
 
 std::array<double, kHeadJointCount> DriveEmulator::head_positions() const {
-  return {joints_[kHeadPanNode - 1].position_rad, joints_[kHeadTiltNode - 1].position_rad};
+  return {joints_[joint_slot(kHeadPanNode)].position_rad,
+          joints_[joint_slot(kHeadTiltNode)].position_rad};
+}
+
+double DriveEmulator::base_travel_m() const {
+  return joints_[joint_slot(kBaseTravelNode)].position_rad;
 }
 
 double DriveEmulator::joint_position(uint8_t node) const {
-  assert(is_joint_node(node));
-  return joints_[node - 1].position_rad;
+  return joints_[joint_slot(node)].position_rad;
 }
 
 std::optional<GripperCommand> DriveEmulator::gripper_command(Side side) const {
@@ -220,8 +231,7 @@ void DriveEmulator::set_gripper_state(Side side, double opening_m, double force_
 }
 
 void DriveEmulator::set_joint_effort(uint8_t node, double effort_nm) {
-  assert(is_joint_node(node));
-  joints_[node - 1].effort_nm = effort_nm;
+  joints_[joint_slot(node)].effort_nm = effort_nm;
 }
 
 std::vector<CanFilter> DriveEmulator::listen_filters() {

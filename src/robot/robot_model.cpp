@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cassert>
 #include <cmath>
 #include <initializer_list>
 #include <numbers>
@@ -220,10 +221,36 @@ class Reader : public YamlReader {
 
     auto base = child(root, "", "base");
     if (!base) return base.error();
-    if (auto status = known_keys(*base, "base", {"pose_in_world"}); !status) return status.error();
+    if (auto status =
+            known_keys(*base, "base", {"pose_in_world", "travel_limits_m", "travel_speed_m_s"});
+        !status) {
+      return status.error();
+    }
     auto base_pose = pose_field(*base, "base", "pose_in_world");
     if (!base_pose) return base_pose.error();
     out.base_in_world = *base_pose;
+    // Optional: without travel limits the base stands still (a fixed-base robot).
+    if ((*base)["travel_limits_m"]) {
+      const YAML::Node travel_node = (*base)["travel_limits_m"];
+      auto travel = numbers(travel_node, "base.travel_limits_m", 2);
+      if (!travel) return travel.error();
+      if ((*travel)[0] > 0 || (*travel)[1] < 0) {
+        return error(travel_node, "base.travel_limits_m",
+                     cat("must contain 0 (where the base starts), got [", (*travel)[0], ", ",
+                         (*travel)[1], "]"));
+      }
+      out.base_travel_limits_m = {(*travel)[0], (*travel)[1]};
+    }
+    if ((*base)["travel_speed_m_s"]) {
+      const YAML::Node speed_node = (*base)["travel_speed_m_s"];
+      auto speed = number(speed_node, "base.travel_speed_m_s");
+      if (!speed) return speed.error();
+      if (!(*speed > 0 && *speed <= 2.0)) {
+        return error(speed_node, "base.travel_speed_m_s",
+                     cat("must be in (0, 2] m/s, got ", *speed));
+      }
+      out.base_travel_speed_m_s = *speed;
+    }
 
     auto torso = child(root, "", "torso");
     if (!torso) return torso.error();
@@ -326,10 +353,23 @@ class Reader : public YamlReader {
 
 }  // namespace
 
+Eigen::Isometry3d RobotModel::base_footprint_in_world() const {
+  Eigen::Isometry3d travel = Eigen::Isometry3d::Identity();
+  travel.translation() = Eigen::Vector3d(base_travel_m, 0, 0);
+  return base_in_world * travel;
+}
+
+RobotModel RobotModel::with_base_travel(double travel_m) const {
+  assert(travel_m >= base_travel_limits_m[0] - 1e-9 && travel_m <= base_travel_limits_m[1] + 1e-9);
+  RobotModel moved = *this;
+  moved.base_travel_m = travel_m;
+  return moved;
+}
+
 Eigen::Isometry3d RobotModel::torso_in_world() const {
   Eigen::Isometry3d lift = Eigen::Isometry3d::Identity();
   lift.translation() = Eigen::Vector3d(0, 0, torso_lift_m);
-  return base_in_world * torso_origin_in_base * lift;
+  return base_footprint_in_world() * torso_origin_in_base * lift;
 }
 
 double RobotModel::table_top_z_m() const {

@@ -42,7 +42,7 @@ hw::DriveEmulatorOptions emulator_options(const robot::RobotModel& robot) {
   for (int g : {kLeftGripper, kRightGripper}) {
     const auto& arm = robot.arm(robot_side(g));
     for (int j = 0; j < robot::kArmDof; ++j) {
-      auto& limits = options.limits[hw::arm_joint_node(hw_side(g), j) - 1];
+      auto& limits = options.limits[hw::joint_slot(hw::arm_joint_node(hw_side(g), j))];
       const auto& joint = arm.joints[j];
       if (joint.limited()) {
         limits.lower_rad = joint.lower_rad;
@@ -51,6 +51,10 @@ hw::DriveEmulatorOptions emulator_options(const robot::RobotModel& robot) {
       limits.max_velocity_rad_s = std::min(limits.max_velocity_rad_s, joint.velocity_rad_s);
     }
   }
+  auto& base = options.limits[hw::joint_slot(hw::kBaseTravelNode)];
+  base.lower_rad = robot.base_travel_limits_m[0];
+  base.upper_rad = robot.base_travel_limits_m[1];
+  base.max_velocity_rad_s = robot.base_travel_speed_m_s;
   return options;
 }
 
@@ -205,6 +209,8 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
       log::notice(cat("world: the bus client is gone (", pumped.error().message, "); stopping"));
       break;
     }
+    // The arms and the head ride on the base; the table and the cloth stay where they are.
+    s.robot.base_travel_m = drives.base_travel_m();
     for (int g : {kLeftGripper, kRightGripper}) {
       const auto q = drives.arm_positions(hw_side(g));
       cloth.set_gripper_pose(

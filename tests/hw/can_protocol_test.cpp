@@ -202,6 +202,9 @@ TEST(CanProtocol, NodeNamesAndAssignments) {
   EXPECT_FALSE(is_joint_node(17));
   EXPECT_TRUE(is_gripper_node(18));
   EXPECT_FALSE(is_gripper_node(19));
+  EXPECT_TRUE(is_joint_node(kBaseTravelNode));
+  EXPECT_EQ(node_name(kBaseTravelNode), "base travel");
+  EXPECT_FALSE(is_joint_node(20));
 }
 
 }  // namespace

@@ -80,6 +80,24 @@ TEST(DriveEmulator, MovesTowardTheTargetAtTheVelocityLimitAndStops) {
   EXPECT_TRUE(state->status & kJointEnabled);
 }
 
+TEST(DriveEmulator, TheBaseTravelIsAJointDriveOfItsOwn) {
+  DriveEmulatorOptions options;
+  options.limits[joint_slot(kBaseTravelNode)] = DriveJointLimits{-0.6, 0.0, 0.3};
+  Bench bench(options);
+  bench.run_ms(1);
+  EXPECT_FALSE(bench.send(JointTarget{kBaseTravelNode, 0.2, 0.1, 1}));  // forward into the table
+  ASSERT_TRUE(bench.send(JointTarget{kBaseTravelNode, -0.5, 0.25, 2}));
+  bench.run_ms(1000);
+  EXPECT_NEAR(bench.drives.base_travel_m(), -0.25, 1e-9);
+  EXPECT_EQ(bench.drives.joint_position(kBaseTravelNode), bench.drives.base_travel_m());
+  EXPECT_EQ(bench.drives.head_positions()[1], 0.0);  // its own slot, not the head's
+  EXPECT_EQ(bench.drives.arm_positions(Side::left)[0], 0.0);
+  bench.run_ms(1100);
+  EXPECT_EQ(bench.drives.base_travel_m(), -0.5);
+  ASSERT_TRUE(bench.last_state(kBaseTravelNode));
+  EXPECT_TRUE(bench.last_state(kBaseTravelNode)->status & kJointAtTarget);
+}
+
 TEST(DriveEmulator, ReportsEveryDriveAtTheStatePeriod) {
   Bench bench;
   bench.run_ms(100);  // ticks at 0..99 ms: reports at 0, 10, ..., 90
@@ -178,7 +196,7 @@ TEST(DriveEmulator, ADamagedEStopFrameStillStops) {
 
 TEST(DriveEmulator, RefusesTargetsBeyondItsLimitsAndKeepsThePreviousOne) {
   DriveEmulatorOptions options;
-  options.limits[kElbow - 1] = DriveJointLimits{-2.0, 0.5, 2.0};
+  options.limits[joint_slot(kElbow)] = DriveJointLimits{-2.0, 0.5, 2.0};
   Bench bench(options);
   bench.run_ms(1);
   ASSERT_TRUE(bench.send(JointTarget{kElbow, 0.3, 1.0, 1}));

@@ -26,6 +26,27 @@ TEST(Pr2Model, ShouldersSitWhereTheUrdfPutsThem) {
   EXPECT_NEAR(model.table_top_z_m(), 0.72, 1e-12);
 }
 
+TEST(Pr2Model, TheBaseTravelsBackAndTheTableStaysPut) {
+  const RobotModel& model = pr2();
+  EXPECT_EQ(model.base_travel_limits_m[0], -0.8);
+  EXPECT_EQ(model.base_travel_limits_m[1], 0.0);
+  const RobotModel back = model.with_base_travel(-0.5);
+  const ArmJoints q = model.mid_range(Side::right);
+  EXPECT_TRUE(
+      back.tool_pose(Side::right, q)
+          .translation()
+          .isApprox(model.tool_pose(Side::right, q).translation() + Eigen::Vector3d(-0.5, 0, 0),
+                    1e-12));
+  EXPECT_TRUE(back.shoulder_position(Side::left)
+                  .isApprox(Eigen::Vector3d(-0.55, 0.188, kShoulderZ), 1e-12));
+  EXPECT_TRUE(back.head_camera_pose(0.1, 0.4, StereoEye::left)
+                  .translation()
+                  .isApprox(model.head_camera_pose(0.1, 0.4, StereoEye::left).translation() +
+                                Eigen::Vector3d(-0.5, 0, 0),
+                            1e-12));
+  EXPECT_TRUE(back.table.pose.isApprox(model.table.pose));
+}
+
 TEST(Pr2Model, StraightArmPointsTheToolForward) {
   // At q = 0 the arm is straight along x: 0.1 + 0.4 + 0.321 + 0.18 m in front of the shoulder,
   // approaching forward (tool z = world x) and closing along y.
@@ -272,6 +293,15 @@ TEST(Pr2ModelErrors, TorsoLiftOutsideItsRange) {
   const std::string message = error_of(edited("lift_m: 0.30", "lift_m: 0.5"));
   EXPECT_NE(message.find("torso.lift_m: 0.5 is outside lift_limits_m [0, 0.31]"), std::string::npos)
       << message;
+}
+
+TEST(Pr2ModelErrors, BaseTravelMustStartAtZero) {
+  const std::string message =
+      error_of(edited("travel_limits_m: [-0.8, 0.0]", "travel_limits_m: [0.2, 0.5]"));
+  EXPECT_NE(message.find("base.travel_limits_m: must contain 0"), std::string::npos) << message;
+  const std::string speed = error_of(edited("travel_speed_m_s: 0.3", "travel_speed_m_s: -1"));
+  EXPECT_NE(speed.find("base.travel_speed_m_s: must be in (0, 2] m/s, got -1"), std::string::npos)
+      << speed;
 }
 
 TEST(Pr2ModelErrors, TableWithoutSize) {

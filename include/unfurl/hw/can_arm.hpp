@@ -15,9 +15,11 @@ class CanArm final : public Arm {
   // nodes[j] drives joint j; limits.size() must equal nodes.size() (checked by configure()).
   CanArm(CanBus& bus, std::string name, std::vector<uint8_t> nodes,
          std::vector<JointLimits> limits);
-  // The PR2's left or right arm (nodes of can_protocol.hpp) and the head (pan, tilt).
+  // The PR2's left or right arm (nodes of can_protocol.hpp), the head (pan, tilt) and the base's
+  // travel (one joint, metres).
   static std::vector<uint8_t> arm_nodes(Side side);
   static std::vector<uint8_t> head_nodes();
+  static std::vector<uint8_t> base_nodes();
 
   size_t joint_count() const override { return nodes_.size(); }
   std::span<const JointLimits> limits() const override { return limits_; }

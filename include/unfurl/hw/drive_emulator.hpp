@@ -1,7 +1,8 @@
 // The drive side of the CAN protocol (firmware-config/can-protocol.md), for the world process:
-// all 16 joint drives and both gripper drives of the robot behind one bus. It is deterministic —
-// time comes in as an argument — so the world steps it with its physics clock and tests step it
-// by hand. Not thread-safe: one thread owns it (serve_drive_emulator, or the world's loop).
+// all 17 joint drives (arms, head, base travel) and both gripper drives of the robot behind one
+// bus. It is deterministic — time comes in as an argument — so the world steps it with its physics
+// clock and tests step it by hand. Not thread-safe: one thread owns it (serve_drive_emulator, or
+// the world's loop).
 #pragma once
 
 #include <array>
@@ -17,7 +18,10 @@
 
 namespace unfurl::hw {
 
-inline constexpr int kJointNodeCount = 16;  // nodes 1..16
+inline constexpr int kJointNodeCount = 17;  // nodes 1..16 and 19
+// Where a joint drive's entry is in DriveEmulatorOptions' arrays: nodes 1..16 at 0..15, the base
+// travel (19) at 16. `node` must be a joint node.
+int joint_slot(uint8_t node);
 
 struct DriveJointLimits {
   double lower_rad = -kMaxJointPositionRad;
@@ -28,8 +32,8 @@ struct DriveJointLimits {
 struct DriveEmulatorOptions {
   int64_t state_period_ns = 10'000'000;        // state reports every 10 ms
   int64_t heartbeat_timeout_ns = 100'000'000;  // stop 100 ms after the last heartbeat
-  std::array<double, kJointNodeCount> initial_position_rad{};  // by node - 1
-  std::array<DriveJointLimits, kJointNodeCount> limits{};      // by node - 1
+  std::array<double, kJointNodeCount> initial_position_rad{};  // by joint_slot(node)
+  std::array<DriveJointLimits, kJointNodeCount> limits{};      // by joint_slot(node)
   double gripper_initial_opening_m = 0.09;
 };
 
@@ -50,6 +54,7 @@ class DriveEmulator {
   // What the world's physics follows.
   std::array<double, kArmJointCount> arm_positions(Side side) const;
   std::array<double, kHeadJointCount> head_positions() const;  // pan, tilt
+  double base_travel_m() const;
   double joint_position(uint8_t node) const;
   std::optional<GripperCommand> gripper_command(Side side) const;  // latest accepted command
   // What the gripper drive reports (the world knows whether the jaws closed on cloth).

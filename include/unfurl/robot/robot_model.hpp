@@ -2,7 +2,8 @@
 // stereo pair on a fixed torso height, the table, and a capsule model of every arm link, loaded
 // from firmware-config/pr2.yaml (frames, units and the numbers' sources are documented there).
 //
-// Frames: world = base_footprint (x forward, y left, z up), metres and radians. The tool frame
+// Frames: world = base_footprint where the base stood at start-up (x forward, y left, z up; the
+// table stays put in it when the base travels), metres and radians. The tool frame
 // sits between the finger tips; its z is the approach direction and its x the closing direction.
 //
 // Contract: a RobotModel from load_robot_model / parse_robot_model is valid — every joint has a
@@ -82,7 +83,12 @@ struct HeadModel {
 
 struct RobotModel {
   std::string source;  // the file it came from, for messages
-  Eigen::Isometry3d base_in_world = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d base_in_world = Eigen::Isometry3d::Identity();  // where the base starts
+  // The base drives straight along its own x axis (hw::kBaseTravelNode): base_travel_m from where
+  // it started, within base_travel_limits_m ({0, 0} when pr2.yaml gives none: a fixed base).
+  double base_travel_m = 0;
+  std::array<double, 2> base_travel_limits_m = {0, 0};
+  double base_travel_speed_m_s = 0.3;
   Eigen::Isometry3d torso_origin_in_base = Eigen::Isometry3d::Identity();  // at zero lift
   double torso_lift_m = 0;
   std::array<double, 2> torso_lift_limits_m = {0, 0};
@@ -91,6 +97,9 @@ struct RobotModel {
   HeadModel head;
 
   const ArmModel& arm(Side side) const { return arms[static_cast<int>(side)]; }
+  Eigen::Isometry3d base_footprint_in_world() const;  // base_in_world moved by the travel
+  // The same robot with its base `travel_m` along x from where it started (within the limits).
+  RobotModel with_base_travel(double travel_m) const;
   Eigen::Isometry3d torso_in_world() const;
   double table_top_z_m() const;
 
