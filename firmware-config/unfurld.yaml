@@ -35,6 +35,7 @@ robot_model: pr2.yaml
 camera_calibration: camera.yaml  # the head cameras' intrinsics; extrinsics come from the head joints
 # The fitted estimator parameters (unfurl-fit); the built-in defaults when the file is missing.
 estimator_config: estimator.yaml
+planner_config: planner.yaml  # the regrasp planner's thresholds, lay-down and grasp parameters
 garments_dir: ../garments/test  # the default candidate catalogue of `start`
 tables_dir: ../tables           # unfurl-tables --out
 
@@ -50,11 +51,14 @@ run:
   max_reconfigure_steps: 8
 
 # Where a held garment hangs while the head camera looks at it (docs/ARCHITECTURE.md, "The hang
-# geometry"): in front of the table's edge (x = 0.40), where both arms reach it with the tool
-# horizontal and the free arm reaches its lowest point; the head looks below it.
+# geometry"): after the pick-up the base backs off the table by base_travel_m (within pr2.yaml's
+# base.travel_limits_m) and the garment hangs in front of it, clear of the table, where both arms
+# reach it with the tool horizontal and the free arm reaches its lowest point; the head looks
+# below it. point_m and look_at_m are in the base frame at that travel.
 hang:
-  point_m: [0.37, -0.35, 1.40]
-  look_at_m: [0.40, -0.35, 0.90]
+  base_travel_m: -0.5
+  point_m: [0.60, 0.0, 1.40]
+  look_at_m: [0.60, 0.0, 0.90]
   spread_sep_m: 0.30  # gripper separation of the two-point view
 
 identify:

@@ -33,6 +33,7 @@
 #include "unfurl/daemon/solver_pool.hpp"
 #include "unfurl/daemon/systemd_notify.hpp"
 #include "unfurl/estimate/estimator_config.hpp"
+#include "unfurl/plan/planner_config.hpp"
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
 
@@ -75,6 +76,8 @@ int run(const std::string& config_path) {
   } else {
     log::info(cat("estimator parameters: defaults (no ", config->estimator_config, ")"));
   }
+  auto planner = plan::load_planner_config(config->planner_config);
+  if (!planner) return fail(planner.error().message);
   auto policy = access_policy(*config);
   if (!policy) return fail(policy.error().message);
 
@@ -108,7 +111,7 @@ int run(const std::string& config_path) {
   std::unique_ptr<ThreadPool> pool_owner =
       make_solver_pool(static_cast<size_t>(config->solver_threads));
   ThreadPool& pool = *pool_owner;
-  GarmentRunSteps steps(**rig, *robot, *config, *calibration, parameters);
+  GarmentRunSteps steps(**rig, *robot, *config, *calibration, parameters, *planner);
   RunStateMachine machine(steps, pool, store, config->run, [&] { return (*rig)->bus().estop(); });
   machine.set_estop_reset([&] { return (*rig)->bus().reset_estop(); });
   EventLog events;

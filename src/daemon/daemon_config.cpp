@@ -76,11 +76,11 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
   const YamlReader& r = p.reader();
   DaemonConfig c;
   c.source = source;
-  if (auto s =
-          r.known_keys(root, "",
-                       {"control", "state_dir", "can", "camera", "solver_threads", "robot_model",
-                        "garments_dir", "tables_dir", "park", "run", "timeouts_ms", "hang",
-                        "camera_calibration", "estimator_config", "identify", "settle_frames"});
+  if (auto s = r.known_keys(
+          root, "",
+          {"control", "state_dir", "can", "camera", "solver_threads", "robot_model", "garments_dir",
+           "tables_dir", "park", "run", "timeouts_ms", "hang", "camera_calibration",
+           "estimator_config", "planner_config", "identify", "settle_frames"});
       !s) {
     return s.error();
   }
@@ -215,14 +215,27 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
   }
   for (auto [key, target, file] :
        {std::tuple{"camera_calibration", &c.camera_calibration, "camera.yaml"},
-        std::tuple{"estimator_config", &c.estimator_config, "estimator.yaml"}}) {
+        std::tuple{"estimator_config", &c.estimator_config, "estimator.yaml"},
+        std::tuple{"planner_config", &c.planner_config, "planner.yaml"}}) {
     auto value = p.text(root, "", key, false, true);
     if (!value) return value.error();
     *target = value->empty() ? base_dir + "/" + file : *value;
   }
   if (const YAML::Node hang = root["hang"]; hang) {
-    if (auto s = r.known_keys(hang, "hang", {"point_m", "look_at_m", "spread_sep_m"}); !s) {
+    if (auto s =
+            r.known_keys(hang, "hang", {"base_travel_m", "point_m", "look_at_m", "spread_sep_m"});
+        !s) {
       return s.error();
+    }
+    if (const YAML::Node node = hang["base_travel_m"]; node) {
+      auto value = r.number(node, "hang.base_travel_m");
+      if (!value) return value.error();
+      // pr2.yaml's base.travel_limits_m bound it further (checked when unfurld loads the robot).
+      if (!(*value >= -2.0 && *value <= 0.0)) {
+        return r.error(node, "hang.base_travel_m",
+                       cat("expected -2..0 m (backwards from the table), got ", r.shown(node)));
+      }
+      c.hang.base_travel_m = *value;
     }
     for (auto [key, target] :
          {std::pair{"point_m", &c.hang.point_m}, std::pair{"look_at_m", &c.hang.look_at_m}}) {

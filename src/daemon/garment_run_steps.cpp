@@ -26,6 +26,8 @@ namespace {
 constexpr double kCarrySpeed_rad_s = 1.5;
 constexpr double kApproachSpeed_rad_s = 0.5;
 constexpr double kAtTarget_rad = 1e-2;
+constexpr double kBaseAtTarget_m = 2e-3;
+constexpr int kBaseTimeout_ms = 30'000;
 // A grasp closes only once the arm is this close to its target (1e-2 rad at the shoulder is
 // ~1 cm at the jaws, as much as they tolerate).
 constexpr double kAtGraspTarget_rad = 1e-3;
@@ -74,16 +76,24 @@ std::optional<Eigen::Vector2d> centroid(const cv::Mat1b& mask) {
 
 GarmentRunSteps::GarmentRunSteps(HardwareRig& rig, const robot::RobotModel& robot,
                                  const DaemonConfig& config, vision::CameraCalibration calibration,
-                                 const estimate::EstimatorParameters& parameters)
+                                 const estimate::EstimatorParameters& parameters,
+                                 const plan::PlannerConfig& planner)
     : rig_(rig),
       robot_(robot),
       config_(config),
       calibration_(std::move(calibration)),
-      parameters_(parameters) {}
+      parameters_(parameters),
+      planner_config_(planner) {}
 
 GarmentRunSteps::~GarmentRunSteps() = default;
 
 Status GarmentRunSteps::begin(const RunRequest& request, StepContext& ctx) {
+  const double travel_m = config_.hang.base_travel_m;
+  if (travel_m < robot_.base_travel_limits_m[0] || travel_m > robot_.base_travel_limits_m[1]) {
+    return Error{cat(config_.source, ": hang.base_travel_m: ", travel_m, " is outside ",
+                     robot_.source, "'s base.travel_limits_m [", robot_.base_travel_limits_m[0],
+                     ", ", robot_.base_travel_limits_m[1], "]")};
+  }
   auto specs = load_candidates(request.garments_dir, request.articles);
   if (!specs) return specs.error();
   estimate::CandidateOptions options;
@@ -111,6 +121,12 @@ Status GarmentRunSteps::begin(const RunRequest& request, StepContext& ctx) {
       std::make_unique<estimate::Estimator>(candidates_, parameters_, *cache_, ctx.solver_pool());
   holder_.reset();
   height_pending_ = false;
+  planning_.reset();
+  plan_.reset();
+  {
+    std::lock_guard lock(mutex_);
+    plan_snapshot_ = nullptr;
+  }
   snapshot_belief();
   return {};
 }
@@ -199,6 +215,32 @@ Status GarmentRunSteps::move_to(hw::Side side, const Eigen::Isometry3d& target, 
   return {};
 }
 
+Status GarmentRunSteps::sync_base() {
+  auto state = rig_.base().joint_states();
+  if (!state) return state.error();
+  robot_.base_travel_m = state->joints[0].position_rad;
+  return {};
+}
+
+Status GarmentRunSteps::drive_base(double travel_m, StepContext& ctx) {
+  if (ctx.estopped()) return Error{"e-stop: not driving"};
+  const std::vector<double> position = {travel_m};
+  const std::vector<double> velocity = {robot_.base_travel_speed_m_s};
+  if (auto s = rig_.base().set_joint_targets(position, velocity); !s) return s;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(kBaseTimeout_ms);
+  while (true) {
+    if (ctx.estopped()) return Error{"e-stop while driving the base"};
+    if (auto s = sync_base(); !s) return s;
+    if (std::abs(robot_.base_travel_m - travel_m) < kBaseAtTarget_m) return {};
+    if (std::chrono::steady_clock::now() >= deadline) {
+      return Error{cat("the base did not reach ", travel_m, " m within ", kBaseTimeout_ms, " ms")};
+    }
+    ctx.check_in();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
 Status GarmentRunSteps::point_head(const Eigen::Vector3d& target_m, StepContext& ctx) {
   auto angles = robot_.head_angles_to_look_at(target_m, robot::StereoEye::left);
   if (!angles) return Error{cat("head: ", angles.error().message)};
@@ -284,8 +326,12 @@ Status GarmentRunSteps::open_gripper(hw::Side side, StepContext& ctx) {
                    kGripperTimeout_ms, " ms")};
 }
 
+Eigen::Vector3d GarmentRunSteps::in_world(const Eigen::Vector3d& in_base_m) const {
+  return robot_.base_footprint_in_world() * in_base_m;
+}
+
 Eigen::Isometry3d GarmentRunSteps::hang_pose(hw::Side side, double offset_m) const {
-  Eigen::Vector3d at = config_.hang.point_m;
+  Eigen::Vector3d at = in_world(config_.hang.point_m);
   at.head<2>() += offset_m * spread_axis_;
   return robot::grasp_pose_sideways(at, robot_side(side));
 }
@@ -412,6 +458,8 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
   if (!estimator_) return Error{"pick up: begin() did not run"};
   if (auto s = rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); }); !s)
     return Error{cat("pick up: ", s.error().message)};
+  // To the table (where the base starts), the arms parked.
+  if (auto s = drive_base(0.0, ctx); !s) return Error{cat("pick up: ", s.error().message)};
   for (hw::Side side : {hw::Side::left, hw::Side::right}) {
     if (auto s = open_gripper(side, ctx); !s) return Error{cat("pick up: ", s.error().message)};
   }
@@ -479,7 +527,11 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
                        kCarrySpeed_rad_s, "pick up (lift)", ctx);
       !s)
     return s.error();
-  if (auto s = point_head(config_.hang.look_at_m, ctx); !s)
+  // Back off the table so that the garment hangs clear of it, in front of the robot, dragged
+  // off the table's edge on the way.
+  if (auto s = drive_base(config_.hang.base_travel_m, ctx); !s)
+    return Error{cat("pick up (backing off the table): ", s.error().message)};
+  if (auto s = point_head(in_world(config_.hang.look_at_m), ctx); !s)
     return Error{cat("pick up: ", s.error().message)};
   if (auto s = move_to(side, hang_pose(side), kCarrySpeed_rad_s, "pick up (to the hang)", ctx); !s)
     return s.error();
@@ -616,7 +668,7 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
   auto first = settled_frame(ctx, 1);
   if (!first) return first.error();
   const Eigen::Vector3d eye = first->cameras.left.centre_m();
-  const Eigen::Vector2d sight = config_.hang.point_m.head<2>() - eye.head<2>();
+  const Eigen::Vector2d sight = in_world(config_.hang.point_m).head<2>() - eye.head<2>();
   if (sight.norm() > 1e-6) spread_axis_ = Eigen::Vector2d(-sight.y(), sight.x()).normalized();
   const double half_m = config_.hang.spread_sep_m / 2;
   for (double fraction : {0.3, 1.0}) {
@@ -677,12 +729,64 @@ Result<StepReport> GarmentRunSteps::identify(StepContext&) {
   return report;
 }
 
-Result<StepReport> GarmentRunSteps::plan(StepContext&) {
-  return Error{"plan: planner not integrated yet (the plan module, issue #5 §1)"};
+Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
+  if (!estimator_) return Error{"plan: begin() did not run"};
+  const estimate::Belief& belief_now = estimator_->belief();
+  if (belief_now.phase() != estimate::GraspPhase::two_grippers) {
+    return Error{"plan: the garment is not held by both grippers"};
+  }
+  const auto best = belief_now.map();
+  const estimate::CandidateArticle& article = candidates_.at(static_cast<size_t>(best.article));
+  ctx.progress(cat("plan: ", article.id, " held by vertices (", best.grasp.first_vertex, ", ",
+                   best.grasp.second_vertex, "); its pair table from ", config_.tables_dir));
+  ctx.check_in();
+  auto planning = prepare_article_planning(
+      article, robot_, planner_config_, config_.tables_dir, ctx.solver_pool(),
+      [&](size_t done, size_t total) {
+        ctx.check_in();
+        ctx.progress(cat("plan: pair table of ", article.id, ": ", done, "/", total, " pairs"));
+      });
+  if (!planning) return Error{cat("plan: ", planning.error().message)};
+  planning_ = std::move(*planning);
+  const plan::GraspState start{best.grasp.first_vertex, best.grasp.second_vertex};
+  plan::PlanOutcome outcome = planning_->planner->plan(start, planning_->garment->desired);
+  if (!outcome.ok()) {
+    return Error{cat("plan: no reachable plan for ", article.id, " (",
+                     plan::to_string(outcome.reason), "): ", outcome.explanation)};
+  }
+  plan_ = *outcome.plan;
+  nlohmann::json summary = plan_to_json(*planning_, start, *plan_);
+  summary["states_expanded"] = outcome.states_expanded;
+  summary["searches"] = outcome.searches;
+  {
+    std::lock_guard lock(mutex_);
+    plan_snapshot_ = summary;
+  }
+  StepReport report;
+  report.summary = cat(
+      "plan for ", article.id, ": ", plan_->steps.size(), " regrasp",
+      plan_->steps.size() == 1 ? "" : "s", " to ", summary["desired"][0].get<std::string>(), " + ",
+      summary["desired"][1].get<std::string>(), " (", outcome.states_expanded, " states expanded)");
+  report.observation = summary;
+  return report;
 }
 
-Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext&, int) {
-  return Error{"reconfigure: planner not integrated yet (the plan module, issue #5 §1)"};
+Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext&, int index) {
+  if (!plan_) return Error{"reconfigure: no plan"};
+  if (plan_->steps.empty()) {
+    StepReport report;
+    report.summary = "the garment is held at its desired pair: nothing to regrasp";
+    report.goal_reached = true;
+    return report;
+  }
+  return Error{cat("reconfigure step ", index + 1, " of ", plan_->steps.size(),
+                   ": executing a plan step (lay down, locate the grasp points, regrasp) is not "
+                   "built yet")};
+}
+
+nlohmann::json GarmentRunSteps::plan_summary() const {
+  std::lock_guard lock(mutex_);
+  return plan_snapshot_;
 }
 
 Status GarmentRunSteps::park(StepContext& ctx) {

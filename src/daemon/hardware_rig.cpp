@@ -62,6 +62,12 @@ Result<std::unique_ptr<HardwareRig>> HardwareRig::connect(const DaemonConfig& co
   rig->head_ = std::make_unique<hw::CanArm>(
       bus, "head", hw::CanArm::head_nodes(),
       std::vector<hw::JointLimits>{limits_of(robot.head.pan), limits_of(robot.head.tilt)});
+  hw::JointLimits base_limits;
+  base_limits.lower_rad = robot.base_travel_limits_m[0];
+  base_limits.upper_rad = robot.base_travel_limits_m[1];
+  base_limits.max_velocity_rad_s = robot.base_travel_speed_m_s;
+  rig->base_ = std::make_unique<hw::CanArm>(bus, "base", hw::CanArm::base_nodes(),
+                                            std::vector<hw::JointLimits>{base_limits});
   rig->left_gripper_ = std::make_unique<hw::CanGripper>(bus, "left gripper", hw::kLeftGripperNode);
   rig->right_gripper_ =
       std::make_unique<hw::CanGripper>(bus, "right gripper", hw::kRightGripperNode);
@@ -76,7 +82,7 @@ HardwareRig::~HardwareRig() {
 
 Status HardwareRig::bring_up(int timeout_ms) {
   if (auto s = bus_->start(); !s) return Error{cat("CAN bus: ", s.error().message)};
-  hw::Hardware* devices[] = {left_arm_.get(),     right_arm_.get(),     head_.get(),
+  hw::Hardware* devices[] = {left_arm_.get(),     right_arm_.get(),     head_.get(),  base_.get(),
                              left_gripper_.get(), right_gripper_.get(), camera_.get()};
   for (hw::Hardware* device : devices) {
     if (auto s = device->configure(); !s) return s;
@@ -85,7 +91,7 @@ Status HardwareRig::bring_up(int timeout_ms) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   while (true) {
     const bool arms = left_arm_->joint_states().ok() && right_arm_->joint_states().ok() &&
-                      head_->joint_states().ok();
+                      head_->joint_states().ok() && base_->joint_states().ok();
     const bool grippers = left_gripper_->state().ok() && right_gripper_->state().ok();
     const bool frame = camera_->latest_frame().ok();
     if (arms && grippers && frame) return {};
@@ -131,7 +137,7 @@ Status HardwareRig::park(const std::array<std::array<double, 7>, 2>& park_rad, i
 }
 
 void HardwareRig::shut_down() {
-  hw::Hardware* devices[] = {camera_.get(), right_gripper_.get(), left_gripper_.get(),
+  hw::Hardware* devices[] = {camera_.get(), right_gripper_.get(), left_gripper_.get(), base_.get(),
                              head_.get(),   right_arm_.get(),     left_arm_.get()};
   for (hw::Hardware* device : devices) {
     if (device && device->lifecycle_state() == hw::LifecycleState::active) {

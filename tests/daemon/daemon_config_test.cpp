@@ -82,18 +82,24 @@ TEST(DaemonConfig, HangAndIdentifySections) {
   ASSERT_TRUE(defaults) << defaults.error().message;
   EXPECT_EQ(defaults->camera_calibration, "/etc/unfurl/camera.yaml");
   EXPECT_EQ(defaults->estimator_config, "/etc/unfurl/estimator.yaml");
+  EXPECT_EQ(defaults->planner_config, "/etc/unfurl/planner.yaml");
   const std::string with_hang = kGood +
-                                "hang:\n  point_m: [0.3, -0.1, 1.3]\n  spread_sep_m: 0.25\n"
+                                "hang:\n  base_travel_m: -0.4\n  point_m: [0.3, -0.1, 1.3]\n"
+                                "  spread_sep_m: 0.25\n"
                                 "identify:\n  min_probability: 0.8\nsettle_frames: 4\n";
   auto config = parse_daemon_config(with_hang, "unfurld.yaml", "/etc/unfurl");
   ASSERT_TRUE(config) << config.error().message;
   EXPECT_DOUBLE_EQ(config->hang.point_m.y(), -0.1);
   EXPECT_DOUBLE_EQ(config->hang.spread_sep_m, 0.25);
+  EXPECT_DOUBLE_EQ(config->hang.base_travel_m, -0.4);
+  EXPECT_DOUBLE_EQ(defaults->hang.base_travel_m, HangConfig{}.base_travel_m);
   EXPECT_DOUBLE_EQ(config->hang.look_at_m.z(), HangConfig{}.look_at_m.z());
   EXPECT_DOUBLE_EQ(config->identify_min_probability, 0.8);
   EXPECT_EQ(config->settle_frames, 4);
   expect_refused(replaced(with_hang, "spread_sep_m: 0.25", "spread_sep_m: 3"),
                  "hang.spread_sep_m: expected 0.05..1.0 m");
+  expect_refused(replaced(with_hang, "base_travel_m: -0.4", "base_travel_m: 0.4"),
+                 "hang.base_travel_m: expected -2..0 m (backwards from the table), got '0.4'");
   expect_refused(replaced(with_hang, "min_probability: 0.8", "min_probability: 0"),
                  "identify.min_probability: expected a probability in (0, 1]");
   expect_refused(replaced(with_hang, "point_m: [0.3, -0.1, 1.3]", "point_m: [0.3]"),

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "unfurl/core/atomic_file.hpp"
+#include "unfurl/daemon/daemon_config.hpp"
 #include "unfurl/daemon/run_record.hpp"
 #include "unfurl/robot/robot_model.hpp"
 
@@ -215,6 +216,7 @@ class UnfurldSystemTest : public ::testing::Test {
         "camera:\n  socket: " + dir_ + "/camera.sock\n" + "solver_threads: 2\n" +
         "robot_model: " + source_ + "/firmware-config/pr2.yaml\n" +
         "camera_calibration: " + source_ + "/firmware-config/camera.yaml\n" +
+        "planner_config: " + source_ + "/firmware-config/planner.yaml\n" +
         "garments_dir: " + source_ + "/garments/test\n" + "tables_dir: " + dir_ + "/tables\n" +
         "park:\n  left_rad: [0.6, 1.0, 1.5, -1.8, 0.0, -0.8, 0.0]\n"
         "  right_rad: [-0.6, 1.0, -1.5, -1.8, 0.0, -0.8, 0.0]\n"
@@ -322,8 +324,10 @@ TEST_F(UnfurldSystemTest, SocketActivatedDaemonNotifiesSystemdAndAnswersUnfurlct
   ASSERT_EQ(last["runs"].size(), 1u);
   EXPECT_EQ(last["runs"][0]["id"], "run-000002");
   EXPECT_EQ(last["runs"][0]["result"], "cancelled") << last.dump();
-  auto robot = robot::load_robot_model(source_ + "/firmware-config/pr2.yaml");
-  ASSERT_TRUE(robot) << robot.error().message;
+  auto loaded = robot::load_robot_model(source_ + "/firmware-config/pr2.yaml");
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  // The pick-up backed the base off the table (unfurld.yaml's default hang), where it parks.
+  const auto robot = loaded->with_base_travel(HangConfig{}.base_travel_m);
   const robot::ArmJoints left_park{0.6, 1.0, 1.5, -1.8, 0.0, -0.8, 0.0};
   const robot::ArmJoints right_park{-0.6, 1.0, -1.5, -1.8, 0.0, -0.8, 0.0};
   // The truth file is rewritten at least once a simulated second.
@@ -332,7 +336,7 @@ TEST_F(UnfurldSystemTest, SocketActivatedDaemonNotifiesSystemdAndAnswersUnfurlct
   ASSERT_FALSE(truth.is_discarded());
   for (auto [name, side, q] : {std::tuple{"left", robot::Side::left, left_park},
                                std::tuple{"right", robot::Side::right, right_park}}) {
-    const Eigen::Vector3d park = robot->tool_pose(side, q).translation();
+    const Eigen::Vector3d park = robot.tool_pose(side, q).translation();
     const auto& at = truth["gripper_position_m"][name];
     ASSERT_EQ(at.size(), 3u) << truth.dump();
     const Eigen::Vector3d there(at[0].get<double>(), at[1].get<double>(), at[2].get<double>());
@@ -390,8 +394,8 @@ TEST(UnfurldStartUp, RefusesABadConfigAndAWrongActivationSocket) {
   std::string config = *shipped;
   const std::string state = "state_dir: /var/lib/unfurld";
   config.replace(config.find(state), state.size(), "state_dir: " + dir + "/state");
-  for (const char* relative :
-       {"robot_model: ", "garments_dir: ", "tables_dir: ", "camera_calibration: "}) {
+  for (const char* relative : {"robot_model: ", "garments_dir: ", "tables_dir: ",
+                               "camera_calibration: ", "planner_config: "}) {
     const size_t at = config.find(relative);
     ASSERT_NE(at, std::string::npos);
     config.insert(at + std::strlen(relative), source + "/firmware-config/");

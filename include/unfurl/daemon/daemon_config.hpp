@@ -16,11 +16,13 @@ namespace unfurl::daemon {
 enum class CanTransportKind { loopback, socketcan };
 
 // Where a held garment hangs for the observations and where the head looks (docs/ARCHITECTURE.md,
-// "The hang geometry"): reachable by both arms, with the tool horizontal (a from-above grasp is
-// out of reach this high).
+// "The hang geometry"): the base backs off the table by base_travel_m (negative: backwards) and
+// the garment hangs in front of it, reachable by both arms with the tool horizontal (a from-above
+// grasp is out of reach this high). point_m and look_at_m are in the base frame at that travel.
 struct HangConfig {
-  Eigen::Vector3d point_m{0.37, -0.35, 1.40};
-  Eigen::Vector3d look_at_m{0.40, -0.35, 0.90};
+  double base_travel_m = -0.5;
+  Eigen::Vector3d point_m{0.60, 0.0, 1.40};
+  Eigen::Vector3d look_at_m{0.60, 0.0, 0.90};
   double spread_sep_m = 0.30;  // gripper separation of the two-point view
 };
 
@@ -56,6 +58,7 @@ struct DaemonConfig {
   std::string camera_calibration;  // camera.yaml: the head cameras' intrinsics and the table
   // estimator.yaml (estimate/estimator_config.hpp); the defaults when the file does not exist.
   std::string estimator_config;
+  std::string planner_config;             // planner.yaml (plan/planner_config.hpp), required
   double identify_min_probability = 0.5;  // the MAP's probability for a confident identify
   int settle_frames = 15;                 // camera frames waited after a motion (10 Hz)
 };

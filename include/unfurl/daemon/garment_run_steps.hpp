@@ -1,12 +1,17 @@
 // The RunSteps unfurld runs: the disambiguation part of a run (§IV) done for real on the hardware
 // rig — the head camera finds the garment, the arms move through IK joint targets, the grippers
 // close on the cloth, and the estimator (estimate::Estimator) updates its belief from the frames.
-// plan and reconfigure_step fail the run: the planner (§VI) is not integrated yet.
+// plan: the identified article's pair table (tables_dir, or computed and kept there) and the
+// RegraspPlanner from the MAP two-gripper state to the garment's desired pair; no reachable plan
+// fails the run with the planner's reason before anything moves. reconfigure_step: a plan with
+// no steps (the garment already held as desired) is the goal; executing a step (lay down, locate
+// the grasp points, regrasp) is not built yet and fails the run.
 //
 // The motions, as the world's scripted sequence makes them (src/world/scene_script.cpp):
-// - pick_up: head at the table, the heap in both images (segmentation) → stereo point of the
-//   silhouettes' centroids (table plane as fallback) → from-above grasp 2 cm into the heap,
-//   close, lift above the table, carry to the hang pose (config.hang, tool horizontal).
+// - pick_up: the base at the table (travel 0), head at the table, the heap in both images
+//   (segmentation) → stereo point of the silhouettes' centroids (table plane as fallback) →
+//   from-above grasp 3 cm into the heap, close, lift above the table, the base backs off
+//   (config.hang.base_travel_m), carry to the hang pose (config.hang, tool horizontal).
 // - lowest_point_regrasp: the lowest garment pixel in both images → triangulated → the free
 //   gripper approaches it sideways, re-reads it before the last 12 cm, closes (3 attempts); the
 //   holder lets go and parks; the new holder carries the garment to the hang pose.
@@ -24,6 +29,7 @@
 #include <optional>
 #include <vector>
 
+#include "unfurl/daemon/article_planning.hpp"
 #include "unfurl/daemon/daemon_config.hpp"
 #include "unfurl/daemon/hardware_rig.hpp"
 #include "unfurl/daemon/run_steps.hpp"
@@ -31,6 +37,7 @@
 #include "unfurl/estimate/estimator.hpp"
 #include "unfurl/estimate/pair_simulation_cache.hpp"
 #include "unfurl/hw/stereo_frame.hpp"
+#include "unfurl/plan/planner_config.hpp"
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
 
@@ -38,11 +45,13 @@ namespace unfurl::daemon {
 
 class GarmentRunSteps final : public RunSteps {
  public:
-  // `rig`, `robot`, `config` must outlive the steps. `calibration` gives the cameras' intrinsics
-  // and the table plane; the extrinsics come from the head joints at each frame.
+  // `rig` and `config` must outlive the steps; `robot` is copied (its base travel changes).
+  // `calibration` gives the cameras' intrinsics and the table plane; the extrinsics come from the
+  // head joints at each frame.
   GarmentRunSteps(HardwareRig& rig, const robot::RobotModel& robot, const DaemonConfig& config,
                   vision::CameraCalibration calibration,
-                  const estimate::EstimatorParameters& parameters);
+                  const estimate::EstimatorParameters& parameters,
+                  const plan::PlannerConfig& planner);
   ~GarmentRunSteps() override;
 
   Status begin(const RunRequest& request, StepContext& ctx) override;
@@ -55,7 +64,7 @@ class GarmentRunSteps final : public RunSteps {
   Result<StepReport> reconfigure_step(StepContext& ctx, int index) override;
   Status park(StepContext& ctx) override;
   nlohmann::json belief(int top) const override;
-  nlohmann::json plan_summary() const override { return nullptr; }
+  nlohmann::json plan_summary() const override;
 
  private:
   struct Frame {
@@ -75,6 +84,10 @@ class GarmentRunSteps final : public RunSteps {
   Status move_to(hw::Side side, const Eigen::Isometry3d& target, double speed_rad_s,
                  const char* what, StepContext& ctx);
   Status point_head(const Eigen::Vector3d& target_m, StepContext& ctx);
+  // The base to `travel_m` (pr2.yaml base.travel_limits_m); robot_ follows the measured travel.
+  Status drive_base(double travel_m, StepContext& ctx);
+  Status sync_base();
+  Eigen::Vector3d in_world(const Eigen::Vector3d& in_base_m) const;  // at the base's travel now
   // A pair taken at least `frames` camera frames after now (the cloth settles meanwhile).
   Result<Frame> settled_frame(StepContext& ctx, int frames);
   Status close_gripper(hw::Side side, bool& holding, StepContext& ctx);
@@ -88,14 +101,17 @@ class GarmentRunSteps final : public RunSteps {
   nlohmann::json map_summary() const;
 
   HardwareRig& rig_;
-  const robot::RobotModel& robot_;
+  robot::RobotModel robot_;  // its base_travel_m follows the base drive (sync_base)
   const DaemonConfig& config_;
   vision::CameraCalibration calibration_;
   estimate::EstimatorParameters parameters_;
+  plan::PlannerConfig planner_config_;
 
   std::vector<estimate::CandidateArticle> candidates_;
   std::unique_ptr<estimate::PairSimulationCache> cache_;
   std::unique_ptr<estimate::Estimator> estimator_;
+  std::unique_ptr<ArticlePlanning> planning_;  // the identified article's, from plan()
+  std::optional<plan::Plan> plan_;
   std::optional<hw::Side> holder_;
   bool height_pending_ = false;
   std::string last_lowest_;  // how lowest_point() found its answer, for the progress line
@@ -103,6 +119,7 @@ class GarmentRunSteps final : public RunSteps {
 
   mutable std::mutex mutex_;
   nlohmann::json belief_snapshot_;  // top states, for belief() from the control thread
+  nlohmann::json plan_snapshot_;    // plan_to_json of plan_, for plan_summary()
 };
 
 }  // namespace unfurl::daemon

@@ -1,7 +1,7 @@
 // The robot as unfurld drives it: the CAN bus (loopback socket to the world, or SocketCAN), both
-// arms, the head, both grippers and the head's stereo camera, with joint limits from the robot
-// model. bring_up() returns once the drives report and the first camera pair has arrived —
-// the condition for READY=1.
+// arms, the head, the base's travel, both grippers and the head's stereo camera, with joint limits
+// from the robot model. bring_up() returns once the drives report and the first camera pair has
+// arrived — the condition for READY=1.
 #pragma once
 
 #include <array>
@@ -27,7 +27,7 @@ class HardwareRig {
   ~HardwareRig();
 
   // Starts the bus, activates every device, and waits up to timeout_ms for a state report from
-  // every arm and head joint and a first camera pair.
+  // every arm, head and base joint and a first camera pair.
   Status bring_up(int timeout_ms);
   // Both arms to `park_rad` ([left, right]); waits until at target (1e-2 rad) or timeout_ms.
   // check_in is called while waiting (watchdog).
@@ -39,6 +39,7 @@ class HardwareRig {
   hw::CanBus& bus() { return *bus_; }
   hw::CanArm& arm(hw::Side side) { return side == hw::Side::left ? *left_arm_ : *right_arm_; }
   hw::CanArm& head() { return *head_; }
+  hw::CanArm& base() { return *base_; }  // one joint: the base's travel (metres)
   hw::CanGripper& gripper(hw::Side side) {
     return side == hw::Side::left ? *left_gripper_ : *right_gripper_;
   }
@@ -50,7 +51,7 @@ class HardwareRig {
  private:
   HardwareRig() = default;
   std::unique_ptr<hw::CanBus> bus_;
-  std::unique_ptr<hw::CanArm> left_arm_, right_arm_, head_;
+  std::unique_ptr<hw::CanArm> left_arm_, right_arm_, head_, base_;
   std::unique_ptr<hw::CanGripper> left_gripper_, right_gripper_;
   std::unique_ptr<hw::StreamStereoCamera> camera_;
 };
