@@ -57,12 +57,18 @@ run:
 # below it. point_m and look_at_m are in the base frame at that travel.
 hang:
   base_travel_m: -0.5
-  point_m: [0.60, 0.0, 1.40]
-  look_at_m: [0.60, 0.0, 0.90]
-  spread_sep_m: 0.30  # gripper separation of the two-point view
+  point_m: [0.60, 0.0, 1.50]
+  look_at_m: [0.60, 0.0, 0.95]
+  # The two-point view: the grippers this far apart at view_z_m, the head looking higher than for
+  # a one-gripper hang so that both grippers are in the image.
+  spread_sep_m: 0.30
+  view_z_m: 1.40
+  view_look_at_m: [0.60, 0.0, 1.15]
 
 identify:
-  min_probability: 0.5  # the MAP's probability for a confident identification
+  # The identified article's marginal probability for a confident identification (the grasp
+  # state's own probability is spread over symmetric vertices; it is reported, not thresholded).
+  min_probability: 0.5
 settle_frames: 15       # camera frames (10 Hz) waited after a motion before a frame is used
 
 timeouts_ms:

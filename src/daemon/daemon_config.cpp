@@ -222,8 +222,9 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
     *target = value->empty() ? base_dir + "/" + file : *value;
   }
   if (const YAML::Node hang = root["hang"]; hang) {
-    if (auto s =
-            r.known_keys(hang, "hang", {"base_travel_m", "point_m", "look_at_m", "spread_sep_m"});
+    if (auto s = r.known_keys(hang, "hang",
+                              {"base_travel_m", "point_m", "look_at_m", "spread_sep_m", "view_z_m",
+                               "view_look_at_m"});
         !s) {
       return s.error();
     }
@@ -238,7 +239,8 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
       c.hang.base_travel_m = *value;
     }
     for (auto [key, target] :
-         {std::pair{"point_m", &c.hang.point_m}, std::pair{"look_at_m", &c.hang.look_at_m}}) {
+         {std::pair{"point_m", &c.hang.point_m}, std::pair{"look_at_m", &c.hang.look_at_m},
+          std::pair{"view_look_at_m", &c.hang.view_look_at_m}}) {
       if (const YAML::Node node = hang[key]; node) {
         auto value = r.vector3(node, cat("hang.", key));
         if (!value) return value.error();
@@ -252,6 +254,14 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
         return r.error(node, "hang.spread_sep_m", cat("expected 0.05..1.0 m, got ", r.shown(node)));
       }
       c.hang.spread_sep_m = *value;
+    }
+    if (const YAML::Node node = hang["view_z_m"]; node) {
+      auto value = r.number(node, "hang.view_z_m");
+      if (!value) return value.error();
+      if (!(*value >= 0.8 && *value <= 2.0)) {
+        return r.error(node, "hang.view_z_m", cat("expected 0.8..2.0 m, got ", r.shown(node)));
+      }
+      c.hang.view_z_m = *value;
     }
   }
   if (const YAML::Node identify = root["identify"]; identify) {

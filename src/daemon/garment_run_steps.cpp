@@ -37,6 +37,7 @@ constexpr double kBackOff_m = 0.12;         // behind an air grasp, along the ap
 constexpr double kLiftZ_m = 1.15;           // above the table before carrying to the hang
 constexpr double kGraspForce_n = 30.0;
 constexpr int kLowestPointAttempts = 3;
+constexpr double kLowestPointPitches_rad[] = {0.0, 0.4, 0.8};
 constexpr int kMotionTimeout_ms = 20'000;
 constexpr int kGripperTimeout_ms = 3'000;
 
@@ -330,9 +331,11 @@ Eigen::Vector3d GarmentRunSteps::in_world(const Eigen::Vector3d& in_base_m) cons
   return robot_.base_footprint_in_world() * in_base_m;
 }
 
-Eigen::Isometry3d GarmentRunSteps::hang_pose(hw::Side side, double offset_m) const {
+Eigen::Isometry3d GarmentRunSteps::hang_pose(hw::Side side, double offset_m,
+                                             std::optional<double> z_m) const {
   Eigen::Vector3d at = in_world(config_.hang.point_m);
   at.head<2>() += offset_m * spread_axis_;
+  if (z_m) at.z() = *z_m;
   return robot::grasp_pose_sideways(at, robot_side(side));
 }
 
@@ -547,7 +550,7 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
 
 Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
   const hw::Side holder = other(free);
-  const double approach_sign = 1.0;
+  std::string last_refusal;
   for (int attempt = 0; attempt < kLowestPointAttempts; ++attempt) {
     auto frame = settled_frame(ctx, config_.settle_frames);
     if (!frame) return frame.error();
@@ -555,17 +558,33 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
     if (!low) return low.error();
     ctx.progress(
         cat("lowest point at (", low->x(), ", ", low->y(), ", ", low->z(), ") by ", last_lowest_));
-    Eigen::Isometry3d pose = robot::grasp_pose_sideways(*low, robot_side(free));
     // Behind the point along the approach; nearer when the arm cannot get that far back (a low
-    // point close to the robot).
+    // point close to the robot); approaching from above-behind when a point is too low for a
+    // level approach (a long hang's lowest point).
+    Eigen::Isometry3d pose = robot::grasp_pose_sideways(*low, robot_side(free));
+    double pitch_rad = 0;
     Result<robot::ArmJoints> back_q = Error{"no back-off tried"};
-    for (double back_off_m : {kBackOff_m, 0.08, 0.04}) {
-      Eigen::Isometry3d back = pose;
-      back.translation() -= approach_sign * back_off_m * pose.linear().col(2);
-      back_q = reach(free, back, "lowest point (behind it)");
-      if (back_q) break;
+    for (double pitch : kLowestPointPitches_rad) {
+      pose = robot::grasp_pose_sideways(*low, robot_side(free), pitch);
+      for (double back_off_m : {kBackOff_m, 0.08, 0.04}) {
+        Eigen::Isometry3d back = pose;
+        back.translation() -= back_off_m * pose.linear().col(2);
+        back_q = reach(free, back, "lowest point (behind it)");
+        if (back_q) break;
+      }
+      if (back_q) {
+        pitch_rad = pitch;
+        break;
+      }
     }
-    if (!back_q) return back_q.error();
+    if (!back_q) {
+      // A crumpled garment may not have unfolded yet (its lowest point is then high and close
+      // to the holder): the next attempt looks again once it has settled further.
+      last_refusal = back_q.error().message;
+      ctx.progress(cat(last_refusal, " (attempt ", attempt + 1, ")"));
+      if (ctx.stop_requested()) return Error{"lowest point: stopped"};
+      continue;
+    }
     if (auto s = move_arm(free, *back_q, kCarrySpeed_rad_s, ctx); !s) {
       return Error{cat("lowest point (behind it): ", s.error().message)};
     }
@@ -576,7 +595,8 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
     auto low_again = lowest_point(*again);
     if (!low_again) return low_again.error();
     // The jaws close over the 5 cm behind the finger tips: the point goes 2 cm between them.
-    pose = robot::grasp_pose_sideways(*low_again + Eigen::Vector3d(0, 0, 0.005), robot_side(free));
+    pose = robot::grasp_pose_sideways(*low_again + Eigen::Vector3d(0, 0, 0.005), robot_side(free),
+                                      pitch_rad);
     pose.translation() += kIntoJaws_m * pose.linear().col(2);
     if (auto s = move_to(free, pose, kApproachSpeed_rad_s, "lowest point (grasp)", ctx); !s)
       return s;
@@ -588,13 +608,15 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
       return {};
     }
     if (auto s = open_gripper(free, ctx); !s) return s;
-    Eigen::Isometry3d retreat = pose;
-    retreat.translation() -= kBackOff_m * pose.linear().col(2);
-    if (auto s = move_to(free, retreat, kApproachSpeed_rad_s, "lowest point (back off)", ctx); !s)
-      return s;
+    // Back to where the approach started (reached once already, so reachable).
+    if (auto s = move_arm(free, *back_q, kApproachSpeed_rad_s, ctx); !s)
+      return Error{cat("lowest point (back off): ", s.error().message)};
     if (ctx.stop_requested()) return Error{"lowest point: stopped"};
   }
   (void)holder;
+  if (!last_refusal.empty()) {
+    return Error{cat(last_refusal, " (", kLowestPointAttempts, " attempts)")};
+  }
   return Error{cat("lowest point: the ", name_of(free), " gripper closed on nothing (",
                    kLowestPointAttempts, " attempts)")};
 }
@@ -671,10 +693,18 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
   const Eigen::Vector2d sight = in_world(config_.hang.point_m).head<2>() - eye.head<2>();
   if (sight.norm() > 1e-6) spread_axis_ = Eigen::Vector2d(-sight.y(), sight.x()).normalized();
   const double half_m = config_.hang.spread_sep_m / 2;
+  if (auto s = point_head(in_world(config_.hang.view_look_at_m), ctx); !s) {
+    return Error{cat("two-point view: ", s.error().message)};
+  }
   for (double fraction : {0.3, 1.0}) {
-    auto left_q = reach(hw::Side::left, hang_pose(hw::Side::left, half_m * fraction), "spread");
+    // The base does not travel vertically: the heights are the same in both frames.
+    const double z_m =
+        config_.hang.point_m.z() + fraction * (config_.hang.view_z_m - config_.hang.point_m.z());
+    auto left_q =
+        reach(hw::Side::left, hang_pose(hw::Side::left, half_m * fraction, z_m), "spread");
     if (!left_q) return left_q.error();
-    auto right_q = reach(hw::Side::right, hang_pose(hw::Side::right, -half_m * fraction), "spread");
+    auto right_q =
+        reach(hw::Side::right, hang_pose(hw::Side::right, -half_m * fraction, z_m), "spread");
     if (!right_q) return right_q.error();
     if (auto s = move_arms(*left_q, *right_q,
                            fraction < 1 ? kCarrySpeed_rad_s : kApproachSpeed_rad_s, ctx);
@@ -687,8 +717,22 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
   if (!left_tool) return left_tool.error();
   auto right_tool = measured_tool(hw::Side::right);
   if (!right_tool) return right_tool.error();
+  // Every live state is simulated on the pool (minutes when cold): the workers' progress calls
+  // keep the run thread's watchdog heartbeat alive (Heartbeat is an atomic) and report tenths.
+  std::mutex progress_mutex;
+  size_t reported_tenths = 0;
+  estimator_->set_progress([&](size_t done, size_t total) {
+    ctx.check_in();
+    const size_t tenths = total ? 10 * done / total : 10;
+    std::lock_guard lock(progress_mutex);
+    if (tenths > reported_tenths) {
+      reported_tenths = tenths;
+      ctx.progress(cat("two-point view: ", done, "/", total, " states simulated and scored"));
+    }
+  });
   auto stats = estimator_->observe_two_gripper_view(frame->cameras.left, to_mat(frame->frame.left),
                                                     *left_tool, *right_tool);
+  estimator_->set_progress({});
   snapshot_belief();
   if (!stats) return Error{cat("two-point view: ", stats.error().message)};
   StepReport report;
@@ -717,12 +761,17 @@ nlohmann::json GarmentRunSteps::map_summary() const {
 
 Result<StepReport> GarmentRunSteps::identify(StepContext&) {
   if (!estimator_) return Error{"identify: begin() did not run"};
-  const nlohmann::json best = map_summary();
+  nlohmann::json best = map_summary();
+  const auto marginal = estimator_->belief().article_marginal();
+  const double article_p = marginal.at(static_cast<size_t>(estimator_->belief().map().article));
+  best["article_probability"] = article_p;
   StepReport report;
-  report.confident = best["probability"].get<double>() >= config_.identify_min_probability;
+  report.confident = article_p >= config_.identify_min_probability;
   report.summary = cat("identified ", best["article"].get<std::string>(),
-                       " with p = ", std::round(best["probability"].get<double>() * 1000) / 1000,
-                       report.confident ? "" : " (below the threshold: not sure)");
+                       " with p = ", std::round(article_p * 1000) / 1000, " (grasp state (",
+                       best["left_vertex"].get<int>(), ", ", best["right_vertex"].get<int>(),
+                       ") p = ", std::round(best["probability"].get<double>() * 1000) / 1000, ")",
+                       report.confident ? "" : ": below the threshold, not sure");
   report.observation = {
       {"kind", "identify"}, {"map", best}, {"min_probability", config_.identify_min_probability}};
   report.belief = belief(5);

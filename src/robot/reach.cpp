@@ -73,7 +73,7 @@ Eigen::Isometry3d grasp_pose_from_above(const Eigen::Vector3d& point, double yaw
   return pose;
 }
 
-Eigen::Isometry3d grasp_pose_sideways(const Eigen::Vector3d& point, Side side) {
+Eigen::Isometry3d grasp_pose_sideways(const Eigen::Vector3d& point, Side side, double pitch_rad) {
   // Inward: the left arm (y > 0) turns towards -y, the right arm towards +y.
   const double yaw = side == Side::left ? -kInwardYawRad : kInwardYawRad;
   const Eigen::Vector3d z(std::cos(yaw), std::sin(yaw), 0);
@@ -82,6 +82,7 @@ Eigen::Isometry3d grasp_pose_sideways(const Eigen::Vector3d& point, Side side) {
   pose.linear().col(0) = x;
   pose.linear().col(1) = z.cross(x);  // world up
   pose.linear().col(2) = z;
+  pose.linear() = Eigen::AngleAxisd(pitch_rad, x).toRotationMatrix() * pose.linear();
   pose.translation() = point;
   return pose;
 }

@@ -85,13 +85,15 @@ TEST(DaemonConfig, HangAndIdentifySections) {
   EXPECT_EQ(defaults->planner_config, "/etc/unfurl/planner.yaml");
   const std::string with_hang = kGood +
                                 "hang:\n  base_travel_m: -0.4\n  point_m: [0.3, -0.1, 1.3]\n"
-                                "  spread_sep_m: 0.25\n"
+                                "  spread_sep_m: 0.25\n  view_z_m: 1.3\n"
                                 "identify:\n  min_probability: 0.8\nsettle_frames: 4\n";
   auto config = parse_daemon_config(with_hang, "unfurld.yaml", "/etc/unfurl");
   ASSERT_TRUE(config) << config.error().message;
   EXPECT_DOUBLE_EQ(config->hang.point_m.y(), -0.1);
   EXPECT_DOUBLE_EQ(config->hang.spread_sep_m, 0.25);
   EXPECT_DOUBLE_EQ(config->hang.base_travel_m, -0.4);
+  EXPECT_DOUBLE_EQ(config->hang.view_z_m, 1.3);
+  EXPECT_DOUBLE_EQ(config->hang.view_look_at_m.z(), HangConfig{}.view_look_at_m.z());
   EXPECT_DOUBLE_EQ(defaults->hang.base_travel_m, HangConfig{}.base_travel_m);
   EXPECT_DOUBLE_EQ(config->hang.look_at_m.z(), HangConfig{}.look_at_m.z());
   EXPECT_DOUBLE_EQ(config->identify_min_probability, 0.8);
@@ -100,6 +102,8 @@ TEST(DaemonConfig, HangAndIdentifySections) {
                  "hang.spread_sep_m: expected 0.05..1.0 m");
   expect_refused(replaced(with_hang, "base_travel_m: -0.4", "base_travel_m: 0.4"),
                  "hang.base_travel_m: expected -2..0 m (backwards from the table), got '0.4'");
+  expect_refused(replaced(with_hang, "view_z_m: 1.3", "view_z_m: 0.3"),
+                 "hang.view_z_m: expected 0.8..2.0 m, got '0.3'");
   expect_refused(replaced(with_hang, "min_probability: 0.8", "min_probability: 0"),
                  "identify.min_probability: expected a probability in (0, 1]");
   expect_refused(replaced(with_hang, "point_m: [0.3, -0.1, 1.3]", "point_m: [0.3]"),

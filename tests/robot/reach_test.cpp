@@ -45,6 +45,24 @@ TEST(GraspPoses, SidewaysApproachesHorizontallyAndInwards) {
   EXPECT_GT(right.linear().col(2).y(), 0);
 }
 
+TEST(GraspPoses, PitchedSidewaysApproachesDownwardsAndStillClosesHorizontally) {
+  const Eigen::Isometry3d flat = grasp_pose_sideways({0.6, 0, 0.5}, Side::right);
+  const Eigen::Isometry3d pitched = grasp_pose_sideways({0.6, 0, 0.5}, Side::right, 0.8);
+  EXPECT_NEAR(pitched.linear().col(2).z(), -std::sin(0.8), 1e-12);  // downwards
+  EXPECT_TRUE(pitched.linear().col(0).isApprox(flat.linear().col(0), 1e-12));
+  EXPECT_NEAR(pitched.linear().determinant(), 1.0, 1e-12);
+  EXPECT_TRUE(pitched.translation().isApprox(flat.translation()));
+  // A low point of a hang in front of the backed-off base (the daemon's), below the flat
+  // approach's reach, is reachable pitched.
+  const RobotModel back = pr2().with_base_travel(-0.5);
+  const Eigen::Vector3d low(0.10, 0.05, 0.45);
+  EXPECT_FALSE(
+      check_reach(back, Side::right, grasp_pose_sideways(low, Side::right), nullptr).reachable);
+  const ReachAnswer answer =
+      check_reach(back, Side::right, grasp_pose_sideways(low, Side::right, 0.8), nullptr);
+  expect_solves(back, Side::right, grasp_pose_sideways(low, Side::right, 0.8), answer);
+}
+
 TEST(Reach, TableGraspsInFrontOfEachArmAreReachable) {
   const RobotModel& model = pr2();
   const double top = model.table_top_z_m();

@@ -21,9 +21,13 @@ enum class CanTransportKind { loopback, socketcan };
 // grasp is out of reach this high). point_m and look_at_m are in the base frame at that travel.
 struct HangConfig {
   double base_travel_m = -0.5;
-  Eigen::Vector3d point_m{0.60, 0.0, 1.40};
-  Eigen::Vector3d look_at_m{0.60, 0.0, 0.90};
-  double spread_sep_m = 0.30;  // gripper separation of the two-point view
+  Eigen::Vector3d point_m{0.60, 0.0, 1.50};
+  Eigen::Vector3d look_at_m{0.60, 0.0, 0.95};
+  // The two-point view: the grippers spread_sep_m apart at view_z_m, the head looking at
+  // view_look_at_m (higher than look_at_m: the grippers must be in the image).
+  double spread_sep_m = 0.30;
+  double view_z_m = 1.40;
+  Eigen::Vector3d view_look_at_m{0.60, 0.0, 1.15};
 };
 
 struct DaemonConfig {
@@ -59,7 +63,10 @@ struct DaemonConfig {
   // estimator.yaml (estimate/estimator_config.hpp); the defaults when the file does not exist.
   std::string estimator_config;
   std::string planner_config;             // planner.yaml (plan/planner_config.hpp), required
-  double identify_min_probability = 0.5;  // the MAP's probability for a confident identify
+  // The MAP article's marginal probability for a confident identify. The grasp state is the
+  // MAP's within that article: its own probability is spread over the garment's symmetric and
+  // neighbouring vertices (a towel's four corners alike), so it is reported, not thresholded.
+  double identify_min_probability = 0.5;
   int settle_frames = 15;                 // camera frames waited after a motion (10 Hz)
 };
 

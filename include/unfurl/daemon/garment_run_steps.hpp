@@ -96,7 +96,9 @@ class GarmentRunSteps final : public RunSteps {
   // The free gripper takes the lowest point of the garment the holder holds.
   Status grasp_lowest_point(hw::Side free, StepContext& ctx);
   Result<nlohmann::json> observe_pending_height(StepContext& ctx);
-  Eigen::Isometry3d hang_pose(hw::Side side, double offset_m = 0.0) const;
+  // At config.hang.point_m, `offset_m` along the spread axis, at `z_m` when given.
+  Eigen::Isometry3d hang_pose(hw::Side side, double offset_m = 0.0,
+                              std::optional<double> z_m = std::nullopt) const;
   void snapshot_belief();
   nlohmann::json map_summary() const;
 

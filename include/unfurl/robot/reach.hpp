@@ -41,7 +41,10 @@ Eigen::Isometry3d grasp_pose_from_above(const Eigen::Vector3d& point, double yaw
 // A grasp in the air: the tool approaches `point` horizontally, forward and 20° inward (towards
 // the robot's midline from the arm's side, so the two grippers approach a point between them
 // from different directions), closing horizontally.
-Eigen::Isometry3d grasp_pose_sideways(const Eigen::Vector3d& point, Side side);
+// `pitch_rad` > 0 tilts the approach downwards about the closing direction: a point far below
+// the shoulder is reachable from above-behind it (the lowest point of a long hang).
+Eigen::Isometry3d grasp_pose_sideways(const Eigen::Vector3d& point, Side side,
+                                      double pitch_rad = 0.0);
 
 struct ReachOptions {
   IkOptions ik;
