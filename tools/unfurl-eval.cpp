@@ -10,9 +10,19 @@
 // setting: `correct` (the true article is the only candidate), `variants` (it and four ±10 cm size
 // variants, the paper's experiment 2), `all` (every article of --candidates). The report
 // (report.md + PNGs) lists every failure with its cause and picture.
+//
+//   unfurl-eval end-to-end --garments garments/test --runs 30 --seed 1 --out out/e2e
+//       [--candidates garments/test] [--article ID ...] [--tables DIR] [--bin build/bin]
+//       [--firmware firmware-config]
+//
+// §VII-C, Table II: each run is unfurld against a fresh world holding a crumpled garment of
+// --garments (round robin, seeds from --seed), driven over the control socket; the report counts
+// the runs that reached the desired configuration and the failures by cause.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <thread>
@@ -23,6 +33,7 @@
 #include "unfurl/estimate/estimator_config.hpp"
 #include "unfurl/eval/disambiguation.hpp"
 #include "unfurl/eval/disambiguation_report.hpp"
+#include "unfurl/eval/end_to_end.hpp"
 #include "unfurl/eval/observation_file.hpp"
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/robot/robot_model.hpp"
@@ -37,6 +48,8 @@ struct Args {
   std::string calibration = "firmware-config/camera.yaml", robot = "firmware-config/pr2.yaml";
   std::string tables, estimator, record;
   std::string settings = "correct,variants,all";
+  std::string bin = "build/bin", firmware = "firmware-config";
+  std::vector<std::string> articles;
   int runs = 40, jobs = 2, regrasps = 2;
   std::uint64_t seed = 1;
 };
@@ -178,6 +191,43 @@ int run_disambiguation(const Args& args) {
   return 0;
 }
 
+int run_end_to_end(const Args& args, const std::string& command) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(args.garments, ec)) {
+    if (entry.path().extension() == ".yaml") files.push_back(entry.path().string());
+  }
+  if (ec) return fail(cat(args.garments, ": ", ec.message()));
+  if (files.empty()) return fail(cat(args.garments, ": no garment files (*.yaml)"));
+  std::sort(files.begin(), files.end());
+  eval::EndToEndSetup setup;
+  setup.bin_dir = std::filesystem::absolute(args.bin).string();
+  setup.firmware_dir = std::filesystem::absolute(args.firmware).string();
+  setup.candidates_dir = std::filesystem::absolute(args.candidates).string();
+  setup.articles = args.articles;
+  setup.tables_dir =
+      std::filesystem::absolute(args.tables.empty() ? args.out + "/tables" : args.tables).string();
+  setup.work_dir = std::filesystem::absolute(args.out + "/runs").string();
+  std::vector<eval::EndToEndRun> runs;
+  for (int k = 0; k < args.runs; ++k) {
+    const std::string& file = files[static_cast<size_t>(k) % files.size()];
+    const std::uint64_t seed = args.seed + static_cast<std::uint64_t>(k);
+    std::cerr << "run " << k + 1 << "/" << args.runs << ": " << file << " seed " << seed << "\n";
+    auto run = eval::run_end_to_end(
+        setup, file, seed, [](const std::string& line) { std::cerr << "  " << line << "\n"; });
+    if (!run) return fail(run.error().message);
+    runs.push_back(std::move(*run));
+    // After every run, so a long evaluation always has a current report.
+    if (auto s = eval::write_end_to_end_report(args.out, runs, command); !s)
+      return fail(s.error().message);
+  }
+  int successes = 0;
+  for (const auto& r : runs) successes += r.success() ? 1 : 0;
+  std::cout << successes << "/" << runs.size() << " runs reached the desired configuration; "
+            << args.out << "/report.md\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -202,11 +252,27 @@ int main(int argc, char** argv) {
                   "fitted parameters (firmware-config/estimator.yaml); without: placeholders");
   dis->add_option("--calibration", args.calibration, "camera calibration (YAML)");
   dis->add_option("--robot", args.robot, "robot model (YAML): the head that carries the cameras");
+  auto* e2e = app.add_subcommand("end-to-end", "§VII-C, Table II: unfurld against fresh worlds");
+  e2e->add_option("--garments", args.garments, "garments the world holds (directory)");
+  e2e->add_option("--candidates", args.candidates, "the candidate catalogue `start` names");
+  e2e->add_option("--article", args.articles, "candidate ids (default: every one there)");
+  e2e->add_option("--runs", args.runs, "runs")->check(CLI::PositiveNumber);
+  e2e->add_option("--seed", args.seed, "seed of the first run");
+  e2e->add_option("--out", args.out, "report directory (runs/ below it keeps every run's logs)");
+  e2e->add_option("--tables", args.tables, "table cache shared by the runs (default OUT/tables)");
+  e2e->add_option("--bin", args.bin, "where unfurl-world and unfurld are");
+  e2e->add_option("--firmware", args.firmware,
+                  "pr2.yaml, camera.yaml, planner.yaml, estimator.yaml");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;  // 2: usage (README's exit statuses)
   }
   if (dis->parsed()) return run_disambiguation(args);
+  if (e2e->parsed()) {
+    std::string command = "unfurl-eval";
+    for (int i = 1; i < argc; ++i) command += cat(" ", argv[i]);
+    return run_end_to_end(args, command);
+  }
   return 2;
 }

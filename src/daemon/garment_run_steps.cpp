@@ -32,9 +32,10 @@ constexpr int kBaseTimeout_ms = 30'000;
 // ~1 cm at the jaws, as much as they tolerate).
 constexpr double kAtGraspTarget_rad = 1e-3;
 constexpr double kIntoJaws_m = 0.02;
-constexpr double kPreGraspHeight_m = 0.12;  // above a table grasp
-constexpr double kBackOff_m = 0.12;         // behind an air grasp, along the approach
-constexpr double kLiftZ_m = 1.15;           // above the table before carrying to the hang
+constexpr double kHeapHeight_m = 0.04;             // where a heap's deepest pixel is looked for
+constexpr double kPreGraspHeight_m = 0.12;         // above a table grasp
+constexpr double kBackOff_m = 0.12;                // behind an air grasp, along the approach
+constexpr double kLiftZ_m[] = {1.15, 1.05, 0.95};  // above the heap, before the back-off
 constexpr double kGraspForce_n = 30.0;
 constexpr int kLowestPointAttempts = 3;
 constexpr double kLowestPointPitches_rad[] = {0.0, 0.4, 0.8};
@@ -457,27 +458,19 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
 
 // --- the steps --------------------------------------------------------------------------------
 
-Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
-  if (!estimator_) return Error{"pick up: begin() did not run"};
-  if (auto s = rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); }); !s)
-    return Error{cat("pick up: ", s.error().message)};
-  // To the table (where the base starts), the arms parked.
-  if (auto s = drive_base(0.0, ctx); !s) return Error{cat("pick up: ", s.error().message)};
-  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
-    if (auto s = open_gripper(side, ctx); !s) return Error{cat("pick up: ", s.error().message)};
-  }
+Result<GarmentRunSteps::HeapSighting> GarmentRunSteps::heap_point(StepContext& ctx) {
   // The heap lies where the world lays garments out: behind the table's front edge.
   const double front_x = robot_.table.pose.translation().x() - robot_.table.half_extents_m.x();
   const double top_z = robot_.table_top_z_m();
   if (auto s = point_head({front_x + 0.25, robot_.table.pose.translation().y(), top_z}, ctx); !s)
-    return Error{cat("pick up: ", s.error().message)};
+    return s.error();
   auto frame = settled_frame(ctx, 3);
-  if (!frame) return Error{cat("pick up: ", frame.error().message)};
+  if (!frame) return frame.error();
   const cv::Mat1b left = vision::segment_garment(to_mat(frame->frame.left), {}, {});
   const cv::Mat1b right = vision::segment_garment(to_mat(frame->frame.right), {}, {});
   const auto left_centre = centroid(left), right_centre = centroid(right);
   if (!left_centre || !right_centre) {
-    return Error{"pick up: no garment on the table in the head camera"};
+    return Error{"no garment on the table in the head camera"};
   }
   // The grasp goes where the heap is deepest in the image (farthest from its outline: a
   // crumpled heap's centroid may lie on the table between folds); the right image's point is on
@@ -487,49 +480,99 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
   cv::Point deepest;
   cv::minMaxLoc(distance, nullptr, nullptr, nullptr, &deepest);
   const Eigen::Vector2d left_px(deepest.x, deepest.y);
-  const Eigen::Vector2d right_px(deepest.x - (left_centre->x() - right_centre->x()), deepest.y);
   if (const char* dir = std::getenv("UNFURL_DEBUG_DIR"); dir) {
     cv::Mat3b shown = to_mat(frame->frame.left);
     cv::circle(shown, deepest, 4, {0, 0, 255}, 2);
     cv::circle(shown, cv::Point(int(left_centre->x()), int(left_centre->y())), 4, {255, 0, 0}, 2);
     (void)vision::write_png(cat(dir, "/pick_up_left.png"), shown);
   }
+  const Eigen::Vector2d right_px(deepest.x - (left_centre->x() - right_centre->x()), deepest.y);
   Eigen::Vector3d heap;
   if (auto stereo = vision::triangulate(frame->cameras, left_px, right_px);
       stereo && stereo->point_m.z() > top_z - 0.02) {
     heap = stereo->point_m;
   } else {
     auto on_table = vision::table_point(frame->cameras.left, left_px, calibration_.table);
-    if (!on_table) return Error{cat("pick up: ", on_table.error().message)};
+    if (!on_table) return on_table.error();
     heap = *on_table;
   }
-  // 3 cm into the heap, never below the table (the fingers stop on it).
-  Eigen::Vector3d grasp = heap;
-  grasp.z() = std::max(top_z + 0.005, heap.z() - 0.03);
-  const hw::Side side = grasp.y() >= 0 ? hw::Side::left : hw::Side::right;
-  ctx.progress(cat("pick up: heap at (", grasp.x(), ", ", grasp.y(), ", ", grasp.z(), "), the ",
-                   name_of(side), " arm grasps from above"));
-  const Eigen::Isometry3d above =
-      robot::grasp_pose_from_above(grasp + Eigen::Vector3d(0, 0, kPreGraspHeight_m), 0.0);
-  if (auto s = move_to(side, above, kCarrySpeed_rad_s, "pick up (above the heap)", ctx); !s)
-    return s.error();
-  if (auto s = move_to(side, robot::grasp_pose_from_above(grasp, 0.0), kApproachSpeed_rad_s,
-                       "pick up (grasp)", ctx);
-      !s)
-    return s.error();
-  bool holding = false;
-  if (auto s = close_gripper(side, holding, ctx); !s)
+  return HeapSighting{heap, frame->cameras.left.ray(left_px)};
+}
+
+Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
+  if (!estimator_) return Error{"pick up: begin() did not run"};
+  if (auto s = rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); }); !s)
     return Error{cat("pick up: ", s.error().message)};
-  if (!holding) {
-    (void)open_gripper(side, ctx);
-    (void)move_to(side, above, kApproachSpeed_rad_s, "pick up (back off)", ctx);
-    return Error{"pick up: the gripper closed on nothing"};
+  // To the table (where the base starts), the arms parked.
+  if (auto s = drive_base(0.0, ctx); !s) return Error{cat("pick up: ", s.error().message)};
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    if (auto s = open_gripper(side, ctx); !s) return Error{cat("pick up: ", s.error().message)};
+  }
+  const double top_z = robot_.table_top_z_m();
+  // The stereo point of the heap's deepest pixel is uncertain along that pixel's ray (the
+  // silhouettes' disparity is a few pixels off: ~5 cm at this range), so a closing on nothing
+  // is followed by grasps further down the ray, as a robot feeling for the cloth would.
+  auto sighting = heap_point(ctx);
+  if (!sighting) return Error{cat("pick up: ", sighting.error().message)};
+  const Eigen::Vector3d heap = sighting->point_m;
+  std::vector<Eigen::Vector3d> tries = {
+      {heap.x(), heap.y(), std::max(top_z + 0.005, heap.z() - 0.03)}};
+  for (double height_m : {0.10, 0.075, 0.05, 0.03, 0.015}) {
+    const vision::Ray& ray = sighting->ray;
+    const double z = top_z + height_m;
+    if (z >= tries.front().z() + 0.03 || ray.direction.z() > -1e-3) continue;
+    // The cloth's surface where the ray is 2 cm above this height; the jaws 2 cm into it.
+    const double t = (z + 0.02 - ray.origin.z()) / ray.direction.z();
+    const Eigen::Vector3d on_ray = ray.origin + t * ray.direction;
+    tries.push_back({on_ray.x(), on_ray.y(), std::max(top_z + 0.005, z)});
+  }
+  std::optional<hw::Side> holding_side;
+  Eigen::Vector3d grasp = tries.front();
+  const hw::Side side = heap.y() >= 0 ? hw::Side::left : hw::Side::right;
+  for (size_t attempt = 0; attempt < tries.size() && !holding_side; ++attempt) {
+    grasp = tries[attempt];
+    ctx.progress(cat("pick up: heap at (", grasp.x(), ", ", grasp.y(), ", ", grasp.z(), "), the ",
+                     name_of(side), " arm grasps from above (attempt ", attempt + 1, " of ",
+                     tries.size(), ")"));
+    const Eigen::Isometry3d above =
+        robot::grasp_pose_from_above(grasp + Eigen::Vector3d(0, 0, kPreGraspHeight_m), 0.0);
+    if (auto q = reach(side, above, "pick up (above the heap)"); !q) {
+      if (attempt + 1 < tries.size()) continue;
+      return q.error();
+    }
+    if (auto s = move_to(side, above, kCarrySpeed_rad_s, "pick up (above the heap)", ctx); !s)
+      return s.error();
+    if (auto s = move_to(side, robot::grasp_pose_from_above(grasp, 0.0), kApproachSpeed_rad_s,
+                         "pick up (grasp)", ctx);
+        !s)
+      return s.error();
+    bool holding = false;
+    if (auto s = close_gripper(side, holding, ctx); !s)
+      return Error{cat("pick up: ", s.error().message)};
+    if (holding) {
+      holding_side = side;
+      break;
+    }
+    if (auto s = open_gripper(side, ctx); !s) return Error{cat("pick up: ", s.error().message)};
+    if (auto s = move_to(side, above, kApproachSpeed_rad_s, "pick up (back off)", ctx); !s)
+      return s.error();
+    if (ctx.stop_requested()) return Error{"pick up: stopped"};
+  }
+  if (!holding_side) {
+    return Error{cat("pick up: the gripper closed on nothing (", tries.size(), " attempts)")};
   }
   holder_ = side;
-  if (auto s = move_to(side, robot::grasp_pose_from_above({grasp.x(), grasp.y(), kLiftZ_m}, 0.0),
-                       kCarrySpeed_rad_s, "pick up (lift)", ctx);
-      !s)
-    return s.error();
+  // As high above the heap as the arm reaches there (a far heap allows less): the rest of the
+  // garment is dragged off the table as the base backs off.
+  Result<robot::ArmJoints> lift_q = Error{"no lift tried"};
+  for (double lift_z : kLiftZ_m) {
+    lift_q = reach(side, robot::grasp_pose_from_above({grasp.x(), grasp.y(), lift_z}, 0.0),
+                   "pick up (lift)");
+    if (lift_q) break;
+  }
+  if (!lift_q) return lift_q.error();
+  if (auto s = move_arm(side, *lift_q, kCarrySpeed_rad_s, ctx); !s)
+    return Error{cat("pick up (lift): ", s.error().message)};
   // Back off the table so that the garment hangs clear of it, in front of the robot, dragged
   // off the table's edge on the way.
   if (auto s = drive_base(config_.hang.base_travel_m, ctx); !s)
@@ -595,11 +638,24 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
     auto low_again = lowest_point(*again);
     if (!low_again) return low_again.error();
     // The jaws close over the 5 cm behind the finger tips: the point goes 2 cm between them.
-    pose = robot::grasp_pose_sideways(*low_again + Eigen::Vector3d(0, 0, 0.005), robot_side(free),
-                                      pitch_rad);
-    pose.translation() += kIntoJaws_m * pose.linear().col(2);
-    if (auto s = move_to(free, pose, kApproachSpeed_rad_s, "lowest point (grasp)", ctx); !s)
-      return s;
+    // The point may have moved out of this approach's reach: the steeper ones are tried too.
+    Result<robot::ArmJoints> grasp_q = Error{"no grasp tried"};
+    for (double pitch : kLowestPointPitches_rad) {
+      if (pitch < pitch_rad) continue;
+      pose = robot::grasp_pose_sideways(*low_again + Eigen::Vector3d(0, 0, 0.005), robot_side(free),
+                                        pitch);
+      pose.translation() += kIntoJaws_m * pose.linear().col(2);
+      grasp_q = reach(free, pose, "lowest point (grasp)");
+      if (grasp_q) break;
+    }
+    if (!grasp_q) {
+      last_refusal = grasp_q.error().message;
+      ctx.progress(cat(last_refusal, " (attempt ", attempt + 1, ")"));
+      if (ctx.stop_requested()) return Error{"lowest point: stopped"};
+      continue;
+    }
+    if (auto s = move_arm(free, *grasp_q, kApproachSpeed_rad_s, ctx); !s)
+      return Error{cat("lowest point (grasp): ", s.error().message)};
     bool holding = false;
     if (auto s = close_gripper(free, holding, ctx); !s) return s;
     if (holding) {

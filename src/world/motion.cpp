@@ -3,6 +3,8 @@
 #include <cmath>
 #include <random>
 
+#include "unfurl/core/strings.hpp"
+
 namespace unfurl::world {
 
 namespace {
@@ -80,7 +82,8 @@ Eigen::Isometry3d park_pose(int gripper) {
   return pose;
 }
 
-Status crumple(ClothWorld& world, std::uint64_t seed) {
+Status crumple(ClothWorld& world, std::uint64_t seed,
+               std::optional<Eigen::Vector2d> heap_centre_m) {
   std::mt19937_64 rng(seed);
   const Eigen::Matrix3Xd x = world.positions_m();
   std::uniform_int_distribution<int> pick(0, static_cast<int>(x.cols()) - 1);
@@ -89,19 +92,27 @@ Status crumple(ClothWorld& world, std::uint64_t seed) {
   const int hand = kLeftGripper;
   world.open_gripper(kLeftGripper);
   world.open_gripper(kRightGripper);
-  const int vertex = pick(rng);
-  const Eigen::Vector3d p = x.col(vertex);
-  if (auto s = move_gripper(world, hand, pose_from_above(p + Eigen::Vector3d(0, 0, 0.15)), 2.0);
-      !s) {
-    return s;
+  // A closing on a single flat layer can miss (the t-shirt at seed 3 lay uncrumpled): another
+  // vertex, up to five times, so every seed starts from a heap.
+  for (int attempt = 0; attempt < 5 && world.grasp(hand).vertices.empty(); ++attempt) {
+    const Eigen::Vector3d p = x.col(pick(rng));
+    if (auto s = move_gripper(world, hand, pose_from_above(p + Eigen::Vector3d(0, 0, 0.15)), 2.0);
+        !s) {
+      return s;
+    }
+    if (auto s = move_gripper(world, hand, pose_from_above(p + Eigen::Vector3d(0, 0, 0.004))); !s) {
+      return s;
+    }
+    world.close_gripper(hand);
+    if (world.grasp(hand).vertices.empty()) world.open_gripper(hand);
   }
-  if (auto s = move_gripper(world, hand, pose_from_above(p + Eigen::Vector3d(0, 0, 0.004))); !s) {
-    return s;
+  if (world.grasp(hand).vertices.empty()) {
+    return Error{cat("crumple (seed ", seed, "): the gripper closed on nothing five times")};
   }
-  world.close_gripper(hand);
   const double lift_m = 0.25 + 0.25 * unit(rng);
-  const Eigen::Vector3d centre(table.centre_m.x() - 0.1 + 0.2 * unit(rng),
-                               table.centre_m.y() - 0.15 + 0.3 * unit(rng), table.top_z_m());
+  const Eigen::Vector2d around = heap_centre_m.value_or(table.centre_m.head<2>());
+  const Eigen::Vector3d centre(around.x() - 0.1 + 0.2 * unit(rng),
+                               around.y() - 0.15 + 0.3 * unit(rng), table.top_z_m());
   if (auto s = move_gripper(world, hand,
                             pose_from_above(centre + Eigen::Vector3d(0, 0, lift_m + 0.3)), 0.8);
       !s) {

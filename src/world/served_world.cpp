@@ -119,7 +119,8 @@ Result<std::unique_ptr<ServedWorld>> ServedWorld::create(const WorldGarment& gar
   if (!cloth) return cloth.error();
   state->cloth = std::move(*cloth);
   for (int g : {kLeftGripper, kRightGripper}) state->cloth->set_gripper_pose(g, park_pose(g));
-  if (auto s = crumple(*state->cloth, seed); !s) return s.error();
+  // Dropped where it was laid out, within both arms' reach (the table's centre is beyond them).
+  if (auto s = crumple(*state->cloth, seed, layout_centre(table)); !s) return s.error();
 
   auto bus = hw::LoopbackServer::listen(options.bus_path);
   if (!bus) return bus.error();

@@ -62,12 +62,12 @@ struct DaemonConfig {
   std::string camera_calibration;  // camera.yaml: the head cameras' intrinsics and the table
   // estimator.yaml (estimate/estimator_config.hpp); the defaults when the file does not exist.
   std::string estimator_config;
-  std::string planner_config;             // planner.yaml (plan/planner_config.hpp), required
+  std::string planner_config;  // planner.yaml (plan/planner_config.hpp), required
   // The MAP article's marginal probability for a confident identify. The grasp state is the
   // MAP's within that article: its own probability is spread over the garment's symmetric and
   // neighbouring vertices (a towel's four corners alike), so it is reported, not thresholded.
   double identify_min_probability = 0.5;
-  int settle_frames = 15;                 // camera frames waited after a motion (10 Hz)
+  int settle_frames = 15;  // camera frames waited after a motion (10 Hz)
 };
 
 Result<DaemonConfig> load_daemon_config(const std::string& path);

@@ -9,9 +9,11 @@
 //
 // The motions, as the world's scripted sequence makes them (src/world/scene_script.cpp):
 // - pick_up: the base at the table (travel 0), head at the table, the heap in both images
-//   (segmentation) → stereo point of the silhouettes' centroids (table plane as fallback) →
-//   from-above grasp 3 cm into the heap, close, lift above the table, the base backs off
-//   (config.hang.base_travel_m), carry to the hang pose (config.hang, tool horizontal).
+//   (segmentation) → the deepest pixel's stereo point by the silhouettes' disparity (table
+//   plane as fallback) → from-above grasp 3 cm into the heap; a closing on nothing is followed
+//   by grasps further down that pixel's ray (the stereo depth is ~5 cm uncertain); lift as
+//   high as reachable, the base backs off (config.hang.base_travel_m), carry to the hang pose
+//   (config.hang, tool horizontal).
 // - lowest_point_regrasp: the lowest garment pixel in both images → triangulated → the free
 //   gripper approaches it sideways, re-reads it before the last 12 cm, closes (3 attempts); the
 //   holder lets go and parks; the new holder carries the garment to the hang pose.
@@ -93,6 +95,12 @@ class GarmentRunSteps final : public RunSteps {
   Status close_gripper(hw::Side side, bool& holding, StepContext& ctx);
   Status open_gripper(hw::Side side, StepContext& ctx);
   Result<Eigen::Vector3d> lowest_point(const Frame& frame);
+  // The head at the table: the crumpled heap's deepest point (stereo) and that pixel's ray.
+  struct HeapSighting {
+    Eigen::Vector3d point_m;
+    vision::Ray ray;
+  };
+  Result<HeapSighting> heap_point(StepContext& ctx);
   // The free gripper takes the lowest point of the garment the holder holds.
   Status grasp_lowest_point(hw::Side free, StepContext& ctx);
   Result<nlohmann::json> observe_pending_height(StepContext& ctx);

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <optional>
 
 #include "unfurl/core/result.hpp"
 #include "unfurl/world/cloth_world.hpp"
@@ -28,8 +29,10 @@ Eigen::Isometry3d pose_sideways(const Eigen::Vector3d& point_m);
 
 // Crumples the cloth lying on the table, deterministically from `seed`: picks it up by a random
 // vertex, lifts it, lowers it onto the table while swirling and lets go (a garment dropped in a
-// heap, as the paper's runs start). Both grippers end open and parked.
-Status crumple(ClothWorld& world, std::uint64_t seed);
+// heap, as the paper's runs start). The heap lands within ±0.1 m (x) / ±0.15 m (y) of
+// `heap_centre_m` (default: the table's centre), plus the swirl. Both grippers end open and parked.
+Status crumple(ClothWorld& world, std::uint64_t seed,
+               std::optional<Eigen::Vector2d> heap_centre_m = std::nullopt);
 
 // Gripper park poses, out of the camera's way.
 Eigen::Isometry3d park_pose(int gripper);

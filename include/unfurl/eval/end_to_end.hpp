@@ -1,0 +1,66 @@
+// The paper's end-to-end experiment (§VII-C, Table II) in the world: for each run a fresh served
+// world (`unfurl-world serve`, its own process, a crumpled garment from a garment file and a
+// seed) and a fresh `unfurld` on its loopback bus, driven over the control socket as an operator
+// would (`start`, then `status` until the run ends); the run record says how far it got and why
+// it stopped, the world's ground truth what was really held. Nothing of the world reaches the
+// daemon but frames and drive reports.
+//
+// Failure causes (the paper's, plus what this build adds): unreachable (a grasp point the arms
+// cannot reach), wrong grasp state (the identified article or grasp state is not the truth),
+// multi-point grasp (a gripper holds cloth more than 5 cm apart in the rest shape), solver (a
+// simulation did not solve), not built (a step this build does not have yet), other.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "unfurl/core/result.hpp"
+
+namespace unfurl::eval {
+
+struct EndToEndSetup {
+  std::string bin_dir;                // where unfurl-world and unfurld are
+  std::string firmware_dir;           // pr2.yaml, camera.yaml, planner.yaml, estimator.yaml
+  std::string candidates_dir;         // the catalogue `start --garments` names
+  std::vector<std::string> articles;  // candidate ids; empty = every article there
+  std::string tables_dir;             // hanging and pair tables, shared by the runs
+  std::string work_dir;               // one directory per run: sockets, state, logs, truth
+  int run_timeout_s = 1800;
+};
+
+struct EndToEndRun {
+  std::string garment_id;
+  std::uint64_t seed = 0;
+  std::string dir;      // the run's directory under work_dir
+  std::string result;   // the run record's: done, failed, cancelled; "no run" when none started
+  std::string reached;  // the last state the run entered
+  std::string reason;   // why it ended, when it failed
+  std::string cause;    // classify_end_to_end; empty when done and right
+  double duration_s = 0;
+  std::string identified_article;  // empty when the run did not identify
+  bool article_correct = false;
+  double grasp_error_m = std::numeric_limits<double>::infinity();  // up to symmetries
+  bool grasp_correct = false;
+  int plan_steps = -1;             // -1 without a plan
+  bool multi_point_grasp = false;  // at the end, from the truth
+  bool success() const { return result == "done" && grasp_correct; }
+};
+
+// One run; an Error only when the run could not be set up (a binary or file missing, a process
+// that did not start); a run that fails is a result.
+Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string& garment_file,
+                                   std::uint64_t seed,
+                                   const std::function<void(const std::string&)>& progress = {});
+
+// The cause of a run that did not succeed, from where it stopped, its reason and the truth.
+std::string classify_end_to_end(const EndToEndRun& run);
+
+// report.md (Table II: runs, successes, failures by cause; one row per run) in `dir`, atomically.
+Status write_end_to_end_report(const std::string& dir, std::span<const EndToEndRun> runs,
+                               const std::string& command);
+
+}  // namespace unfurl::eval

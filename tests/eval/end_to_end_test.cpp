@@ -1,0 +1,73 @@
+// The end-to-end evaluation's bookkeeping: failure causes from where a run stopped and what the
+// truth says, and the Table II report. (The runs themselves are the world and the daemon: the
+// daemon's system test and `unfurl-eval end-to-end` drive them.)
+#include "unfurl/eval/end_to_end.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace unfurl::eval {
+namespace {
+
+EndToEndRun failed(std::string reached, std::string reason) {
+  EndToEndRun run;
+  run.garment_id = "hand_towel";
+  run.result = "failed";
+  run.reached = std::move(reached);
+  run.reason = std::move(reason);
+  return run;
+}
+
+TEST(EndToEnd, FailuresAreClassifiedByWhatStoppedThem) {
+  EXPECT_EQ(classify_end_to_end(failed("LowestPointRegrasp",
+                                       "lowest point (behind it): the right arm cannot reach "
+                                       "(0.07, 0.07, 0.41): no IK solution")),
+            "unreachable");
+  EndToEndRun wrong = failed("Reconfigure", "reconfigure step 1 of 3: ... is not built yet");
+  wrong.identified_article = "hand_towel";
+  wrong.article_correct = true;
+  wrong.grasp_error_m = 0.2;
+  EXPECT_EQ(classify_end_to_end(wrong), "wrong grasp state");
+  wrong.grasp_error_m = 0.01;
+  wrong.grasp_correct = true;
+  EXPECT_EQ(classify_end_to_end(wrong), "not built");
+  EndToEndRun multi = wrong;
+  multi.multi_point_grasp = true;
+  EXPECT_EQ(classify_end_to_end(multi), "multi-point grasp");
+  EXPECT_EQ(classify_end_to_end(failed("PickUp", "pick up: the gripper closed on nothing")),
+            "other");
+  EndToEndRun done = wrong;
+  done.result = "done";
+  EXPECT_TRUE(done.success());
+  EXPECT_EQ(classify_end_to_end(done), "");
+  done.grasp_correct = false;  // done, but not what the garment really is held by
+  EXPECT_FALSE(done.success());
+  EXPECT_EQ(classify_end_to_end(done), "wrong grasp state");
+}
+
+TEST(EndToEnd, TheReportCountsRunsAndCauses) {
+  std::vector<EndToEndRun> runs = {
+      failed("PickUp", "pick up: the gripper closed on nothing"),
+      failed("TwoPointView", "the left arm cannot reach (0.1, 0.0, 0.4) | really"),
+  };
+  for (auto& r : runs) r.cause = classify_end_to_end(r);
+  const std::string dir = ::testing::TempDir() + "/end_to_end_test";
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(write_end_to_end_report(dir, runs, "unfurl-eval end-to-end --runs 2"));
+  std::ifstream in(dir + "/report.md");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string md = text.str();
+  EXPECT_NE(md.find("| 2 | 0 | 0 | 0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| unreachable | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| other | 1 |"), std::string::npos) << md;
+  // A reason with a table separator in it does not break the row.
+  EXPECT_NE(md.find("(0.1, 0.0, 0.4)   really |"), std::string::npos) << md;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace unfurl::eval
