@@ -154,11 +154,14 @@ Status GarmentRunSteps::move_arms(const robot::ArmJoints& left_q, const robot::A
                                   double speed_rad_s, StepContext& ctx) {
   if (ctx.estopped()) return Error{"e-stop: not moving"};
   const robot::ArmJoints* targets[2] = {&left_q, &right_q};
+  // A long joint-space move (a wrist roll wound round by IK) takes longer than the usual limit.
+  double expected_s = 0;
   for (hw::Side side : {hw::Side::left, hw::Side::right}) {
     auto now = measured_joints(side);
     if (!now) return now.error();
     const robot::ArmJoints& q = *targets[static_cast<int>(side)];
     const double largest = std::max((q - *now).cwiseAbs().maxCoeff(), 1e-6);
+    expected_s = std::max(expected_s, largest / speed_rad_s);
     std::vector<double> position(robot::kArmDof), velocity(robot::kArmDof);
     for (int j = 0; j < robot::kArmDof; ++j) {
       position[j] = q[j];
@@ -167,8 +170,9 @@ Status GarmentRunSteps::move_arms(const robot::ArmJoints& left_q, const robot::A
     }
     if (auto s = rig_.arm(side).set_joint_targets(position, velocity); !s) return s;
   }
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::milliseconds(kMotionTimeout_ms);
+  const int timeout_ms =
+      std::max(kMotionTimeout_ms, static_cast<int>(std::ceil(2000 * expected_s)) + 5000);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   while (true) {
     if (ctx.estopped()) return Error{"e-stop during a motion"};
     bool there = true;
@@ -180,7 +184,7 @@ Status GarmentRunSteps::move_arms(const robot::ArmJoints& left_q, const robot::A
     }
     if (there) return {};
     if (std::chrono::steady_clock::now() >= deadline) {
-      return Error{cat("the arms did not reach their targets within ", kMotionTimeout_ms, " ms")};
+      return Error{cat("the arms did not reach their targets within ", timeout_ms, " ms")};
     }
     ctx.check_in();
     std::this_thread::sleep_for(std::chrono::milliseconds(5));

@@ -68,19 +68,28 @@ size_t PairSimulationCache::fill(ThreadPool& pool, const CandidateArticle& artic
   if (missing.empty()) return 0;
   const double separation_m = separation_of(bucket);
   std::vector<std::shared_ptr<const PairSimulation>> results(missing.size());
-  sim::run_batch(pool, *article.model, make_solver, missing.size(),
-                 [&](size_t k, sim::Solver& solver) {
-                   const std::vector<sim::GraspPoint> grasps{
-                       {missing[k].low, Eigen::Vector3d(0, separation_m / 2, 0)},
-                       {missing[k].high, Eigen::Vector3d(0, -separation_m / 2, 0)}};
-                   const sim::SimResult result = solver.solve(grasps);
-                   auto simulation = std::make_shared<PairSimulation>();
-                   simulation->status = result.status;
-                   simulation->separation_m = separation_m;
-                   if (result.optimal()) simulation->positions_m = result.positions_m.cast<float>();
-                   results[k] = std::move(simulation);
-                   if (simulated_one) simulated_one();
-                 });
+  // In chunks of kChunk pairs (~1 s each on two workers): between them other work queued on the
+  // pool runs — the daemon's watchdog probe (daemon/solver_pool.hpp) waited behind a cold
+  // view's whole batch (minutes) and tripped the solver-pool heartbeat.
+  constexpr size_t kChunk = 512;
+  for (size_t begin = 0; begin < missing.size(); begin += kChunk) {
+    const size_t count = std::min(kChunk, missing.size() - begin);
+    sim::run_batch(pool, *article.model, make_solver, count,
+                   [&, begin](size_t offset, sim::Solver& solver) {
+                     const size_t k = begin + offset;
+                     const std::vector<sim::GraspPoint> grasps{
+                         {missing[k].low, Eigen::Vector3d(0, separation_m / 2, 0)},
+                         {missing[k].high, Eigen::Vector3d(0, -separation_m / 2, 0)}};
+                     const sim::SimResult result = solver.solve(grasps);
+                     auto simulation = std::make_shared<PairSimulation>();
+                     simulation->status = result.status;
+                     simulation->separation_m = separation_m;
+                     if (result.optimal())
+                       simulation->positions_m = result.positions_m.cast<float>();
+                     results[k] = std::move(simulation);
+                     if (simulated_one) simulated_one();
+                   });
+  }
   std::lock_guard lock(mutex_);
   for (size_t k = 0; k < missing.size(); ++k) entries_.emplace(missing[k], std::move(results[k]));
   return missing.size();
