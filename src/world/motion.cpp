@@ -111,15 +111,19 @@ Status crumple(ClothWorld& world, std::uint64_t seed,
   }
   const double lift_m = 0.25 + 0.25 * unit(rng);
   const Eigen::Vector2d around = heap_centre_m.value_or(table.centre_m.head<2>());
-  const Eigen::Vector3d centre(around.x() - 0.1 + 0.2 * unit(rng),
-                               around.y() - 0.15 + 0.3 * unit(rng), table.top_z_m());
+  // Around a given centre the heap stays within ~0.13 m of it in x (the arms' reach from above
+  // on the table is ~0.35 m deep); around the table's centre it may land anywhere near it.
+  const double jitter_x_m = heap_centre_m ? 0.03 : 0.1, jitter_y_m = heap_centre_m ? 0.05 : 0.15;
+  const Eigen::Vector3d centre(around.x() - jitter_x_m + 2 * jitter_x_m * unit(rng),
+                               around.y() - jitter_y_m + 2 * jitter_y_m * unit(rng),
+                               table.top_z_m());
   if (auto s = move_gripper(world, hand,
                             pose_from_above(centre + Eigen::Vector3d(0, 0, lift_m + 0.3)), 0.8);
       !s) {
     return s;
   }
   // Swirl down: a circle of random radius and direction while lowering to just above the table.
-  const double radius_m = 0.05 + 0.1 * unit(rng);
+  const double radius_m = 0.05 + (heap_centre_m ? 0.05 : 0.1) * unit(rng);
   const double phase = 2 * M_PI * unit(rng);
   const double direction = unit(rng) < 0.5 ? -1.0 : 1.0;
   constexpr int kSegments = 24;

@@ -119,8 +119,10 @@ Result<std::unique_ptr<ServedWorld>> ServedWorld::create(const WorldGarment& gar
   if (!cloth) return cloth.error();
   state->cloth = std::move(*cloth);
   for (int g : {kLeftGripper, kRightGripper}) state->cloth->set_gripper_pose(g, park_pose(g));
-  // Dropped where it was laid out, within both arms' reach (the table's centre is beyond them).
-  if (auto s = crumple(*state->cloth, seed, layout_centre(table)); !s) return s.error();
+  // Dropped a little nearer than where it was laid out, within both arms' reach from above (the
+  // table's centre is beyond them; a heap at x = 0.82 was).
+  const Eigen::Vector2d heap_centre = layout_centre(table) - Eigen::Vector2d(0.03, 0);
+  if (auto s = crumple(*state->cloth, seed, heap_centre); !s) return s.error();
 
   auto bus = hw::LoopbackServer::listen(options.bus_path);
   if (!bus) return bus.error();

@@ -29,8 +29,9 @@ Eigen::Isometry3d pose_sideways(const Eigen::Vector3d& point_m);
 
 // Crumples the cloth lying on the table, deterministically from `seed`: picks it up by a random
 // vertex, lifts it, lowers it onto the table while swirling and lets go (a garment dropped in a
-// heap, as the paper's runs start). The heap lands within ±0.1 m (x) / ±0.15 m (y) of
-// `heap_centre_m` (default: the table's centre), plus the swirl. Both grippers end open and parked.
+// heap, as the paper's runs start). Around the table's centre (the default) the heap lands within
+// ±0.1 m (x) / ±0.15 m (y) plus a swirl of up to 0.15 m; around a given `heap_centre_m`, within
+// ±0.03 / ±0.05 m plus up to 0.1 m, where the arms reach it. Both grippers end open and parked.
 Status crumple(ClothWorld& world, std::uint64_t seed,
                std::optional<Eigen::Vector2d> heap_centre_m = std::nullopt);
 
