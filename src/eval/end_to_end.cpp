@@ -169,7 +169,7 @@ void read_record(const std::string& path, EndToEndRun& run, int& map_left, int& 
       map_left = o["map"].value("left_vertex", -1);
       map_right = o["map"].value("right_vertex", -1);
     }
-    if (line.value("type", "") == "plan" || (o.contains("steps") && o["steps"].is_array())) {
+    if (o.contains("steps") && o["steps"].is_array()) {
       run.plan_steps = static_cast<int>(o["steps"].size());
     }
   }
