@@ -1,5 +1,6 @@
 #include "unfurl/plan/lay_down.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "unfurl/core/strings.hpp"
@@ -45,6 +46,7 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
   for (int v = 0; v < n; ++v) {
     const Eigen::Vector3d relative = hanging_m.col(v) - midpoint;
     const double depth = -relative.z();
+    out.depth_m = std::max(out.depth_m, depth);
     const double along = relative.dot(lateral);
     const Eigen::Vector3d in_box(-half.x() + placement.near_edge_margin_m + depth,
                                  placement.lateral_offset_m + along, half.z());
@@ -54,6 +56,7 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
       ++out.off_table_count;
     }
   }
+  out.separation_m = separation;
   out.left_gripper_m = out.positions_m.col(left_vertex);
   out.right_gripper_m = out.positions_m.col(right_vertex);
   return out;

@@ -37,6 +37,8 @@ const char* to_string(NoPlanReason reason) {
       return "invalid request";
     case NoPlanReason::start_not_simulated:
       return "start pair not simulated";
+    case NoPlanReason::start_cannot_be_laid:
+      return "start cannot be laid down";
     case NoPlanReason::goal_never_graspable:
       return "desired vertex never graspable";
     case NoPlanReason::goal_unreachable:
@@ -57,6 +59,7 @@ struct RegraspPlanner::GoalDiagnostics {
   std::array<size_t, 2> on_table{};              // ... graspable and on the table
   std::array<std::array<size_t, 2>, 2> reach{};  // [k][side]: ... and reachable by that arm
   std::array<std::array<std::string, 2>, 2> refusal;  // [k][side]: the first refusal seen
+  size_t not_layable = 0;  // states reached that the arms cannot lay down
 };
 
 RegraspPlanner::RegraspPlanner(const Eigen::MatrixXd& geodesic_m, const sim::PairTable& pairs,
@@ -226,6 +229,19 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
     }
     auto laid = laid_down({ul, ur});
     if (!laid) continue;
+    if (config_.grasp.check_reach) {
+      const Result<LayDownMotion>& motion = lay_down_motion({ul, ur}, *laid);
+      if (!motion) {
+        if (u == start_index) {
+          outcome.reason = NoPlanReason::start_cannot_be_laid;
+          outcome.explanation = cat("the hang of (", vertex_label(ul), ", ", vertex_label(ur),
+                                    ") cannot be laid down: ", motion.error().message);
+          return std::nullopt;
+        }
+        ++seen.not_layable;
+        continue;
+      }
+    }
     ++outcome.states_expanded;
     ++seen.configurations;
     const std::vector<int>& graspable_ids = *graspable(ul, ur);
@@ -284,7 +300,10 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
   // No path: say why, from what the search saw of the desired vertices.
   const auto cover =
       cat(" in any of the ", seen.configurations, " laid-down configurations reachable from (",
-          start.left, ", ", start.right, ")");
+          start.left, ", ", start.right, ")",
+          seen.not_layable
+              ? cat(" (", seen.not_layable, " more states reached hang too deep to lay down)")
+              : std::string());
   for (int k = 0; k < 2; ++k) {
     if (seen.graspable[size_t(k)] == 0) {
       outcome.reason = NoPlanReason::goal_never_graspable;
@@ -332,8 +351,17 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
   return std::nullopt;
 }
 
-std::optional<size_t> RegraspPlanner::verify(const std::vector<GraspState>& path,
-                                             Plan& plan) const {
+const Result<LayDownMotion>& RegraspPlanner::lay_down_motion(GraspState state,
+                                                             const LaidDown& laid) {
+  const uint64_t key = uint64_t(state.left) * uint64_t(vertex_count_) + uint64_t(state.right);
+  auto it = motion_cache_.find(key);
+  if (it == motion_cache_.end()) {
+    it = motion_cache_.emplace(key, plan_lay_down_motion(robot_, laid)).first;
+  }
+  return it->second;
+}
+
+std::optional<size_t> RegraspPlanner::verify(const std::vector<GraspState>& path, Plan& plan) {
   plan.steps.clear();
   plan.cost = 0;
   for (size_t k = 0; k + 1 < path.size(); ++k) {
@@ -342,6 +370,11 @@ std::optional<size_t> RegraspPlanner::verify(const std::vector<GraspState>& path
     step.to = path[k + 1];
     const auto laid = laid_down(step.from);
     if (!laid) return k;  // the search only expands states it can lay down
+    if (config_.grasp.check_reach) {
+      const Result<LayDownMotion>& motion = lay_down_motion(step.from, *laid);
+      if (!motion) return k;  // nor states the arms cannot lay down
+      step.lay_down = *motion;
+    }
     step.left = target(*laid, step.to.left, robot::Side::left);
     step.right = target(*laid, step.to.right, robot::Side::right,
                         step.left.reach.reachable ? &step.left.reach.q : nullptr);

@@ -134,7 +134,8 @@ ReachAnswer check_reach(const RobotModel& model, Side side, const Eigen::Isometr
             " m from the shoulder, beyond the arm's reach of ", model.reach_bound_m(side), " m");
     return answer;
   }
-  const auto seeds = ik_seeds(model, side, nullptr, options.ik);
+  const auto seeds =
+      ik_seeds(model, side, options.first_seed ? &*options.first_seed : nullptr, options.ik);
   std::optional<Candidate> best_free, best_colliding;
   IkAttempt closest;  // the attempt nearest the target, for the no-solution message
   closest.position_error_m = std::numeric_limits<double>::infinity();
@@ -160,14 +161,16 @@ ReachAnswer check_reach(const RobotModel& model, Side side, const Eigen::Isometr
     return c.worst_m() >= std::min(options.good_clearance_m, c.clearance.table_m) &&
            model.joint_limit_margin_rad(side, c.q) >= options.good_limit_margin_rad;
   };
-  for (const ArmJoints& seed : seeds) {
-    const IkAttempt attempt = solve_ik_from(model, side, target, seed, options.ik);
+  for (size_t k = 0; k < seeds.size(); ++k) {
+    const IkAttempt attempt = solve_ik_from(model, side, target, seeds[k], options.ik);
     if (!attempt.converged) {
       if (attempt.position_error_m < closest.position_error_m) closest = attempt;
       continue;
     }
     consider(attempt.q);
     if (best_free && good_enough(*best_free)) break;
+    // A free solution from the first seed keeps the motion on its branch, good or not.
+    if (k == 0 && options.first_seed && best_free) break;
   }
 
   // No admissible solution: is the pose reachable with the limits ignored?

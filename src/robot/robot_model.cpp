@@ -528,6 +528,17 @@ ArmJoints RobotModel::project_to_limits(Side side, const ArmJoints& q) const {
   return out;
 }
 
+ArmJoints RobotModel::nearest_turn(Side side, const ArmJoints& q,
+                                   const ArmJoints& reference) const {
+  ArmJoints out = q;
+  for (int i = 0; i < kArmDof; ++i) {
+    if (!arm(side).joints[i].limited()) {
+      out[i] = reference[i] + std::remainder(q[i] - reference[i], 2 * kPi);
+    }
+  }
+  return out;
+}
+
 ArmJoints RobotModel::mid_range(Side side) const {
   const ArmModel& model = arm(side);
   ArmJoints out;

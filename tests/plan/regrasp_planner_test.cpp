@@ -142,16 +142,36 @@ TEST(RegraspPlanner, TableOutOfReachIsExplainedNamingTheVerticesAndTheArms) {
   auto unchecked = make_planner(far, without_reach());
   ASSERT_TRUE(unchecked.plan(start, goal).ok());  // graspable: only reach removes the step
 
+  // The lay-down is what the arms cannot do first: its start is beyond the table's near edge.
   auto planner = make_planner(far, shipped_config());
   const auto outcome = planner.plan(start, goal);
   ASSERT_FALSE(outcome.ok());
-  EXPECT_EQ(outcome.reason, NoPlanReason::goal_unreachable);
-  for (const char* needle : {"(top_right)", "(bottom_right)", "left arm", "right arm",
-                             "no IK solution", "reachable in none"}) {
+  EXPECT_EQ(outcome.reason, NoPlanReason::start_cannot_be_laid);
+  for (const char* needle : {"(top_left)", "(bottom_left)", "cannot be laid down", "m deep",
+                             "left arm cannot reach", "beyond the arm's reach"}) {
     EXPECT_NE(outcome.explanation.find(needle), std::string::npos)
         << needle << " in: " << outcome.explanation;
   }
-  EXPECT_EQ(outcome.states_expanded, 1u);  // nothing is reachable from the start
+  EXPECT_EQ(outcome.states_expanded, 0u);
+}
+
+TEST(RegraspPlanner, EveryPlannedStepCarriesTheLayDownMotionOfItsState) {
+  const Towel towel;
+  auto planner = make_planner(pr2(), shipped_config());
+  const GraspState start{towel.top_left, towel.bottom_left};
+  const auto outcome = planner.plan(start, {towel.top_right, towel.bottom_right});
+  ASSERT_TRUE(outcome.ok()) << outcome.explanation;
+  ASSERT_FALSE(outcome.plan->steps.empty());
+  for (const PlanStep& step : outcome.plan->steps) {
+    const LaidDown laid = require(planner.laid_down(step.from));
+    const auto& w = step.lay_down.waypoints;
+    ASSERT_GE(w.size(), 4u);
+    // It lets go where the lay-down model has the grippers.
+    const LayDownWaypoint& release = w[w.size() - 2];
+    ASSERT_EQ(release.kind, LayDownWaypoint::Kind::release);
+    EXPECT_LT((release.left.translation() - laid.left_gripper_m).norm(), 0.03);
+    EXPECT_LT((release.right.translation() - laid.right_gripper_m).norm(), 0.03);
+  }
 }
 
 // The implicit graph, walked independently: breadth-first over ordered pairs, successors the

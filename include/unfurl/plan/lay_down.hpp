@@ -40,6 +40,10 @@ struct LaidDown {
   int off_table_count = 0;
   Eigen::Vector3d left_gripper_m = Eigen::Vector3d::Zero();  // where the grippers let go
   Eigen::Vector3d right_gripper_m = Eigen::Vector3d::Zero();
+  // The hang laid: its deepest vertex below the grippers and the grippers' distance apart (the
+  // lay-down motion holds the grippers so, lay_down_motion.hpp).
+  double depth_m = 0;
+  double separation_m = 0;
 };
 
 // Lays down the configuration `hanging_m` (3×N, z up, any frame with z vertical) held by vertex

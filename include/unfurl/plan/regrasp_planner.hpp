@@ -2,7 +2,9 @@
 // of 30 runs failed on a grasp point the arms could not reach).
 //
 // Graph: a state is an ordered two-point grasp (left, right) = (p, q). Its configuration is the
-// pair table's two-point hang of {p, q}, laid on the table (lay_down.hpp) with p on the left. Its
+// pair table's two-point hang of {p, q}, laid on the table (lay_down.hpp) with p on the left; a
+// state the arms cannot lay down (lay_down_motion.hpp, checked with check_reach) has no
+// successors, and a start that cannot be laid has no plan. Its
 // successors are the ordered pairs (s, t), s ≠ t, of vertices graspable (Algorithm 2) in that
 // laid-down configuration, on the table, with s reachable by the left arm and t by the right one
 // in a from-above grasp at their laid-down points (robot/reach.hpp; left arm for the pair's
@@ -41,6 +43,7 @@
 
 #include "unfurl/plan/graspable.hpp"
 #include "unfurl/plan/lay_down.hpp"
+#include "unfurl/plan/lay_down_motion.hpp"
 #include "unfurl/plan/planner_config.hpp"
 #include "unfurl/robot/reach.hpp"
 #include "unfurl/sim/tables.hpp"
@@ -65,6 +68,7 @@ struct GraspTarget {
 // One lay-down-and-regrasp: lay `from` down, open, grasp `to` at the two targets.
 struct PlanStep {
   GraspState from, to;
+  LayDownMotion lay_down;  // of `from` (empty when check_reach is off)
   GraspTarget left, right;
   double cost = 0;
 };
@@ -78,6 +82,7 @@ enum class NoPlanReason {
   none,
   invalid_request,       // ids out of range, a gripper holding nothing, the same vertex twice
   start_not_simulated,   // the pair table has no optimal hang for the start pair
+  start_cannot_be_laid,  // the arms cannot lay the start's hang down (lay_down_motion.hpp)
   goal_never_graspable,  // a desired vertex is graspable in no configuration reachable
   goal_unreachable,      // graspable, but only at places the needed arm cannot reach
   goal_never_together,   // each is graspable and reachable, never both in one configuration
@@ -114,6 +119,8 @@ class RegraspPlanner {
   // Graspable vertex ids of the pair {a, b}'s configuration (ascending), cached; null when the
   // pair was not simulated.
   const std::vector<int>* graspable(int a, int b);
+  // The lay-down motion of an ordered state (cached), or why the arms cannot make it.
+  const Result<LayDownMotion>& lay_down_motion(GraspState state, const LaidDown& laid);
   // The from-above grasp target of `vertex` in a laid-down configuration, checked exactly.
   GraspTarget target(const LaidDown& laid, int vertex, robot::Side side,
                      const robot::ArmJoints* other_arm_q = nullptr) const;
@@ -139,7 +146,7 @@ class RegraspPlanner {
   std::optional<std::vector<GraspState>> search(GraspState start, std::array<int, 2> desired,
                                                 PlanOutcome& outcome);
   // Exact targets of a path's steps; the index of the first failing step, if any.
-  std::optional<size_t> verify(const std::vector<GraspState>& path, Plan& plan) const;
+  std::optional<size_t> verify(const std::vector<GraspState>& path, Plan& plan);
 
   const Eigen::MatrixXd& geodesic_m_;
   const sim::PairTable& pairs_;
@@ -151,6 +158,7 @@ class RegraspPlanner {
   std::vector<std::vector<int>> graspable_;  // per pair number
   GraspabilityChecker checker_;
   std::unordered_map<uint64_t, CellReach> reach_cache_;
+  std::unordered_map<uint64_t, Result<LayDownMotion>> motion_cache_;  // per ordered state
   CellReach exact_scratch_;
   std::unordered_set<uint64_t> forbidden_edges_;    // (state, successor): the arms collide
   std::unordered_set<uint64_t> forbidden_targets_;  // (state, side, vertex): one arm cannot

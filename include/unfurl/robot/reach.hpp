@@ -4,6 +4,7 @@
 // not, with the link that collides.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "unfurl/robot/ik.hpp"
@@ -53,6 +54,10 @@ struct ReachOptions {
   // otherwise every seed is tried and the best solution kept.
   double good_clearance_m = 0.02;
   double good_limit_margin_rad = 0.1;
+  // Tried before the usual seeds, and taken when its solution is collision-free (however small
+  // its margins): the previous waypoint's solution keeps a motion on one IK branch (a jump to
+  // another would swing the arm through the cloth between two close poses).
+  std::optional<ArmJoints> first_seed;
 };
 
 // `other_arm_q` may be null: then the other arm is not checked.

@@ -142,6 +142,9 @@ struct RobotModel {
   ArmJoints project_to_limits(Side side, const ArmJoints& q) const;
   // The middle of every revolute range, 0 for continuous joints.
   ArmJoints mid_range(Side side) const;
+  // `q` with each continuous joint turned by whole turns to lie within pi of `reference` (the
+  // same pose; a joint-space move from `reference` then does not wind a wrist round).
+  ArmJoints nearest_turn(Side side, const ArmJoints& q, const ArmJoints& reference) const;
 };
 
 Result<RobotModel> load_robot_model(const std::string& path);

@@ -1,0 +1,177 @@
+#include "unfurl/plan/lay_down_motion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "unfurl/core/strings.hpp"
+
+namespace unfurl::plan {
+
+const char* to_string(LayDownWaypoint::Kind kind) {
+  switch (kind) {
+    case LayDownWaypoint::Kind::carry: return "carry";
+    case LayDownWaypoint::Kind::start: return "start";
+    case LayDownWaypoint::Kind::descent: return "descent";
+    case LayDownWaypoint::Kind::release: return "release";
+    case LayDownWaypoint::Kind::retreat: return "retreat";
+  }
+  return "?";
+}
+
+namespace {
+
+struct Point {
+  LayDownWaypoint::Kind kind;
+  Eigen::Vector3d left, right;
+};
+
+std::string xyz(const Eigen::Vector3d& p) { return cat("(", p.x(), ", ", p.y(), ", ", p.z(), ")"); }
+
+// The waypoints' tool points; the descent parameter s is the distance beyond the release.
+std::vector<Point> tool_points(const robot::RobotModel& robot, const LaidDown& laid,
+                               const LayDownMotionOptions& options) {
+  const double top = robot.table_top_z_m();
+  const Eigen::Vector3d far = robot.table.pose.linear().col(0);
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d left_release(laid.left_gripper_m.x(), laid.left_gripper_m.y(), top);
+  const Eigen::Vector3d right_release(laid.right_gripper_m.x(), laid.right_gripper_m.y(), top);
+  const auto at = [&](double s, LayDownWaypoint::Kind kind) {
+    const Eigen::Vector3d offset = s * far + (s + options.release_height_m) * up;
+    return Point{kind, left_release + offset, right_release + offset};
+  };
+  const double s_start = laid.depth_m + options.clearance_m;
+  std::vector<Point> points;
+  Point start = at(s_start, LayDownWaypoint::Kind::start);
+  // Carry: over the hang's place (base frame = world at the planner's travel), the grippers as
+  // far apart and as high as at the start.
+  const Eigen::Vector3d carry_mid =
+      robot.base_footprint_in_world() *
+      Eigen::Vector3d(options.carry_point_m.x(), options.carry_point_m.y(), 0.0);
+  const Eigen::Vector3d half = (start.left - start.right) / 2;
+  const Eigen::Vector3d carry_centre(carry_mid.x(), carry_mid.y(), start.left.z());
+  points.push_back({LayDownWaypoint::Kind::carry, carry_centre + half, carry_centre - half});
+  points.push_back(start);
+  const int steps = std::max(1, static_cast<int>(std::ceil(s_start / options.step_m)));
+  for (int k = 1; k < steps; ++k) {
+    points.push_back(at(s_start * (1.0 - double(k) / steps), LayDownWaypoint::Kind::descent));
+  }
+  points.push_back(at(0.0, LayDownWaypoint::Kind::release));
+  Point retreat = points.back();
+  retreat.kind = LayDownWaypoint::Kind::retreat;
+  retreat.left.z() += options.retreat_height_m;
+  retreat.right.z() += options.retreat_height_m;
+  points.push_back(retreat);
+  return points;
+}
+
+struct Attempt {
+  LayDownMotion motion;
+  size_t failed_at = 0;  // waypoints solved before the failure; all of them on success
+  std::string failure;
+};
+
+// Waypoints from the start (at `start_pitch`) on, each seeded by its predecessor so that the
+// descent stays on one IK branch, at the pitch nearest the predecessor's that keeps every joint
+// within max_joint_step_rad of it (the wrist tilts on the way down as the arm's joints near their
+// limits); then the carry, seeded by the start (a joint-space move leads from it to the start).
+Attempt try_start_pitch(const robot::RobotModel& robot, const std::vector<Point>& points,
+                        double start_pitch, const LayDownMotionOptions& options) {
+  Attempt attempt;
+  attempt.motion.pitch_rad = start_pitch;
+  std::vector<size_t> order;
+  for (size_t i = 1; i < points.size(); ++i) order.push_back(i);
+  order.push_back(0);
+  std::vector<LayDownWaypoint> solved(points.size());
+  const LayDownWaypoint* prev = nullptr;
+  for (size_t n = 0; n < order.size(); ++n) {
+    const size_t i = order[n];
+    const Point& p = points[i];
+    if (i == 0) prev = &solved[1];
+    std::vector<double> pitches = {start_pitch};
+    if (prev) {
+      pitches = options.pitches_rad;
+      std::stable_sort(pitches.begin(), pitches.end(), [&](double a, double b) {
+        return std::abs(a - prev->pitch_rad) < std::abs(b - prev->pitch_rad);
+      });
+    }
+    std::string failure;
+    bool found = false;
+    for (double pitch : pitches) {
+      LayDownWaypoint w;
+      w.kind = p.kind;
+      w.pitch_rad = pitch;
+      w.left = robot::grasp_pose_sideways(p.left, robot::Side::left, pitch);
+      w.right = robot::grasp_pose_sideways(p.right, robot::Side::right, pitch);
+      // The left arm against the right one where it was (not at all at the start), then the
+      // right arm against the left's new solution.
+      robot::ReachOptions reach_options;
+      if (prev) reach_options.first_seed = prev->left_q;
+      const robot::ReachAnswer left = robot::check_reach(
+          robot, robot::Side::left, w.left, prev ? &prev->right_q : nullptr, reach_options);
+      if (!left.reachable) {
+        if (failure.empty()) {
+          failure = cat("the left arm cannot reach ", xyz(p.left), ": ", left.reason);
+        }
+        continue;
+      }
+      if (prev) reach_options.first_seed = prev->right_q;
+      const robot::ReachAnswer right =
+          robot::check_reach(robot, robot::Side::right, w.right, &left.q, reach_options);
+      if (!right.reachable) {
+        if (failure.empty()) {
+          failure = cat("the right arm cannot reach ", xyz(p.right), ": ", right.reason);
+        }
+        continue;
+      }
+      w.left_q = prev ? robot.nearest_turn(robot::Side::left, left.q, prev->left_q) : left.q;
+      w.right_q = prev ? robot.nearest_turn(robot::Side::right, right.q, prev->right_q) : right.q;
+      if (prev && i != 0) {
+        const double left_step = (w.left_q - prev->left_q).cwiseAbs().maxCoeff();
+        const double right_step = (w.right_q - prev->right_q).cwiseAbs().maxCoeff();
+        if (std::max(left_step, right_step) > options.max_joint_step_rad) {
+          if (failure.empty()) {
+            failure = cat("a joint of the ", left_step >= right_step ? "left" : "right",
+                          " arm turns ", std::max(left_step, right_step),
+                          " rad from the previous waypoint (another IK branch)");
+          }
+          continue;
+        }
+      }
+      solved[i] = w;
+      found = true;
+      break;
+    }
+    if (!found) {
+      attempt.failed_at = n;
+      attempt.failure = cat("at the ", to_string(p.kind), " waypoint ", xyz((p.left + p.right) / 2),
+                            " ", failure);
+      return attempt;
+    }
+    prev = &solved[i];
+  }
+  attempt.motion.waypoints = std::move(solved);
+  attempt.failed_at = order.size();
+  return attempt;
+}
+
+}  // namespace
+
+Result<LayDownMotion> plan_lay_down_motion(const robot::RobotModel& robot, const LaidDown& laid,
+                                           const LayDownMotionOptions& options) {
+  if (options.pitches_rad.empty() || !(options.step_m > 0)) {
+    return Error{"lay-down motion: no pitch to try or a non-positive step"};
+  }
+  const std::vector<Point> points = tool_points(robot, laid, options);
+  std::optional<Attempt> farthest;
+  for (double pitch : options.pitches_rad) {
+    Attempt attempt = try_start_pitch(robot, points, pitch, options);
+    if (attempt.failed_at == points.size()) return std::move(attempt.motion);
+    if (!farthest || attempt.failed_at > farthest->failed_at) farthest = std::move(attempt);
+  }
+  return Error{cat("laying down a hang ", laid.depth_m, " m deep held ", laid.separation_m,
+                   " m apart: no approach reaches every waypoint; starting at pitch ",
+                   farthest->motion.pitch_rad, " rad, ", farthest->failure)};
+}
+
+}  // namespace unfurl::plan
