@@ -10,11 +10,16 @@ namespace unfurl::plan {
 
 const char* to_string(LayDownWaypoint::Kind kind) {
   switch (kind) {
-    case LayDownWaypoint::Kind::carry: return "carry";
-    case LayDownWaypoint::Kind::start: return "start";
-    case LayDownWaypoint::Kind::descent: return "descent";
-    case LayDownWaypoint::Kind::release: return "release";
-    case LayDownWaypoint::Kind::retreat: return "retreat";
+    case LayDownWaypoint::Kind::carry:
+      return "carry";
+    case LayDownWaypoint::Kind::start:
+      return "start";
+    case LayDownWaypoint::Kind::descent:
+      return "descent";
+    case LayDownWaypoint::Kind::release:
+      return "release";
+    case LayDownWaypoint::Kind::retreat:
+      return "retreat";
   }
   return "?";
 }
@@ -26,7 +31,9 @@ struct Point {
   Eigen::Vector3d left, right;
 };
 
-std::string xyz(const Eigen::Vector3d& p) { return cat("(", p.x(), ", ", p.y(), ", ", p.z(), ")"); }
+std::string xyz(const Eigen::Vector3d& p) {
+  return cat("(", p.x(), ", ", p.y(), ", ", p.z(), ")");
+}
 
 // The waypoints' tool points; the descent parameter s is the distance beyond the release.
 std::vector<Point> tool_points(const robot::RobotModel& robot, const LaidDown& laid,

@@ -64,8 +64,7 @@ TEST(LayDownMotion, AShallowHangIsDrawnBackAndDownAt45DegreesToTheGrippersLine) 
     EXPECT_LT((right.translation() - w[i].right.translation()).norm(), 2e-3) << i;
     // ...and neighbours are close in joint space (one IK branch).
     if (i > 0) {
-      EXPECT_LE((w[i].left_q - w[i - 1].left_q).cwiseAbs().maxCoeff(),
-                options.max_joint_step_rad);
+      EXPECT_LE((w[i].left_q - w[i - 1].left_q).cwiseAbs().maxCoeff(), options.max_joint_step_rad);
       EXPECT_LE((w[i].right_q - w[i - 1].right_q).cwiseAbs().maxCoeff(),
                 options.max_joint_step_rad);
     }

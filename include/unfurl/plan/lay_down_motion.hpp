@@ -55,12 +55,12 @@ struct LayDownWaypoint {
 const char* to_string(LayDownWaypoint::Kind kind);
 
 struct LayDownMotion {
-  double pitch_rad = 0;  // at the start
+  double pitch_rad = 0;                    // at the start
   std::vector<LayDownWaypoint> waypoints;  // carry, start, descent…, release, retreat
 };
 
-// Errors: no start pitch leads through every waypoint; the message names the depth, the separation, the
-// waypoint and arm that failed at the pitch that got farthest, and the reach test's reason.
+// Errors: no start pitch leads through every waypoint; the message names the depth, the separation,
+// the waypoint and arm that failed at the pitch that got farthest, and the reach test's reason.
 Result<LayDownMotion> plan_lay_down_motion(const robot::RobotModel& robot, const LaidDown& laid,
                                            const LayDownMotionOptions& options = {});
 
