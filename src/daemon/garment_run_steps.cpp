@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
+#include "garment_run_support.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/daemon/candidate_catalogue.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
@@ -23,8 +24,8 @@
 namespace unfurl::daemon {
 namespace {
 
-constexpr double kCarrySpeed_rad_s = 1.5;
-constexpr double kApproachSpeed_rad_s = 0.5;
+using namespace run_support;
+
 constexpr double kAtTarget_rad = 1e-2;
 constexpr double kBaseAtTarget_m = 2e-3;
 constexpr int kBaseTimeout_ms = 30'000;
@@ -33,7 +34,6 @@ constexpr int kBaseTimeout_ms = 30'000;
 constexpr double kAtGraspTarget_rad = 1e-3;
 constexpr double kIntoJaws_m = 0.02;
 constexpr double kHeapHeight_m = 0.04;             // where a heap's deepest pixel is looked for
-constexpr double kPreGraspHeight_m = 0.12;         // above a table grasp
 constexpr double kBackOff_m = 0.12;                // behind an air grasp, along the approach
 constexpr double kLiftZ_m[] = {1.15, 1.05, 0.95};  // above the heap, before the back-off
 constexpr double kGraspForce_n = 30.0;
@@ -41,38 +41,6 @@ constexpr int kLowestPointAttempts = 3;
 constexpr double kLowestPointPitches_rad[] = {0.0, 0.4, 0.8};
 constexpr int kMotionTimeout_ms = 20'000;
 constexpr int kGripperTimeout_ms = 3'000;
-
-robot::Side robot_side(hw::Side side) {
-  return side == hw::Side::left ? robot::Side::left : robot::Side::right;
-}
-hw::Side other(hw::Side side) {
-  return side == hw::Side::left ? hw::Side::right : hw::Side::left;
-}
-const char* name_of(hw::Side side) {
-  return side == hw::Side::left ? "left" : "right";
-}
-estimate::Gripper estimator_side(hw::Side side) {
-  return side == hw::Side::left ? estimate::Gripper::left : estimate::Gripper::right;
-}
-
-cv::Mat3b to_mat(const hw::RawImage& raw) {
-  cv::Mat3b image(raw.height, raw.width);
-  if (raw.bgr.size() == static_cast<size_t>(raw.width) * raw.height * 3) {
-    std::memcpy(image.data, raw.bgr.data(), raw.bgr.size());
-  }
-  return image;
-}
-
-nlohmann::json vec(const Eigen::Vector3d& v) {
-  return {std::round(v.x() * 1e4) / 1e4, std::round(v.y() * 1e4) / 1e4,
-          std::round(v.z() * 1e4) / 1e4};
-}
-
-std::optional<Eigen::Vector2d> centroid(const cv::Mat1b& mask) {
-  const cv::Moments m = cv::moments(mask, true);
-  if (m.m00 < 1) return std::nullopt;
-  return Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00);
-}
 
 }  // namespace
 
@@ -878,19 +846,6 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
       summary["desired"][1].get<std::string>(), " (", outcome.states_expanded, " states expanded)");
   report.observation = summary;
   return report;
-}
-
-Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext&, int index) {
-  if (!plan_) return Error{"reconfigure: no plan"};
-  if (plan_->steps.empty()) {
-    StepReport report;
-    report.summary = "the garment is held at its desired pair: nothing to regrasp";
-    report.goal_reached = true;
-    return report;
-  }
-  return Error{cat("reconfigure step ", index + 1, " of ", plan_->steps.size(),
-                   ": executing a plan step (lay down, locate the grasp points, regrasp) is not "
-                   "built yet")};
 }
 
 nlohmann::json GarmentRunSteps::plan_summary() const {

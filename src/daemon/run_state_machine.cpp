@@ -90,6 +90,11 @@ class RunStateMachine::Context final : public StepContext {
     log::info(line);
     if (machine_.progress_sink_) machine_.progress_sink_(line);
   }
+  std::string pictures_dir() const override {
+    std::lock_guard lock(machine_.mutex_);
+    if (machine_.status_.run_id.empty()) return {};
+    return machine_.store_.runs_dir() + "/" + machine_.status_.run_id;
+  }
 
  private:
   RunStateMachine& machine_;

@@ -1,6 +1,8 @@
 #include "unfurl/plan/grasp_targets.hpp"
 
+#include <cmath>
 #include <limits>
+#include <optional>
 
 #include "unfurl/core/strings.hpp"
 #include "unfurl/robot/reach.hpp"
@@ -11,10 +13,39 @@ namespace unfurl::plan {
 
 namespace {
 
+// The unit direction on the table plane from contour point j into the garment: across the
+// contour's local tangent, to the side where the observed mask is (a few pixels out); nothing when
+// neither side or both are (a one-pixel sliver, a contour point on the image border).
+std::optional<Eigen::Vector3d> inward_direction(const vision::PinholeCamera& camera,
+                                                const vision::Plane& table,
+                                                const vision::Contour& contour, int j,
+                                                const cv::Mat1b& mask) {
+  const int m = int(contour.size());
+  if (m < 5) return std::nullopt;
+  const Eigen::Vector2d tangent = contour[size_t((j + 2) % m)] - contour[size_t((j - 2 + m) % m)];
+  if (tangent.norm() < 1e-9) return std::nullopt;
+  const Eigen::Vector2d normal = Eigen::Vector2d(-tangent.y(), tangent.x()).normalized();
+  const Eigen::Vector2d at = contour[size_t(j)];
+  const auto inside = [&](const Eigen::Vector2d& p) {
+    const int x = int(std::lround(p.x())), y = int(std::lround(p.y()));
+    return x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask(y, x) != 0;
+  };
+  for (double px : {3.0, 5.0, 8.0}) {
+    const bool plus = inside(at + px * normal), minus = inside(at - px * normal);
+    if (plus == minus) continue;
+    const Eigen::Vector2d towards = at + (plus ? px : -px) * normal;
+    const auto from = vision::table_point(camera, at, table);
+    const auto to = vision::table_point(camera, towards, table);
+    if (!from || !to || (*to - *from).norm() < 1e-9) return std::nullopt;
+    return (*to - *from).normalized();
+  }
+  return std::nullopt;
+}
+
 Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::Plane& table,
                             const LaidDown& laid, int vertex, double yaw_rad,
                             const GraspParameters& grasp, const GraspTargetOptions& options,
-                            const LocatedGrasps& contours) {
+                            const LocatedGrasps& contours, const cv::Mat1b& observed_mask) {
   LocatedGrasp out;
   out.vertex = vertex;
   if (vertex < 0 || vertex >= laid.positions_m.cols()) {
@@ -47,7 +78,13 @@ Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::P
   const auto point =
       vision::table_point(camera, contours.observed[size_t(out.observed_index)], table);
   if (!point) return Error{cat("grasp targets: vertex ", vertex, ": ", point.error().message)};
-  out.point_m = *point;
+  out.edge_point_m = out.point_m = *point;
+  if (options.inset_m > 0) {
+    if (auto inward =
+            inward_direction(camera, table, contours.observed, out.observed_index, observed_mask)) {
+      out.point_m += options.inset_m * *inward;
+    }
+  }
   out.pose = robot::grasp_pose_from_above(
       out.point_m + Eigen::Vector3d(0, 0, grasp.height_above_table_m), yaw_rad);
   return out;
@@ -80,9 +117,11 @@ Result<LocatedGrasps> locate_grasp_targets(const vision::PinholeCamera& camera,
   const auto predicted_features = align::compute_features(out.predicted, options.weights);
   const auto observed_features = align::compute_features(out.observed, options.weights);
   out.alignment = align::dtw_align(predicted_features, observed_features, options.dtw);
-  auto left = locate(camera, table, laid, next.left, grasp.left_yaw_rad, grasp, options, out);
+  auto left = locate(camera, table, laid, next.left, grasp.left_yaw_rad, grasp, options, out,
+                     observed_mask);
   if (!left) return left.error();
-  auto right = locate(camera, table, laid, next.right, grasp.right_yaw_rad, grasp, options, out);
+  auto right = locate(camera, table, laid, next.right, grasp.right_yaw_rad, grasp, options, out,
+                      observed_mask);
   if (!right) return right.error();
   out.left = *left;
   out.right = *right;

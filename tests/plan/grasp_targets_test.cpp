@@ -62,11 +62,19 @@ void expect_found(const Scene& scene, const Eigen::Matrix3Xd& truth, double tole
   for (const LocatedGrasp* grasp : {&found->left, &found->right}) {
     const Eigen::Vector3d true_point = truth.col(grasp->vertex);
     SCOPED_TRACE(::testing::Message() << "vertex " << grasp->vertex);
-    EXPECT_LT((grasp->point_m - true_point).norm(), tolerance_m)
-        << "found " << grasp->point_m.transpose() << " true " << true_point.transpose();
+    EXPECT_LT((grasp->edge_point_m - true_point).norm(), tolerance_m)
+        << "found " << grasp->edge_point_m.transpose() << " true " << true_point.transpose();
+    EXPECT_NEAR(grasp->edge_point_m.z(), scene.robot.table_top_z_m(), 1e-6);
+    // The grasp itself lies inset_m inside the outline, on the table, on the garment.
+    EXPECT_NEAR((grasp->point_m - grasp->edge_point_m).norm(), GraspTargetOptions{}.inset_m, 1e-6);
     EXPECT_NEAR(grasp->point_m.z(), scene.robot.table_top_z_m(), 1e-6);
+    const auto inside_px = camera.project(grasp->point_m);
+    ASSERT_TRUE(inside_px.has_value());
+    EXPECT_NE(observed(int(std::lround(inside_px->y())), int(std::lround(inside_px->x()))), 0)
+        << "the grasp point is off the garment at " << inside_px->transpose();
     EXPECT_LT(grasp->vertex_to_contour_px, 3);  // corners are on the outline
     EXPECT_NEAR(grasp->pose.translation().z(), scene.robot.table_top_z_m() + 0.005, 1e-9);
+    EXPECT_LT((grasp->pose.translation().head<2>() - grasp->point_m.head<2>()).norm(), 1e-9);
     EXPECT_TRUE(grasp->pose.linear().col(2).isApprox(-Eigen::Vector3d::UnitZ()));
     naive = std::max(naive, (scene.laid.positions_m.col(grasp->vertex) - true_point).norm());
   }

@@ -3,9 +3,13 @@
 // close on the cloth, and the estimator (estimate::Estimator) updates its belief from the frames.
 // plan: the identified article's pair table (tables_dir, or computed and kept there) and the
 // RegraspPlanner from the MAP two-gripper state to the garment's desired pair; no reachable plan
-// fails the run with the planner's reason before anything moves. reconfigure_step: a plan with
-// no steps (the garment already held as desired) is the goal; executing a step (lay down, locate
-// the grasp points, regrasp) is not built yet and fails the run.
+// fails the run with the planner's reason before anything moves (a hang the arms cannot lay down
+// is no state of a plan, lay_down_motion.hpp). reconfigure_step (reconfigure_step.cpp): a plan
+// with no steps (the garment already held as desired) is the goal; a step lays the held state
+// down along the plan's lay-down motion, finds the next pair on the table by the DTW alignment
+// of the predicted and observed contours (Fig. 8), grasps it from above, lifts, backs off and
+// hangs it; the last step reaches the goal. Its pictures (the alignment, the new hang) go to
+// <state_dir>/runs/<run id>/.
 //
 // The motions, as the world's scripted sequence makes them (src/world/scene_script.cpp):
 // - pick_up: the base at the table (travel 0), head at the table, the heap in both images
@@ -39,6 +43,7 @@
 #include "unfurl/estimate/estimator.hpp"
 #include "unfurl/estimate/pair_simulation_cache.hpp"
 #include "unfurl/hw/stereo_frame.hpp"
+#include "unfurl/plan/grasp_targets.hpp"
 #include "unfurl/plan/planner_config.hpp"
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
@@ -109,6 +114,17 @@ class GarmentRunSteps final : public RunSteps {
                               std::optional<double> z_m = std::nullopt) const;
   void snapshot_belief();
   nlohmann::json map_summary() const;
+  // The reconfigure step's parts (reconfigure_step.cpp).
+  Status lay_down_held(const plan::PlanStep& step, StepContext& ctx);
+  Result<plan::LocatedGrasps> locate_next_grasps(const plan::PlanStep& step,
+                                                 const plan::LaidDown& laid, int index,
+                                                 StepContext& ctx);
+  Status grasp_from_table(const plan::LocatedGrasps& located, StepContext& ctx);
+  // Both grippers holding on the table: lift, back off the table, hang `separation_m` apart.
+  Status lift_to_view(double separation_m, StepContext& ctx);
+  // Writes `image` as <ctx.pictures_dir()>/<name>.png; the path, or empty (said in the log)
+  // when it could not be written.
+  std::string save_picture(StepContext& ctx, const std::string& name, const cv::Mat& image);
 
   HardwareRig& rig_;
   robot::RobotModel robot_;  // its base_travel_m follows the base drive (sync_base)

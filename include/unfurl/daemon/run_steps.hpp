@@ -51,6 +51,9 @@ class StepContext {
   virtual void check_in() = 0;
   // A free-form progress line (log, `unfurlctl log -f`).
   virtual void progress(const std::string& line) = 0;
+  // Where the run's pictures go (<state_dir>/runs/<run id>/, beside its record; not created
+  // yet); empty outside a run.
+  virtual std::string pictures_dir() const = 0;
 };
 
 class RunSteps {

@@ -11,7 +11,8 @@
 // let go, projected), so the anchored DTW (align/dtw.hpp) starts them together. A grasp vertex's
 // predicted pixel is the predicted contour point nearest to its projection; the observed pixels
 // aligned to that point (the middle one when the path holds it for several) is where it is seen;
-// that pixel's ray meets the table plane at the 3D point, grasped from above.
+// that pixel's ray meets the table plane at the 3D point (edge_point_m), and the grasp goes
+// `inset_m` inside the outline from there (point_m), from above.
 //
 // The grasp vertices should lie on the garment's outline (the paper's desired and intermediate
 // grasps do): an interior vertex's pixel is reported with its distance to the contour
@@ -46,6 +47,11 @@ struct GraspTargetOptions {
   align::FeatureWeights weights{0.3, 10.0, 50.0};
   align::DtwOptions dtw;
   double max_vertex_to_contour_px = 12;
+  // The grasp goes this far inside the outline, across it from the contour point (the side the
+  // observed mask is on): jaws closed on the very edge catch cloth only when the edge vertex lies
+  // within their 1–1.5 cm half-width, and a silhouette's edge pixel is a few mm off the cloth
+  // (in the world, 2 cm from the edge closed on nothing; 0 = at the contour point).
+  double inset_m = 0.012;
 };
 
 struct LocatedGrasp {
@@ -54,7 +60,8 @@ struct LocatedGrasp {
   int predicted_index = -1;                             // into LocatedGrasps::predicted
   int observed_index = -1;                              // into LocatedGrasps::observed
   double vertex_to_contour_px = 0;
-  Eigen::Vector3d point_m = Eigen::Vector3d::Zero();  // on the table plane
+  Eigen::Vector3d edge_point_m = Eigen::Vector3d::Zero();  // the observed contour point's
+  Eigen::Vector3d point_m = Eigen::Vector3d::Zero();  // the grasp: inset_m inside, on the table
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
 };
 

@@ -1,0 +1,55 @@
+// Small conversions shared by the files of GarmentRunSteps (garment_run_steps.cpp,
+// reconfigure_step.cpp); not part of the daemon's interface.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+
+#include "unfurl/estimate/transition.hpp"
+#include "unfurl/hw/can_protocol.hpp"
+#include "unfurl/hw/stereo_frame.hpp"
+#include "unfurl/robot/robot_model.hpp"
+
+namespace unfurl::daemon::run_support {
+
+inline constexpr double kCarrySpeed_rad_s = 1.5;
+inline constexpr double kApproachSpeed_rad_s = 0.5;
+inline constexpr double kPreGraspHeight_m = 0.12;  // above a table grasp
+
+inline robot::Side robot_side(hw::Side side) {
+  return side == hw::Side::left ? robot::Side::left : robot::Side::right;
+}
+inline hw::Side other(hw::Side side) {
+  return side == hw::Side::left ? hw::Side::right : hw::Side::left;
+}
+inline const char* name_of(hw::Side side) {
+  return side == hw::Side::left ? "left" : "right";
+}
+inline estimate::Gripper estimator_side(hw::Side side) {
+  return side == hw::Side::left ? estimate::Gripper::left : estimate::Gripper::right;
+}
+
+inline cv::Mat3b to_mat(const hw::RawImage& raw) {
+  cv::Mat3b image(raw.height, raw.width);
+  if (raw.bgr.size() == static_cast<size_t>(raw.width) * raw.height * 3) {
+    std::memcpy(image.data, raw.bgr.data(), raw.bgr.size());
+  }
+  return image;
+}
+
+inline nlohmann::json vec(const Eigen::Vector3d& v) {
+  return {std::round(v.x() * 1e4) / 1e4, std::round(v.y() * 1e4) / 1e4,
+          std::round(v.z() * 1e4) / 1e4};
+}
+
+inline std::optional<Eigen::Vector2d> centroid(const cv::Mat1b& mask) {
+  const cv::Moments m = cv::moments(mask, true);
+  if (m.m00 < 1) return std::nullopt;
+  return Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00);
+}
+
+}  // namespace unfurl::daemon::run_support

@@ -1,0 +1,262 @@
+// GarmentRunSteps::reconfigure_step: one step of the plan (§VI, Fig. 8) on the hardware rig.
+//  1. Lay the held state down (plan::LayDownMotion of the plan step, planned on the robot at the
+//     table): the carry joints lift the garment in front of the table, the base drives up to it
+//     (the garment crosses the edge clear of it), the grippers draw it back and down at 45°,
+//     open, rise, and the arms park out of the head's view.
+//  2. Find the next grasp points on the real cloth: the head looks at the laid garment, the frame
+//     is segmented, and plan::locate_grasp_targets aligns the predicted on-table contour of the
+//     laid state to the observed one and follows the alignment to the next pair's pixels, then
+//     to the table plane. The picture of it goes beside the run record.
+//  3. Grasp both from above, lift, back off the table (dragging the garment off its edge) and
+//     hang the new pair at the view height, as far apart as its pair-table hang (the next
+//     lay-down's carry holds it so).
+//  4. Re-observe: a frame of the new hang, kept as a picture; the run record gets the step's
+//     figures (the grasp points' distance from the planner's prediction, the alignment cost).
+#include <algorithm>
+#include <filesystem>
+
+#include "garment_run_support.hpp"
+#include "unfurl/core/strings.hpp"
+#include "unfurl/daemon/garment_run_steps.hpp"
+#include "unfurl/plan/grasp_targets_picture.hpp"
+#include "unfurl/robot/reach.hpp"
+#include "unfurl/vision/render.hpp"
+#include "unfurl/vision/segmentation.hpp"
+
+namespace unfurl::daemon {
+namespace {
+
+using namespace run_support;
+
+// Tool point heights over the table a lift from a table grasp tries, highest first (the
+// garment's bottom clears the table's edge more easily when the base backs off).
+constexpr double kTableLiftHeights_m[] = {0.60, 0.50, 0.40, 0.30};
+
+}  // namespace
+
+std::string GarmentRunSteps::save_picture(StepContext& ctx, const std::string& name,
+                                          const cv::Mat& image) {
+  const std::string dir = ctx.pictures_dir();
+  if (dir.empty()) return {};
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  const std::string path = cat(dir, "/", name, ".png");
+  if (ec) {
+    ctx.progress(cat("picture ", path, " not written: ", ec.message()));
+    return {};
+  }
+  if (auto s = vision::write_png(path, image); !s) {
+    ctx.progress(cat("picture ", path, " not written: ", s.error().message));
+    return {};
+  }
+  return path;
+}
+
+Status GarmentRunSteps::lay_down_held(const plan::PlanStep& step, StepContext& ctx) {
+  const auto& waypoints = step.lay_down.waypoints;
+  if (waypoints.size() < 4) {
+    return Error{"the plan has no lay-down motion (planner.yaml grasp.check_reach is off)"};
+  }
+  // The carry's joints are the same at any base travel (they hold the base frame's pose): in
+  // front of the table first, then the base drives up so the garment comes over it.
+  if (auto s = move_arms(waypoints[0].left_q, waypoints[0].right_q, kCarrySpeed_rad_s, ctx); !s) {
+    return Error{cat("carry: ", s.error().message)};
+  }
+  if (auto s = drive_base(0.0, ctx); !s) return Error{cat("to the table: ", s.error().message)};
+  for (size_t k = 1; k < waypoints.size(); ++k) {
+    const plan::LayDownWaypoint& w = waypoints[k];
+    if (w.kind == plan::LayDownWaypoint::Kind::retreat) {
+      for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+        if (auto s = open_gripper(side, ctx); !s) return s;
+      }
+      holder_.reset();
+    }
+    const double speed = w.kind == plan::LayDownWaypoint::Kind::start ? kCarrySpeed_rad_s
+                                                                       : kApproachSpeed_rad_s;
+    if (auto s = move_arms(w.left_q, w.right_q, speed, ctx); !s) {
+      return Error{cat(plan::to_string(w.kind), ": ", s.error().message)};
+    }
+    if (ctx.estopped()) return Error{"e-stop"};
+  }
+  return rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); });
+}
+
+Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::PlanStep& step,
+                                                                const plan::LaidDown& laid,
+                                                                int index, StepContext& ctx) {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  int on_table = 0;
+  for (Eigen::Index v = 0; v < laid.positions_m.cols(); ++v) {
+    if (!laid.on_table[size_t(v)]) continue;
+    centre += laid.positions_m.col(v);
+    ++on_table;
+  }
+  if (on_table == 0) return Error{"the laid-down prediction has no vertex on the table"};
+  centre /= on_table;
+  if (auto s = point_head(centre, ctx); !s) return s.error();
+  auto frame = settled_frame(ctx, config_.settle_frames);
+  if (!frame) return frame.error();
+  const cv::Mat3b image = to_mat(frame->frame.left);
+  const cv::Mat1b mask = vision::segment_garment(image, {}, {});
+  auto located = plan::locate_grasp_targets(frame->cameras.left, calibration_.table, laid,
+                                            planning_->garment->mesh.triangles, mask, step.to,
+                                            planner_config_.grasp);
+  if (!located) {
+    save_picture(ctx, cat("step-", index + 1, "-laid"), image);
+    return located.error();
+  }
+  save_picture(ctx, cat("step-", index + 1, "-alignment"),
+               plan::draw_located_grasps(image, *located));
+  return located;
+}
+
+Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, StepContext& ctx) {
+  const plan::LocatedGrasp* grasps[2] = {&located.left, &located.right};
+  // Above both, then down and closed, one arm after the other (each reach is checked against
+  // the other arm where it is).
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    Eigen::Isometry3d above = grasps[static_cast<int>(side)]->pose;
+    above.translation().z() += kPreGraspHeight_m;
+    if (auto s = move_to(side, above, kCarrySpeed_rad_s, "above the grasp point", ctx); !s) {
+      return s;
+    }
+  }
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    const plan::LocatedGrasp& grasp = *grasps[static_cast<int>(side)];
+    if (auto s = move_to(side, grasp.pose, kApproachSpeed_rad_s, "grasp", ctx); !s) return s;
+    bool holding = false;
+    if (auto s = close_gripper(side, holding, ctx); !s) return s;
+    if (!holding) {
+      const Eigen::Vector3d p = grasp.point_m;
+      return Error{cat("the ", name_of(side), " gripper closed on nothing at vertex ", grasp.vertex,
+                       " (", p.x(), ", ", p.y(), ", ", p.z(), ")")};
+    }
+  }
+  return {};
+}
+
+Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
+  // Straight up, tool down, as high as both arms reach there.
+  auto left_tool = measured_tool(hw::Side::left);
+  if (!left_tool) return left_tool.error();
+  auto right_tool = measured_tool(hw::Side::right);
+  if (!right_tool) return right_tool.error();
+  std::string refusal;
+  bool lifted = false;
+  for (double height_m : kTableLiftHeights_m) {
+    Eigen::Isometry3d left = *left_tool, right = *right_tool;
+    left.translation().z() = right.translation().z() = robot_.table_top_z_m() + height_m;
+    auto left_q = reach(hw::Side::left, left, "lift");
+    if (!left_q) {
+      refusal = left_q.error().message;
+      continue;
+    }
+    const robot::ReachAnswer right_answer =
+        robot::check_reach(robot_, robot::Side::right, right, &*left_q);
+    if (!right_answer.reachable) {
+      refusal = cat("lift: the right arm: ", right_answer.reason);
+      continue;
+    }
+    if (auto s = move_arms(*left_q, right_answer.q, kApproachSpeed_rad_s, ctx); !s) {
+      return Error{cat("lift: ", s.error().message)};
+    }
+    lifted = true;
+    break;
+  }
+  if (!lifted) return Error{refusal};
+  holder_ = hw::Side::left;  // both hold; holder_ names the one a later lowest-point step keeps
+  if (auto s = drive_base(config_.hang.base_travel_m, ctx); !s) {
+    return Error{cat("backing off the table: ", s.error().message)};
+  }
+  if (auto s = point_head(in_world(config_.hang.view_look_at_m), ctx); !s) return s;
+  const double half_m = separation_m / 2;
+  auto left_q = reach(hw::Side::left, hang_pose(hw::Side::left, half_m, config_.hang.view_z_m),
+                      "to the hang");
+  if (!left_q) return left_q.error();
+  const robot::ReachAnswer right_answer = robot::check_reach(
+      robot_, robot::Side::right, hang_pose(hw::Side::right, -half_m, config_.hang.view_z_m),
+      &*left_q);
+  if (!right_answer.reachable) return Error{cat("to the hang: the right arm: ", right_answer.reason)};
+  return move_arms(*left_q, right_answer.q, kCarrySpeed_rad_s, ctx);
+}
+
+Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index) {
+  if (!plan_ || !planning_) return Error{"reconfigure: no plan"};
+  if (plan_->steps.empty()) {
+    StepReport report;
+    report.summary = "the garment is held at its desired pair: nothing to regrasp";
+    report.goal_reached = true;
+    return report;
+  }
+  const size_t count = plan_->steps.size();
+  if (index < 0 || size_t(index) >= count) {
+    return Error{cat("reconfigure: step ", index + 1, " of a ", count, "-step plan")};
+  }
+  const plan::PlanStep& step = plan_->steps[size_t(index)];
+  const std::string what = cat("reconfigure step ", index + 1, " of ", count);
+  auto laid = planning_->planner->laid_down(step.from);
+  if (!laid) return Error{cat(what, ": ", laid.error().message)};
+
+  ctx.progress(cat(what, ": laying (", step.from.left, ", ", step.from.right, ") down, ",
+                   std::round(laid->depth_m * 100) / 100, " m deep"));
+  if (auto s = lay_down_held(step, ctx); !s) {
+    return Error{cat(what, ": lay down: ", s.error().message)};
+  }
+  if (ctx.stop_requested()) return Error{cat(what, ": stopped after the lay-down")};
+
+  ctx.progress(cat(what, ": finding vertices ", step.to.left, " and ", step.to.right,
+                   " on the table"));
+  auto located = locate_next_grasps(step, *laid, index, ctx);
+  if (!located) return Error{cat(what, ": locating the next grasp: ", located.error().message)};
+  // How far the real cloth lies from the prediction: the seen outline points against the laid
+  // model's vertices.
+  const double left_off_m = (located->left.edge_point_m - step.left.table_point_m).norm();
+  const double right_off_m = (located->right.edge_point_m - step.right.table_point_m).norm();
+  ctx.progress(cat(what, ": seen ", std::round(left_off_m * 1000) / 10, " and ",
+                   std::round(right_off_m * 1000) / 10,
+                   " cm from where the plan predicted them; grasping"));
+  if (auto s = grasp_from_table(*located, ctx); !s) {
+    return Error{cat(what, ": regrasp: ", s.error().message)};
+  }
+
+  // The next lay-down's carry holds the new pair at its pair-table separation; the last one
+  // hangs so too (as the paper's desired configuration is defined: the pair's two-point hang).
+  double separation_m = config_.hang.spread_sep_m;
+  if (auto next = planning_->planner->laid_down(step.to); next) separation_m = next->separation_m;
+  if (auto s = lift_to_view(separation_m, ctx); !s) {
+    return Error{cat(what, ": lift: ", s.error().message)};
+  }
+  auto frame = settled_frame(ctx, config_.settle_frames);
+  if (!frame) return Error{cat(what, ": ", frame.error().message)};
+  const std::string held_picture =
+      save_picture(ctx, cat("step-", index + 1, "-held"), to_mat(frame->frame.left));
+
+  StepReport report;
+  report.goal_reached = size_t(index) + 1 == count;
+  report.summary = cat(what, ": now holding (", step.to.left, ", ", step.to.right, ")",
+                       report.goal_reached ? ", the desired pair" : "");
+  const auto grasp_json = [](const plan::LocatedGrasp& g, const plan::GraspTarget& planned) {
+    return nlohmann::json{{"vertex", g.vertex},
+                          {"edge_point_m", vec(g.edge_point_m)},
+                          {"grasp_point_m", vec(g.point_m)},
+                          {"planned_m", vec(planned.table_point_m)},
+                          {"off_plan_m",
+                           std::round((g.edge_point_m - planned.table_point_m).norm() * 1e4) / 1e4},
+                          {"vertex_to_contour_px", g.vertex_to_contour_px}};
+  };
+  report.observation = {{"kind", "reconfigure_step"},
+                        {"step", index + 1},
+                        {"from", {step.from.left, step.from.right}},
+                        {"to", {step.to.left, step.to.right}},
+                        {"laid_depth_m", std::round(laid->depth_m * 1e4) / 1e4},
+                        {"lay_down_pitch_rad", step.lay_down.pitch_rad},
+                        {"alignment_cost", located->alignment.cost},
+                        {"left", grasp_json(located->left, step.left)},
+                        {"right", grasp_json(located->right, step.right)},
+                        {"separation_m", separation_m},
+                        {"frame", frame->frame.sequence}};
+  if (!held_picture.empty()) report.observation["picture"] = held_picture;
+  return report;
+}
+
+}  // namespace unfurl::daemon
