@@ -71,8 +71,8 @@ Status GarmentRunSteps::lay_down_held(const plan::PlanStep& step, StepContext& c
       }
       holder_.reset();
     }
-    const double speed = w.kind == plan::LayDownWaypoint::Kind::start ? kCarrySpeed_rad_s
-                                                                       : kApproachSpeed_rad_s;
+    const double speed =
+        w.kind == plan::LayDownWaypoint::Kind::start ? kCarrySpeed_rad_s : kApproachSpeed_rad_s;
     if (auto s = move_arms(w.left_q, w.right_q, speed, ctx); !s) {
       return Error{cat(plan::to_string(w.kind), ": ", s.error().message)};
     }
@@ -173,10 +173,11 @@ Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
   auto left_q = reach(hw::Side::left, hang_pose(hw::Side::left, half_m, config_.hang.view_z_m),
                       "to the hang");
   if (!left_q) return left_q.error();
-  const robot::ReachAnswer right_answer = robot::check_reach(
-      robot_, robot::Side::right, hang_pose(hw::Side::right, -half_m, config_.hang.view_z_m),
-      &*left_q);
-  if (!right_answer.reachable) return Error{cat("to the hang: the right arm: ", right_answer.reason)};
+  const robot::ReachAnswer right_answer =
+      robot::check_reach(robot_, robot::Side::right,
+                         hang_pose(hw::Side::right, -half_m, config_.hang.view_z_m), &*left_q);
+  if (!right_answer.reachable)
+    return Error{cat("to the hang: the right arm: ", right_answer.reason)};
   return move_arms(*left_q, right_answer.q, kCarrySpeed_rad_s, ctx);
 }
 
@@ -204,8 +205,8 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
   }
   if (ctx.stop_requested()) return Error{cat(what, ": stopped after the lay-down")};
 
-  ctx.progress(cat(what, ": finding vertices ", step.to.left, " and ", step.to.right,
-                   " on the table"));
+  ctx.progress(
+      cat(what, ": finding vertices ", step.to.left, " and ", step.to.right, " on the table"));
   auto located = locate_next_grasps(step, *laid, index, ctx);
   if (!located) return Error{cat(what, ": locating the next grasp: ", located.error().message)};
   // How far the real cloth lies from the prediction: the seen outline points against the laid
@@ -236,13 +237,13 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
   report.summary = cat(what, ": now holding (", step.to.left, ", ", step.to.right, ")",
                        report.goal_reached ? ", the desired pair" : "");
   const auto grasp_json = [](const plan::LocatedGrasp& g, const plan::GraspTarget& planned) {
-    return nlohmann::json{{"vertex", g.vertex},
-                          {"edge_point_m", vec(g.edge_point_m)},
-                          {"grasp_point_m", vec(g.point_m)},
-                          {"planned_m", vec(planned.table_point_m)},
-                          {"off_plan_m",
-                           std::round((g.edge_point_m - planned.table_point_m).norm() * 1e4) / 1e4},
-                          {"vertex_to_contour_px", g.vertex_to_contour_px}};
+    return nlohmann::json{
+        {"vertex", g.vertex},
+        {"edge_point_m", vec(g.edge_point_m)},
+        {"grasp_point_m", vec(g.point_m)},
+        {"planned_m", vec(planned.table_point_m)},
+        {"off_plan_m", std::round((g.edge_point_m - planned.table_point_m).norm() * 1e4) / 1e4},
+        {"vertex_to_contour_px", g.vertex_to_contour_px}};
   };
   report.observation = {{"kind", "reconfigure_step"},
                         {"step", index + 1},
