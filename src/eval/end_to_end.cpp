@@ -278,7 +278,7 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
 
   std::string run_id, last_line;
   const auto deadline = Clock::now() + std::chrono::seconds(setup.run_timeout_s);
-  bool timed_out = false;
+  bool timed_out = false, identify_truth_kept = false;
   while (true) {
     std::this_thread::sleep_for(std::chrono::seconds(2));
     auto status = status_of(*client);
@@ -294,7 +294,15 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
       last_line = line;
       say(line);
     }
-    if ((*status)["state"] == "Idle" && status->contains("last_result") && !run_id.empty()) break;
+    // What the grippers held when the estimate was made, for scoring it (the run goes on to
+    // regrasp): the truth file as the run enters Plan.
+    const std::string state = (*status).value("state", "");
+    if (!identify_truth_kept && (state == "Plan" || state == "Reconfigure" || state == "Done")) {
+      if (auto text = read_file(dir + "/truth.json"); text) {
+        identify_truth_kept = write_file_atomic(dir + "/truth-at-identify.json", *text).ok();
+      }
+    }
+    if (state == "Idle" && status->contains("last_result") && !run_id.empty()) break;
     if (Clock::now() >= deadline) {
       timed_out = true;
       daemon::Request cancel;
@@ -334,19 +342,35 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
     }
   }
   run.article_correct = run.identified_article == spec->id;
-  if (run.article_correct && map_left >= 0 && map_right >= 0 && !held[0].empty() &&
-      !held[1].empty()) {
-    auto catalogue = daemon::load_candidates(setup.candidates_dir, {spec->id});
-    if (catalogue && !catalogue->empty()) {
-      // The estimator's mesh of the article (candidate_set.hpp: ~300 triangles).
-      if (auto mesh = garment::build_garment_mesh_near(catalogue->front(), 300); mesh) {
-        if (map_left < mesh->mesh.vertex_count() && map_right < mesh->mesh.vertex_count()) {
-          run.grasp_error_m =
-              grasp_error(*mesh, map_left, map_right, held[0].front(), held[1].front()).best_m;
-          run.grasp_correct = run.grasp_error_m <= kGraspToleranceM;
-        }
-      }
+  const auto held_at_identify =
+      identify_truth_kept ? held_points(dir + "/truth-at-identify.json") : held;
+  auto catalogue = daemon::load_candidates(setup.candidates_dir, {spec->id});
+  std::optional<garment::GarmentMesh> mesh;
+  if (catalogue && !catalogue->empty()) {
+    // The estimator's mesh of the article (candidate_set.hpp: ~300 triangles).
+    if (auto built = garment::build_garment_mesh_near(catalogue->front(), 300); built) {
+      mesh = std::move(*built);
     }
+  }
+  if (mesh && run.article_correct && map_left >= 0 && map_right >= 0 &&
+      map_left < mesh->mesh.vertex_count() && map_right < mesh->mesh.vertex_count() &&
+      !held_at_identify[0].empty() && !held_at_identify[1].empty()) {
+    run.grasp_error_m = grasp_error(*mesh, map_left, map_right, held_at_identify[0].front(),
+                                    held_at_identify[1].front())
+                            .best_m;
+    run.grasp_correct = run.grasp_error_m <= kGraspToleranceM;
+  }
+  if (mesh && !held[0].empty() && !held[1].empty()) {
+    const auto [a, b] = mesh->desired;
+    run.goal_error_m = std::min(grasp_error(*mesh, a, b, held[0].front(), held[1].front()).best_m,
+                                grasp_error(*mesh, b, a, held[0].front(), held[1].front()).best_m);
+    run.goal_correct = run.goal_error_m <= kGraspToleranceM;
+  }
+  if (run.result == "done" && !run.goal_correct && run.reason.empty()) {
+    run.reason = std::isfinite(run.goal_error_m)
+                     ? cat("done, but the grippers hold points ",
+                           std::round(run.goal_error_m * 1000) / 10, " cm from the desired pair")
+                     : std::string("done, but the truth does not show both grippers holding");
   }
   run.cause = classify_end_to_end(run);
   say(cat(run.result, run.reason.empty() ? "" : ": " + run.reason));
@@ -373,7 +397,7 @@ Status write_end_to_end_report(const std::string& dir, std::span<const EndToEndR
   for (const auto& [cause, n] : causes) md += cat("| ", cause, " | ", n, " |\n");
   md +=
       "\n## Runs\n\n| garment | seed | result | reached | identified | grasp error | plan "
-      "steps | cause | reason |\n|---|---|---|---|---|---|---|---|---|\n";
+      "steps | goal error | cause | reason |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     std::string reason = r.reason;
     for (char& c : reason) {
@@ -384,7 +408,9 @@ Status write_end_to_end_report(const std::string& dir, std::span<const EndToEndR
               std::isfinite(r.grasp_error_m) ? cat(std::round(r.grasp_error_m * 1000) / 10, " cm")
                                              : std::string("-"),
               " | ", r.plan_steps < 0 ? std::string("-") : cat(r.plan_steps), " | ",
-              r.cause.empty() ? "-" : r.cause, " | ", reason, " |\n");
+              std::isfinite(r.goal_error_m) ? cat(std::round(r.goal_error_m * 1000) / 10, " cm")
+                                            : std::string("-"),
+              " | ", r.cause.empty() ? "-" : r.cause, " | ", reason, " |\n");
   }
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

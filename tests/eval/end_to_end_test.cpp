@@ -41,9 +41,15 @@ TEST(EndToEnd, FailuresAreClassifiedByWhatStoppedThem) {
             "other");
   EndToEndRun done = wrong;
   done.result = "done";
+  done.reason.clear();
+  EXPECT_FALSE(done.success());  // done, but the truth does not show the desired pair held
+  EXPECT_EQ(classify_end_to_end(done), "other");
+  done.goal_error_m = 0.02;
+  done.goal_correct = true;
   EXPECT_TRUE(done.success());
   EXPECT_EQ(classify_end_to_end(done), "");
-  done.grasp_correct = false;  // done, but not what the garment really is held by
+  done.goal_correct = false;
+  done.grasp_correct = false;  // done, from a wrong estimate of what was held
   EXPECT_FALSE(done.success());
   EXPECT_EQ(classify_end_to_end(done), "wrong grasp state");
 }

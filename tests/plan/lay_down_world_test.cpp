@@ -68,9 +68,9 @@ LaidInWorld lay_down_in_world(GraspState held) {
   const int ids[2] = {held.left, held.right};
   for (int g = 0; g < 2; ++g) {
     const Eigen::Vector3d at(flat(0, ids[g]), flat(1, ids[g]), table.top_z_m() + 0.005);
-    EXPECT_TRUE(world::move_gripper(w, g, world::pose_from_above(at + Eigen::Vector3d(0, 0, 0.1)),
-                                    1.0)
-                    .ok());
+    EXPECT_TRUE(
+        world::move_gripper(w, g, world::pose_from_above(at + Eigen::Vector3d(0, 0, 0.1)), 1.0)
+            .ok());
     EXPECT_TRUE(world::move_gripper(w, g, world::pose_from_above(at), 0.4).ok());
     const world::Grasp grasp = w.close_gripper(g);
     EXPECT_FALSE(grasp.vertices.empty()) << "gripper " << g << " caught nothing";
@@ -86,8 +86,8 @@ LaidInWorld lay_down_in_world(GraspState held) {
   EXPECT_TRUE(world::move_grippers(w, world::pose_from_above(flat.col(ids[0]) + up),
                                    world::pose_from_above(flat.col(ids[1]) + up), 0.5)
                   .ok());
-  EXPECT_TRUE(world::move_grippers(w, shifted(carry.left, back), shifted(carry.right, back), 0.5)
-                  .ok());
+  EXPECT_TRUE(
+      world::move_grippers(w, shifted(carry.left, back), shifted(carry.right, back), 0.5).ok());
   EXPECT_TRUE(w.settle(4.0).ok());
   // The base drives up to the table: the grippers carry the hang over it at the carry height.
   EXPECT_TRUE(world::move_grippers(w, carry.left, carry.right, 0.3).ok());

@@ -43,11 +43,17 @@ struct EndToEndRun {
   double duration_s = 0;
   std::string identified_article;  // empty when the run did not identify
   bool article_correct = false;
-  double grasp_error_m = std::numeric_limits<double>::infinity();  // up to symmetries
+  // The MAP grasp state at Identify against what the world's grippers held then (the truth file
+  // as it was when the run entered Plan), up to symmetries.
+  double grasp_error_m = std::numeric_limits<double>::infinity();
   bool grasp_correct = false;
-  int plan_steps = -1;             // -1 without a plan
+  int plan_steps = -1;  // -1 without a plan
+  // At the end: what the grippers hold against the article's desired pair (either order), from
+  // the truth; the paper's success test.
+  double goal_error_m = std::numeric_limits<double>::infinity();
+  bool goal_correct = false;
   bool multi_point_grasp = false;  // at the end, from the truth
-  bool success() const { return result == "done" && grasp_correct; }
+  bool success() const { return result == "done" && goal_correct; }
 };
 
 // One run; an Error only when the run could not be set up (a binary or file missing, a process
