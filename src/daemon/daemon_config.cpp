@@ -228,15 +228,27 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
         !s) {
       return s.error();
     }
-    if (const YAML::Node node = hang["base_travel_m"]; node) {
-      auto value = r.number(node, "hang.base_travel_m");
-      if (!value) return value.error();
-      // pr2.yaml's base.travel_limits_m bound it further (checked when unfurld loads the robot).
-      if (!(*value >= -2.0 && *value <= 0.0)) {
-        return r.error(node, "hang.base_travel_m",
-                       cat("expected -2..0 m (backwards from the table), got ", r.shown(node)));
+    // pr2.yaml's base.travel_limits_m bound base_travel_m further (checked when unfurld loads
+    // the robot).
+    struct Ranged {
+      const char* key;
+      double* target;
+      double lowest, highest;
+      const char* expected;
+    };
+    for (const Ranged& f : {Ranged{"base_travel_m", &c.hang.base_travel_m, -2.0, 0.0,
+                                   "-2..0 m (backwards from the table)"},
+                            Ranged{"spread_sep_m", &c.hang.spread_sep_m, 0.05, 1.0, "0.05..1.0 m"},
+                            Ranged{"view_z_m", &c.hang.view_z_m, 0.8, 2.0, "0.8..2.0 m"}}) {
+      if (const YAML::Node node = hang[f.key]; node) {
+        const std::string field = cat("hang.", f.key);
+        auto value = r.number(node, field);
+        if (!value) return value.error();
+        if (!(*value >= f.lowest && *value <= f.highest)) {
+          return r.error(node, field, cat("expected ", f.expected, ", got ", r.shown(node)));
+        }
+        *f.target = *value;
       }
-      c.hang.base_travel_m = *value;
     }
     for (auto [key, target] :
          {std::pair{"point_m", &c.hang.point_m}, std::pair{"look_at_m", &c.hang.look_at_m},
@@ -246,22 +258,6 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
         if (!value) return value.error();
         *target = *value;
       }
-    }
-    if (const YAML::Node node = hang["spread_sep_m"]; node) {
-      auto value = r.number(node, "hang.spread_sep_m");
-      if (!value) return value.error();
-      if (!(*value >= 0.05 && *value <= 1.0)) {
-        return r.error(node, "hang.spread_sep_m", cat("expected 0.05..1.0 m, got ", r.shown(node)));
-      }
-      c.hang.spread_sep_m = *value;
-    }
-    if (const YAML::Node node = hang["view_z_m"]; node) {
-      auto value = r.number(node, "hang.view_z_m");
-      if (!value) return value.error();
-      if (!(*value >= 0.8 && *value <= 2.0)) {
-        return r.error(node, "hang.view_z_m", cat("expected 0.8..2.0 m, got ", r.shown(node)));
-      }
-      c.hang.view_z_m = *value;
     }
   }
   if (const YAML::Node identify = root["identify"]; identify) {
