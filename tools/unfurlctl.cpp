@@ -97,6 +97,29 @@ void print_human(Command command, const json& result) {
       }
       for (const auto& p : result["problems"]) std::cout << "problem: " << text_of(p) << "\n";
       return;
+    case Command::plan: {
+      const json& plan = result["plan"];
+      const json& steps = plan["steps"];
+      std::cout << text_of(result["run"]) << ": " << text_of(plan["article"]) << " from ("
+                << text_of(plan["start"][0]) << ", " << text_of(plan["start"][1]) << ") to ("
+                << text_of(plan["desired"][0]) << ", " << text_of(plan["desired"][1])
+                << "): " << steps.size() << " regrasp" << (steps.size() == 1 ? "" : "s") << "\n";
+      int k = 0;
+      for (const auto& step : steps) {
+        std::cout << "  " << ++k << ". lay (" << text_of(step["from"][0]) << ", "
+                  << text_of(step["from"][1]) << ") down";
+        if (step["lay_down"].is_object()) {
+          std::cout << " from " << step["lay_down"]["start_m"].dump() << " to "
+                    << step["lay_down"]["release_m"].dump();
+        }
+        std::cout << "; grasp " << text_of(step["grasps"]["left"]["vertex"]) << " at "
+                  << step["grasps"]["left"]["table_point_m"].dump() << " (left) and "
+                  << text_of(step["grasps"]["right"]["vertex"]) << " at "
+                  << step["grasps"]["right"]["table_point_m"].dump() << " (right)\n";
+      }
+      std::cout << "pair table: " << text_of(plan["pair_table"]) << "\n";
+      return;
+    }
     case Command::log:
       for (const auto& line : result["lines"]) {
         std::cout << text_of(line["time"]) << " " << text_of(line["message"]) << "\n";

@@ -42,6 +42,23 @@ std::string vertex_label(const ArticlePlanning& planning, int vertex) {
   return cat(vertex);
 }
 
+// Where the lay-down starts and lets go, and the wrist's pitch along the way.
+nlohmann::json lay_down_json(const plan::LayDownMotion& motion) {
+  if (motion.waypoints.size() < 4) return nullptr;
+  const auto mid = [](const plan::LayDownWaypoint& w) {
+    return Eigen::Vector3d((w.left.translation() + w.right.translation()) / 2);
+  };
+  double lowest = motion.waypoints[1].pitch_rad, highest = lowest;
+  for (const auto& w : motion.waypoints) {
+    lowest = std::min(lowest, w.pitch_rad);
+    highest = std::max(highest, w.pitch_rad);
+  }
+  return {{"start_m", rounded(mid(motion.waypoints[1]))},
+          {"release_m", rounded(mid(motion.waypoints[motion.waypoints.size() - 2]))},
+          {"waypoints", motion.waypoints.size()},
+          {"pitch_rad", {lowest, highest}}};
+}
+
 }  // namespace
 
 std::string pair_table_path(const std::string& tables_dir, const estimate::CandidateArticle& c) {
@@ -127,6 +144,7 @@ nlohmann::json plan_to_json(const ArticlePlanning& planning, const plan::GraspSt
           {vertex_label(planning, step.from.left), vertex_label(planning, step.from.right)}},
          {"to", {vertex_label(planning, step.to.left), vertex_label(planning, step.to.right)}},
          {"grasps", grasps},
+         {"lay_down", lay_down_json(step.lay_down)},
          {"cost", std::round(step.cost * 1000) / 1000}});
   }
   const auto& desired = planning.garment->desired;
