@@ -75,11 +75,15 @@ Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::P
     last = j;
   }
   out.observed_index = (first + last) / 2;
-  const auto point =
-      vision::table_point(camera, contours.observed[size_t(out.observed_index)], table);
+  Eigen::Vector2d observed_px = contours.observed[size_t(out.observed_index)];
+  out.inside_outline = nearest > options.on_contour_px;
+  if (out.inside_outline) {
+    observed_px = out.vertex_px + (observed_px - contours.predicted[size_t(out.predicted_index)]);
+  }
+  const auto point = vision::table_point(camera, observed_px, table);
   if (!point) return Error{cat("grasp targets: vertex ", vertex, ": ", point.error().message)};
   out.edge_point_m = out.point_m = *point;
-  if (options.inset_m > 0) {
+  if (options.inset_m > 0 && !out.inside_outline) {
     if (auto inward =
             inward_direction(camera, table, contours.observed, out.observed_index, observed_mask)) {
       out.point_m += options.inset_m * *inward;

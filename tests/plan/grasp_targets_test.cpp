@@ -111,6 +111,33 @@ TEST(GraspTargets, FollowingTheAlignmentFindsTheCornersOfALongerTurnedTowel) {
   EXPECT_GT(naive, 0.03);
 }
 
+TEST(GraspTargets, AVertexJustInsideTheOutlineMovesWithItsNearestContourPoint) {
+  const Scene scene;
+  const auto& garment = scene.towel.garment;
+  const auto& camera = scene.calibration.stereo.left;
+  // An interior vertex 2–4 cm inside the outline, on the far half (its projection a few tens
+  // of pixels inside the silhouette).
+  int inside = -1;
+  for (int v = garment.outline_vertex_count; v < garment.mesh.vertex_count() && inside < 0; ++v) {
+    const Eigen::Vector2d uv = garment.rest_uv_m.col(v);
+    const double depth = std::min({0.125 - std::abs(uv.x()), uv.y(), 0.40 - uv.y()});
+    if (depth > 0.02 && depth < 0.04 && uv.y() < 0.2) inside = v;
+  }
+  ASSERT_GE(inside, 0);
+  const Eigen::Matrix3Xd truth = perturbed(scene.laid, 0.04, 1.0, {0.02, -0.015, 0});
+  const auto& triangles = garment.mesh.triangles;
+  const cv::Mat1b observed = vision::render_silhouette(camera, truth, triangles);
+  const auto found =
+      require(locate_grasp_targets(camera, scene.calibration.table, scene.laid, triangles, observed,
+                                   {scene.next.left, inside}, GraspParameters{}));
+  EXPECT_FALSE(found.left.inside_outline);
+  EXPECT_TRUE(found.right.inside_outline) << found.right.vertex_to_contour_px << " px";
+  const double naive = (scene.laid.positions_m.col(inside) - truth.col(inside)).norm();
+  const double error = (found.right.point_m - truth.col(inside)).norm();
+  EXPECT_LT(error, 0.015) << "naive " << naive;
+  EXPECT_LT(error, naive / 2);
+}
+
 TEST(GraspTargets, AnInteriorVertexOrAnEmptyFrameIsRefused) {
   const Scene scene;
   const auto& triangles = scene.towel.garment.mesh.triangles;

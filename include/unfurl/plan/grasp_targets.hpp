@@ -15,8 +15,8 @@
 // `inset_m` inside the outline from there (point_m), from above.
 //
 // The grasp vertices should lie on the garment's outline (the paper's desired and intermediate
-// grasps do): an interior vertex's pixel is reported with its distance to the contour
-// (`vertex_to_contour_px`), and it is refused past `max_vertex_to_contour_px`.
+// grasps do): a vertex inside the predicted outline is moved as its nearest contour point is
+// (`inside_outline`, `vertex_to_contour_px`), and refused past `max_vertex_to_contour_px`.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -46,7 +46,13 @@ struct GraspTargetOptions {
   // — the third case was not used to choose). To be refitted on world frames.
   align::FeatureWeights weights{0.3, 10.0, 50.0};
   align::DtwOptions dtw;
-  double max_vertex_to_contour_px = 12;
+  // A grasp vertex whose projection lies within on_contour_px of the predicted contour is found
+  // on the observed contour (the alignment's pixels); one farther inside, up to
+  // max_vertex_to_contour_px, is carried by the displacement of its nearest contour point (a
+  // corner hidden under the rest of the outline, as an infant's pants' waist corner laid between
+  // its legs was, 15 px inside); a deeper one is refused.
+  double on_contour_px = 6;
+  double max_vertex_to_contour_px = 25;
   // The grasp goes this far inside the outline, across it from the contour point (the side the
   // observed mask is on): jaws closed on the very edge catch cloth only when the edge vertex lies
   // within their 1–1.5 cm half-width, and a silhouette's edge pixel is a few mm off the cloth
@@ -60,6 +66,7 @@ struct LocatedGrasp {
   int predicted_index = -1;                             // into LocatedGrasps::predicted
   int observed_index = -1;                              // into LocatedGrasps::observed
   double vertex_to_contour_px = 0;
+  bool inside_outline = false;  // found by its nearest contour point's displacement
   Eigen::Vector3d edge_point_m = Eigen::Vector3d::Zero();  // the observed contour point's
   Eigen::Vector3d point_m = Eigen::Vector3d::Zero();  // the grasp: inset_m inside, on the table
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
