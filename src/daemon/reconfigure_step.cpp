@@ -112,24 +112,66 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
 
 Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, StepContext& ctx) {
   const plan::LocatedGrasp* grasps[2] = {&located.left, &located.right};
-  // Above both, then down and closed, one arm after the other (each reach is checked against
-  // the other arm where it is).
-  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
-    Eigen::Isometry3d above = grasps[static_cast<int>(side)]->pose;
-    above.translation().z() += kPreGraspHeight_m;
-    if (auto s = move_to(side, above, kCarrySpeed_rad_s, "above the grasp point", ctx); !s) {
-      return s;
+  // One arm grasps (above, down, close), then the other, each reach checked against the other
+  // arm where it will be; the order and the approach height are the first of these for which
+  // all four poses are reachable before anything moves (the planner checked the two grasp poses
+  // together, not the approaches: a right wrist above its point collided with the left forearm
+  // at its grasp).
+  auto parked_left = measured_joints(hw::Side::left);
+  if (!parked_left) return parked_left.error();
+  auto parked_right = measured_joints(hw::Side::right);
+  if (!parked_right) return parked_right.error();
+  struct Move {
+    hw::Side side;
+    robot::ArmJoints q;
+    bool close;
+  };
+  std::vector<Move> sequence;
+  std::string refusal;
+  for (const hw::Side first : {hw::Side::left, hw::Side::right}) {
+    for (const double approach_m : {kPreGraspHeight_m, kPreGraspHeight_m / 2}) {
+      std::array<robot::ArmJoints, 2> at = {*parked_left, *parked_right};
+      std::vector<Move> moves;
+      bool reachable = true;
+      for (int k = 0; k < 2 && reachable; ++k) {
+        const hw::Side side = k == 0 ? first : other(first);
+        const int i = static_cast<int>(side);
+        Eigen::Isometry3d above = grasps[i]->pose;
+        above.translation().z() += approach_m;
+        for (const auto& [pose, close] :
+             {std::pair{above, false}, std::pair{grasps[i]->pose, true}}) {
+          const robot::ReachAnswer answer =
+              robot::check_reach(robot_, robot_side(side), pose, &at[static_cast<size_t>(1 - i)]);
+          if (!answer.reachable) {
+            const Eigen::Vector3d p = pose.translation();
+            refusal = cat("the ", name_of(side), " arm cannot reach (", p.x(), ", ", p.y(), ", ",
+                          p.z(), "): ", answer.reason);
+            reachable = false;
+            break;
+          }
+          at[static_cast<size_t>(i)] = answer.q;
+          moves.push_back({side, answer.q, close});
+        }
+      }
+      if (reachable) {
+        sequence = std::move(moves);
+        break;
+      }
     }
+    if (!sequence.empty()) break;
   }
-  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
-    const plan::LocatedGrasp& grasp = *grasps[static_cast<int>(side)];
-    if (auto s = move_to(side, grasp.pose, kApproachSpeed_rad_s, "grasp", ctx); !s) return s;
+  if (sequence.empty()) return Error{refusal};
+  for (const Move& move : sequence) {
+    const double speed = move.close ? kApproachSpeed_rad_s : kCarrySpeed_rad_s;
+    if (auto s = move_arm(move.side, move.q, speed, ctx); !s) return s;
+    if (!move.close) continue;
     bool holding = false;
-    if (auto s = close_gripper(side, holding, ctx); !s) return s;
+    if (auto s = close_gripper(move.side, holding, ctx); !s) return s;
     if (!holding) {
+      const plan::LocatedGrasp& grasp = *grasps[static_cast<int>(move.side)];
       const Eigen::Vector3d p = grasp.point_m;
-      return Error{cat("the ", name_of(side), " gripper closed on nothing at vertex ", grasp.vertex,
-                       " (", p.x(), ", ", p.y(), ", ", p.z(), ")")};
+      return Error{cat("the ", name_of(move.side), " gripper closed on nothing at vertex ",
+                       grasp.vertex, " (", p.x(), ", ", p.y(), ", ", p.z(), ")")};
     }
   }
   return {};
