@@ -118,25 +118,33 @@ Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings
     case SceneStep::pick_up: {
       if (holder >= 0) return Error{"scene: pick-up needs both grippers empty"};
       // The heap's highest point, grasped from above down to the table (a grasp there may close
-      // on several layers, as a real one does).
-      const Eigen::Matrix3Xd x = world.positions_m();
-      Eigen::Index highest = 0;
-      x.row(2).maxCoeff(&highest);
-      // The fingers go 3 cm into the heap (not below the table): a heap taller than the fingers
-      // are long is grasped near its top, as a real gripper stopped by the cloth would.
-      Eigen::Vector3d point = x.col(highest);
-      point.z() = std::max(world.table().top_z_m() + 0.005, point.z() - 0.03);
-      if (auto s = move_gripper(world, kLeftGripper,
-                                pose_from_above(point + Eigen::Vector3d(0, 0, 0.15)), 1.5);
-          !s) {
-        return s;
+      // on several layers, as a real one does). The fingers go 3 cm into the heap (not below the
+      // table): a heap taller than the fingers are long is grasped near its top, as a real
+      // gripper stopped by the cloth would. A miss (the approach pushed a fold aside) is tried
+      // again deeper, at the heap's highest point as it lies then.
+      constexpr int kAttempts = 4;
+      Eigen::Vector3d point = Eigen::Vector3d::Zero();
+      bool caught = false;
+      for (int attempt = 0; attempt < kAttempts && !caught; ++attempt) {
+        const Eigen::Matrix3Xd x = world.positions_m();
+        Eigen::Index highest = 0;
+        x.row(2).maxCoeff(&highest);
+        point = x.col(highest);
+        point.z() = std::max(world.table().top_z_m() + 0.005, point.z() - 0.03 - 0.015 * attempt);
+        if (auto s = move_gripper(world, kLeftGripper,
+                                  pose_from_above(point + Eigen::Vector3d(0, 0, 0.15)), 1.5);
+            !s) {
+          return s;
+        }
+        if (auto s = move_gripper(world, kLeftGripper, pose_from_above(point),
+                                  settings.approach_speed_m_s);
+            !s)
+          return s;
+        caught = !world.close_gripper(kLeftGripper).vertices.empty();
+        if (!caught) world.open_gripper(kLeftGripper);
       }
-      if (auto s = move_gripper(world, kLeftGripper, pose_from_above(point),
-                                settings.approach_speed_m_s);
-          !s)
-        return s;
-      if (world.close_gripper(kLeftGripper).vertices.empty()) {
-        return Error{"scene: pick-up closed on nothing"};
+      if (!caught) {
+        return Error{cat("scene: pick-up closed on nothing (", kAttempts, " attempts)")};
       }
       if (auto s = move_gripper(world, kLeftGripper,
                                 pose_from_above({point.x(), point.y(), settings.hang_z_m}),
