@@ -76,7 +76,6 @@ Status GarmentRunSteps::lay_down_held(const plan::PlanStep& step, StepContext& c
     if (auto s = move_arms(w.left_q, w.right_q, speed, ctx); !s) {
       return Error{cat(plan::to_string(w.kind), ": ", s.error().message)};
     }
-    if (ctx.estopped()) return Error{"e-stop"};
   }
   return rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); });
 }
@@ -177,50 +176,44 @@ Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, Ste
   return {};
 }
 
+Result<std::pair<robot::ArmJoints, robot::ArmJoints>> GarmentRunSteps::reach_both(
+    const Eigen::Isometry3d& left, const Eigen::Isometry3d& right, const char* what) const {
+  // The left arm against the right where it is, the right against the left's solution.
+  auto left_q = reach(hw::Side::left, left, what);
+  if (!left_q) return left_q.error();
+  const robot::ReachAnswer right_answer =
+      robot::check_reach(robot_, robot::Side::right, right, &*left_q);
+  if (!right_answer.reachable) return Error{cat(what, ": the right arm: ", right_answer.reason)};
+  return std::pair{*left_q, right_answer.q};
+}
+
 Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
   // Straight up, tool down, as high as both arms reach there.
   auto left_tool = measured_tool(hw::Side::left);
   if (!left_tool) return left_tool.error();
   auto right_tool = measured_tool(hw::Side::right);
   if (!right_tool) return right_tool.error();
-  std::string refusal;
-  bool lifted = false;
+  Result<std::pair<robot::ArmJoints, robot::ArmJoints>> lift = Error{"no lift height tried"};
   for (double height_m : kTableLiftHeights_m) {
     Eigen::Isometry3d left = *left_tool, right = *right_tool;
     left.translation().z() = right.translation().z() = robot_.table_top_z_m() + height_m;
-    auto left_q = reach(hw::Side::left, left, "lift");
-    if (!left_q) {
-      refusal = left_q.error().message;
-      continue;
-    }
-    const robot::ReachAnswer right_answer =
-        robot::check_reach(robot_, robot::Side::right, right, &*left_q);
-    if (!right_answer.reachable) {
-      refusal = cat("lift: the right arm: ", right_answer.reason);
-      continue;
-    }
-    if (auto s = move_arms(*left_q, right_answer.q, kApproachSpeed_rad_s, ctx); !s) {
-      return Error{cat("lift: ", s.error().message)};
-    }
-    lifted = true;
-    break;
+    lift = reach_both(left, right, "lift");
+    if (lift) break;
   }
-  if (!lifted) return Error{refusal};
+  if (!lift) return lift.error();
+  if (auto s = move_arms(lift->first, lift->second, kApproachSpeed_rad_s, ctx); !s) {
+    return Error{cat("lift: ", s.error().message)};
+  }
   holder_ = hw::Side::left;  // both hold; holder_ names the one a later lowest-point step keeps
   if (auto s = drive_base(config_.hang.base_travel_m, ctx); !s) {
     return Error{cat("backing off the table: ", s.error().message)};
   }
   if (auto s = point_head(in_world(config_.hang.view_look_at_m), ctx); !s) return s;
   const double half_m = separation_m / 2;
-  auto left_q = reach(hw::Side::left, hang_pose(hw::Side::left, half_m, config_.hang.view_z_m),
-                      "to the hang");
-  if (!left_q) return left_q.error();
-  const robot::ReachAnswer right_answer =
-      robot::check_reach(robot_, robot::Side::right,
-                         hang_pose(hw::Side::right, -half_m, config_.hang.view_z_m), &*left_q);
-  if (!right_answer.reachable)
-    return Error{cat("to the hang: the right arm: ", right_answer.reason)};
-  return move_arms(*left_q, right_answer.q, kCarrySpeed_rad_s, ctx);
+  auto hang = reach_both(hang_pose(hw::Side::left, half_m, config_.hang.view_z_m),
+                         hang_pose(hw::Side::right, -half_m, config_.hang.view_z_m), "to the hang");
+  if (!hang) return hang.error();
+  return move_arms(hang->first, hang->second, kCarrySpeed_rad_s, ctx);
 }
 
 Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index) {

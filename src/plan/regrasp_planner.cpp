@@ -302,7 +302,7 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
       cat(" in any of the ", seen.configurations, " laid-down configurations reachable from (",
           start.left, ", ", start.right, ")",
           seen.not_layable
-              ? cat(" (", seen.not_layable, " more states reached hang too deep to lay down)")
+              ? cat(" (", seen.not_layable, " more states reached the arms cannot lay down)")
               : std::string());
   for (int k = 0; k < 2; ++k) {
     if (seen.graspable[size_t(k)] == 0) {

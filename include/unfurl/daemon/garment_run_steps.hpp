@@ -33,6 +33,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "unfurl/daemon/article_planning.hpp"
@@ -120,6 +121,11 @@ class GarmentRunSteps final : public RunSteps {
                                                  const plan::LaidDown& laid, int index,
                                                  StepContext& ctx);
   Status grasp_from_table(const plan::LocatedGrasps& located, StepContext& ctx);
+  // IK for both arms at once: the left against the right where it is, the right against the
+  // left's solution; the error says which arm and why.
+  Result<std::pair<robot::ArmJoints, robot::ArmJoints>> reach_both(const Eigen::Isometry3d& left,
+                                                                   const Eigen::Isometry3d& right,
+                                                                   const char* what) const;
   // Both grippers holding on the table: lift, back off the table, hang `separation_m` apart.
   Status lift_to_view(double separation_m, StepContext& ctx);
   // Writes `image` as <ctx.pictures_dir()>/<name>.png; the path, or empty (said in the log)
