@@ -26,6 +26,10 @@ base:
   # garment hangs in front of it and clear of the table (docs/ARCHITECTURE.md, "The hang
   # geometry"); it never drives forward of where it started, at the table.
   travel_limits_m: [-0.8, 0.0]
+  # ... and sideways along its y axis (CAN node 20, "base lateral"; the PR2's base is holonomic)
+  # to lay a long garment down over the table's side edge (docs/ARCHITECTURE.md, "The side
+  # drag"); the floor either side of the table is taken to be clear that far.
+  lateral_limits_m: [-0.9, 0.9]
   travel_speed_m_s: 0.3
 
 torso:

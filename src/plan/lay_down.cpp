@@ -14,8 +14,13 @@ constexpr double kHeightToleranceM = 0.01;
 
 }  // namespace
 
+const char* to_string(LayDownWay way) {
+  return way == LayDownWay::draw_back ? "draw back" : "side drag";
+}
+
 Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, int right_vertex,
-                          const robot::OrientedBox& table, const LayDownPlacement& placement) {
+                          const robot::OrientedBox& table, const LayDownPlacement& placement,
+                          LayDownWay way) {
   const int n = static_cast<int>(hanging_m.cols());
   if (left_vertex < 0 || left_vertex >= n || right_vertex < 0 || right_vertex >= n) {
     return Error{cat("lay_down: grasped vertices (", left_vertex, ", ", right_vertex,
@@ -41,15 +46,21 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
   // Table-top frame: origin at the middle of the near edge on the top surface.
   const Eigen::Vector3d& half = table.half_extents_m;
   LaidDown out;
+  out.way = way;
+  out.depth_m = (midpoint.z() - hanging_m.row(2).array()).maxCoeff();
   out.positions_m.resize(3, n);
   out.on_table.assign(size_t(n), 1);
   for (int v = 0; v < n; ++v) {
     const Eigen::Vector3d relative = hanging_m.col(v) - midpoint;
     const double depth = -relative.z();
-    out.depth_m = std::max(out.depth_m, depth);
     const double along = relative.dot(lateral);
-    const Eigen::Vector3d in_box(-half.x() + placement.near_edge_margin_m + depth,
-                                 placement.lateral_offset_m + along, half.z());
+    const Eigen::Vector3d in_box =
+        way == LayDownWay::draw_back
+            ? Eigen::Vector3d(-half.x() + placement.near_edge_margin_m + depth,
+                              placement.lateral_offset_m + along, half.z())
+            : Eigen::Vector3d(-half.x() + placement.near_edge_margin_m + separation / 2 - along,
+                              half.y() - placement.side_edge_margin_m - (out.depth_m - depth),
+                              half.z());
     out.positions_m.col(v) = table.pose * in_box;
     if (in_box.x() < -half.x() || in_box.x() > half.x() || std::abs(in_box.y()) > half.y()) {
       out.on_table[size_t(v)] = 0;
@@ -63,14 +74,15 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
 }
 
 Result<LaidDown> lay_down(const std::vector<float>& hanging_m, int left_vertex, int right_vertex,
-                          const robot::OrientedBox& table, const LayDownPlacement& placement) {
+                          const robot::OrientedBox& table, const LayDownPlacement& placement,
+                          LayDownWay way) {
   if (hanging_m.size() % 3 != 0) {
     return Error{cat("lay_down: ", hanging_m.size(), " position values are not 3 per vertex")};
   }
   const Eigen::Matrix3Xd positions =
       Eigen::Map<const Eigen::Matrix3Xf>(hanging_m.data(), 3, Eigen::Index(hanging_m.size() / 3))
           .cast<double>();
-  return lay_down(positions, left_vertex, right_vertex, table, placement);
+  return lay_down(positions, left_vertex, right_vertex, table, placement, way);
 }
 
 }  // namespace unfurl::plan

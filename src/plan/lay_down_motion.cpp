@@ -16,6 +16,16 @@ const char* to_string(LayDownWaypoint::Kind kind) {
       return "start";
     case LayDownWaypoint::Kind::descent:
       return "descent";
+    case LayDownWaypoint::Kind::lower:
+      return "lower";
+    case LayDownWaypoint::Kind::turn:
+      return "turn";
+    case LayDownWaypoint::Kind::beside:
+      return "beside";
+    case LayDownWaypoint::Kind::approach:
+      return "approach";
+    case LayDownWaypoint::Kind::drag:
+      return "drag";
     case LayDownWaypoint::Kind::release:
       return "release";
     case LayDownWaypoint::Kind::retreat:
@@ -169,11 +179,27 @@ Result<LayDownMotion> plan_lay_down_motion(const robot::RobotModel& robot, const
   if (options.pitches_rad.empty() || !(options.step_m > 0)) {
     return Error{"lay-down motion: no pitch to try or a non-positive step"};
   }
+  if (laid.way == LayDownWay::side_drag) return plan_side_drag_motion(robot, laid, options);
   const std::vector<Point> points = tool_points(robot, laid, options);
   std::optional<Attempt> farthest;
   for (double pitch : options.pitches_rad) {
     Attempt attempt = try_start_pitch(robot, points, pitch, options);
-    if (attempt.failed_at == points.size()) return std::move(attempt.motion);
+    if (attempt.failed_at == points.size()) {
+      // Every waypoint at the table, but the carry: its joints hold the garment in front of the
+      // table while the base stands back.
+      const Eigen::Vector3d back =
+          robot.base_in_world.linear() *
+          Eigen::Vector3d(options.hang_base_travel_m - robot.base_travel_m, 0, 0);
+      for (LayDownWaypoint& w : attempt.motion.waypoints) {
+        w.base_travel_m = robot.base_travel_m;
+        w.base_lateral_m = robot.base_lateral_m;
+        if (w.kind != LayDownWaypoint::Kind::carry) continue;
+        w.base_travel_m = options.hang_base_travel_m;
+        w.left.translation() += back;
+        w.right.translation() += back;
+      }
+      return std::move(attempt.motion);
+    }
     if (!farthest || attempt.failed_at > farthest->failed_at) farthest = std::move(attempt);
   }
   return Error{cat("laying down a hang ", laid.depth_m, " m deep held ", laid.separation_m,

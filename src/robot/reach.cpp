@@ -73,9 +73,18 @@ Eigen::Isometry3d grasp_pose_from_above(const Eigen::Vector3d& point, double yaw
   return pose;
 }
 
-Eigen::Isometry3d grasp_pose_sideways(const Eigen::Vector3d& point, Side side, double pitch_rad) {
+double sideways_yaw_rad(Side side) {
   // Inward: the left arm (y > 0) turns towards -y, the right arm towards +y.
-  const double yaw = side == Side::left ? -kInwardYawRad : kInwardYawRad;
+  return side == Side::left ? -kInwardYawRad : kInwardYawRad;
+}
+
+Eigen::Isometry3d grasp_pose_sideways(const Eigen::Vector3d& point, Side side, double pitch_rad) {
+  return grasp_pose_horizontal(point, sideways_yaw_rad(side), pitch_rad);
+}
+
+Eigen::Isometry3d grasp_pose_horizontal(const Eigen::Vector3d& point, double yaw_rad,
+                                        double pitch_rad) {
+  const double yaw = yaw_rad;
   const Eigen::Vector3d z(std::cos(yaw), std::sin(yaw), 0);
   const Eigen::Vector3d x(-std::sin(yaw), std::cos(yaw), 0);
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();

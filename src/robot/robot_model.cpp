@@ -221,8 +221,9 @@ class Reader : public YamlReader {
 
     auto base = child(root, "", "base");
     if (!base) return base.error();
-    if (auto status =
-            known_keys(*base, "base", {"pose_in_world", "travel_limits_m", "travel_speed_m_s"});
+    if (auto status = known_keys(
+            *base, "base",
+            {"pose_in_world", "travel_limits_m", "lateral_limits_m", "travel_speed_m_s"});
         !status) {
       return status.error();
     }
@@ -230,16 +231,19 @@ class Reader : public YamlReader {
     if (!base_pose) return base_pose.error();
     out.base_in_world = *base_pose;
     // Optional: without travel limits the base stands still (a fixed-base robot).
-    if ((*base)["travel_limits_m"]) {
-      const YAML::Node travel_node = (*base)["travel_limits_m"];
-      auto travel = numbers(travel_node, "base.travel_limits_m", 2);
-      if (!travel) return travel.error();
-      if ((*travel)[0] > 0 || (*travel)[1] < 0) {
-        return error(travel_node, "base.travel_limits_m",
-                     cat("must contain 0 (where the base starts), got [", (*travel)[0], ", ",
-                         (*travel)[1], "]"));
+    for (auto [key, limits] : {std::pair{"travel_limits_m", &out.base_travel_limits_m},
+                               std::pair{"lateral_limits_m", &out.base_lateral_limits_m}}) {
+      if (!(*base)[key]) continue;
+      const YAML::Node node = (*base)[key];
+      const std::string field = cat("base.", key);
+      auto range = numbers(node, field, 2);
+      if (!range) return range.error();
+      if ((*range)[0] > 0 || (*range)[1] < 0) {
+        return error(node, field,
+                     cat("must contain 0 (where the base starts), got [", (*range)[0], ", ",
+                         (*range)[1], "]"));
       }
-      out.base_travel_limits_m = {(*travel)[0], (*travel)[1]};
+      *limits = {(*range)[0], (*range)[1]};
     }
     if ((*base)["travel_speed_m_s"]) {
       const YAML::Node speed_node = (*base)["travel_speed_m_s"];
@@ -355,14 +359,21 @@ class Reader : public YamlReader {
 
 Eigen::Isometry3d RobotModel::base_footprint_in_world() const {
   Eigen::Isometry3d travel = Eigen::Isometry3d::Identity();
-  travel.translation() = Eigen::Vector3d(base_travel_m, 0, 0);
+  travel.translation() = Eigen::Vector3d(base_travel_m, base_lateral_m, 0);
   return base_in_world * travel;
 }
 
 RobotModel RobotModel::with_base_travel(double travel_m) const {
+  return with_base_at(travel_m, base_lateral_m);
+}
+
+RobotModel RobotModel::with_base_at(double travel_m, double lateral_m) const {
   assert(travel_m >= base_travel_limits_m[0] - 1e-9 && travel_m <= base_travel_limits_m[1] + 1e-9);
+  assert(lateral_m >= base_lateral_limits_m[0] - 1e-9 &&
+         lateral_m <= base_lateral_limits_m[1] + 1e-9);
   RobotModel moved = *this;
   moved.base_travel_m = travel_m;
+  moved.base_lateral_m = lateral_m;
   return moved;
 }
 

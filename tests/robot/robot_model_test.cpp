@@ -47,6 +47,24 @@ TEST(Pr2Model, TheBaseTravelsBackAndTheTableStaysPut) {
   EXPECT_TRUE(back.table.pose.isApprox(model.table.pose));
 }
 
+TEST(Pr2Model, TheBaseDrivesSidewaysAndTheTableStaysPut) {
+  const RobotModel& model = pr2();
+  EXPECT_EQ(model.base_lateral_limits_m[0], -0.9);
+  EXPECT_EQ(model.base_lateral_limits_m[1], 0.9);
+  const RobotModel moved = model.with_base_at(-0.3, 0.6);
+  const ArmJoints q = model.mid_range(Side::left);
+  EXPECT_TRUE(
+      moved.tool_pose(Side::left, q)
+          .translation()
+          .isApprox(model.tool_pose(Side::left, q).translation() + Eigen::Vector3d(-0.3, 0.6, 0),
+                    1e-12));
+  EXPECT_TRUE(moved.shoulder_position(Side::right)
+                  .isApprox(Eigen::Vector3d(-0.35, 0.6 - 0.188, kShoulderZ), 1e-12));
+  EXPECT_TRUE(moved.table.pose.isApprox(model.table.pose));
+  // with_base_travel keeps the sideways offset.
+  EXPECT_EQ(moved.with_base_travel(0.0).base_lateral_m, 0.6);
+}
+
 TEST(Pr2Model, StraightArmPointsTheToolForward) {
   // At q = 0 the arm is straight along x: 0.1 + 0.4 + 0.321 + 0.18 m in front of the shoulder,
   // approaching forward (tool z = world x) and closing along y.
@@ -296,9 +314,11 @@ TEST(Pr2ModelErrors, TorsoLiftOutsideItsRange) {
 }
 
 TEST(Pr2ModelErrors, BaseTravelMustStartAtZero) {
-  const std::string message =
+  std::string message =
       error_of(edited("travel_limits_m: [-0.8, 0.0]", "travel_limits_m: [0.2, 0.5]"));
   EXPECT_NE(message.find("base.travel_limits_m: must contain 0"), std::string::npos) << message;
+  message = error_of(edited("lateral_limits_m: [-0.9, 0.9]", "lateral_limits_m: [0.1, 0.9]"));
+  EXPECT_NE(message.find("base.lateral_limits_m: must contain 0"), std::string::npos) << message;
   const std::string speed = error_of(edited("travel_speed_m_s: 0.3", "travel_speed_m_s: -1"));
   EXPECT_NE(speed.find("base.travel_speed_m_s: must be in (0, 2] m/s, got -1"), std::string::npos)
       << speed;

@@ -10,6 +10,14 @@
 // grippers' height and lateral offset a from the grippers' midpoint (positive towards the left
 // gripper) lands at
 //     x = near_edge_margin_m + d,  y = lateral_offset_m + a,  z = 0.
+// A hang too deep for the arms to lay it down so (lay_down_motion.hpp) is laid by the side drag
+// instead: held with the grippers' line along the table's x axis (the left gripper nearer the
+// robot) beside the table's left edge, the base drives right and draws the cloth up over that
+// edge, so what hung lowest lies nearest the left edge:
+//     x = near_edge_margin_m + s/2 − a,  y = w/2 − side_edge_margin_m − (D − d),  z = 0,
+// with s the grippers' separation, w the table's width and D the deepest point's depth. That is
+// the draw-back layout turned by −90° about the vertical: the same shape, so the same graspable
+// sets (Algorithm 2 looks only at distances), grasped elsewhere on the table.
 // The out-of-plane coordinate of the hang is dropped: the table holds the cloth flat (the
 // solver's two-point optima lie exactly in the grippers' vertical plane, solver.hpp, so for
 // them this is a rigid motion and every distance of the hang is kept).
@@ -27,12 +35,18 @@
 
 namespace unfurl::plan {
 
+enum class LayDownWay { draw_back, side_drag };
+const char* to_string(LayDownWay way);
+
 struct LayDownPlacement {
-  double near_edge_margin_m = 0.05;  // from the near edge to the grippers' line, on the table
-  double lateral_offset_m = 0.0;     // the grippers' midpoint from the table's centre line (+ left)
+  // From the near edge to the grippers' line (draw back) or to the left gripper (side drag).
+  double near_edge_margin_m = 0.05;
+  double lateral_offset_m = 0.0;     // draw back: the grippers' midpoint left of the centre line
+  double side_edge_margin_m = 0.05;  // side drag: from the left edge to what hung lowest
 };
 
 struct LaidDown {
+  LayDownWay way = LayDownWay::draw_back;
   Eigen::Matrix3Xd positions_m;  // robot (world) frame, on the table top, one column per vertex
   // 1 where the vertex lies on the table top (inside its extent); a vertex past the far or side
   // edges would hang off the table, so the lay-down assumption does not hold for it.
@@ -56,10 +70,12 @@ struct LaidDown {
 // Errors: ids out of range or equal, non-finite positions, grippers closer than 1 mm or at
 // heights more than 1 cm apart (not a two-point hang at equal height).
 Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, int right_vertex,
-                          const robot::OrientedBox& table, const LayDownPlacement& placement);
+                          const robot::OrientedBox& table, const LayDownPlacement& placement,
+                          LayDownWay way = LayDownWay::draw_back);
 
 // The same from a PairTable record's vertex-major positions (3 × vertex_count floats).
 Result<LaidDown> lay_down(const std::vector<float>& hanging_m, int left_vertex, int right_vertex,
-                          const robot::OrientedBox& table, const LayDownPlacement& placement);
+                          const robot::OrientedBox& table, const LayDownPlacement& placement,
+                          LayDownWay way = LayDownWay::draw_back);
 
 }  // namespace unfurl::plan

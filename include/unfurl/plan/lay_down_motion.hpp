@@ -22,10 +22,32 @@
 //
 // The reach is the hard part (docs/ARCHITECTURE.md, "The hang geometry"): the start lies depth +
 // near_edge_margin beyond the near edge and depth above the table, so only hangs up to ~0.4 m
-// deep can be laid down from pr2.yaml's robot at the table.
+// deep can be laid down so from pr2.yaml's robot at the table.
+//
+// A LaidDown of the side drag (lay_down.hpp) is laid by driving the base instead, with the arms'
+// joints held while it drives (ARCHITECTURE.md, "The side drag"):
+//   lower    the base backed off to hang_base_travel_m in front of the table, the grippers bring
+//            the hang (their line along y, over carry_point_m) down to the drag height;
+//   turn     the grippers' line turns by 90° about the vertical in turn_steps, to along x with the
+//            left gripper nearer, to where the drag holds it (base frame);
+//   beside   the base drives sideways until the grippers are side_gap_m beyond the table's left
+//            edge: the hang is beside the table, below its top;
+//   approach the base drives up to the table, the hang beside it;
+//   drag     the base drives right until the grippers are over lay_down's gripper points: the
+//            cloth comes up over the left edge and lies flat behind the grippers;
+//   release  the grippers open there; retreat as above.
+// The drag's joints hold the tool points release_height_m over the table; lower, turn's last,
+// beside, approach, drag and release share them. Where in the base frame the drag holds the
+// grippers (drag_lateral_m) and at which yaws and pitch (drag_yaws_rad, pitches_rad) is the first
+// combination whose whole motion the arms can make; the drag's joints are checked against the
+// table at every drag_check_step_m of the base's way.
+//
+// Every waypoint carries the base position it is made at; a waypoint is executed by driving the
+// base there (the arms holding their joints), then moving the arms to its joints.
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <vector>
 
 #include "unfurl/core/result.hpp"
@@ -43,25 +65,44 @@ struct LayDownMotionOptions {
   double step_m = 0.03;
   double max_joint_step_rad = 0.8;
   std::vector<double> pitches_rad = {0.0, 0.2, 0.4, 0.6, 0.8};
+  // Where the base stands while the garment hangs in front of the table (the daemon's
+  // hang.base_travel_m): the draw back's carry and the side drag's first waypoints are made there.
+  double hang_base_travel_m = -0.5;
+  // Side drag.
+  double side_gap_m = 0.06;
+  int turn_steps = 6;
+  double drag_check_step_m = 0.1;
+  std::vector<double> drag_lateral_m = {-0.1, -0.2, 0.0, -0.3};
+  std::vector<std::array<double, 2>> drag_yaws_rad = {{-0.35, 0.35}, {-0.35, 0.0}, {0.0, 0.35},
+                                                      {-0.8, 0.35},  {-0.35, 0.8}, {-1.2, 0.35}};
 };
 
 struct LayDownWaypoint {
-  enum class Kind { carry, start, descent, release, retreat };
+  enum class Kind { carry, start, descent, lower, turn, beside, approach, drag, release, retreat };
   Kind kind = Kind::descent;
-  double pitch_rad = 0;  // of robot::grasp_pose_sideways
+  double base_travel_m = 0, base_lateral_m = 0;  // robot::RobotModel::with_base_at
+  double pitch_rad = 0;                          // of the tool poses' approach
   Eigen::Isometry3d left = Eigen::Isometry3d::Identity(), right = Eigen::Isometry3d::Identity();
   robot::ArmJoints left_q = robot::ArmJoints::Zero(), right_q = robot::ArmJoints::Zero();
 };
 const char* to_string(LayDownWaypoint::Kind kind);
 
 struct LayDownMotion {
-  double pitch_rad = 0;                    // at the start
-  std::vector<LayDownWaypoint> waypoints;  // carry, start, descent…, release, retreat
+  LayDownWay way = LayDownWay::draw_back;
+  double pitch_rad = 0;  // at the start (draw back), of the drag (side drag)
+  // Draw back: carry, start, descent…, release, retreat.
+  // Side drag: lower, turn…, beside, approach, drag, release, retreat.
+  std::vector<LayDownWaypoint> waypoints;
 };
 
-// Errors: no start pitch leads through every waypoint; the message names the depth, the separation,
-// the waypoint and arm that failed at the pitch that got farthest, and the reach test's reason.
+// The motion of laid.way, planned with `robot` standing at the table (its base position is the
+// approach's and the descent's or drag's travel).
+// Errors: no start pitch (draw back) or drag pose (side drag) leads through every waypoint; the
+// message names the depth, the separation, the waypoint and arm that failed in the attempt that
+// got farthest, and the reach test's reason.
 Result<LayDownMotion> plan_lay_down_motion(const robot::RobotModel& robot, const LaidDown& laid,
                                            const LayDownMotionOptions& options = {});
+Result<LayDownMotion> plan_side_drag_motion(const robot::RobotModel& robot, const LaidDown& laid,
+                                            const LayDownMotionOptions& options);
 
 }  // namespace unfurl::plan

@@ -46,6 +46,10 @@ Eigen::Isometry3d grasp_pose_from_above(const Eigen::Vector3d& point, double yaw
 // the shoulder is reachable from above-behind it (the lowest point of a long hang).
 Eigen::Isometry3d grasp_pose_sideways(const Eigen::Vector3d& point, Side side,
                                       double pitch_rad = 0.0);
+double sideways_yaw_rad(Side side);  // the approach's yaw in grasp_pose_sideways
+// The same with the approach at any yaw (0: forward along world x, positive: turned left).
+Eigen::Isometry3d grasp_pose_horizontal(const Eigen::Vector3d& point, double yaw_rad,
+                                        double pitch_rad = 0.0);
 
 struct ReachOptions {
   IkOptions ik;

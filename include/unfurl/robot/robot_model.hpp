@@ -88,7 +88,11 @@ struct RobotModel {
   // it started, within base_travel_limits_m ({0, 0} when pr2.yaml gives none: a fixed base).
   double base_travel_m = 0;
   std::array<double, 2> base_travel_limits_m = {0, 0};
-  double base_travel_speed_m_s = 0.3;
+  // ... and sideways along its own y axis (hw::kBaseLateralNode; the PR2's base is holonomic),
+  // base_lateral_m from where it started, within base_lateral_limits_m ({0, 0}: it does not).
+  double base_lateral_m = 0;
+  std::array<double, 2> base_lateral_limits_m = {0, 0};
+  double base_travel_speed_m_s = 0.3;                                      // either way
   Eigen::Isometry3d torso_origin_in_base = Eigen::Isometry3d::Identity();  // at zero lift
   double torso_lift_m = 0;
   std::array<double, 2> torso_lift_limits_m = {0, 0};
@@ -97,9 +101,11 @@ struct RobotModel {
   HeadModel head;
 
   const ArmModel& arm(Side side) const { return arms[static_cast<int>(side)]; }
-  Eigen::Isometry3d base_footprint_in_world() const;  // base_in_world moved by the travel
+  Eigen::Isometry3d base_footprint_in_world() const;  // base_in_world moved by travel, lateral
   // The same robot with its base `travel_m` along x from where it started (within the limits).
   RobotModel with_base_travel(double travel_m) const;
+  // ... `lateral_m` along y as well (within the limits).
+  RobotModel with_base_at(double travel_m, double lateral_m) const;
   Eigen::Isometry3d torso_in_world() const;
   double table_top_z_m() const;
 
