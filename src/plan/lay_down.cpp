@@ -58,9 +58,9 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
         way == LayDownWay::draw_back
             ? Eigen::Vector3d(-half.x() + placement.near_edge_margin_m + depth,
                               placement.lateral_offset_m + along, half.z())
-            : Eigen::Vector3d(-half.x() + placement.near_edge_margin_m + separation / 2 - along,
-                              half.y() - placement.side_edge_margin_m - (out.depth_m - depth),
-                              half.z());
+            : Eigen::Vector3d(
+                  -half.x() + placement.side_near_edge_margin_m + separation / 2 - along,
+                  half.y() - placement.side_edge_margin_m - (out.depth_m - depth), half.z());
     out.positions_m.col(v) = table.pose * in_box;
     if (in_box.x() < -half.x() || in_box.x() > half.x() || std::abs(in_box.y()) > half.y()) {
       out.on_table[size_t(v)] = 0;

@@ -79,8 +79,9 @@ Result<LayDownMotion> plan_side_drag_motion(const robot::RobotModel& robot, cons
   if (laid.way != LayDownWay::side_drag) {
     return Error{"side-drag motion: the garment was laid down for the draw back"};
   }
-  if (options.turn_steps < 1 || !(options.drag_check_step_m > 0) || options.pitches_rad.empty() ||
-      options.drag_lateral_m.empty() || options.drag_yaws_rad.empty()) {
+  if (options.turn_steps < 1 || !(options.drag_check_step_m > 0) ||
+      options.drag_pitches_rad.empty() || options.drag_lateral_m.empty() ||
+      options.drag_yaws_rad.empty()) {
     return Error{"side-drag motion: no turn step, drag check step, pitch, lateral or yaw to try"};
   }
   // The base drives along its own axes; the drag needs them along the table's.
@@ -96,7 +97,7 @@ Result<LayDownMotion> plan_side_drag_motion(const robot::RobotModel& robot, cons
   const double hang_travel = options.hang_base_travel_m;
   const double top = robot.table_top_z_m();
   const double left_edge_y = robot.table.pose.translation().y() + robot.table.half_extents_m.y();
-  const Eigen::Vector3d lift(0, 0, top + options.release_height_m);
+  const Eigen::Vector3d lift(0, 0, top + options.drag_height_m);
   const Eigen::Vector3d left_release =
       Eigen::Vector3d(laid.left_gripper_m.x(), laid.left_gripper_m.y(), 0) + lift;
   const Eigen::Vector3d right_release =
@@ -131,7 +132,7 @@ Result<LayDownMotion> plan_side_drag_motion(const robot::RobotModel& robot, cons
     }
     const robot::RobotModel at_drag = robot.with_base_at(table_travel, end_lateral);
     for (const auto& yaws : options.drag_yaws_rad) {
-      for (double pitch : options.pitches_rad) {
+      for (double pitch : options.drag_pitches_rad) {
         Attempt attempt;
         robot::ArmJoints left_q, right_q;
         attempt.failure =
@@ -199,13 +200,24 @@ Result<LayDownMotion> plan_side_drag_motion(const robot::RobotModel& robot, cons
           const LayDownWaypoint drag =
               at_base(robot, Kind::drag, table_travel, end_lateral, pitch, left_q, right_q);
           attempt.waypoints.push_back(drag);
-          const Eigen::Vector3d up(0, 0, options.retreat_height_m);
-          Eigen::Isometry3d left_up = drag.left, right_up = drag.right;
-          left_up.translation() += up;
-          right_up.translation() += up;
+          // Down to the release height, then up to the retreat's.
+          const auto raised = [](const Eigen::Isometry3d& pose, double by_m) {
+            Eigen::Isometry3d p = pose;
+            p.translation().z() += by_m;
+            return p;
+          };
+          const double down = options.release_height_m - options.drag_height_m;
           robot::ArmJoints lq, rq;
-          attempt.failure =
-              reach_both(at_drag, left_up, right_up, &drag, options.max_joint_step_rad, lq, rq);
+          attempt.failure = reach_both(at_drag, raised(drag.left, down), raised(drag.right, down),
+                                       &drag, options.max_joint_step_rad, lq, rq);
+          if (attempt.failure.empty()) {
+            attempt.waypoints.push_back(
+                at_base(robot, Kind::release, table_travel, end_lateral, pitch, lq, rq));
+            const LayDownWaypoint& release = attempt.waypoints.back();
+            attempt.failure = reach_both(at_drag, raised(release.left, options.retreat_height_m),
+                                         raised(release.right, options.retreat_height_m), &release,
+                                         options.max_joint_step_rad, lq, rq);
+          }
           if (attempt.failure.empty()) {
             attempt.waypoints.push_back(
                 at_base(robot, Kind::retreat, table_travel, end_lateral, pitch, lq, rq));

@@ -97,7 +97,7 @@ TEST(LayDownMotion, TheSmallTowelByItsTopCornersIsLaidFromTheTable) {
 }
 
 // What lay_down gives for the side drag of a hang `depth_m` deep, grippers `separation_m` apart:
-// their line along x from 5 cm in from the near edge, what hung lowest 5 cm from the left edge.
+// their line along x from 2 cm in from the near edge, what hung lowest 5 cm from the left edge.
 LaidDown side_dragged_hang(double depth_m, double separation_m) {
   LaidDown laid;
   laid.way = LayDownWay::side_drag;
@@ -105,49 +105,55 @@ LaidDown side_dragged_hang(double depth_m, double separation_m) {
   laid.separation_m = separation_m;
   const double top = pr2().table_top_z_m();
   const double line_y = 0.60 - 0.05 - depth_m;
-  laid.left_gripper_m = Eigen::Vector3d(0.45, line_y, top);
-  laid.right_gripper_m = Eigen::Vector3d(0.45 + separation_m, line_y, top);
+  laid.left_gripper_m = Eigen::Vector3d(0.42, line_y, top);
+  laid.right_gripper_m = Eigen::Vector3d(0.42 + separation_m, line_y, top);
   return laid;
 }
 
 TEST(SideDragMotion, AHangTooDeepToDrawBackIsTurnedBroughtBesideTheTableAndDraggedOverItsEdge) {
   const LayDownMotionOptions options;
-  const LaidDown laid = side_dragged_hang(0.70, 0.35);
-  ASSERT_FALSE(plan_lay_down_motion(pr2(), laid_hang(0.70, 0.35), options));
+  const LaidDown laid = side_dragged_hang(0.70, 0.44);  // a t-shirt by its shoulders
+  ASSERT_FALSE(plan_lay_down_motion(pr2(), laid_hang(0.70, 0.44), options));
   const LayDownMotion motion = require(plan_lay_down_motion(pr2(), laid, options));
   EXPECT_EQ(motion.way, LayDownWay::side_drag);
   const auto& w = motion.waypoints;
   using Kind = LayDownWaypoint::Kind;
-  ASSERT_EQ(w.size(), size_t(options.turn_steps) + 5);
+  ASSERT_EQ(w.size(), size_t(options.turn_steps) + 6);
   EXPECT_EQ(w.front().kind, Kind::lower);
   for (int k = 1; k <= options.turn_steps; ++k) EXPECT_EQ(w[size_t(k)].kind, Kind::turn) << k;
-  const LayDownWaypoint& beside = w[w.size() - 4];
-  const LayDownWaypoint& approach = w[w.size() - 3];
-  const LayDownWaypoint& drag = w[w.size() - 2];
+  const LayDownWaypoint& beside = w[w.size() - 5];
+  const LayDownWaypoint& approach = w[w.size() - 4];
+  const LayDownWaypoint& drag = w[w.size() - 3];
+  const LayDownWaypoint& release = w[w.size() - 2];
   EXPECT_EQ(beside.kind, Kind::beside);
   EXPECT_EQ(approach.kind, Kind::approach);
   EXPECT_EQ(drag.kind, Kind::drag);
+  EXPECT_EQ(release.kind, Kind::release);
   EXPECT_EQ(w.back().kind, Kind::retreat);
   const double top = pr2().table_top_z_m();
   // The lower: the grippers' line along y, in front of the table, at the drag height.
   const Eigen::Vector3d lower_left = w.front().left.translation();
   const Eigen::Vector3d lower_right = w.front().right.translation();
-  EXPECT_NEAR(lower_left.y() - lower_right.y(), 0.35, 1e-3);
+  EXPECT_NEAR(lower_left.y() - lower_right.y(), 0.44, 1e-3);
   EXPECT_NEAR(lower_left.x(), lower_right.x(), 1e-3);
   EXPECT_LT(std::max(lower_left.x(), lower_right.x()), 0.40);  // short of the near edge
-  EXPECT_NEAR(lower_left.z(), top + options.release_height_m, 1e-3);
+  EXPECT_NEAR(lower_left.z(), top + options.drag_height_m, 1e-3);
   // Beside, approach and drag hold the same joints while the base drives.
   for (const LayDownWaypoint* p : {&beside, &approach}) {
     EXPECT_EQ(p->left_q, drag.left_q);
     EXPECT_EQ(p->right_q, drag.right_q);
   }
   EXPECT_EQ(w[size_t(options.turn_steps)].left_q, drag.left_q);
-  // The drag ends with the tool points release_height_m over lay_down's gripper points, the left
-  // gripper nearer the robot; it starts with them side_gap_m beyond the table's left edge.
-  EXPECT_LT((drag.left.translation() - laid.left_gripper_m).norm() - options.release_height_m,
-            2e-3);
-  EXPECT_LT((drag.right.translation() - laid.right_gripper_m).norm() - options.release_height_m,
-            2e-3);
+  // The drag ends with the tool points drag_height_m over lay_down's gripper points, the left
+  // gripper nearer the robot, and they let go release_height_m over them; it starts with them
+  // side_gap_m beyond the table's left edge.
+  EXPECT_NEAR((drag.left.translation() - laid.left_gripper_m).norm(), options.drag_height_m, 2e-3);
+  EXPECT_NEAR((drag.right.translation() - laid.right_gripper_m).norm(), options.drag_height_m,
+              2e-3);
+  EXPECT_NEAR((release.left.translation() - laid.left_gripper_m).norm(), options.release_height_m,
+              2e-3);
+  EXPECT_NEAR((release.right.translation() - laid.right_gripper_m).norm(), options.release_height_m,
+              2e-3);
   EXPECT_NEAR(approach.left.translation().y(), 0.60 + options.side_gap_m, 2e-3);
   EXPECT_NEAR(approach.right.translation().y(), 0.60 + options.side_gap_m, 2e-3);
   EXPECT_NEAR(approach.base_lateral_m - drag.base_lateral_m, 0.05 + 0.70 + options.side_gap_m,

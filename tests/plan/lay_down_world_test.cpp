@@ -76,23 +76,25 @@ LaidInWorld lay_down_in_world(GraspState held) {
     EXPECT_FALSE(grasp.vertices.empty()) << "gripper " << g << " caught nothing";
   }
   const LayDownWaypoint& carry = motion.waypoints.front();
-  const Eigen::Vector3d back(-0.5, 0, 0);  // the base backed off (daemon: hang.base_travel_m)
-  const auto shifted = [&](const Eigen::Isometry3d& pose, const Eigen::Vector3d& by) {
-    Eigen::Isometry3d p = pose;
-    p.translation() += by;
-    return p;
-  };
   const Eigen::Vector3d up(0, 0, 0.6);
   EXPECT_TRUE(world::move_grippers(w, world::pose_from_above(flat.col(ids[0]) + up),
                                    world::pose_from_above(flat.col(ids[1]) + up), 0.5)
                   .ok());
-  EXPECT_TRUE(
-      world::move_grippers(w, shifted(carry.left, back), shifted(carry.right, back), 0.5).ok());
+  // The carry is made with the base backed off (daemon: hang.base_travel_m).
+  EXPECT_TRUE(world::move_grippers(w, carry.left, carry.right, 0.5).ok());
   EXPECT_TRUE(w.settle(4.0).ok());
-  // The base drives up to the table: the grippers carry the hang over it at the carry height.
-  EXPECT_TRUE(world::move_grippers(w, carry.left, carry.right, 0.3).ok());
   for (size_t k = 1; k < motion.waypoints.size(); ++k) {
     const LayDownWaypoint& p = motion.waypoints[k];
+    // The base drives to the waypoint's place first, the arms holding their joints.
+    const LayDownWaypoint& before = motion.waypoints[k - 1];
+    const Eigen::Vector3d driven(p.base_travel_m - before.base_travel_m,
+                                 p.base_lateral_m - before.base_lateral_m, 0);
+    if (driven.norm() > 1e-9) {
+      Eigen::Isometry3d left = before.left, right = before.right;
+      left.translation() += driven;
+      right.translation() += driven;
+      EXPECT_TRUE(world::move_grippers(w, left, right, 0.3).ok()) << "driving to " << k;
+    }
     if (p.kind == LayDownWaypoint::Kind::retreat) {
       w.open_gripper(0);
       w.open_gripper(1);

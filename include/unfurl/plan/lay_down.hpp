@@ -14,7 +14,7 @@
 // instead: held with the grippers' line along the table's x axis (the left gripper nearer the
 // robot) beside the table's left edge, the base drives right and draws the cloth up over that
 // edge, so what hung lowest lies nearest the left edge:
-//     x = near_edge_margin_m + s/2 − a,  y = w/2 − side_edge_margin_m − (D − d),  z = 0,
+//     x = side_near_edge_margin_m + s/2 − a,  y = w/2 − side_edge_margin_m − (D − d),  z = 0,
 // with s the grippers' separation, w the table's width and D the deepest point's depth. That is
 // the draw-back layout turned by −90° about the vertical: the same shape, so the same graspable
 // sets (Algorithm 2 looks only at distances), grasped elsewhere on the table.
@@ -39,10 +39,12 @@ enum class LayDownWay { draw_back, side_drag };
 const char* to_string(LayDownWay way);
 
 struct LayDownPlacement {
-  // From the near edge to the grippers' line (draw back) or to the left gripper (side drag).
-  double near_edge_margin_m = 0.05;
+  double near_edge_margin_m = 0.05;  // draw back: from the near edge to the grippers' line
   double lateral_offset_m = 0.0;     // draw back: the grippers' midpoint left of the centre line
-  double side_edge_margin_m = 0.05;  // side drag: from the left edge to what hung lowest
+  // Side drag: from the near edge to the left gripper (small: the right one, a separation
+  // farther, is at the arm's reach over the table) and from the left edge to what hung lowest.
+  double side_near_edge_margin_m = 0.02;
+  double side_edge_margin_m = 0.05;
 };
 
 struct LaidDown {

@@ -35,10 +35,10 @@
 //   approach the base drives up to the table, the hang beside it;
 //   drag     the base drives right until the grippers are over lay_down's gripper points: the
 //            cloth comes up over the left edge and lies flat behind the grippers;
-//   release  the grippers open there; retreat as above.
-// The drag's joints hold the tool points release_height_m over the table; lower, turn's last,
-// beside, approach, drag and release share them. Where in the base frame the drag holds the
-// grippers (drag_lateral_m) and at which yaws and pitch (drag_yaws_rad, pitches_rad) is the first
+//   release  the grippers lower to release_height_m and open; retreat as above.
+// The drag's joints hold the tool points drag_height_m over the table; turn's last, beside,
+// approach and drag share them. Where in the base frame the drag holds the grippers
+// (drag_lateral_m) and at which yaws and pitch (drag_yaws_rad, drag_pitches_rad) is the first
 // combination whose whole motion the arms can make; the drag's joints are checked against the
 // table at every drag_check_step_m of the base's way.
 //
@@ -68,13 +68,18 @@ struct LayDownMotionOptions {
   // Where the base stands while the garment hangs in front of the table (the daemon's
   // hang.base_travel_m): the draw back's carry and the side drag's first waypoints are made there.
   double hang_base_travel_m = -0.5;
-  // Side drag.
+  // Side drag. The drag height is above the release height: the right arm's reach over the far
+  // side of the table grows with it (at 2 cm a 0.44 m separation was out of reach).
   double side_gap_m = 0.06;
+  double drag_height_m = 0.04;
   int turn_steps = 6;
   double drag_check_step_m = 0.1;
-  std::vector<double> drag_lateral_m = {-0.1, -0.2, 0.0, -0.3};
-  std::vector<std::array<double, 2>> drag_yaws_rad = {{-0.35, 0.35}, {-0.35, 0.0}, {0.0, 0.35},
-                                                      {-0.8, 0.35},  {-0.35, 0.8}, {-1.2, 0.35}};
+  std::vector<double> drag_lateral_m = {-0.15, -0.2, -0.1, -0.25};
+  // {left, right} approach yaws: the near (left) gripper reaches at any; the far one only near
+  // forward. Pitches in order of how often they reached in a sweep of separations and laterals.
+  std::vector<std::array<double, 2>> drag_yaws_rad = {
+      {-0.35, 0.0}, {-0.35, 0.35}, {0.0, 0.0}, {-0.35, -0.35}, {-0.8, 0.0}};
+  std::vector<double> drag_pitches_rad = {0.4, 0.6, 0.2, 0.8};
 };
 
 struct LayDownWaypoint {
