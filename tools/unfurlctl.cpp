@@ -109,7 +109,8 @@ void print_human(Command command, const json& result) {
         std::cout << "  " << ++k << ". lay (" << text_of(step["from"][0]) << ", "
                   << text_of(step["from"][1]) << ") down";
         if (step["lay_down"].is_object()) {
-          std::cout << " from " << step["lay_down"]["start_m"].dump() << " to "
+          std::cout << " by the " << text_of(step["lay_down"]["way"]) << " from "
+                    << step["lay_down"]["start_m"].dump() << " to "
                     << step["lay_down"]["release_m"].dump();
         }
         std::cout << "; grasp " << text_of(step["grasps"]["left"]["vertex"]) << " at "

@@ -42,21 +42,39 @@ std::string vertex_label(const ArticlePlanning& planning, int vertex) {
   return cat(vertex);
 }
 
-// Where the lay-down starts and lets go, and the wrist's pitch along the way.
+// How the lay-down goes: where the grippers start laying (the draw back's start, the side drag's
+// approach: beside the table's left edge) and let go, the wrist's pitch along the way, and how
+// far the base drives sideways for a side drag.
 nlohmann::json lay_down_json(const plan::LayDownMotion& motion) {
-  if (motion.waypoints.size() < 4) return nullptr;
+  using Kind = plan::LayDownWaypoint::Kind;
+  const auto find = [&](Kind kind) -> const plan::LayDownWaypoint* {
+    for (const auto& w : motion.waypoints) {
+      if (w.kind == kind) return &w;
+    }
+    return nullptr;
+  };
+  const bool side = motion.way == plan::LayDownWay::side_drag;
+  const plan::LayDownWaypoint* start = find(side ? Kind::approach : Kind::start);
+  const plan::LayDownWaypoint* release = find(Kind::release);
+  if (!start || !release) return nullptr;
   const auto mid = [](const plan::LayDownWaypoint& w) {
     return Eigen::Vector3d((w.left.translation() + w.right.translation()) / 2);
   };
-  double lowest = motion.waypoints[1].pitch_rad, highest = lowest;
+  double lowest = start->pitch_rad, highest = lowest;
   for (const auto& w : motion.waypoints) {
     lowest = std::min(lowest, w.pitch_rad);
     highest = std::max(highest, w.pitch_rad);
   }
-  return {{"start_m", rounded(mid(motion.waypoints[1]))},
-          {"release_m", rounded(mid(motion.waypoints[motion.waypoints.size() - 2]))},
-          {"waypoints", motion.waypoints.size()},
-          {"pitch_rad", {lowest, highest}}};
+  nlohmann::json out = {{"way", plan::to_string(motion.way)},
+                        {"start_m", rounded(mid(*start))},
+                        {"release_m", rounded(mid(*release))},
+                        {"waypoints", motion.waypoints.size()},
+                        {"pitch_rad", {lowest, highest}}};
+  if (side) {
+    out["base_lateral_m"] = {std::round(start->base_lateral_m * 1000) / 1000,
+                             std::round(release->base_lateral_m * 1000) / 1000};
+  }
+  return out;
 }
 
 }  // namespace
@@ -77,7 +95,7 @@ Result<std::unique_ptr<ArticlePlanning>> prepare_article_planning(
   auto planning = std::make_unique<ArticlePlanning>();
   planning->article_id = candidate.id;
   planning->garment = candidate.garment;
-  planning->robot_at_table = robot.with_base_travel(0.0);
+  planning->robot_at_table = robot.with_base_at(0.0, 0.0);
   auto geodesic = garment::geodesic_distances(candidate.garment->mesh, &pool);
   if (!geodesic) return Error{cat(candidate.id, ": geodesics: ", geodesic.error().message)};
   planning->geodesic_m = std::move(*geodesic);
@@ -137,7 +155,8 @@ nlohmann::json plan_to_json(const ArticlePlanning& planning, const plan::GraspSt
                       {"table_point_m", rounded(target->table_point_m)},
                       {"joint_limit_margin_rad",
                        std::round(target->reach.joint_limit_margin_rad * 1000) / 1000},
-                      {"clearance_m", std::round(target->reach.clearance_m * 1000) / 1000}};
+                      {"clearance_m", std::round(target->reach.clearance_m * 1000) / 1000},
+                      {"base_lateral_m", std::round(target->base_lateral_m * 1000) / 1000}};
     }
     steps.push_back(
         {{"from",

@@ -53,7 +53,10 @@ GarmentRunSteps::GarmentRunSteps(HardwareRig& rig, const robot::RobotModel& robo
       config_(config),
       calibration_(std::move(calibration)),
       parameters_(parameters),
-      planner_config_(planner) {}
+      planner_config_(planner) {
+  // The planner's lay-down motions start where this daemon hangs the garment.
+  planner_config_.motion.hang_base_travel_m = config_.hang.base_travel_m;
+}
 
 GarmentRunSteps::~GarmentRunSteps() = default;
 
@@ -192,23 +195,29 @@ Status GarmentRunSteps::move_to(hw::Side side, const Eigen::Isometry3d& target, 
 Status GarmentRunSteps::sync_base() {
   auto state = rig_.base().joint_states();
   if (!state) return state.error();
+  if (state->joints.size() < 2) return Error{"the base reports fewer than its two drives"};
   robot_.base_travel_m = state->joints[0].position_rad;
+  robot_.base_lateral_m = state->joints[1].position_rad;
   return {};
 }
 
-Status GarmentRunSteps::drive_base(double travel_m, StepContext& ctx) {
+Status GarmentRunSteps::drive_base(double travel_m, double lateral_m, StepContext& ctx) {
   if (ctx.estopped()) return Error{"e-stop: not driving"};
-  const std::vector<double> position = {travel_m};
-  const std::vector<double> velocity = {robot_.base_travel_speed_m_s};
+  const std::vector<double> position = {travel_m, lateral_m};
+  const std::vector<double> velocity = {robot_.base_travel_speed_m_s, robot_.base_travel_speed_m_s};
   if (auto s = rig_.base().set_joint_targets(position, velocity); !s) return s;
   const auto deadline =
       std::chrono::steady_clock::now() + std::chrono::milliseconds(kBaseTimeout_ms);
   while (true) {
     if (ctx.estopped()) return Error{"e-stop while driving the base"};
     if (auto s = sync_base(); !s) return s;
-    if (std::abs(robot_.base_travel_m - travel_m) < kBaseAtTarget_m) return {};
+    if (std::abs(robot_.base_travel_m - travel_m) < kBaseAtTarget_m &&
+        std::abs(robot_.base_lateral_m - lateral_m) < kBaseAtTarget_m) {
+      return {};
+    }
     if (std::chrono::steady_clock::now() >= deadline) {
-      return Error{cat("the base did not reach ", travel_m, " m within ", kBaseTimeout_ms, " ms")};
+      return Error{cat("the base did not reach (", travel_m, ", ", lateral_m, ") m within ",
+                       kBaseTimeout_ms, " ms")};
     }
     ctx.check_in();
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -476,7 +485,7 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
   if (auto s = rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); }); !s)
     return Error{cat("pick up: ", s.error().message)};
   // To the table (where the base starts), the arms parked.
-  if (auto s = drive_base(0.0, ctx); !s) return Error{cat("pick up: ", s.error().message)};
+  if (auto s = drive_base(0.0, 0.0, ctx); !s) return Error{cat("pick up: ", s.error().message)};
   for (hw::Side side : {hw::Side::left, hw::Side::right}) {
     if (auto s = open_gripper(side, ctx); !s) return Error{cat("pick up: ", s.error().message)};
   }
@@ -547,7 +556,7 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
     return Error{cat("pick up (lift): ", s.error().message)};
   // Back off the table so that the garment hangs clear of it, in front of the robot, dragged
   // off the table's edge on the way.
-  if (auto s = drive_base(config_.hang.base_travel_m, ctx); !s)
+  if (auto s = drive_base(config_.hang.base_travel_m, robot_.base_lateral_m, ctx); !s)
     return Error{cat("pick up (backing off the table): ", s.error().message)};
   if (auto s = point_head(in_world(config_.hang.look_at_m), ctx); !s)
     return Error{cat("pick up: ", s.error().message)};

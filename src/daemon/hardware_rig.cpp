@@ -62,12 +62,16 @@ Result<std::unique_ptr<HardwareRig>> HardwareRig::connect(const DaemonConfig& co
   rig->head_ = std::make_unique<hw::CanArm>(
       bus, "head", hw::CanArm::head_nodes(),
       std::vector<hw::JointLimits>{limits_of(robot.head.pan), limits_of(robot.head.tilt)});
-  hw::JointLimits base_limits;
-  base_limits.lower_rad = robot.base_travel_limits_m[0];
-  base_limits.upper_rad = robot.base_travel_limits_m[1];
-  base_limits.max_velocity_rad_s = robot.base_travel_speed_m_s;
-  rig->base_ = std::make_unique<hw::CanArm>(bus, "base", hw::CanArm::base_nodes(),
-                                            std::vector<hw::JointLimits>{base_limits});
+  std::vector<hw::JointLimits> base_limits;
+  for (const auto& range : {robot.base_travel_limits_m, robot.base_lateral_limits_m}) {
+    hw::JointLimits limits;
+    limits.lower_rad = range[0];
+    limits.upper_rad = range[1];
+    limits.max_velocity_rad_s = robot.base_travel_speed_m_s;
+    base_limits.push_back(limits);
+  }
+  rig->base_ =
+      std::make_unique<hw::CanArm>(bus, "base", hw::CanArm::base_nodes(), std::move(base_limits));
   rig->left_gripper_ = std::make_unique<hw::CanGripper>(bus, "left gripper", hw::kLeftGripperNode);
   rig->right_gripper_ =
       std::make_unique<hw::CanGripper>(bus, "right gripper", hw::kRightGripperNode);

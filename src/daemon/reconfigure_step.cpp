@@ -31,6 +31,8 @@ using namespace run_support;
 // Tool point heights over the table a lift from a table grasp tries, highest first (the
 // garment's bottom clears the table's edge more easily when the base backs off).
 constexpr double kTableLiftHeights_m[] = {0.60, 0.50, 0.40, 0.30};
+// A waypoint's base place differing by more than this is driven to.
+constexpr double kBaseMoved_m = 1e-3;
 
 }  // namespace
 
@@ -57,23 +59,28 @@ Status GarmentRunSteps::lay_down_held(const plan::PlanStep& step, StepContext& c
   if (waypoints.size() < 4) {
     return Error{"the plan has no lay-down motion (planner.yaml grasp.check_reach is off)"};
   }
-  // The carry's joints are the same at any base travel (they hold the base frame's pose): in
-  // front of the table first, then the base drives up so the garment comes over it.
-  if (auto s = move_arms(waypoints[0].left_q, waypoints[0].right_q, kCarrySpeed_rad_s, ctx); !s) {
-    return Error{cat("carry: ", s.error().message)};
-  }
-  if (auto s = drive_base(0.0, ctx); !s) return Error{cat("to the table: ", s.error().message)};
-  for (size_t k = 1; k < waypoints.size(); ++k) {
-    const plan::LayDownWaypoint& w = waypoints[k];
-    if (w.kind == plan::LayDownWaypoint::Kind::retreat) {
+  // Each waypoint: the base drives to where it was planned, the arms holding their joints (the
+  // draw back's carry is made backed off, in front of the table, and the base drives up with the
+  // garment held so; the side drag drags by driving), then the arms move.
+  using Kind = plan::LayDownWaypoint::Kind;
+  for (const plan::LayDownWaypoint& w : waypoints) {
+    if (std::abs(w.base_travel_m - robot_.base_travel_m) > kBaseMoved_m ||
+        std::abs(w.base_lateral_m - robot_.base_lateral_m) > kBaseMoved_m) {
+      if (auto s = drive_base(w.base_travel_m, w.base_lateral_m, ctx); !s) {
+        return Error{cat("driving to the ", plan::to_string(w.kind), ": ", s.error().message)};
+      }
+    }
+    if (w.kind == Kind::retreat) {
       for (hw::Side side : {hw::Side::left, hw::Side::right}) {
         if (auto s = open_gripper(side, ctx); !s) return s;
       }
       holder_.reset();
     }
-    const double speed =
-        w.kind == plan::LayDownWaypoint::Kind::start ? kCarrySpeed_rad_s : kApproachSpeed_rad_s;
-    if (auto s = move_arms(w.left_q, w.right_q, speed, ctx); !s) {
+    const bool carrying = w.kind == Kind::carry || w.kind == Kind::start || w.kind == Kind::lower ||
+                          w.kind == Kind::turn;
+    if (auto s = move_arms(w.left_q, w.right_q, carrying ? kCarrySpeed_rad_s : kApproachSpeed_rad_s,
+                           ctx);
+        !s) {
       return Error{cat(plan::to_string(w.kind), ": ", s.error().message)};
     }
   }
@@ -205,8 +212,12 @@ Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
     return Error{cat("lift: ", s.error().message)};
   }
   holder_ = hw::Side::left;  // both hold; holder_ names the one a later lowest-point step keeps
-  if (auto s = drive_base(config_.hang.base_travel_m, ctx); !s) {
+  // Back first, then sideways to where the next lay-down starts (it is planned from there).
+  if (auto s = drive_base(config_.hang.base_travel_m, robot_.base_lateral_m, ctx); !s) {
     return Error{cat("backing off the table: ", s.error().message)};
+  }
+  if (auto s = drive_base(config_.hang.base_travel_m, 0.0, ctx); !s) {
+    return Error{cat("driving back in front of the table: ", s.error().message)};
   }
   if (auto s = point_head(in_world(config_.hang.view_look_at_m), ctx); !s) return s;
   const double half_m = separation_m / 2;
@@ -234,11 +245,16 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
   if (!laid) return Error{cat(what, ": ", laid.error().message)};
 
   ctx.progress(cat(what, ": laying (", step.from.left, ", ", step.from.right, ") down, ",
-                   std::round(laid->depth_m * 100) / 100, " m deep"));
+                   std::round(laid->depth_m * 100) / 100, " m deep, by the ",
+                   plan::to_string(laid->way)));
   if (auto s = lay_down_held(step, ctx); !s) {
     return Error{cat(what, ": lay down: ", s.error().message)};
   }
   if (ctx.stop_requested()) return Error{cat(what, ": stopped after the lay-down")};
+  // The head looks and the arms grasp from where the planner checked the grasps' reach.
+  if (auto s = drive_base(0.0, step.left.base_lateral_m, ctx); !s) {
+    return Error{cat(what, ": to the grasp place: ", s.error().message)};
+  }
 
   ctx.progress(
       cat(what, ": finding vertices ", step.to.left, " and ", step.to.right, " on the table"));

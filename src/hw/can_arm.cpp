@@ -21,7 +21,7 @@ std::vector<uint8_t> CanArm::head_nodes() {
 }
 
 std::vector<uint8_t> CanArm::base_nodes() {
-  return {kBaseTravelNode};
+  return {kBaseTravelNode, kBaseLateralNode};
 }
 
 Status CanArm::on_configure() {

@@ -291,7 +291,8 @@ uint8_t gripper_node(Side side) {
 }
 
 bool is_joint_node(uint8_t node) {
-  return (node >= kLeftArmFirstNode && node <= kHeadTiltNode) || node == kBaseTravelNode;
+  return (node >= kLeftArmFirstNode && node <= kHeadTiltNode) || node == kBaseTravelNode ||
+         node == kBaseLateralNode;
 }
 
 bool is_gripper_node(uint8_t node) {
@@ -308,6 +309,7 @@ std::string node_name(uint8_t node) {
   if (node == kLeftGripperNode) return "left gripper";
   if (node == kRightGripperNode) return "right gripper";
   if (node == kBaseTravelNode) return "base travel";
+  if (node == kBaseLateralNode) return "base lateral";
   return cat("node ", int(node), " (unassigned)");
 }
 

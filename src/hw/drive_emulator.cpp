@@ -27,7 +27,9 @@ int gripper_index(uint8_t node) {
 
 int joint_slot(uint8_t node) {
   assert(is_joint_node(node));
-  return node == kBaseTravelNode ? kJointNodeCount - 1 : node - 1;
+  if (node == kBaseTravelNode) return kJointNodeCount - 2;
+  if (node == kBaseLateralNode) return kJointNodeCount - 1;
+  return node - 1;
 }
 
 DriveEmulator::DriveEmulator(const DriveEmulatorOptions& options) : options_(options) {
@@ -213,6 +215,10 @@ std::array<double, kHeadJointCount> DriveEmulator::head_positions() const {
 
 double DriveEmulator::base_travel_m() const {
   return joints_[joint_slot(kBaseTravelNode)].position_rad;
+}
+
+double DriveEmulator::base_lateral_m() const {
+  return joints_[joint_slot(kBaseLateralNode)].position_rad;
 }
 
 double DriveEmulator::joint_position(uint8_t node) const {

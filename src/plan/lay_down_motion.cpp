@@ -176,10 +176,10 @@ Attempt try_start_pitch(const robot::RobotModel& robot, const std::vector<Point>
 
 Result<LayDownMotion> plan_lay_down_motion(const robot::RobotModel& robot, const LaidDown& laid,
                                            const LayDownMotionOptions& options) {
+  if (laid.way == LayDownWay::side_drag) return plan_side_drag_motion(robot, laid, options);
   if (options.pitches_rad.empty() || !(options.step_m > 0)) {
     return Error{"lay-down motion: no pitch to try or a non-positive step"};
   }
-  if (laid.way == LayDownWay::side_drag) return plan_side_drag_motion(robot, laid, options);
   const std::vector<Point> points = tool_points(robot, laid, options);
   std::optional<Attempt> farthest;
   for (double pitch : options.pitches_rad) {

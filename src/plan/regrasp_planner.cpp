@@ -102,7 +102,7 @@ const sim::PairRecord* RegraspPlanner::record(int a, int b) const {
   return k < 0 ? nullptr : &pairs_.records[size_t(k)];
 }
 
-Result<LaidDown> RegraspPlanner::laid_down(GraspState state) const {
+Result<LaidDown> RegraspPlanner::laid_down(GraspState state) {
   if (state.left < 0 || state.left >= vertex_count_ || state.right < 0 ||
       state.right >= vertex_count_ || state.left == state.right) {
     return Error{cat("plan: grasp state (", state.left, ", ", state.right, ") is not a pair of ",
@@ -113,7 +113,26 @@ Result<LaidDown> RegraspPlanner::laid_down(GraspState state) const {
     return Error{
         cat("plan: the pair table has no optimal hang for (", state.left, ", ", state.right, ")")};
   }
-  return lay_down(r->positions_m, state.left, state.right, robot_.table, config_.lay_down);
+  LayDownWay way = LayDownWay::draw_back;
+  if (config_.grasp.check_reach) {
+    if (const Result<LayDownMotion>& motion = lay_down_motion(state); motion) way = motion->way;
+  }
+  return lay_down(r->positions_m, state.left, state.right, robot_.table, config_.lay_down, way);
+}
+
+double RegraspPlanner::grasp_base_lateral_m(const LaidDown& laid) const {
+  if (laid.way == LayDownWay::draw_back) return robot_.base_lateral_m;
+  double sum_y = 0;
+  int count = 0;
+  for (Eigen::Index v = 0; v < laid.positions_m.cols(); ++v) {
+    if (!laid.on_table[size_t(v)]) continue;
+    sum_y += laid.positions_m(1, v);
+    ++count;
+  }
+  const double middle = count ? sum_y / count : 0.0;
+  const double rounded =
+      std::round((middle - robot_.base_in_world.translation().y()) / 0.05) * 0.05;
+  return std::clamp(rounded, robot_.base_lateral_limits_m[0], robot_.base_lateral_limits_m[1]);
 }
 
 const std::vector<int>* RegraspPlanner::graspable(int a, int b) {
@@ -139,12 +158,14 @@ GraspTarget RegraspPlanner::target(const LaidDown& laid, int vertex, robot::Side
   GraspTarget out;
   out.vertex = vertex;
   out.table_point_m = laid.positions_m.col(vertex);
+  out.base_lateral_m = grasp_base_lateral_m(laid);
   const double yaw =
       side == robot::Side::left ? config_.grasp.left_yaw_rad : config_.grasp.right_yaw_rad;
   out.pose = robot::grasp_pose_from_above(
       out.table_point_m + Eigen::Vector3d(0, 0, config_.grasp.height_above_table_m), yaw);
   if (config_.grasp.check_reach) {
-    out.reach = robot::check_reach(robot_, side, out.pose, other_arm_q);
+    out.reach = robot::check_reach(robot_.with_base_at(robot_.base_travel_m, out.base_lateral_m),
+                                   side, out.pose, other_arm_q);
   } else {
     out.reach.reachable = true;
     out.reach.failure = robot::ReachFailure::none;
@@ -155,17 +176,21 @@ GraspTarget RegraspPlanner::target(const LaidDown& laid, int vertex, robot::Side
 }
 
 const RegraspPlanner::CellReach& RegraspPlanner::cell_reach(robot::Side side,
-                                                            const Eigen::Vector3d& point_m) {
+                                                            const Eigen::Vector3d& point_m,
+                                                            double base_lateral_m) {
   static const CellReach unchecked{true, std::numbers::pi, robot::ReachFailure::none, ""};
   if (!config_.grasp.check_reach) return unchecked;
   const double grid = config_.grasp.reach_grid_m;
   Eigen::Vector3d at = point_m;
   uint64_t key = 0;
   if (grid > 0) {
-    // Cells are indexed from −10 km so the key's fields stay non-negative.
-    const int64_t ix = static_cast<int64_t>(std::floor(point_m.x() / grid)) + (int64_t(1) << 30);
-    const int64_t iy = static_cast<int64_t>(std::floor(point_m.y() / grid)) + (int64_t(1) << 30);
-    key = (uint64_t(side == robot::Side::right) << 63) | (uint64_t(ix) << 31) | uint64_t(iy);
+    // Cells are indexed from −2²⁶ cells so the key's fields stay non-negative; the base's
+    // sideways place (a multiple of 5 cm, grasp_base_lateral_m) takes 8 bits.
+    const int64_t ix = static_cast<int64_t>(std::floor(point_m.x() / grid)) + (int64_t(1) << 26);
+    const int64_t iy = static_cast<int64_t>(std::floor(point_m.y() / grid)) + (int64_t(1) << 26);
+    const int64_t il = std::lround(base_lateral_m / 0.05) + 128;
+    key = (uint64_t(side == robot::Side::right) << 63) | (uint64_t(il & 0xff) << 54) |
+          (uint64_t(ix & ((1 << 27) - 1)) << 27) | uint64_t(iy & ((1 << 27) - 1));
     if (const auto it = reach_cache_.find(key); it != reach_cache_.end()) return it->second;
     at.x() = (std::floor(point_m.x() / grid) + 0.5) * grid;
     at.y() = (std::floor(point_m.y() / grid) + 0.5) * grid;
@@ -173,7 +198,7 @@ const RegraspPlanner::CellReach& RegraspPlanner::cell_reach(robot::Side side,
   const double yaw =
       side == robot::Side::left ? config_.grasp.left_yaw_rad : config_.grasp.right_yaw_rad;
   const auto answer =
-      robot::check_reach(robot_, side,
+      robot::check_reach(robot_.with_base_at(robot_.base_travel_m, base_lateral_m), side,
                          robot::grasp_pose_from_above(
                              at + Eigen::Vector3d(0, 0, config_.grasp.height_above_table_m), yaw),
                          nullptr);
@@ -230,7 +255,7 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
     auto laid = laid_down({ul, ur});
     if (!laid) continue;
     if (config_.grasp.check_reach) {
-      const Result<LayDownMotion>& motion = lay_down_motion({ul, ur}, *laid);
+      const Result<LayDownMotion>& motion = lay_down_motion({ul, ur});
       if (!motion) {
         if (u == start_index) {
           outcome.reason = NoPlanReason::start_cannot_be_laid;
@@ -245,6 +270,7 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
     ++outcome.states_expanded;
     ++seen.configurations;
     const std::vector<int>& graspable_ids = *graspable(ul, ur);
+    const double grasp_lateral = grasp_base_lateral_m(*laid);
     left.clear();
     right.clear();
     for (const int v : graspable_ids) {
@@ -254,7 +280,7 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
       if (k >= 0) ++seen.on_table[size_t(k)];
       const Eigen::Vector3d point = laid->positions_m.col(v);
       for (int side = 0; side < 2; ++side) {
-        const CellReach& cell = cell_reach(sides[side], point);
+        const CellReach& cell = cell_reach(sides[side], point, grasp_lateral);
         const bool refused_exactly =
             !forbidden_targets_.empty() &&
             forbidden_targets_.count((uint64_t(u) * 2 + uint64_t(side)) * uint64_t(n) +
@@ -351,14 +377,32 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
   return std::nullopt;
 }
 
-const Result<LayDownMotion>& RegraspPlanner::lay_down_motion(GraspState state,
-                                                             const LaidDown& laid) {
+const Result<LayDownMotion>& RegraspPlanner::lay_down_motion(GraspState state) {
   const uint64_t key = uint64_t(state.left) * uint64_t(vertex_count_) + uint64_t(state.right);
   auto it = motion_cache_.find(key);
-  if (it == motion_cache_.end()) {
-    it = motion_cache_.emplace(key, plan_lay_down_motion(robot_, laid)).first;
+  if (it != motion_cache_.end()) return it->second;
+  const sim::PairRecord* r = state.left == state.right ? nullptr : record(state.left, state.right);
+  if (!r) {
+    return motion_cache_
+        .emplace(key, Error{cat("plan: the pair table has no optimal hang for (", state.left, ", ",
+                                state.right, ")")})
+        .first->second;
   }
-  return it->second;
+  const auto laid_as = [&](LayDownWay way) {
+    return lay_down(r->positions_m, state.left, state.right, robot_.table, config_.lay_down, way);
+  };
+  auto laid = laid_as(LayDownWay::draw_back);
+  Result<LayDownMotion> motion = laid ? plan_lay_down_motion(robot_, *laid, config_.motion)
+                                      : Result<LayDownMotion>(laid.error());
+  if (!motion) {
+    auto side = laid_as(LayDownWay::side_drag);
+    Result<LayDownMotion> dragged = side ? plan_lay_down_motion(robot_, *side, config_.motion)
+                                         : Result<LayDownMotion>(side.error());
+    motion = dragged ? std::move(dragged)
+                     : Result<LayDownMotion>(
+                           Error{cat(motion.error().message, "; ", dragged.error().message)});
+  }
+  return motion_cache_.emplace(key, std::move(motion)).first->second;
 }
 
 std::optional<size_t> RegraspPlanner::verify(const std::vector<GraspState>& path, Plan& plan) {
@@ -371,7 +415,7 @@ std::optional<size_t> RegraspPlanner::verify(const std::vector<GraspState>& path
     const auto laid = laid_down(step.from);
     if (!laid) return k;  // the search only expands states it can lay down
     if (config_.grasp.check_reach) {
-      const Result<LayDownMotion>& motion = lay_down_motion(step.from, *laid);
+      const Result<LayDownMotion>& motion = lay_down_motion(step.from);
       if (!motion) return k;  // nor states the arms cannot lay down
       step.lay_down = *motion;
     }

@@ -51,10 +51,13 @@ hw::DriveEmulatorOptions emulator_options(const robot::RobotModel& robot) {
       limits.max_velocity_rad_s = std::min(limits.max_velocity_rad_s, joint.velocity_rad_s);
     }
   }
-  auto& base = options.limits[hw::joint_slot(hw::kBaseTravelNode)];
-  base.lower_rad = robot.base_travel_limits_m[0];
-  base.upper_rad = robot.base_travel_limits_m[1];
-  base.max_velocity_rad_s = robot.base_travel_speed_m_s;
+  for (const auto& [node, range] : {std::pair{hw::kBaseTravelNode, robot.base_travel_limits_m},
+                                    std::pair{hw::kBaseLateralNode, robot.base_lateral_limits_m}}) {
+    auto& base = options.limits[hw::joint_slot(node)];
+    base.lower_rad = range[0];
+    base.upper_rad = range[1];
+    base.max_velocity_rad_s = robot.base_travel_speed_m_s;
+  }
   return options;
 }
 
@@ -214,6 +217,7 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
     }
     // The arms and the head ride on the base; the table and the cloth stay where they are.
     s.robot.base_travel_m = drives.base_travel_m();
+    s.robot.base_lateral_m = drives.base_lateral_m();
     for (int g : {kLeftGripper, kRightGripper}) {
       const auto q = drives.arm_positions(hw_side(g));
       cloth.set_gripper_pose(

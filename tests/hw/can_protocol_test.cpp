@@ -204,7 +204,10 @@ TEST(CanProtocol, NodeNamesAndAssignments) {
   EXPECT_FALSE(is_gripper_node(19));
   EXPECT_TRUE(is_joint_node(kBaseTravelNode));
   EXPECT_EQ(node_name(kBaseTravelNode), "base travel");
-  EXPECT_FALSE(is_joint_node(20));
+  EXPECT_TRUE(is_joint_node(kBaseLateralNode));
+  EXPECT_EQ(node_name(kBaseLateralNode), "base lateral");
+  EXPECT_FALSE(is_joint_node(21));
+  EXPECT_EQ(node_name(21), "node 21 (unassigned)");
 }
 
 }  // namespace

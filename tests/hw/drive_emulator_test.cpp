@@ -98,6 +98,24 @@ TEST(DriveEmulator, TheBaseTravelIsAJointDriveOfItsOwn) {
   EXPECT_TRUE(bench.last_state(kBaseTravelNode)->status & kJointAtTarget);
 }
 
+TEST(DriveEmulator, TheBaseDrivesSidewaysOnADriveOfItsOwn) {
+  DriveEmulatorOptions options;
+  options.limits[joint_slot(kBaseLateralNode)] = DriveJointLimits{-0.9, 0.9, 0.3};
+  Bench bench(options);
+  bench.run_ms(1);
+  EXPECT_FALSE(bench.send(JointTarget{kBaseLateralNode, 1.0, 0.1, 1}));  // past its limit
+  ASSERT_TRUE(bench.send(JointTarget{kBaseLateralNode, 0.6, 0.3, 2}));
+  bench.run_ms(1000);
+  EXPECT_NEAR(bench.drives.base_lateral_m(), 0.3, 1e-9);
+  EXPECT_EQ(bench.drives.base_travel_m(), 0.0);  // not the travel's slot
+  EXPECT_EQ(joint_slot(kBaseLateralNode), kJointNodeCount - 1);
+  EXPECT_NE(joint_slot(kBaseLateralNode), joint_slot(kBaseTravelNode));
+  bench.run_ms(1100);
+  EXPECT_EQ(bench.drives.base_lateral_m(), 0.6);
+  ASSERT_TRUE(bench.last_state(kBaseLateralNode));
+  EXPECT_TRUE(bench.last_state(kBaseLateralNode)->status & kJointAtTarget);
+}
+
 TEST(DriveEmulator, ReportsEveryDriveAtTheStatePeriod) {
   Bench bench;
   bench.run_ms(100);  // ticks at 0..99 ms: reports at 0, 10, ..., 90

@@ -88,6 +88,46 @@ TEST(RegraspPlanner, HeldByOneLongSideTheOtherSideIsOneRegraspAway) {
   EXPECT_NEAR(step.left.pose.translation().z(), pr2().table_top_z_m() + 0.005, 1e-9);
 }
 
+// A robot that cannot draw back (no wrist pitch to try it at) lays the towel down by the side
+// drag: held by its left long side, the free side lies 0.25 m nearer the table's left edge, and
+// the arms grasp it with the base moved sideways to the laid towel's middle.
+TEST(RegraspPlanner, WhereTheArmsCannotDrawBackTheySideDragAndGraspWithTheBaseMoved) {
+  const Towel towel;
+  PlannerConfig config = shipped_config();
+  config.motion.pitches_rad.clear();
+  auto planner = make_planner(pr2(), config);
+  const GraspState start{towel.top_left, towel.bottom_left};
+  const std::array goal{towel.top_right, towel.bottom_right};
+  const auto outcome = planner.plan(start, goal);
+  ASSERT_TRUE(outcome.ok()) << outcome.explanation;
+  // Laid so, the free side's far corner is 0.82 m out, past what the arms reach from above: two
+  // steps (the first to the free side's near half).
+  EXPECT_EQ(outcome.plan->steps.size(), 2u);
+  expect_valid_plan(planner, *outcome.plan, start, goal, true);
+  const LaidDown laid = require(planner.laid_down(start));
+  EXPECT_EQ(laid.way, LayDownWay::side_drag);
+  // The free side 5 cm in from the left edge (y = 0.60), the grippers' line 0.25 m farther in.
+  EXPECT_NEAR(laid.positions_m(1, towel.top_right), 0.55, 0.01);
+  EXPECT_NEAR(laid.left_gripper_m.y(), 0.55 - 0.25, 0.02);  // stretched to σ: 0.262 m
+  for (const PlanStep& step : outcome.plan->steps) {
+    EXPECT_EQ(step.lay_down.way, LayDownWay::side_drag);
+    const LaidDown from = require(planner.laid_down(step.from));
+    for (const GraspTarget* target : {&step.left, &step.right}) {
+      // The base at the laid towel's middle, the reach checked there.
+      EXPECT_EQ(target->base_lateral_m, planner.grasp_base_lateral_m(from));
+      EXPECT_GT(target->base_lateral_m, 0.2);
+      const robot::RobotModel moved = pr2().with_base_at(0.0, target->base_lateral_m);
+      EXPECT_LT((moved
+                     .tool_pose(target == &step.left ? robot::Side::left : robot::Side::right,
+                                target->reach.q)
+                     .translation() -
+                 target->pose.translation())
+                    .norm(),
+                2e-3);
+    }
+  }
+}
+
 TEST(RegraspPlanner, AStateThatIsTheGoalNeedsNoStepInEitherOrder) {
   const Towel towel;
   auto planner = make_planner(pr2(), shipped_config());

@@ -32,9 +32,11 @@ double deepest_m(const Eigen::Matrix3Xd& positions, double grip_z) {
 // grippers moving with it, then the arms move.
 
 TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
-  const auto spec = require(garment::load_garment(testing::source_dir() + "/garments/test/tshirt_m.yaml"));
+  const auto spec =
+      require(garment::load_garment(testing::source_dir() + "/garments/test/tshirt_m.yaml"));
   const auto shirt = require(garment::build_garment_mesh_near(spec, 300));
-  const int left = shirt.landmarks.at("left_shoulder"), right = shirt.landmarks.at("right_shoulder");
+  const int left = shirt.landmarks.at("left_shoulder"),
+            right = shirt.landmarks.at("right_shoulder");
   const auto model = require(sim::ClothModel::create(shirt.mesh, 1.03, spec.id));
   sim::IpmSolver solver(model);
   // The pair table's separation rule (sim/tables.hpp): the taller single hang, clipped to what the
@@ -51,10 +53,10 @@ TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
                                            {right, Eigen::Vector3d(0, -separation_m / 2, 0)}});
   ASSERT_TRUE(two.optimal()) << two.message;
   const robot::RobotModel& robot = pr2();
-  const LaidDown predicted = require(
-      lay_down(two.positions_m, left, right, robot.table, {}, LayDownWay::side_drag));
-  ASSERT_FALSE(plan_lay_down_motion(robot, require(lay_down(two.positions_m, left, right,
-                                                            robot.table, {}))));
+  const LaidDown predicted =
+      require(lay_down(two.positions_m, left, right, robot.table, {}, LayDownWay::side_drag));
+  ASSERT_FALSE(plan_lay_down_motion(
+      robot, require(lay_down(two.positions_m, left, right, robot.table, {}))));
   const LayDownMotion motion = require(plan_lay_down_motion(robot, predicted));
 
   world::TableBox table;

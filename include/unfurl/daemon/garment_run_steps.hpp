@@ -93,7 +93,8 @@ class GarmentRunSteps final : public RunSteps {
                  const char* what, StepContext& ctx);
   Status point_head(const Eigen::Vector3d& target_m, StepContext& ctx);
   // The base to `travel_m` (pr2.yaml base.travel_limits_m); robot_ follows the measured travel.
-  Status drive_base(double travel_m, StepContext& ctx);
+  // Drives the base to `travel_m` along its x axis and `lateral_m` along its y axis at once.
+  Status drive_base(double travel_m, double lateral_m, StepContext& ctx);
   Status sync_base();
   Eigen::Vector3d in_world(const Eigen::Vector3d& in_base_m) const;  // at the base's travel now
   // A pair taken at least `frames` camera frames after now (the cloth settles meanwhile).
@@ -133,7 +134,7 @@ class GarmentRunSteps final : public RunSteps {
   std::string save_picture(StepContext& ctx, const std::string& name, const cv::Mat& image);
 
   HardwareRig& rig_;
-  robot::RobotModel robot_;  // its base_travel_m follows the base drive (sync_base)
+  robot::RobotModel robot_;  // its base_travel_m, base_lateral_m follow the drives (sync_base)
   const DaemonConfig& config_;
   vision::CameraCalibration calibration_;
   estimate::EstimatorParameters parameters_;

@@ -29,11 +29,13 @@ inline constexpr uint8_t kRightGripperNode = 18;
 // The base's travel along its own x axis (metres where the joints have radians): the PR2 backs
 // away from the table so that a held garment hangs clear of it (docs/ARCHITECTURE.md).
 inline constexpr uint8_t kBaseTravelNode = 19;
-inline constexpr uint8_t kLastNode = 19;
+// ... and sideways along its own y axis, to lay a long garment over the table's side edge.
+inline constexpr uint8_t kBaseLateralNode = 20;
+inline constexpr uint8_t kLastNode = 20;
 
 uint8_t arm_joint_node(Side side, int joint);  // joint in 0..6
 uint8_t gripper_node(Side side);
-bool is_joint_node(uint8_t node);    // arms, head and base travel: 1..16, 19
+bool is_joint_node(uint8_t node);    // arms, head and base: 1..16, 19, 20
 bool is_gripper_node(uint8_t node);  // 17, 18
 // "left arm joint 3", "head tilt", "right gripper", "node 25 (unassigned)".
 std::string node_name(uint8_t node);

@@ -18,9 +18,9 @@
 
 namespace unfurl::hw {
 
-inline constexpr int kJointNodeCount = 17;  // nodes 1..16 and 19
+inline constexpr int kJointNodeCount = 18;  // nodes 1..16, 19 and 20
 // Where a joint drive's entry is in DriveEmulatorOptions' arrays: nodes 1..16 at 0..15, the base
-// travel (19) at 16. `node` must be a joint node.
+// travel (19) at 16, the base lateral (20) at 17. `node` must be a joint node.
 int joint_slot(uint8_t node);
 
 struct DriveJointLimits {
@@ -55,6 +55,7 @@ class DriveEmulator {
   std::array<double, kArmJointCount> arm_positions(Side side) const;
   std::array<double, kHeadJointCount> head_positions() const;  // pan, tilt
   double base_travel_m() const;
+  double base_lateral_m() const;
   double joint_position(uint8_t node) const;
   std::optional<GripperCommand> gripper_command(Side side) const;  // latest accepted command
   // What the gripper drive reports (the world knows whether the jaws closed on cloth).

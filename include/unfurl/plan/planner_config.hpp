@@ -8,6 +8,7 @@
 #include "unfurl/core/result.hpp"
 #include "unfurl/plan/graspable.hpp"
 #include "unfurl/plan/lay_down.hpp"
+#include "unfurl/plan/lay_down_motion.hpp"
 
 namespace unfurl::plan {
 
@@ -39,6 +40,8 @@ struct CostParameters {
 struct PlannerConfig {
   GraspabilityThresholds graspable;
   LayDownPlacement lay_down;
+  // Not read from planner.yaml: unfurld sets motion.hang_base_travel_m from its own hang section.
+  LayDownMotionOptions motion;
   GraspParameters grasp;
   CostParameters cost;
 };

@@ -2,9 +2,11 @@
 // of 30 runs failed on a grasp point the arms could not reach).
 //
 // Graph: a state is an ordered two-point grasp (left, right) = (p, q). Its configuration is the
-// pair table's two-point hang of {p, q}, laid on the table (lay_down.hpp) with p on the left; a
-// state the arms cannot lay down (lay_down_motion.hpp, checked with check_reach) has no
-// successors, and a start that cannot be laid has no plan. Its
+// pair table's two-point hang of {p, q}, laid on the table (lay_down.hpp) with p on the left —
+// drawn back where the arms can lay it so, else by the side drag (lay_down_motion.hpp, checked
+// with check_reach); a state the arms cannot lay down either way has no successors, and a start
+// that cannot be laid has no plan. The arms grasp a side-dragged configuration with the base
+// moved sideways to its middle (GraspTarget::base_lateral_m). Its
 // successors are the ordered pairs (s, t), s ≠ t, of vertices graspable (Algorithm 2) in that
 // laid-down configuration, on the table, with s reachable by the left arm and t by the right one
 // in a from-above grasp at their laid-down points (robot/reach.hpp; left arm for the pair's
@@ -61,8 +63,10 @@ struct GraspTarget {
   int vertex = -1;
   Eigen::Vector3d table_point_m = Eigen::Vector3d::Zero();  // the laid-down vertex
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();   // from above, grasp.height over it
-  // The exact reach answer at `pose` (reach.reachable is true when check_reach is off).
+  // The exact reach answer at `pose` (reach.reachable is true when check_reach is off), with the
+  // base `base_lateral_m` sideways at the table (robot::RobotModel::with_base_at).
   robot::ReachAnswer reach;
+  double base_lateral_m = 0;
 };
 
 // One lay-down-and-regrasp: lay `from` down, open, grasp `to` at the two targets.
@@ -114,13 +118,19 @@ class RegraspPlanner {
 
   int vertex_count() const { return vertex_count_; }
   const PlannerConfig& config() const { return config_; }
-  // The laid-down configuration of an ordered state, or an Error when its pair was not simulated.
-  Result<LaidDown> laid_down(GraspState state) const;
+  // The laid-down configuration of an ordered state — drawn back, or side-dragged where only that
+  // can be laid (with check_reach) — or an Error when its pair was not simulated.
+  Result<LaidDown> laid_down(GraspState state);
   // Graspable vertex ids of the pair {a, b}'s configuration (ascending), cached; null when the
   // pair was not simulated.
   const std::vector<int>* graspable(int a, int b);
-  // The lay-down motion of an ordered state (cached), or why the arms cannot make it.
-  const Result<LayDownMotion>& lay_down_motion(GraspState state, const LaidDown& laid);
+  // The lay-down motion of an ordered state (cached): the draw back's, else the side drag's, or
+  // why the arms can make neither; an Error when its pair was not simulated.
+  const Result<LayDownMotion>& lay_down_motion(GraspState state);
+  // Where the base stands sideways to grasp from a laid-down configuration: where it stood for a
+  // drawn-back one, at the middle of what lies on the table (to 5 cm, within the limits) for a
+  // side-dragged one.
+  double grasp_base_lateral_m(const LaidDown& laid) const;
   // The from-above grasp target of `vertex` in a laid-down configuration, checked exactly.
   GraspTarget target(const LaidDown& laid, int vertex, robot::Side side,
                      const robot::ArmJoints* other_arm_q = nullptr) const;
@@ -139,7 +149,8 @@ class RegraspPlanner {
   struct GoalDiagnostics;
 
   const sim::PairRecord* record(int a, int b) const;
-  const CellReach& cell_reach(robot::Side side, const Eigen::Vector3d& table_point_m);
+  const CellReach& cell_reach(robot::Side side, const Eigen::Vector3d& table_point_m,
+                              double base_lateral_m);
   double margin_cost(double margin_rad) const;
   std::string vertex_label(int vertex) const;
   // One A* run; fills `outcome` with the reason when there is no path.
