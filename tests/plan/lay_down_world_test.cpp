@@ -18,6 +18,7 @@
 #include "unfurl/world/camera_render.hpp"
 #include "unfurl/world/cloth_world.hpp"
 #include "unfurl/world/motion.hpp"
+#include "world_lay_down.hpp"
 
 namespace unfurl::plan {
 namespace {
@@ -25,13 +26,6 @@ namespace {
 using testing::pr2;
 using testing::require;
 using testing::small_towel;
-
-world::TableBox table_of(const robot::RobotModel& robot) {
-  world::TableBox box;
-  box.centre_m = robot.table.pose.translation();
-  box.half_size_m = robot.table.half_extents_m;
-  return box;
-}
 
 struct LaidInWorld {
   std::unique_ptr<world::ClothWorld> world;
@@ -52,7 +46,7 @@ LaidInWorld lay_down_in_world(GraspState held) {
   out.predicted = require(lay_down(record.positions_m, held.left, held.right, robot.table, {}));
   const LayDownMotion motion = require(plan_lay_down_motion(robot, out.predicted));
 
-  const world::TableBox table = table_of(robot);
+  const world::TableBox table = testing::table_of(robot);
   const world::ClothParameters parameters;
   const double radius_m =
       parameters.sphere_radius_per_edge * world::mean_edge_length_m(towel.garment.mesh);
@@ -65,44 +59,16 @@ LaidInWorld lay_down_in_world(GraspState held) {
   EXPECT_TRUE(w.settle(2.0).ok());
   // Grasp both vertices from above where they lie, lift, and carry in front of the table.
   const Eigen::Matrix3Xd flat = w.positions_m();
-  const int ids[2] = {held.left, held.right};
-  for (int g = 0; g < 2; ++g) {
-    const Eigen::Vector3d at(flat(0, ids[g]), flat(1, ids[g]), table.top_z_m() + 0.005);
-    EXPECT_TRUE(
-        world::move_gripper(w, g, world::pose_from_above(at + Eigen::Vector3d(0, 0, 0.1)), 1.0)
-            .ok());
-    EXPECT_TRUE(world::move_gripper(w, g, world::pose_from_above(at), 0.4).ok());
-    const world::Grasp grasp = w.close_gripper(g);
-    EXPECT_FALSE(grasp.vertices.empty()) << "gripper " << g << " caught nothing";
-  }
+  testing::grasp_where_they_lie(w, flat, {held.left, held.right}, table.top_z_m());
   const LayDownWaypoint& carry = motion.waypoints.front();
   const Eigen::Vector3d up(0, 0, 0.6);
-  EXPECT_TRUE(world::move_grippers(w, world::pose_from_above(flat.col(ids[0]) + up),
-                                   world::pose_from_above(flat.col(ids[1]) + up), 0.5)
+  EXPECT_TRUE(world::move_grippers(w, world::pose_from_above(flat.col(held.left) + up),
+                                   world::pose_from_above(flat.col(held.right) + up), 0.5)
                   .ok());
   // The carry is made with the base backed off (daemon: hang.base_travel_m).
   EXPECT_TRUE(world::move_grippers(w, carry.left, carry.right, 0.5).ok());
   EXPECT_TRUE(w.settle(4.0).ok());
-  for (size_t k = 1; k < motion.waypoints.size(); ++k) {
-    const LayDownWaypoint& p = motion.waypoints[k];
-    // The base drives to the waypoint's place first, the arms holding their joints.
-    const LayDownWaypoint& before = motion.waypoints[k - 1];
-    const Eigen::Vector3d driven(p.base_travel_m - before.base_travel_m,
-                                 p.base_lateral_m - before.base_lateral_m, 0);
-    if (driven.norm() > 1e-9) {
-      Eigen::Isometry3d left = before.left, right = before.right;
-      left.translation() += driven;
-      right.translation() += driven;
-      EXPECT_TRUE(world::move_grippers(w, left, right, 0.3).ok()) << "driving to " << k;
-    }
-    if (p.kind == LayDownWaypoint::Kind::retreat) {
-      w.open_gripper(0);
-      w.open_gripper(1);
-    }
-    EXPECT_TRUE(world::move_grippers(w, p.left, p.right, 0.15).ok()) << to_string(p.kind);
-  }
-  EXPECT_TRUE(world::move_grippers(w, world::park_pose(0), world::park_pose(1), 0.8).ok());
-  EXPECT_TRUE(w.settle(3.0).ok());
+  testing::follow_lay_down(w, motion);
   out.positions_m = w.positions_m();
 
   const auto calibration = require(

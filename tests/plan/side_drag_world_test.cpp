@@ -17,6 +17,7 @@
 #include "unfurl/sim/ipm_solver.hpp"
 #include "unfurl/world/cloth_world.hpp"
 #include "unfurl/world/motion.hpp"
+#include "world_lay_down.hpp"
 
 namespace unfurl::plan {
 namespace {
@@ -27,9 +28,6 @@ using testing::require;
 double deepest_m(const Eigen::Matrix3Xd& positions, double grip_z) {
   return grip_z - positions.row(2).minCoeff();
 }
-
-// Waypoints are executed as the daemon does (lay_down_motion.hpp): the base drives first, the
-// grippers moving with it, then the arms move.
 
 TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
   const auto spec =
@@ -59,9 +57,7 @@ TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
       robot, require(lay_down(two.positions_m, left, right, robot.table, {}))));
   const LayDownMotion motion = require(plan_lay_down_motion(robot, predicted));
 
-  world::TableBox table;
-  table.centre_m = robot.table.pose.translation();
-  table.half_size_m = robot.table.half_extents_m;
+  const world::TableBox table = testing::table_of(robot);
   const world::ClothParameters parameters;
   const double radius_m = parameters.sphere_radius_per_edge * world::mean_edge_length_m(shirt.mesh);
   auto cloth = require(world::ClothWorld::create(
@@ -70,15 +66,7 @@ TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
   world::ClothWorld& w = *cloth;
   ASSERT_TRUE(w.settle(2.0).ok());
   const Eigen::Matrix3Xd flat = w.positions_m();
-  const int ids[2] = {left, right};
-  for (int g = 0; g < 2; ++g) {
-    const Eigen::Vector3d at(flat(0, ids[g]), flat(1, ids[g]), table.top_z_m() + 0.005);
-    ASSERT_TRUE(
-        world::move_gripper(w, g, world::pose_from_above(at + Eigen::Vector3d(0, 0, 0.1)), 1.0)
-            .ok());
-    ASSERT_TRUE(world::move_gripper(w, g, world::pose_from_above(at), 0.4).ok());
-    ASSERT_FALSE(w.close_gripper(g).vertices.empty()) << "gripper " << g << " caught nothing";
-  }
+  testing::grasp_where_they_lie(w, flat, {left, right}, table.top_z_m());
   // Up, and the hang in front of the table at the lower waypoint's separation, high.
   const LayDownWaypoint& lower = motion.waypoints.front();
   const Eigen::Vector3d high(0, 0, 0.75);
@@ -91,25 +79,7 @@ TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
   ASSERT_TRUE(world::move_grippers(w, left_high, right_high, 0.5).ok());
   ASSERT_TRUE(w.settle(4.0).ok());
   ASSERT_TRUE(world::move_grippers(w, lower.left, lower.right, 0.3).ok());
-  for (size_t k = 1; k < motion.waypoints.size(); ++k) {
-    const LayDownWaypoint& p = motion.waypoints[k];
-    const LayDownWaypoint& before = motion.waypoints[k - 1];
-    const Eigen::Vector3d driven(p.base_travel_m - before.base_travel_m,
-                                 p.base_lateral_m - before.base_lateral_m, 0);
-    if (driven.norm() > 1e-9) {
-      Eigen::Isometry3d l = before.left, r = before.right;
-      l.translation() += driven;
-      r.translation() += driven;
-      ASSERT_TRUE(world::move_grippers(w, l, r, 0.2).ok()) << "driving to " << to_string(p.kind);
-    }
-    if (p.kind == LayDownWaypoint::Kind::retreat) {
-      w.open_gripper(0);
-      w.open_gripper(1);
-    }
-    ASSERT_TRUE(world::move_grippers(w, p.left, p.right, 0.15).ok()) << to_string(p.kind);
-  }
-  ASSERT_TRUE(world::move_grippers(w, world::park_pose(0), world::park_pose(1), 0.8).ok());
-  ASSERT_TRUE(w.settle(3.0).ok());
+  testing::follow_lay_down(w, motion);
   // Where the world's cloth lies against the model, over the vertices the model puts on the table
   // (the near sleeve's end hangs over the near edge: 14 of 190 vertices).
   const Eigen::Matrix3Xd laid = w.positions_m();
