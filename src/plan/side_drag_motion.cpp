@@ -131,6 +131,19 @@ Result<LayDownMotion> plan_side_drag_motion(const robot::RobotModel& robot, cons
       continue;
     }
     const robot::RobotModel at_drag = robot.with_base_at(table_travel, end_lateral);
+    // Hopeless before any IK: a gripper farther from its shoulder than the arm reaches.
+    const double far_m = std::max(
+        (left_release - at_drag.shoulder_position(robot::Side::left)).norm() -
+            at_drag.reach_bound_m(robot::Side::left),
+        (right_release - at_drag.shoulder_position(robot::Side::right)).norm() -
+            at_drag.reach_bound_m(robot::Side::right));
+    if (far_m > 0) {
+      if (best.failure.empty()) {
+        best.failure = cat("at the drag's end ", xyz(mid_release), " a gripper is ", far_m,
+                           " m beyond its arm's reach");
+      }
+      continue;
+    }
     for (const auto& yaws : options.drag_yaws_rad) {
       for (double pitch : options.drag_pitches_rad) {
         Attempt attempt;
