@@ -39,6 +39,15 @@ constexpr double kLiftZ_m[] = {1.15, 1.05, 0.95};  // above the heap, before the
 constexpr double kGraspForce_n = 30.0;
 constexpr int kLowestPointAttempts = 3;
 constexpr double kLowestPointPitches_rad[] = {0.0, 0.4, 0.8};
+// Where the holder brings the hang when the free arm cannot reach its lowest point (a long
+// hang's is ~1.06 m from the free shoulder, past its 1.0 m reach): offsets from the hang point
+// in the base frame — a little nearer the robot (more and the head camera, 0.43 m in front of
+// the hang, loses a long hang's lowest point), towards the free arm's side (+: that side),
+// higher. The lowest point moves with the holder, ~0.18 m nearer the free shoulder at the second.
+constexpr double kReachAssist_m[][3] = {{-0.04, 0.10, 0.06}, {-0.08, 0.20, 0.12}};
+// ... when the point is farther than this fraction of the arm's reach bound from its shoulder
+// (the approach from behind needs the rest).
+constexpr double kFarFromShoulder = 0.85;
 constexpr int kMotionTimeout_ms = 20'000;
 constexpr int kGripperTimeout_ms = 3'000;
 
@@ -333,11 +342,20 @@ Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
   if (!holder_) return Error{"lowest point: nothing is held"};
   const vision::PinholeCamera& left_camera = frame.cameras.left;
   const vision::PinholeCamera& right_camera = frame.cameras.right;
-  const cv::Mat1b left = vision::segment_garment(to_mat(frame.frame.left), {},
-                                                 estimate::gripper_regions(left_camera, tools));
-  const cv::Mat1b right = vision::segment_garment(to_mat(frame.frame.right), {},
-                                                  estimate::gripper_regions(right_camera, tools));
-  auto left_px = vision::lowest_mask_point(left);
+  // The tip is looked for in the segmentation without its blur and opening, which shave ~1 cm
+  // off a sharp tip at the hang's distance (vision::lowest_tip_point): the jaws' half-width.
+  vision::SegmentationOptions unshaved;
+  unshaved.blur_px = 1;
+  unshaved.open_px = 1;
+  const auto masks = [&](const hw::RawImage& image, const vision::PinholeCamera& camera) {
+    const cv::Mat3b bgr = to_mat(image);
+    const auto exclude = estimate::gripper_regions(camera, tools);
+    return std::pair{vision::segment_garment(bgr, {}, exclude),
+                     vision::segment_garment(bgr, unshaved, exclude)};
+  };
+  const auto [left_opened, left] = masks(frame.frame.left, left_camera);
+  const auto [right_opened, right] = masks(frame.frame.right, right_camera);
+  auto left_px = vision::lowest_tip_point(left_opened, left);
   if (!left_px) return Error{"lowest point: no garment in the left image"};
   if (left_px->y() >= left.rows - 2) {
     return Error{"lowest point: the garment reaches the bottom of the left image (out of view)"};
@@ -357,7 +375,7 @@ Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
   // not used.
   Eigen::Vector2d right_px = Eigen::Vector2d::Constant(-1);
   // When both images' own lowest pixels lie on one row (a single lowest tip), they are the point.
-  const auto right_lowest = vision::lowest_mask_point(right);
+  const auto right_lowest = vision::lowest_tip_point(right_opened, right);
   const bool same_tip = right_lowest && std::abs(right_lowest->y() - left_px->y()) <= 2.0 &&
                         right_lowest->x() < left_px->x();
   const double depth_m = (left_camera.world_from_camera.inverse() * *guess).z();
@@ -575,6 +593,7 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
 Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
   const hw::Side holder = other(free);
   std::string last_refusal;
+  size_t assist = 0;
   for (int attempt = 0; attempt < kLowestPointAttempts; ++attempt) {
     auto frame = settled_frame(ctx, config_.settle_frames);
     if (!frame) return frame.error();
@@ -603,10 +622,27 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
     }
     if (!back_q) {
       // A crumpled garment may not have unfolded yet (its lowest point is then high and close
-      // to the holder): the next attempt looks again once it has settled further.
+      // to the holder): the next attempt looks again once it has settled further. A point too
+      // far for the free arm is brought nearer by the holder.
       last_refusal = back_q.error().message;
       ctx.progress(cat(last_refusal, " (attempt ", attempt + 1, ")"));
       if (ctx.stop_requested()) return Error{"lowest point: stopped"};
+      const robot::Side free_arm = robot_side(free);
+      const bool far = (*low - robot_.shoulder_position(free_arm)).norm() >
+                       kFarFromShoulder * robot_.reach_bound_m(free_arm);
+      if (far && assist < std::size(kReachAssist_m)) {
+        const double* offset = kReachAssist_m[assist++];
+        const double toward_free = free == hw::Side::right ? -1.0 : 1.0;
+        const Eigen::Vector3d at =
+            config_.hang.point_m + Eigen::Vector3d(offset[0], toward_free * offset[1], offset[2]);
+        const Eigen::Isometry3d nearer =
+            robot::grasp_pose_sideways(in_world(at), robot_side(holder));
+        if (auto s = move_to(holder, nearer, kApproachSpeed_rad_s,
+                             "lowest point (the hang nearer the free arm)", ctx);
+            !s) {
+          ctx.progress(s.error().message);
+        }
+      }
       continue;
     }
     if (auto s = move_arm(free, *back_q, kCarrySpeed_rad_s, ctx); !s) {
@@ -650,7 +686,6 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
       return Error{cat("lowest point (back off): ", s.error().message)};
     if (ctx.stop_requested()) return Error{"lowest point: stopped"};
   }
-  (void)holder;
   if (!last_refusal.empty()) {
     return Error{cat(last_refusal, " (", kLowestPointAttempts, " attempts)")};
   }

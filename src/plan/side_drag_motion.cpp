@@ -132,11 +132,11 @@ Result<LayDownMotion> plan_side_drag_motion(const robot::RobotModel& robot, cons
     }
     const robot::RobotModel at_drag = robot.with_base_at(table_travel, end_lateral);
     // Hopeless before any IK: a gripper farther from its shoulder than the arm reaches.
-    const double far_m = std::max(
-        (left_release - at_drag.shoulder_position(robot::Side::left)).norm() -
-            at_drag.reach_bound_m(robot::Side::left),
-        (right_release - at_drag.shoulder_position(robot::Side::right)).norm() -
-            at_drag.reach_bound_m(robot::Side::right));
+    const double far_m =
+        std::max((left_release - at_drag.shoulder_position(robot::Side::left)).norm() -
+                     at_drag.reach_bound_m(robot::Side::left),
+                 (right_release - at_drag.shoulder_position(robot::Side::right)).norm() -
+                     at_drag.reach_bound_m(robot::Side::right));
     if (far_m > 0) {
       if (best.failure.empty()) {
         best.failure = cat("at the drag's end ", xyz(mid_release), " a gripper is ", far_m,

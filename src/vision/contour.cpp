@@ -175,6 +175,37 @@ std::optional<Eigen::Vector2d> lowest_mask_point(const cv::Mat1b& mask) {
   return std::nullopt;
 }
 
+std::optional<Eigen::Vector2d> lowest_tip_point(const cv::Mat1b& opened, const cv::Mat1b& unopened,
+                                                int window_px) {
+  const auto lowest = lowest_mask_point(opened);
+  if (!lowest || unopened.size() != opened.size()) return lowest;
+  const int u0 = static_cast<int>(std::lround(lowest->x()));
+  const int v0 = static_cast<int>(lowest->y());
+  const int first_col = std::max(0, u0 - window_px);
+  const int last_col = std::min(unopened.cols - 1, u0 + window_px);
+  // Downwards row by row while the unopened mask goes on beneath the last row's pixels, so a
+  // separate speck below is not taken for the tip.
+  Eigen::Vector2d tip = *lowest;
+  int low_col = first_col, high_col = last_col;
+  for (int v = v0 + 1; v <= std::min(unopened.rows - 1, v0 + window_px); ++v) {
+    const uchar* pixels = unopened.ptr<uchar>(v);
+    long sum = 0, count = 0;
+    int row_low = last_col + 1, row_high = first_col - 1;
+    for (int u = std::max(first_col, low_col - 1); u <= std::min(last_col, high_col + 1); ++u) {
+      if (!pixels[u]) continue;
+      sum += u;
+      ++count;
+      row_low = std::min(row_low, u);
+      row_high = std::max(row_high, u);
+    }
+    if (count == 0) break;
+    tip = Eigen::Vector2d(static_cast<double>(sum) / count, v);
+    low_col = row_low;
+    high_col = row_high;
+  }
+  return tip;
+}
+
 double contour_length(const Contour& contour) {
   double length = 0;
   for (size_t i = 1; i < contour.size(); ++i) length += (contour[i] - contour[i - 1]).norm();

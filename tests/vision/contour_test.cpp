@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <opencv2/imgproc.hpp>
+
+#include "unfurl/vision/segmentation.hpp"
 
 namespace unfurl::vision {
 namespace {
@@ -179,6 +183,36 @@ TEST(LowestMaskPoint, IsTheMiddleOfTheLowestRow) {
   const auto lowest = lowest_mask_point(mask);
   ASSERT_TRUE(lowest);
   EXPECT_EQ(*lowest, Eigen::Vector2d(15, 400));
+}
+
+// A garment tip pointing down (40° at the apex, 400 px) on the green background: the
+// segmentation's opening shaves it; lowest_tip_point finds it again in the unopened mask.
+TEST(LowestTipPoint, FindsTheTipTheOpeningShaved) {
+  cv::Mat3b frame(480, 640, cv::Vec3b(40, 160, 40));
+  const double half_width = 200 * std::tan(20.0 * std::numbers::pi / 180);
+  const std::vector<cv::Point> tip = {{320, 400},
+                                      {static_cast<int>(320 + half_width), 200},
+                                      {static_cast<int>(320 - half_width), 200}};
+  cv::fillConvexPoly(frame, tip, cv::Scalar(230, 230, 230), cv::LINE_8);
+  const cv::Mat1b opened = segment_garment(frame, {}, {});
+  SegmentationOptions without_opening;
+  without_opening.open_px = 1;
+  without_opening.blur_px = 1;  // the blur, too, rounds a tip off
+  const cv::Mat1b unopened = segment_garment(frame, without_opening, {});
+  const auto shaved = lowest_mask_point(opened);
+  ASSERT_TRUE(shaved);
+  EXPECT_LT(shaved->y(), 400 - 4) << shaved->y();  // what the opening takes off a 40° tip
+  const auto found = lowest_tip_point(opened, unopened);
+  ASSERT_TRUE(found);
+  EXPECT_LE((*found - Eigen::Vector2d(320, 400)).norm(), 2.0) << found->transpose();
+  // A speck below the tip, not joined to it, is not the tip (the unopened mask keeps it when it
+  // is given one).
+  cv::Mat1b specked = unopened.clone();
+  specked(int(found->y()) + 5, 320) = 255;
+  const auto still = lowest_tip_point(opened, specked);
+  ASSERT_TRUE(still);
+  EXPECT_EQ(still->y(), found->y());
+  EXPECT_FALSE(lowest_tip_point(cv::Mat1b::zeros(10, 10), cv::Mat1b::zeros(10, 10)));
 }
 
 }  // namespace

@@ -57,6 +57,13 @@ Result<Contour> extract_contour(const cv::Mat1b& mask, const ContourOptions& opt
 // The lowest garment pixel (largest v; the middle of the lowest row's garment pixels), or
 // nothing for an empty mask.
 std::optional<Eigen::Vector2d> lowest_mask_point(const cv::Mat1b& mask);
+// The same, followed down into `unopened` (the segmentation without its opening): an opening of
+// k pixels shaves a tip of angle θ by about k/(2·tan(θ/2)) — 6 px for 45°, a centimetre at the
+// hang's distance, more than the jaws' half-width — so the tip is looked for in `unopened`
+// below the opened mask's lowest pixel, within `window_px` of it across and down. Nothing for
+// an empty `opened`.
+std::optional<Eigen::Vector2d> lowest_tip_point(const cv::Mat1b& opened, const cv::Mat1b& unopened,
+                                                int window_px = 12);
 
 // Length of a contour as a polyline (open: first to last point).
 double contour_length(const Contour& contour);
