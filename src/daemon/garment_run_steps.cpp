@@ -593,7 +593,24 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
 Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
   const hw::Side holder = other(free);
   std::string last_refusal;
+  // A point too far for the free arm: the holder brings the hang nearer before the next attempt.
   size_t assist = 0;
+  const auto bring_nearer = [&](const Eigen::Vector3d& low) {
+    const robot::Side free_arm = robot_side(free);
+    const bool far = (low - robot_.shoulder_position(free_arm)).norm() >
+                     kFarFromShoulder * robot_.reach_bound_m(free_arm);
+    if (!far || assist >= std::size(kReachAssist_m)) return;
+    const double* offset = kReachAssist_m[assist++];
+    const double toward_free = free == hw::Side::right ? -1.0 : 1.0;
+    const Eigen::Vector3d at =
+        config_.hang.point_m + Eigen::Vector3d(offset[0], toward_free * offset[1], offset[2]);
+    const Eigen::Isometry3d nearer = robot::grasp_pose_sideways(in_world(at), robot_side(holder));
+    if (auto s = move_to(holder, nearer, kApproachSpeed_rad_s,
+                         "lowest point (the hang nearer the free arm)", ctx);
+        !s) {
+      ctx.progress(s.error().message);
+    }
+  };
   for (int attempt = 0; attempt < kLowestPointAttempts; ++attempt) {
     auto frame = settled_frame(ctx, config_.settle_frames);
     if (!frame) return frame.error();
@@ -627,22 +644,7 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
       last_refusal = back_q.error().message;
       ctx.progress(cat(last_refusal, " (attempt ", attempt + 1, ")"));
       if (ctx.stop_requested()) return Error{"lowest point: stopped"};
-      const robot::Side free_arm = robot_side(free);
-      const bool far = (*low - robot_.shoulder_position(free_arm)).norm() >
-                       kFarFromShoulder * robot_.reach_bound_m(free_arm);
-      if (far && assist < std::size(kReachAssist_m)) {
-        const double* offset = kReachAssist_m[assist++];
-        const double toward_free = free == hw::Side::right ? -1.0 : 1.0;
-        const Eigen::Vector3d at =
-            config_.hang.point_m + Eigen::Vector3d(offset[0], toward_free * offset[1], offset[2]);
-        const Eigen::Isometry3d nearer =
-            robot::grasp_pose_sideways(in_world(at), robot_side(holder));
-        if (auto s = move_to(holder, nearer, kApproachSpeed_rad_s,
-                             "lowest point (the hang nearer the free arm)", ctx);
-            !s) {
-          ctx.progress(s.error().message);
-        }
-      }
+      bring_nearer(*low);
       continue;
     }
     if (auto s = move_arm(free, *back_q, kCarrySpeed_rad_s, ctx); !s) {
@@ -669,6 +671,7 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
       last_refusal = grasp_q.error().message;
       ctx.progress(cat(last_refusal, " (attempt ", attempt + 1, ")"));
       if (ctx.stop_requested()) return Error{"lowest point: stopped"};
+      bring_nearer(*low_again);
       continue;
     }
     if (auto s = move_arm(free, *grasp_q, kApproachSpeed_rad_s, ctx); !s)
