@@ -16,6 +16,7 @@
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/observation.hpp"
 #include "unfurl/robot/reach.hpp"
+#include "unfurl/sim/ipm_solver.hpp"
 #include "unfurl/vision/contour.hpp"
 #include "unfurl/vision/measure.hpp"
 #include "unfurl/vision/render.hpp"
@@ -873,6 +874,37 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
   if (!planning) return Error{cat("plan: ", planning.error().message)};
   planning_ = std::move(*planning);
   const plan::GraspState start{best.grasp.first_vertex, best.grasp.second_vertex};
+  // The start as it is held: its hang simulated at the grippers' separation now (the two-point
+  // view's), not the pair table's (plan::RegraspPlanner::use_held_hang).
+  auto left_tool = measured_tool(hw::Side::left);
+  if (!left_tool) return left_tool.error();
+  auto right_tool = measured_tool(hw::Side::right);
+  if (!right_tool) return right_tool.error();
+  const double held_separation_m =
+      (left_tool->translation() - right_tool->translation()).head<2>().norm();
+  if (article.model) {
+    sim::IpmSolver solver(*article.model);
+    const sim::SimResult hang =
+        solver.solve({{start.left, Eigen::Vector3d(0, held_separation_m / 2, 0)},
+                      {start.right, Eigen::Vector3d(0, -held_separation_m / 2, 0)}});
+    if (hang.optimal()) {
+      sim::PairRecord held;
+      held.first = start.left;
+      held.second = start.right;
+      held.separation_m = static_cast<float>(held_separation_m);
+      held.status = hang.status;
+      held.positions_m.resize(size_t(hang.positions_m.size()));
+      Eigen::Map<Eigen::Matrix3Xf>(held.positions_m.data(), 3, hang.positions_m.cols()) =
+          hang.positions_m.cast<float>();
+      if (auto s = planning_->planner->use_held_hang(std::move(held)); !s) return s.error();
+      ctx.progress(cat("plan: the start's hang simulated as held, ",
+                       std::round(held_separation_m * 100) / 100, " m apart"));
+    } else {
+      ctx.progress(cat("plan: the start's hang at ", held_separation_m,
+                       " m: ", sim::to_string(hang.status), " (", hang.message,
+                       "); planning from the pair table's"));
+    }
+  }
   plan::PlanOutcome outcome = planning_->planner->plan(start, planning_->garment->desired);
   if (!outcome.ok()) {
     return Error{cat("plan: no reachable plan for ", article.id, " (",

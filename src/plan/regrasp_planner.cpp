@@ -96,8 +96,26 @@ std::string RegraspPlanner::vertex_label(int vertex) const {
                             : cat("vertex ", vertex, " (", it->second, ")");
 }
 
+Status RegraspPlanner::use_held_hang(sim::PairRecord held) {
+  if (held.first > held.second) std::swap(held.first, held.second);
+  if (held.status != sim::SolveStatus::optimal || held.first < 0 || held.second >= vertex_count_ ||
+      held.first == held.second || held.positions_m.size() != size_t(3 * vertex_count_)) {
+    return Error{cat("plan: the held hang of (", held.first, ", ", held.second,
+                     ") is not an optimal hang of two distinct vertices of ", vertex_count_)};
+  }
+  const int a = held.first, b = held.second;
+  held_ = std::move(held);
+  graspable_done_[pair_number(a, b, vertex_count_)] = 0;
+  graspable_[pair_number(a, b, vertex_count_)].clear();
+  for (const auto& [l, r] : {std::pair{a, b}, std::pair{b, a}}) {
+    motion_cache_.erase(uint64_t(l) * uint64_t(vertex_count_) + uint64_t(r));
+  }
+  return {};
+}
+
 const sim::PairRecord* RegraspPlanner::record(int a, int b) const {
   if (a == b) return nullptr;
+  if (held_ && std::min(a, b) == held_->first && std::max(a, b) == held_->second) return &*held_;
   const int k = record_of_pair_[pair_number(a, b, vertex_count_)];
   return k < 0 ? nullptr : &pairs_.records[size_t(k)];
 }

@@ -8,6 +8,8 @@
 
 #include "test_articles.hpp"
 #include "test_meshes.hpp"
+#include "unfurl/sim/cloth_model.hpp"
+#include "unfurl/sim/ipm_solver.hpp"
 
 namespace unfurl::plan {
 namespace {
@@ -126,6 +128,45 @@ TEST(RegraspPlanner, WhereTheArmsCannotDrawBackTheySideDragAndGraspWithTheBaseMo
                 2e-3);
     }
   }
+}
+
+// The start as the robot holds it (closer than the pair table's separation rule spreads it) is
+// what the first lay-down lays; a record that is not an optimal hang of this article is refused.
+TEST(RegraspPlanner, TheStartIsLaidDownAsItIsHeld) {
+  const Towel towel;
+  auto planner = make_planner(pr2(), shipped_config());
+  const GraspState start{towel.top_left, towel.bottom_left};
+  const double table_separation = require(planner.laid_down(start)).separation_m;
+  const auto model = require(sim::ClothModel::create(towel.article.garment.mesh, 1.03, "towel"));
+  sim::IpmSolver solver(model);
+  const sim::SimResult hang = solver.solve(
+      {{start.left, Eigen::Vector3d(0, 0.10, 0)}, {start.right, Eigen::Vector3d(0, -0.10, 0)}});
+  ASSERT_TRUE(hang.optimal()) << hang.message;
+  sim::PairRecord held;
+  held.first = start.left;
+  held.second = start.right;
+  held.separation_m = 0.2f;
+  held.status = hang.status;
+  held.positions_m.resize(size_t(hang.positions_m.size()));
+  Eigen::Map<Eigen::Matrix3Xf>(held.positions_m.data(), 3, hang.positions_m.cols()) =
+      hang.positions_m.cast<float>();
+
+  sim::PairRecord broken = held;
+  broken.positions_m.pop_back();
+  EXPECT_FALSE(planner.use_held_hang(broken));
+  ASSERT_TRUE(planner.use_held_hang(held));
+  EXPECT_GT(table_separation, 0.3);
+  const LaidDown laid = require(planner.laid_down(start));
+  EXPECT_NEAR(laid.separation_m, 0.20, 1e-6);
+  const auto& motion = planner.lay_down_motion(start);
+  ASSERT_TRUE(motion) << motion.error().message;
+  EXPECT_NEAR(
+      (motion->waypoints.front().left.translation() - motion->waypoints.front().right.translation())
+          .norm(),
+      0.20, 2e-3);
+  const auto outcome = planner.plan(start, {towel.top_right, towel.bottom_right});
+  ASSERT_TRUE(outcome.ok()) << outcome.explanation;
+  expect_valid_plan(planner, *outcome.plan, start, {towel.top_right, towel.bottom_right}, true);
 }
 
 TEST(RegraspPlanner, AStateThatIsTheGoalNeedsNoStepInEitherOrder) {

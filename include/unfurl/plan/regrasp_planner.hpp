@@ -113,6 +113,12 @@ class RegraspPlanner {
 
   // Names used in explanations, e.g. the garment's landmarks ("vertex 3 (top_left)").
   void set_vertex_names(const std::map<std::string, int>& landmarks);
+  // The hang of `held`'s pair as the robot holds it — simulated at the separation it was seen
+  // at, not the pair table's — for that pair from now on (its lay-down, motion and graspable
+  // set). The pair table's separation rule spreads a cuff-and-hem pair 0.86 m, beyond the side
+  // drag; the two-point view holds it 0.30 m apart. An Error when the record is not an optimal
+  // hang of two distinct vertices of this article.
+  Status use_held_hang(sim::PairRecord held);
 
   PlanOutcome plan(GraspState start, std::array<int, 2> desired);
 
@@ -164,7 +170,8 @@ class RegraspPlanner {
   const robot::RobotModel& robot_;
   PlannerConfig config_;
   int vertex_count_ = 0;
-  std::vector<int> record_of_pair_;  // pair number → index into pairs_.records, −1 if none
+  std::vector<int> record_of_pair_;      // pair number → index into pairs_.records, −1 if none
+  std::optional<sim::PairRecord> held_;  // use_held_hang
   std::vector<uint8_t> graspable_done_;
   std::vector<std::vector<int>> graspable_;  // per pair number
   GraspabilityChecker checker_;
