@@ -199,11 +199,13 @@ std::string classify_end_to_end(const EndToEndRun& run) {
   if (run.success()) return "";
   const std::string& r = run.reason;
   if (run.multi_point_grasp) return "multi-point grasp";
+  // A plan from a wrong estimate fails wherever it fails (a regrasp point out of reach where the
+  // cloth really lies): the estimate is the cause.
+  if (!run.identified_article.empty() && !run.grasp_correct) return "wrong grasp state";
   if (r.find("cannot reach") != std::string::npos || r.find("unreachable") != std::string::npos)
     return "unreachable";
   if (r.find("solve") != std::string::npos || r.find("infeasible") != std::string::npos)
     return "solver";
-  if (!run.identified_article.empty() && !run.grasp_correct) return "wrong grasp state";
   if (r.find("not built yet") != std::string::npos) return "not built";
   return "other";
 }

@@ -31,6 +31,10 @@ TEST(EndToEnd, FailuresAreClassifiedByWhatStoppedThem) {
   wrong.article_correct = true;
   wrong.grasp_error_m = 0.2;
   EXPECT_EQ(classify_end_to_end(wrong), "wrong grasp state");
+  // ... also when the plan from it then fails on reach (the cloth lies elsewhere).
+  EndToEndRun misplaced = wrong;
+  misplaced.reason = "reconfigure step 1 of 2: regrasp: the right arm cannot reach (0.81, 0, 0.79)";
+  EXPECT_EQ(classify_end_to_end(misplaced), "wrong grasp state");
   wrong.grasp_error_m = 0.01;
   wrong.grasp_correct = true;
   EXPECT_EQ(classify_end_to_end(wrong), "not built");
