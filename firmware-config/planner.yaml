@@ -18,9 +18,15 @@ graspable:
 # line near_edge_margin_m in from the table's near edge ([0, 1] m) and their midpoint
 # lateral_offset_m left of the table's centre line ([-1, 1] m); what hung lowest lies farthest
 # from the robot.
+# A hang too deep to draw back is laid by the side drag (over the table's left edge) only when
+# it is taut: the grippers' separation at least side_drag_min_tautness ([0, 1]) of the geodesic
+# distance between the held points. Measured in the world (tests/plan/side_drag_world_test.cpp
+# and the sweep in the commit that added this): taut (0.95) 1.8 cm from the model at the median;
+# 0.41–0.65, 7.7–10 cm, past what the jaws catch.
 lay_down:
   near_edge_margin_m: 0.05
   lateral_offset_m: 0.0
+  side_drag_min_tautness: 0.9
 
 # The grasps of the next pair, from above (robot/reach.hpp grasp_pose_from_above): the tool point
 # height_above_table_m ([0, 0.05] m) over the laid-down vertex, closing along the yaw

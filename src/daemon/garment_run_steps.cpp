@@ -284,6 +284,38 @@ Result<GarmentRunSteps::Frame> GarmentRunSteps::settled_frame(StepContext& ctx, 
   }
 }
 
+Result<GarmentRunSteps::Frame> GarmentRunSteps::still_frame(StepContext& ctx) {
+  constexpr double kStillPx = 3.0, kStillArea = 0.02;
+  constexpr size_t kStillFrames = 5;
+  constexpr int kStillTimeout_ms = 8'000;
+  auto frame = settled_frame(ctx, config_.settle_frames);
+  if (!frame) return frame.error();
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(kStillTimeout_ms);
+  std::vector<std::pair<Eigen::Vector2d, double>> seen;  // lowest pixel, area
+  while (true) {
+    const cv::Mat1b mask = vision::segment_garment(to_mat(frame->frame.left), {}, {});
+    const auto lowest = vision::lowest_mask_point(mask);
+    seen.emplace_back(lowest.value_or(Eigen::Vector2d(-1, -1)), double(cv::countNonZero(mask)));
+    if (seen.size() >= kStillFrames) {
+      const auto& last = seen.back();
+      bool still = last.second > 0;
+      for (size_t k = seen.size() - kStillFrames; still && k + 1 < seen.size(); ++k) {
+        still = (seen[k].first - last.first).norm() <= kStillPx &&
+                std::abs(seen[k].second - last.second) <= kStillArea * last.second;
+      }
+      if (still) return frame;
+    }
+    if (std::chrono::steady_clock::now() >= deadline) {
+      ctx.progress(cat("the garment still moves after ", kStillTimeout_ms / 1000,
+                       " s more; using the latest frame"));
+      return frame;
+    }
+    frame = settled_frame(ctx, 1);
+    if (!frame) return frame.error();
+  }
+}
+
 Status GarmentRunSteps::close_gripper(hw::Side side, bool& holding, StepContext& ctx) {
   if (ctx.estopped()) return Error{"e-stop: not closing"};
   if (auto s = rig_.gripper(side).close(kGraspForce_n); !s) return s;
@@ -437,7 +469,7 @@ Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
 
 Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx) {
   if (!holder_) return Error{"height: nothing is held"};
-  auto frame = settled_frame(ctx, config_.settle_frames);
+  auto frame = still_frame(ctx);
   if (!frame) return frame.error();
   auto holding = measured_tool(*holder_);
   if (!holding) return holding.error();
@@ -613,7 +645,7 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
     }
   };
   for (int attempt = 0; attempt < kLowestPointAttempts; ++attempt) {
-    auto frame = settled_frame(ctx, config_.settle_frames);
+    auto frame = still_frame(ctx);
     if (!frame) return frame.error();
     auto low = lowest_point(*frame);
     if (!low) return low.error();
@@ -787,7 +819,7 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
         !s)
       return Error{cat("spread: ", s.error().message)};
   }
-  auto frame = settled_frame(ctx, config_.settle_frames);
+  auto frame = still_frame(ctx);
   if (!frame) return frame.error();
   auto left_tool = measured_tool(hw::Side::left);
   if (!left_tool) return left_tool.error();
@@ -875,7 +907,9 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
   planning_ = std::move(*planning);
   const plan::GraspState start{best.grasp.first_vertex, best.grasp.second_vertex};
   // The start as it is held: its hang simulated at the grippers' separation now (the two-point
-  // view's), not the pair table's (plan::RegraspPlanner::use_held_hang).
+  // view's), not the pair table's (plan::RegraspPlanner::use_held_hang) — or, when the arms
+  // cannot lay it down so (a slack hang is not side-dragged), spread taut first, at the pair
+  // table's clip 0.95·σ·D; the lay-down's first move spreads the grippers so.
   auto left_tool = measured_tool(hw::Side::left);
   if (!left_tool) return left_tool.error();
   auto right_tool = measured_tool(hw::Side::right);
@@ -883,26 +917,32 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
   const double held_separation_m =
       (left_tool->translation() - right_tool->translation()).head<2>().norm();
   if (article.model) {
+    const double taut_separation_m =
+        0.95 * article.model->sigma() * planning_->geodesic_m(start.left, start.right);
     sim::IpmSolver solver(*article.model);
-    const sim::SimResult hang =
-        solver.solve({{start.left, Eigen::Vector3d(0, held_separation_m / 2, 0)},
-                      {start.right, Eigen::Vector3d(0, -held_separation_m / 2, 0)}});
-    if (hang.optimal()) {
+    for (const double separation_m : {held_separation_m, taut_separation_m}) {
+      const sim::SimResult hang =
+          solver.solve({{start.left, Eigen::Vector3d(0, separation_m / 2, 0)},
+                        {start.right, Eigen::Vector3d(0, -separation_m / 2, 0)}});
+      if (!hang.optimal()) {
+        ctx.progress(cat("plan: the start's hang ", separation_m,
+                         " m apart: ", sim::to_string(hang.status), " (", hang.message, ")"));
+        continue;
+      }
       sim::PairRecord held;
       held.first = start.left;
       held.second = start.right;
-      held.separation_m = static_cast<float>(held_separation_m);
+      held.separation_m = static_cast<float>(separation_m);
       held.status = hang.status;
       held.positions_m.resize(size_t(hang.positions_m.size()));
       Eigen::Map<Eigen::Matrix3Xf>(held.positions_m.data(), 3, hang.positions_m.cols()) =
           hang.positions_m.cast<float>();
       if (auto s = planning_->planner->use_held_hang(std::move(held)); !s) return s.error();
-      ctx.progress(cat("plan: the start's hang simulated as held, ",
-                       std::round(held_separation_m * 100) / 100, " m apart"));
-    } else {
-      ctx.progress(cat("plan: the start's hang at ", held_separation_m,
-                       " m: ", sim::to_string(hang.status), " (", hang.message,
-                       "); planning from the pair table's"));
+      const bool layable = planning_->planner->lay_down_motion(start).ok();
+      ctx.progress(cat("plan: the start's hang simulated ", std::round(separation_m * 100) / 100,
+                       " m apart", separation_m == held_separation_m ? " (as held)" : " (taut)",
+                       layable ? "" : ": the arms cannot lay it down so"));
+      if (layable) break;
     }
   }
   plan::PlanOutcome outcome = planning_->planner->plan(start, planning_->garment->desired);

@@ -101,7 +101,8 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
             " (a flat garment would not be graspable), got ", config.graspable.euclidean_m));
   }
 
-  auto lay = reader.section(root, "lay_down", {"near_edge_margin_m", "lateral_offset_m"});
+  auto lay = reader.section(root, "lay_down",
+                            {"near_edge_margin_m", "lateral_offset_m", "side_drag_min_tautness"});
   if (!lay) return lay.error();
   if (auto s = reader.read(*lay, "lay_down", "near_edge_margin_m", 0, 1, "in [0, 1] m",
                            config.lay_down.near_edge_margin_m);
@@ -112,6 +113,13 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
                            config.lay_down.lateral_offset_m);
       !s) {
     return s.error();
+  }
+  if ((*lay)["side_drag_min_tautness"]) {
+    if (auto s = reader.read(*lay, "lay_down", "side_drag_min_tautness", 0, 1, "in [0, 1]",
+                             config.lay_down.side_drag_min_tautness);
+        !s) {
+      return s.error();
+    }
   }
 
   auto grasp =

@@ -412,7 +412,14 @@ const Result<LayDownMotion>& RegraspPlanner::lay_down_motion(GraspState state) {
   auto laid = laid_as(LayDownWay::draw_back);
   Result<LayDownMotion> motion = laid ? plan_lay_down_motion(robot_, *laid, config_.motion)
                                       : Result<LayDownMotion>(laid.error());
-  if (!motion) {
+  const double geodesic = geodesic_m_(state.left, state.right);
+  const double tautness = geodesic > 0 ? r->separation_m / geodesic : 0.0;
+  if (!motion && tautness < config_.lay_down.side_drag_min_tautness) {
+    motion = Error{cat(motion.error().message, "; too slack for the side drag: held ",
+                       r->separation_m, " m apart, ", tautness, " of the ", geodesic,
+                       " m between the points (lay_down.side_drag_min_tautness ",
+                       config_.lay_down.side_drag_min_tautness, ")")};
+  } else if (!motion) {
     auto side = laid_as(LayDownWay::side_drag);
     Result<LayDownMotion> dragged = side ? plan_lay_down_motion(robot_, *side, config_.motion)
                                          : Result<LayDownMotion>(side.error());

@@ -62,6 +62,15 @@ TEST(PlannerConfig, SeparationBeyondAMetreIsRefused) {
                  "grasp.min_separation_m", "1.5");
 }
 
+TEST(PlannerConfig, SideDragTautnessIsAFraction) {
+  EXPECT_DOUBLE_EQ(testing::require(parse_planner_config(shipped_text(), "planner.yaml"))
+                       .lay_down.side_drag_min_tautness,
+                   0.9);
+  expect_refused(
+      replaced(shipped_text(), "side_drag_min_tautness: 0.9", "side_drag_min_tautness: 1.5"),
+      "lay_down.side_drag_min_tautness", "1.5");
+}
+
 TEST(PlannerConfig, TextWhereANumberBelongsIsRefused) {
   expect_refused(replaced(shipped_text(), "near_edge_margin_m: 0.05", "near_edge_margin_m: wide"),
                  "lay_down.near_edge_margin_m", "'wide'");

@@ -130,6 +130,25 @@ TEST(RegraspPlanner, WhereTheArmsCannotDrawBackTheySideDragAndGraspWithTheBaseMo
   }
 }
 
+// The towel's hang by `held`, the grippers `separation_m` apart, as a pair record.
+sim::PairRecord simulated_hang(const Towel& towel, GraspState held, double separation_m) {
+  const auto model = require(sim::ClothModel::create(towel.article.garment.mesh, 1.03, "towel"));
+  sim::IpmSolver solver(model);
+  const sim::SimResult hang =
+      solver.solve({{held.left, Eigen::Vector3d(0, separation_m / 2, 0)},
+                    {held.right, Eigen::Vector3d(0, -separation_m / 2, 0)}});
+  EXPECT_TRUE(hang.optimal()) << hang.message;
+  sim::PairRecord record;
+  record.first = held.left;
+  record.second = held.right;
+  record.separation_m = static_cast<float>(separation_m);
+  record.status = hang.status;
+  record.positions_m.resize(size_t(hang.positions_m.size()));
+  Eigen::Map<Eigen::Matrix3Xf>(record.positions_m.data(), 3, hang.positions_m.cols()) =
+      hang.positions_m.cast<float>();
+  return record;
+}
+
 // The start as the robot holds it (closer than the pair table's separation rule spreads it) is
 // what the first lay-down lays; a record that is not an optimal hang of this article is refused.
 TEST(RegraspPlanner, TheStartIsLaidDownAsItIsHeld) {
@@ -137,19 +156,7 @@ TEST(RegraspPlanner, TheStartIsLaidDownAsItIsHeld) {
   auto planner = make_planner(pr2(), shipped_config());
   const GraspState start{towel.top_left, towel.bottom_left};
   const double table_separation = require(planner.laid_down(start)).separation_m;
-  const auto model = require(sim::ClothModel::create(towel.article.garment.mesh, 1.03, "towel"));
-  sim::IpmSolver solver(model);
-  const sim::SimResult hang = solver.solve(
-      {{start.left, Eigen::Vector3d(0, 0.10, 0)}, {start.right, Eigen::Vector3d(0, -0.10, 0)}});
-  ASSERT_TRUE(hang.optimal()) << hang.message;
-  sim::PairRecord held;
-  held.first = start.left;
-  held.second = start.right;
-  held.separation_m = 0.2f;
-  held.status = hang.status;
-  held.positions_m.resize(size_t(hang.positions_m.size()));
-  Eigen::Map<Eigen::Matrix3Xf>(held.positions_m.data(), 3, hang.positions_m.cols()) =
-      hang.positions_m.cast<float>();
+  const sim::PairRecord held = simulated_hang(towel, start, 0.20);
 
   sim::PairRecord broken = held;
   broken.positions_m.pop_back();
@@ -167,6 +174,24 @@ TEST(RegraspPlanner, TheStartIsLaidDownAsItIsHeld) {
   const auto outcome = planner.plan(start, {towel.top_right, towel.bottom_right});
   ASSERT_TRUE(outcome.ok()) << outcome.explanation;
   expect_valid_plan(planner, *outcome.plan, start, {towel.top_right, towel.bottom_right}, true);
+}
+
+// The side drag lays only taut hangs (lay_down.side_drag_min_tautness): held 0.20 m apart, half
+// the 0.40 m between them, the towel's long side is refused by a robot that cannot draw back.
+TEST(RegraspPlanner, ASlackHangIsNotSideDragged) {
+  const Towel towel;
+  PlannerConfig config = shipped_config();
+  config.motion.pitches_rad.clear();
+  auto planner = make_planner(pr2(), config);
+  const GraspState start{towel.top_left, towel.bottom_left};
+  ASSERT_TRUE(planner.lay_down_motion(start));  // the pair table's, taut
+  ASSERT_TRUE(planner.use_held_hang(simulated_hang(towel, start, 0.20)));
+  const auto& motion = planner.lay_down_motion(start);
+  ASSERT_FALSE(motion);
+  EXPECT_NE(motion.error().message.find("too slack for the side drag"), std::string::npos)
+      << motion.error().message;
+  const auto outcome = planner.plan(start, {towel.top_right, towel.bottom_right});
+  EXPECT_EQ(outcome.reason, NoPlanReason::start_cannot_be_laid);
 }
 
 TEST(RegraspPlanner, AStateThatIsTheGoalNeedsNoStepInEitherOrder) {

@@ -92,13 +92,18 @@ class GarmentRunSteps final : public RunSteps {
   Status move_to(hw::Side side, const Eigen::Isometry3d& target, double speed_rad_s,
                  const char* what, StepContext& ctx);
   Status point_head(const Eigen::Vector3d& target_m, StepContext& ctx);
-  // The base to `travel_m` (pr2.yaml base.travel_limits_m); robot_ follows the measured travel.
-  // Drives the base to `travel_m` along its x axis and `lateral_m` along its y axis at once.
+  // Drives the base to `travel_m` along its x axis and `lateral_m` along its y axis at once
+  // (pr2.yaml base.travel_limits_m, lateral_limits_m); robot_ follows the measured base.
   Status drive_base(double travel_m, double lateral_m, StepContext& ctx);
   Status sync_base();
   Eigen::Vector3d in_world(const Eigen::Vector3d& in_base_m) const;  // at the base's travel now
   // A pair taken at least `frames` camera frames after now (the cloth settles meanwhile).
   Result<Frame> settled_frame(StepContext& ctx, int frames);
+  // A pair taken once the hanging garment has stopped swinging: settle_frames after now, then
+  // until the left image's garment silhouette has kept its lowest pixel within 3 px and its area
+  // within 2% over 5 frames — at most 8 s more (then the latest, with a progress note). A
+  // t-shirt carried to the hang swings and unfolds for 3–6 s; 1.5 s of frames was not enough.
+  Result<Frame> still_frame(StepContext& ctx);
   Status close_gripper(hw::Side side, bool& holding, StepContext& ctx);
   Status open_gripper(hw::Side side, StepContext& ctx);
   Result<Eigen::Vector3d> lowest_point(const Frame& frame);

@@ -45,6 +45,9 @@ struct LayDownPlacement {
   // farther, is at the arm's reach over the table) and from the left edge to what hung lowest.
   double side_near_edge_margin_m = 0.02;
   double side_edge_margin_m = 0.05;
+  // Read by the planner (regrasp_planner.hpp): the side drag only for hangs whose grippers are
+  // at least this fraction of the geodesic distance between the held points apart.
+  double side_drag_min_tautness = 0.9;
 };
 
 struct LaidDown {
