@@ -921,22 +921,12 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
         0.95 * article.model->sigma() * planning_->geodesic_m(start.left, start.right);
     sim::IpmSolver solver(*article.model);
     for (const double separation_m : {held_separation_m, taut_separation_m}) {
-      const sim::SimResult hang =
-          solver.solve({{start.left, Eigen::Vector3d(0, separation_m / 2, 0)},
-                        {start.right, Eigen::Vector3d(0, -separation_m / 2, 0)}});
-      if (!hang.optimal()) {
+      sim::PairRecord held = sim::simulate_pair(solver, start.left, start.right, separation_m);
+      if (held.status != sim::SolveStatus::optimal) {
         ctx.progress(cat("plan: the start's hang ", separation_m,
-                         " m apart: ", sim::to_string(hang.status), " (", hang.message, ")"));
+                         " m apart: ", sim::to_string(held.status)));
         continue;
       }
-      sim::PairRecord held;
-      held.first = start.left;
-      held.second = start.right;
-      held.separation_m = static_cast<float>(separation_m);
-      held.status = hang.status;
-      held.positions_m.resize(size_t(hang.positions_m.size()));
-      Eigen::Map<Eigen::Matrix3Xf>(held.positions_m.data(), 3, hang.positions_m.cols()) =
-          hang.positions_m.cast<float>();
       if (auto s = planning_->planner->use_held_hang(std::move(held)); !s) return s.error();
       const bool layable = planning_->planner->lay_down_motion(start).ok();
       ctx.progress(cat("plan: the start's hang simulated ", std::round(separation_m * 100) / 100,

@@ -85,23 +85,33 @@ PairTable compute_pair_table(ThreadPool& pool, const ClothModel& model,
     const double reach = 0.95 * model.sigma() * geodesic_m(record.first, record.second);
     double separation = std::min<double>(
         std::max(hanging.height_m[record.first], hanging.height_m[record.second]), reach);
-    SimResult result;
     for (int attempt = 0;; ++attempt) {
-      result = solver.solve({{record.first, Eigen::Vector3d(0, separation / 2, 0)},
-                             {record.second, Eigen::Vector3d(0, -separation / 2, 0)}});
-      if (result.status != SolveStatus::infeasible || attempt == 6) break;
+      PairRecord solved = simulate_pair(solver, record.first, record.second, separation);
+      if (solved.status != SolveStatus::infeasible || attempt == 6) {
+        record = std::move(solved);
+        break;
+      }
       separation *= 0.8;
-    }
-    record.separation_m = static_cast<float>(separation);
-    record.status = result.status;
-    if (result.optimal()) {
-      record.positions_m.assign(result.positions_m.data(),
-                                result.positions_m.data() + result.positions_m.size());
     }
     const size_t finished = ++done;
     if (progress) progress(finished, table.records.size());
   });
   return table;
+}
+
+PairRecord simulate_pair(Solver& solver, int first, int second, double separation_m) {
+  const SimResult result = solver.solve({{first, Eigen::Vector3d(0, separation_m / 2, 0)},
+                                         {second, Eigen::Vector3d(0, -separation_m / 2, 0)}});
+  PairRecord record;
+  record.first = first;
+  record.second = second;
+  record.separation_m = static_cast<float>(separation_m);
+  record.status = result.status;
+  if (result.optimal()) {
+    record.positions_m.assign(result.positions_m.data(),
+                              result.positions_m.data() + result.positions_m.size());
+  }
+  return record;
 }
 
 }  // namespace unfurl::sim

@@ -134,18 +134,8 @@ TEST(RegraspPlanner, WhereTheArmsCannotDrawBackTheySideDragAndGraspWithTheBaseMo
 sim::PairRecord simulated_hang(const Towel& towel, GraspState held, double separation_m) {
   const auto model = require(sim::ClothModel::create(towel.article.garment.mesh, 1.03, "towel"));
   sim::IpmSolver solver(model);
-  const sim::SimResult hang =
-      solver.solve({{held.left, Eigen::Vector3d(0, separation_m / 2, 0)},
-                    {held.right, Eigen::Vector3d(0, -separation_m / 2, 0)}});
-  EXPECT_TRUE(hang.optimal()) << hang.message;
-  sim::PairRecord record;
-  record.first = held.left;
-  record.second = held.right;
-  record.separation_m = static_cast<float>(separation_m);
-  record.status = hang.status;
-  record.positions_m.resize(size_t(hang.positions_m.size()));
-  Eigen::Map<Eigen::Matrix3Xf>(record.positions_m.data(), 3, hang.positions_m.cols()) =
-      hang.positions_m.cast<float>();
+  sim::PairRecord record = sim::simulate_pair(solver, held.left, held.right, separation_m);
+  EXPECT_EQ(record.status, sim::SolveStatus::optimal);
   return record;
 }
 

@@ -66,6 +66,10 @@ void run_batch(ThreadPool& pool, const ClothModel& model, const SolverFactory& m
 HangingTable compute_hanging_table(ThreadPool& pool, const ClothModel& model,
                                    const SolverFactory& make_solver);
 
+// One pair's two-point hang `separation_m` apart as a record (`first` at +y, `second` at −y, at
+// equal height; kept in the order given): its positions when optimal.
+PairRecord simulate_pair(Solver& solver, int first, int second, double separation_m);
+
 // `geodesic_m(i, j)`: exact surface distance, used to clip the separation. `progress` is called
 // from the pool's workers (it must be thread-safe).
 PairTable compute_pair_table(ThreadPool& pool, const ClothModel& model,
