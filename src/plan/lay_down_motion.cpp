@@ -5,6 +5,7 @@
 #include <string>
 
 #include "unfurl/core/strings.hpp"
+#include "waypoint_reach.hpp"
 
 namespace unfurl::plan {
 
@@ -41,9 +42,7 @@ struct Point {
   Eigen::Vector3d left, right;
 };
 
-std::string xyz(const Eigen::Vector3d& p) {
-  return cat("(", p.x(), ", ", p.y(), ", ", p.z(), ")");
-}
+using detail::xyz;
 
 // The waypoints' tool points; the descent parameter s is the distance beyond the release.
 std::vector<Point> tool_points(const robot::RobotModel& robot, const LaidDown& laid,
@@ -120,40 +119,12 @@ Attempt try_start_pitch(const robot::RobotModel& robot, const std::vector<Point>
       w.pitch_rad = pitch;
       w.left = robot::grasp_pose_sideways(p.left, robot::Side::left, pitch);
       w.right = robot::grasp_pose_sideways(p.right, robot::Side::right, pitch);
-      // The left arm against the right one where it was (not at all at the start), then the
-      // right arm against the left's new solution.
-      robot::ReachOptions reach_options;
-      if (prev) reach_options.first_seed = prev->left_q;
-      const robot::ReachAnswer left = robot::check_reach(
-          robot, robot::Side::left, w.left, prev ? &prev->right_q : nullptr, reach_options);
-      if (!left.reachable) {
-        if (failure.empty()) {
-          failure = cat("the left arm cannot reach ", xyz(p.left), ": ", left.reason);
-        }
+      // The carry is reached from the start by a joint-space move: no branch to keep.
+      const std::string why = detail::reach_pair(robot, w.left, w.right, prev, i != 0,
+                                                 options.max_joint_step_rad, w.left_q, w.right_q);
+      if (!why.empty()) {
+        if (failure.empty()) failure = why;
         continue;
-      }
-      if (prev) reach_options.first_seed = prev->right_q;
-      const robot::ReachAnswer right =
-          robot::check_reach(robot, robot::Side::right, w.right, &left.q, reach_options);
-      if (!right.reachable) {
-        if (failure.empty()) {
-          failure = cat("the right arm cannot reach ", xyz(p.right), ": ", right.reason);
-        }
-        continue;
-      }
-      w.left_q = prev ? robot.nearest_turn(robot::Side::left, left.q, prev->left_q) : left.q;
-      w.right_q = prev ? robot.nearest_turn(robot::Side::right, right.q, prev->right_q) : right.q;
-      if (prev && i != 0) {
-        const double left_step = (w.left_q - prev->left_q).cwiseAbs().maxCoeff();
-        const double right_step = (w.right_q - prev->right_q).cwiseAbs().maxCoeff();
-        if (std::max(left_step, right_step) > options.max_joint_step_rad) {
-          if (failure.empty()) {
-            failure = cat("a joint of the ", left_step >= right_step ? "left" : "right",
-                          " arm turns ", std::max(left_step, right_step),
-                          " rad from the previous waypoint (another IK branch)");
-          }
-          continue;
-        }
       }
       solved[i] = w;
       found = true;

@@ -7,6 +7,7 @@
 
 #include "unfurl/core/strings.hpp"
 #include "unfurl/plan/lay_down_motion.hpp"
+#include "waypoint_reach.hpp"
 
 namespace unfurl::plan {
 
@@ -14,9 +15,7 @@ namespace {
 
 using Kind = LayDownWaypoint::Kind;
 
-std::string xyz(const Eigen::Vector3d& p) {
-  return cat("(", p.x(), ", ", p.y(), ", ", p.z(), ")");
-}
+using detail::xyz;
 
 struct Attempt {
   std::vector<LayDownWaypoint> waypoints;
@@ -39,37 +38,12 @@ LayDownWaypoint at_base(const robot::RobotModel& robot, Kind kind, double travel
   return w;
 }
 
-// Both arms to (left, right) on `robot`, each seeded by `seed`'s joints (when given) and kept on
-// its branch: the left arm against the right one where `seed` has it, then the right against the
-// left's solution.
+// Every side-drag waypoint keeps to its neighbour's IK branch.
 std::string reach_both(const robot::RobotModel& robot, const Eigen::Isometry3d& left,
                        const Eigen::Isometry3d& right, const LayDownWaypoint* seed,
                        double max_joint_step_rad, robot::ArmJoints& left_q,
                        robot::ArmJoints& right_q) {
-  robot::ReachOptions options;
-  if (seed) options.first_seed = seed->left_q;
-  const robot::ReachAnswer l =
-      robot::check_reach(robot, robot::Side::left, left, seed ? &seed->right_q : nullptr, options);
-  if (!l.reachable) {
-    return cat("the left arm cannot reach ", xyz(left.translation()), ": ", l.reason);
-  }
-  if (seed) options.first_seed = seed->right_q;
-  const robot::ReachAnswer r = robot::check_reach(robot, robot::Side::right, right, &l.q, options);
-  if (!r.reachable) {
-    return cat("the right arm cannot reach ", xyz(right.translation()), ": ", r.reason);
-  }
-  left_q = seed ? robot.nearest_turn(robot::Side::left, l.q, seed->left_q) : l.q;
-  right_q = seed ? robot.nearest_turn(robot::Side::right, r.q, seed->right_q) : r.q;
-  if (seed) {
-    const double left_step = (left_q - seed->left_q).cwiseAbs().maxCoeff();
-    const double right_step = (right_q - seed->right_q).cwiseAbs().maxCoeff();
-    if (std::max(left_step, right_step) > max_joint_step_rad) {
-      return cat("a joint of the ", left_step >= right_step ? "left" : "right", " arm turns ",
-                 std::max(left_step, right_step),
-                 " rad from the next waypoint (another IK branch)");
-    }
-  }
-  return {};
+  return detail::reach_pair(robot, left, right, seed, true, max_joint_step_rad, left_q, right_q);
 }
 
 }  // namespace
