@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "test_meshes.hpp"
 #include "unfurl/garment/garment_mesh.hpp"
@@ -29,42 +32,59 @@ double deepest_m(const Eigen::Matrix3Xd& positions, double grip_z) {
   return grip_z - positions.row(2).minCoeff();
 }
 
-TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
-  const auto spec =
-      require(garment::load_garment(testing::source_dir() + "/garments/test/tshirt_m.yaml"));
-  const auto shirt = require(garment::build_garment_mesh_near(spec, 300));
-  const int left = shirt.landmarks.at("left_shoulder"),
-            right = shirt.landmarks.at("right_shoulder");
-  const auto model = require(sim::ClothModel::create(shirt.mesh, 1.03, spec.id));
+struct SideDragged {
+  double tautness = 0;  // the grippers' separation over the geodesic between the held points
+  LaidDown predicted;
+  bool drawn_back = false;    // could the arms have drawn it back instead?
+  Eigen::Matrix3Xd laid_m;    // the world's vertices after the side drag
+  std::vector<double> off_m;  // sorted: how far each vertex the model puts on the table lies
+  double table_top_z_m = 0, left_edge_y_m = 0;
+};
+
+// Holds garment `file` by landmarks `left`, `right` in the world — `separation_m` apart, or at the
+// pair table's separation rule (sim/tables.hpp: the taller single hang, clipped to what the cloth
+// between the two reaches) — and lays it down along the planner's side-drag motion.
+SideDragged side_drag_in_world(const std::string& file, const std::string& left_name,
+                               const std::string& right_name,
+                               std::optional<double> separation_m = std::nullopt) {
+  const auto spec = require(garment::load_garment(testing::source_dir() + file));
+  const auto mesh = require(garment::build_garment_mesh_near(spec, 300));
+  const int left = mesh.landmarks.at(left_name), right = mesh.landmarks.at(right_name);
+  const auto model = require(sim::ClothModel::create(mesh.mesh, 1.03, spec.id));
   sim::IpmSolver solver(model);
-  // The pair table's separation rule (sim/tables.hpp): the taller single hang, clipped to what the
-  // cloth between the two reaches.
-  double hang_m = 0;
-  for (int v : {left, right}) {
-    const sim::SimResult one = solver.solve({{v, Eigen::Vector3d::Zero()}});
-    ASSERT_TRUE(one.optimal()) << one.message;
-    hang_m = std::max(hang_m, deepest_m(one.positions_m, 0.0));
+  const auto from_left = require(garment::geodesic_distances_from(mesh.mesh, left));
+  if (!separation_m) {
+    double hang_m = 0;
+    for (int v : {left, right}) {
+      const sim::SimResult one = solver.solve({{v, Eigen::Vector3d::Zero()}});
+      EXPECT_TRUE(one.optimal()) << one.message;
+      hang_m = std::max(hang_m, deepest_m(one.positions_m, 0.0));
+    }
+    separation_m = std::min(hang_m, 0.95 * 1.03 * from_left[right]);
   }
-  const auto from_left = require(garment::geodesic_distances_from(shirt.mesh, left));
-  const double separation_m = std::min(hang_m, 0.95 * 1.03 * from_left[right]);
-  const sim::SimResult two = solver.solve({{left, Eigen::Vector3d(0, separation_m / 2, 0)},
-                                           {right, Eigen::Vector3d(0, -separation_m / 2, 0)}});
-  ASSERT_TRUE(two.optimal()) << two.message;
+  SideDragged out;
+  out.tautness = *separation_m / from_left[right];
+  const sim::SimResult two = solver.solve({{left, Eigen::Vector3d(0, *separation_m / 2, 0)},
+                                           {right, Eigen::Vector3d(0, -*separation_m / 2, 0)}});
+  EXPECT_TRUE(two.optimal()) << two.message;
   const robot::RobotModel& robot = pr2();
-  const LaidDown predicted =
+  out.predicted =
       require(lay_down(two.positions_m, left, right, robot.table, {}, LayDownWay::side_drag));
-  ASSERT_FALSE(plan_lay_down_motion(
-      robot, require(lay_down(two.positions_m, left, right, robot.table, {}))));
-  const LayDownMotion motion = require(plan_lay_down_motion(robot, predicted));
+  out.drawn_back =
+      plan_lay_down_motion(robot, require(lay_down(two.positions_m, left, right, robot.table, {})))
+          .ok();
+  const LayDownMotion motion = require(plan_lay_down_motion(robot, out.predicted));
 
   const world::TableBox table = testing::table_of(robot);
+  out.table_top_z_m = table.top_z_m();
+  out.left_edge_y_m = table.centre_m.y() + table.half_size_m.y();
   const world::ClothParameters parameters;
-  const double radius_m = parameters.sphere_radius_per_edge * world::mean_edge_length_m(shirt.mesh);
+  const double radius_m = parameters.sphere_radius_per_edge * world::mean_edge_length_m(mesh.mesh);
   auto cloth = require(world::ClothWorld::create(
-      shirt.mesh, world::layout_flat(shirt, table, radius_m, Eigen::Vector2d(0.80, 0.0), 0.0),
+      mesh.mesh, world::layout_flat(mesh, table, radius_m, Eigen::Vector2d(0.80, 0.0), 0.0),
       parameters, table));
   world::ClothWorld& w = *cloth;
-  ASSERT_TRUE(w.settle(2.0).ok());
+  EXPECT_TRUE(w.settle(2.0).ok());
   const Eigen::Matrix3Xd flat = w.positions_m();
   testing::grasp_where_they_lie(w, flat, {left, right}, table.top_z_m());
   // Up, and the hang in front of the table at the lower waypoint's separation, high.
@@ -73,23 +93,32 @@ TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
   Eigen::Isometry3d left_high = lower.left, right_high = lower.right;
   left_high.translation() += high;
   right_high.translation() += high;
-  ASSERT_TRUE(world::move_grippers(w, world::pose_from_above(flat.col(left) + high),
+  EXPECT_TRUE(world::move_grippers(w, world::pose_from_above(flat.col(left) + high),
                                    world::pose_from_above(flat.col(right) + high), 0.5)
                   .ok());
-  ASSERT_TRUE(world::move_grippers(w, left_high, right_high, 0.5).ok());
-  ASSERT_TRUE(w.settle(4.0).ok());
-  ASSERT_TRUE(world::move_grippers(w, lower.left, lower.right, 0.3).ok());
+  EXPECT_TRUE(world::move_grippers(w, left_high, right_high, 0.5).ok());
+  EXPECT_TRUE(w.settle(4.0).ok());
+  EXPECT_TRUE(world::move_grippers(w, lower.left, lower.right, 0.3).ok());
   testing::follow_lay_down(w, motion);
-  // Where the world's cloth lies against the model, over the vertices the model puts on the table
-  // (the near sleeve's end hangs over the near edge: 14 of 190 vertices).
-  const Eigen::Matrix3Xd laid = w.positions_m();
-  std::vector<double> off_m;
-  for (Eigen::Index v = 0; v < laid.cols(); ++v) {
-    if (!predicted.on_table[size_t(v)]) continue;
-    off_m.push_back((laid.col(v).head<2>() - predicted.positions_m.col(v).head<2>()).norm());
+  out.laid_m = w.positions_m();
+  for (Eigen::Index v = 0; v < out.laid_m.cols(); ++v) {
+    if (!out.predicted.on_table[size_t(v)]) continue;
+    out.off_m.push_back(
+        (out.laid_m.col(v).head<2>() - out.predicted.positions_m.col(v).head<2>()).norm());
   }
-  std::sort(off_m.begin(), off_m.end());
-  // Measured: median 1.8 cm, 90% within 3.1 cm, at most 7.9 cm (all vertices). The draw back of
+  std::sort(out.off_m.begin(), out.off_m.end());
+  return out;
+}
+
+TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
+  const SideDragged shirt =
+      side_drag_in_world("/garments/test/tshirt_m.yaml", "left_shoulder", "right_shoulder");
+  EXPECT_FALSE(shirt.drawn_back);  // 0.70 m deep: too deep to draw back
+  ASSERT_FALSE(shirt.off_m.empty());
+  const std::vector<double>& off_m = shirt.off_m;
+  // Where the world's cloth lies against the model, over the vertices the model puts on the table
+  // (the near sleeve's end hangs over the near edge: 14 of 190 vertices). Measured: median
+  // 1.8 cm, 90% within 3.1 cm, at most 7.9 cm (all vertices); tautness 0.95. The draw back of
   // the small towel (lay_down_world_test.cpp) is 2.5 cm at the median.
   EXPECT_LT(off_m[off_m.size() / 2], 0.035);
   EXPECT_LT(off_m[off_m.size() * 9 / 10], 0.06);
@@ -97,12 +126,23 @@ TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
   // Nothing left hanging over the left edge: what hung lowest (the model puts it within 15 cm of
   // that edge) lies on the table. (Two vertices elsewhere that the model puts on the table hung
   // below its top here.)
-  const double left_edge_y = table.centre_m.y() + table.half_size_m.y();
-  for (Eigen::Index v = 0; v < laid.cols(); ++v) {
-    if (predicted.on_table[size_t(v)] && predicted.positions_m(1, v) > left_edge_y - 0.15) {
-      EXPECT_GT(laid(2, v), table.top_z_m() - 0.01) << v;
+  for (Eigen::Index v = 0; v < shirt.laid_m.cols(); ++v) {
+    if (shirt.predicted.on_table[size_t(v)] &&
+        shirt.predicted.positions_m(1, v) > shirt.left_edge_y_m - 0.15) {
+      EXPECT_GT(shirt.laid_m(2, v), shirt.table_top_z_m - 0.01) << v;
     }
   }
+}
+
+// Why the planner side-drags only taut hangs (planner.yaml lay_down.side_drag_min_tautness): the
+// hand towel by its top corners 0.30 m apart, 0.58 of the geodesic between them, hangs in folds
+// the model (a planar hang) does not have, and lands far from it. Measured: median 9.1 cm.
+TEST(SideDragInWorld, ASlackTowelLandsFartherFromTheModelThanTheJawsCatch) {
+  const SideDragged towel =
+      side_drag_in_world("/garments/test/hand_towel.yaml", "top_left", "top_right", 0.30);
+  EXPECT_LT(towel.tautness, 0.9);
+  ASSERT_FALSE(towel.off_m.empty());
+  EXPECT_GT(towel.off_m[towel.off_m.size() / 2], 0.05);
 }
 
 }  // namespace

@@ -76,7 +76,8 @@ struct LayDownMotionOptions {
   double drag_check_step_m = 0.1;
   std::vector<double> drag_lateral_m = {-0.15, -0.2, -0.1, -0.25};
   // {left, right} approach yaws: the near (left) gripper reaches at any; the far one only near
-  // forward. Pitches in order of how often they reached in a sweep of separations and laterals.
+  // forward. Pitches in order of how often they reached in a one-off sweep of separations
+  // 0.30–0.44 m and laterals −0.25..−0.10 m (not rerun by any test; SideDragMotion plans 0.44 m).
   std::vector<std::array<double, 2>> drag_yaws_rad = {
       {-0.35, 0.0}, {-0.35, 0.35}, {0.0, 0.0}, {-0.35, -0.35}, {-0.8, 0.0}};
   std::vector<double> drag_pitches_rad = {0.4, 0.6, 0.2, 0.8};
