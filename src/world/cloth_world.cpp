@@ -6,8 +6,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -71,6 +73,39 @@ std::string num(double value) {
 
 std::string vec3(const Eigen::Vector3d& v) {
   return cat(num(v.x()), " ", num(v.y()), " ", num(v.z()));
+}
+
+bool inside_jaws(const Eigen::Vector3d& local, const JawGeometry& jaws) {
+  return std::abs(local.x()) <= jaws.half_gap_m && std::abs(local.y()) <= jaws.half_width_m &&
+         local.z() <= jaws.reach_m && local.z() >= -jaws.depth_m;
+}
+
+// Real fingers pinch the fabric wherever it passes between them, not only at the mesh's vertices
+// (~5 cm apart here, wider than the 3 × 2.4 cm jaws): a triangle crossing the jaws is caught by
+// its vertex nearest the pinch, which is then held where it is (at most about half an edge from
+// the fingers). Triangles are sampled on a barycentric grid (a 5 cm edge in steps of ~6 mm).
+std::optional<int> vertex_of_pinched_triangle(const garment::Mesh& mesh, const Eigen::Matrix3Xd& x,
+                                              const Eigen::Isometry3d& to_jaws,
+                                              const JawGeometry& jaws) {
+  constexpr int kSteps = 8;
+  double best_m = std::numeric_limits<double>::infinity();
+  std::optional<int> best_vertex;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = to_jaws * Eigen::Vector3d(x.col(t[0]));
+    const Eigen::Vector3d b = to_jaws * Eigen::Vector3d(x.col(t[1]));
+    const Eigen::Vector3d c = to_jaws * Eigen::Vector3d(x.col(t[2]));
+    for (int i = 0; i <= kSteps; ++i) {
+      for (int j = 0; i + j <= kSteps; ++j) {
+        const double u = double(i) / kSteps, v = double(j) / kSteps;
+        const Eigen::Vector3d p = a + u * (b - a) + v * (c - a);
+        if (!inside_jaws(p, jaws) || p.norm() >= best_m) continue;
+        best_m = p.norm();
+        const std::array<double, 3> to_corner{(p - a).norm(), (p - b).norm(), (p - c).norm()};
+        best_vertex = t[std::min_element(to_corner.begin(), to_corner.end()) - to_corner.begin()];
+      }
+    }
+  }
+  return best_vertex;
 }
 
 }  // namespace
@@ -286,12 +321,16 @@ Grasp ClothWorld::close_gripper(int gripper, const JawGeometry& jaws,
   std::vector<std::pair<double, int>> inside;
   for (Eigen::Index v = 0; v < x.cols(); ++v) {
     const Eigen::Vector3d local = to_jaws * Eigen::Vector3d(x.col(v));
-    if (std::abs(local.x()) <= jaws.half_gap_m && std::abs(local.y()) <= jaws.half_width_m &&
-        local.z() <= jaws.reach_m && local.z() >= -jaws.depth_m) {
+    if (inside_jaws(local, jaws)) {
       inside.emplace_back(local.norm(), static_cast<int>(v));
     }
   }
   std::sort(inside.begin(), inside.end());
+  if (inside.empty()) {
+    if (const auto pinched = vertex_of_pinched_triangle(mesh_, x, to_jaws, jaws)) {
+      inside.emplace_back(0.0, *pinched);
+    }
+  }
   mjModel* m = engine_->model;
   Grasp grasp;
   if (inside.size() > static_cast<std::size_t>(kGraspSlots)) inside.resize(kGraspSlots);

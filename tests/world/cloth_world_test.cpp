@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <optional>
 #include <string>
 
 #include "unfurl/garment/garment_spec.hpp"
@@ -223,6 +224,44 @@ TEST(ClothWorld, JawsOffTheAimedPointCloseWhereTheyLandAndHoldWhatTheyCaught) {
   // Jaws that land beside the towel catch nothing.
   cloth.open_gripper(kLeftGripper);
   EXPECT_TRUE(cloth.close_gripper(kLeftGripper, {}, Eigen::Vector3d(0, 0, -1.0)).vertices.empty());
+}
+
+TEST(ClothWorld, JawsClosingBetweenVerticesPinchTheTriangleUnderThem) {
+  auto scene = make_scene("hand_towel", 6);
+  auto& cloth = *scene.cloth;
+  const Eigen::Matrix3Xd x = cloth.positions_m();
+  const JawGeometry jaws;
+  // A triangle whose centre has no vertex within the jaws' footprint seen from above (the jaws
+  // are 3 × 2.4 cm, the towel's vertices a few cm apart).
+  const auto& triangles = cloth.mesh().triangles;
+  std::optional<std::size_t> chosen;
+  Eigen::Vector3d centre;
+  for (std::size_t t = 0; t < triangles.size() && !chosen; ++t) {
+    centre = (x.col(triangles[t][0]) + x.col(triangles[t][1]) + x.col(triangles[t][2])) / 3;
+    const Eigen::Isometry3d to_tool = pose_from_above(centre).inverse();
+    bool vertex_inside = false;
+    for (Eigen::Index v = 0; v < x.cols(); ++v) {
+      const Eigen::Vector3d local = to_tool * Eigen::Vector3d(x.col(v));
+      vertex_inside |= std::abs(local.x()) <= jaws.half_gap_m + 0.003 &&
+                       std::abs(local.y()) <= jaws.half_width_m + 0.003;
+    }
+    if (!vertex_inside) chosen = t;
+  }
+  ASSERT_TRUE(chosen) << "every triangle of the towel has a vertex under its centre's jaws";
+
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(centre), 2.0));
+  const auto grasp = cloth.close_gripper(kLeftGripper, jaws);
+  ASSERT_EQ(grasp.vertices.size(), 1u) << "the jaws caught nothing between the vertices";
+  const int caught = grasp.vertices.front();
+  // The caught vertex is where the pinched fabric is: within an edge of the jaws' centre (the two
+  // sheets of the flat towel coincide, so it may be the other sheet's vertex of the triangle).
+  EXPECT_LT((x.col(caught) - centre).head<2>().norm(), 0.06);
+
+  const Eigen::Vector3d before = cloth.positions_m().col(caught);
+  ASSERT_TRUE(
+      move_gripper(cloth, kLeftGripper, pose_from_above(centre + Eigen::Vector3d(0, 0, 0.2))));
+  EXPECT_NEAR(cloth.positions_m().col(caught).z() - before.z(), 0.2, 0.01)
+      << "the pinched vertex did not follow the gripper";
 }
 
 }  // namespace

@@ -88,7 +88,8 @@ class ClothWorld {
   // (the drives' velocity limits do that in the served world).
   void set_gripper_pose(int gripper, const Eigen::Isometry3d& pose);
   Eigen::Isometry3d gripper_pose(int gripper) const;
-  // Pins every vertex whose centre is inside the jaws (may be none: a miss). The jaws sit at
+  // Pins every vertex whose centre is inside the jaws; where none is but a triangle crosses them,
+  // the triangle's vertex nearest the pinch (none at all: a miss). The jaws sit at
   // `jaw_offset_m` (gripper frame) from the commanded tool point: a real grasp lands a few
   // millimetres off where it was aimed.
   Grasp close_gripper(int gripper, const JawGeometry& jaws = {},
