@@ -3,15 +3,19 @@
 //
 //   unfurl-fit --train garments/train --runs 36 --out firmware-config/estimator.yaml
 //       [--test garments/test] [--seed 7] [--jobs 2] [--tables DIR] [--regrasps 2]
+//       [--labels LABELS.json] [--paper-model]
 //
 // Refuses a training set that shares a garment with the test set (same id, or same type and
 // measurements within 5 mm): parameters fitted on test garments would make the evaluation
 // meaningless. Fits λ (lowest-point transitions), μ and σ_h (height residuals), f and d (DTW
-// costs of the true grasp state); the feature weights are kept as given (not fitted yet).
+// costs of the true grasp state); the feature weights are kept as given (not fitted yet). The
+// transition and height models have an outlier part beyond the paper (a uniform row, a uniform
+// height: EstimatorParameters), fitted with them; --paper-model fits §IV's models alone.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"
@@ -33,14 +37,34 @@ struct Args {
   std::string train = "garments/train", test = "garments/test";
   std::string out = "firmware-config/estimator.yaml";
   std::string calibration = "firmware-config/camera.yaml", robot = "firmware-config/pr2.yaml";
-  std::string tables;
+  std::string tables, labels;
   int runs = 36, jobs = 2, regrasps = 2;
+  bool paper_model = false;
   std::uint64_t seed = 7;
 };
 
 int fail(const std::string& message) {
   std::cerr << "unfurl-fit: " << message << "\n";
   return 1;
+}
+
+// How far below the deepest vertex of `held`'s hang the vertex really grasped hung, and how many
+// vertices hung deeper: the evidence behind λ, for a person to look at (--labels).
+nlohmann::json transition_json(const estimate::LabelledTransition& t,
+                               const estimate::CandidateArticle& candidate) {
+  const auto& hanging = candidate.hanging;
+  float deepest = 0;
+  int deeper = 0;
+  for (int j = 0; j < hanging.vertex_count; ++j) {
+    if (t.held_kept && j == t.held) continue;
+    deepest = std::max(deepest, hanging.depth(t.held, j));
+    if (hanging.depth(t.held, j) > hanging.depth(t.held, t.grasped)) ++deeper;
+  }
+  return {{"held", t.held},
+          {"grasped", t.grasped},
+          {"second_grasp", t.held_kept},
+          {"below_deepest_m", deepest - hanging.depth(t.held, t.grasped)},
+          {"vertices_deeper", deeper}};
 }
 
 bool same_garment(const garment::GarmentSpec& a, const garment::GarmentSpec& b) {
@@ -98,6 +122,7 @@ int run(const Args& args) {
   std::vector<estimate::LabelledTransition> transitions;
   std::vector<double> residuals, costs;
   int world_failures = 0, skipped = 0;
+  nlohmann::json labels_out = nlohmann::json::array();
   for (size_t r = 0; r < sequences.size(); ++r) {
     progress_bar("labels", int(r + 1), int(sequences.size()), "");
     if (!sequences[r]) {
@@ -115,6 +140,16 @@ int run(const Args& args) {
                      labels.height_residuals_m.end());
     if (labels.true_state_cost) costs.push_back(*labels.true_state_cost);
     skipped += int(labels.skipped.size());
+    nlohmann::json record{{"garment", sequences[r]->garment_id},
+                          {"seed", sequences[r]->seed},
+                          {"height_residuals_m", labels.height_residuals_m},
+                          {"transitions", nlohmann::json::array()},
+                          {"skipped", labels.skipped}};
+    for (const auto& t : labels.transitions) {
+      record["transitions"].push_back(transition_json(t, (*candidates)[article]));
+    }
+    if (labels.true_state_cost) record["true_state_cost"] = *labels.true_state_cost;
+    labels_out.push_back(std::move(record));
     for (const auto& why : labels.skipped) {
       std::fprintf(stderr, "  %s seed %llu: skipped %s\n", sequences[r]->garment_id.c_str(),
                    static_cast<unsigned long long>(sequences[r]->seed), why.c_str());
@@ -125,34 +160,50 @@ int run(const Args& args) {
                     residuals.size(), " heights, ", costs.size(), " view costs, ", world_failures,
                     " world failures)"));
   }
-  const auto lambda = estimate::fit_lambda(transitions, *candidates);
-  const auto height = estimate::fit_gaussian(residuals, 0.005);
+  if (!args.labels.empty()) {
+    if (auto written = write_file_atomic(args.labels, labels_out.dump(1) + "\n"); !written) {
+      return fail(written.error().message);
+    }
+  }
+  const auto lambda = estimate::fit_lambda(transitions, *candidates, !args.paper_model);
+  const double height_range_m = estimate::EstimatorParameters{}.height_outlier_range_m;
+  const auto height = args.paper_model
+                          ? estimate::fit_gaussian(residuals, 0.005)
+                          : estimate::fit_gaussian_with_outliers(residuals, 0.005, height_range_m);
   const auto contour = estimate::fit_contour_density(costs);
 
   estimate::EstimatorConfig config;
   config.parameters = start;
   config.parameters.lambda_per_m = lambda.lambda_per_m;
+  config.parameters.lowest_point_outlier_fraction = lambda.outlier_fraction;
   config.parameters.mu_m = height.mean;
   config.parameters.sigma_h_m = height.sigma;
+  config.parameters.height_outlier_fraction = height.outlier_fraction;
+  config.parameters.height_outlier_range_m = height_range_m;
   config.parameters.contour_uniform_cost = contour.uniform_cost;
   config.parameters.contour_decay_per_cost = contour.decay_per_cost;
   for (const auto& spec : *train) config.training_set.push_back(spec.id);
-  config.fitted_by = cat("unfurl-fit --train ", args.train, " --runs ", args.runs, " --seed ",
-                         args.seed, " --regrasps ", args.regrasps);
+  config.fitted_by =
+      cat("unfurl-fit --train ", args.train, " --runs ", args.runs, " --seed ", args.seed,
+          " --regrasps ", args.regrasps, args.paper_model ? " --paper-model" : "");
   const std::string summary =
       cat("Maximum-likelihood fit on the training garments in the world (never the test set).\n",
-          "Regenerate: ", config.fitted_by, "\n", "lambda from ", lambda.samples,
-          " lowest-point transitions (log-likelihood ", lambda.log_likelihood, ")\n",
-          "mu, sigma_h from ", height.samples, " heights; f, d from ", contour.samples,
+          "Regenerate: ", config.fitted_by, "\n", "lambda",
+          args.paper_model ? "" : " and its outlier fraction", " from ", lambda.samples,
+          " lowest-point transitions (log-likelihood ", lambda.log_likelihood, ")\n", "mu, sigma_h",
+          args.paper_model ? "" : " and the height outlier fraction", " from ", height.samples,
+          " heights (log-likelihood ", height.log_likelihood, "); f, d from ", contour.samples,
           " true-state DTW costs (log-likelihood ", contour.log_likelihood, ")\n",
           "Feature weights are not fitted (the defaults of align/contour_features.hpp).\n",
           world_failures, " world runs failed, ", skipped, " observations skipped.");
   if (auto written = write_file_atomic(args.out, to_yaml(config, summary)); !written) {
     return fail(written.error().message);
   }
-  std::printf("%s\nwrote %s: lambda %.1f /m, mu %.4f m, sigma_h %.4f m, f %.1f, d %.5f\n",
-              summary.c_str(), args.out.c_str(), lambda.lambda_per_m, height.mean, height.sigma,
-              contour.uniform_cost, contour.decay_per_cost);
+  std::printf(
+      "%s\nwrote %s: lambda %.1f /m (outliers %.3f), mu %.4f m, sigma_h %.4f m (outliers %.3f), "
+      "f %.1f, d %.5f\n",
+      summary.c_str(), args.out.c_str(), lambda.lambda_per_m, lambda.outlier_fraction, height.mean,
+      height.sigma, height.outlier_fraction, contour.uniform_cost, contour.decay_per_cost);
   return 0;
 }
 
@@ -170,6 +221,10 @@ int main(int argc, char** argv) {
   app.add_option("--regrasps", args.regrasps, "lowest-point regrasps per run")
       ->check(CLI::Range(0, 10));
   app.add_option("--tables", args.tables, "hanging-table cache directory");
+  app.add_option("--labels", args.labels,
+                 "also write every labelled observation (JSON), for a person to look at");
+  app.add_flag("--paper-model", args.paper_model,
+               "fit the paper's transition and height models, without their outlier parts");
   app.add_option("--calibration", args.calibration, "camera calibration (YAML)");
   app.add_option("--robot", args.robot, "robot model (YAML)");
   try {

@@ -29,9 +29,22 @@ Result<double> positive(const YamlReader& reader, const YAML::Node& parent,
   return *value;
 }
 
+// An optional fraction in [0, 1) (absent: `absent`, the paper's model for the outlier fractions).
+Result<double> optional_fraction(const YamlReader& reader, const YAML::Node& parent,
+                                 const std::string& parent_field, const std::string& key,
+                                 double absent) {
+  if (!parent[key]) return absent;
+  const std::string field = parent_field.empty() ? key : cat(parent_field, ".", key);
+  auto value = reader.number(parent[key], field);
+  if (!value) return value.error();
+  if (!(*value >= 0 && *value < 1)) return reader.error(parent[key], field, "must be in [0, 1)");
+  return *value;
+}
+
 Result<EstimatorConfig> read(const YamlReader& reader, const YAML::Node& root) {
-  if (auto s = reader.known_keys(
-          root, "", {"format", "training_set", "fitted_by", "lambda_per_m", "height", "contour"});
+  if (auto s = reader.known_keys(root, "",
+                                 {"format", "training_set", "fitted_by", "lambda_per_m",
+                                  "lowest_point_outlier_fraction", "height", "contour"});
       !s) {
     return s.error();
   }
@@ -59,10 +72,18 @@ Result<EstimatorConfig> read(const YamlReader& reader, const YAML::Node& root) {
   auto lambda = positive(reader, root, "", "lambda_per_m", false);
   if (!lambda) return lambda.error();
   p.lambda_per_m = *lambda;
+  auto transition_outliers =
+      optional_fraction(reader, root, "", "lowest_point_outlier_fraction", 0.0);
+  if (!transition_outliers) return transition_outliers.error();
+  p.lowest_point_outlier_fraction = *transition_outliers;
 
   auto height = reader.child(root, "", "height");
   if (!height) return height.error();
-  if (auto s = reader.known_keys(*height, "height", {"mu_m", "sigma_h_m"}); !s) return s.error();
+  if (auto s = reader.known_keys(*height, "height",
+                                 {"mu_m", "sigma_h_m", "outlier_fraction", "outlier_range_m"});
+      !s) {
+    return s.error();
+  }
   auto mu_node = reader.child(*height, "height", "mu_m");
   if (!mu_node) return mu_node.error();
   auto mu = reader.number(*mu_node, "height.mu_m");
@@ -74,6 +95,14 @@ Result<EstimatorConfig> read(const YamlReader& reader, const YAML::Node& root) {
   auto sigma = positive(reader, *height, "height", "sigma_h_m", false);
   if (!sigma) return sigma.error();
   p.sigma_h_m = *sigma;
+  auto height_outliers = optional_fraction(reader, *height, "height", "outlier_fraction", 0.0);
+  if (!height_outliers) return height_outliers.error();
+  p.height_outlier_fraction = *height_outliers;
+  if ((*height)["outlier_range_m"]) {
+    auto range = positive(reader, *height, "height", "outlier_range_m", false);
+    if (!range) return range.error();
+    p.height_outlier_range_m = *range;
+  }
 
   auto contour = reader.child(root, "", "contour");
   if (!contour) return contour.error();
@@ -158,7 +187,10 @@ std::string to_yaml(const EstimatorConfig& config, const std::string& header_com
   out << "]\n";
   out << "fitted_by: \"" << config.fitted_by << "\"\n";
   out << "lambda_per_m: " << p.lambda_per_m << "\n";
-  out << "height:\n  mu_m: " << p.mu_m << "\n  sigma_h_m: " << p.sigma_h_m << "\n";
+  out << "lowest_point_outlier_fraction: " << p.lowest_point_outlier_fraction << "\n";
+  out << "height:\n  mu_m: " << p.mu_m << "\n  sigma_h_m: " << p.sigma_h_m
+      << "\n  outlier_fraction: " << p.height_outlier_fraction
+      << "\n  outlier_range_m: " << p.height_outlier_range_m << "\n";
   out << "contour:\n  uniform_cost: " << p.contour_uniform_cost
       << "\n  decay_per_cost: " << p.contour_decay_per_cost << "\n  points: " << p.contour_points
       << "\n  dtw_band: " << p.dtw_band

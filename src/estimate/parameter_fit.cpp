@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "unfurl/core/strings.hpp"
 
@@ -11,9 +14,12 @@ namespace unfurl::estimate {
 
 namespace {
 
-double transition_log_likelihood(std::span<const LabelledTransition> samples,
-                                 std::span<const CandidateArticle> candidates, double lambda) {
-  double total = 0;
+// log softmax(λ·d_held,·)_grasped per sample, over the vertices the gripper may take.
+std::vector<double> softmax_log_probabilities(std::span<const LabelledTransition> samples,
+                                              std::span<const CandidateArticle> candidates,
+                                              double lambda) {
+  std::vector<double> out;
+  out.reserve(samples.size());
   for (const auto& s : samples) {
     const auto& hanging = candidates[s.article].hanging;
     const int n = hanging.vertex_count;
@@ -27,15 +33,52 @@ double transition_log_likelihood(std::span<const LabelledTransition> samples,
       if (s.held_kept && j == s.held) continue;
       sum += std::exp(lambda * (double(hanging.depth(s.held, j)) - deepest));
     }
-    total += lambda * (double(hanging.depth(s.held, s.grasped)) - deepest) - std::log(sum);
+    out.push_back(lambda * (double(hanging.depth(s.held, s.grasped)) - deepest) - std::log(sum));
+  }
+  return out;
+}
+
+// Σ log((1 − ε) q_s + ε / N'_s) for the softmax probabilities q_s = e^log_q[s].
+double mixture_log_likelihood(std::span<const double> log_q, std::span<const double> uniform,
+                              double outlier) {
+  double total = 0;
+  for (size_t k = 0; k < log_q.size(); ++k) {
+    total += outlier == 0 ? log_q[k]
+                          : std::log((1 - outlier) * std::exp(log_q[k]) + outlier * uniform[k]);
   }
   return total;
+}
+
+// argmax of a unimodal f on [lo, hi] by golden section; returns (x, f(x)).
+template <typename F>
+std::pair<double, double> golden_maximum(F&& f, double lo, double hi, double tolerance) {
+  const double ratio = (std::sqrt(5.0) - 1) / 2;
+  double a = hi - ratio * (hi - lo), b = lo + ratio * (hi - lo);
+  double fa = f(a), fb = f(b);
+  for (int iteration = 0; iteration < 80 && hi - lo > tolerance; ++iteration) {
+    if (fa < fb) {
+      lo = a, a = b, fa = fb;
+      b = lo + ratio * (hi - lo);
+      fb = f(b);
+    } else {
+      hi = b, b = a, fb = fa;
+      a = hi - ratio * (hi - lo);
+      fa = f(a);
+    }
+  }
+  const double x = (lo + hi) / 2;
+  return {x, f(x)};
+}
+
+double normal_log_density(double x, double mean, double sigma) {
+  const double z = (x - mean) / sigma;
+  return -0.5 * z * z - std::log(sigma) - 0.5 * std::log(2 * std::numbers::pi);
 }
 
 }  // namespace
 
 LambdaFit fit_lambda(std::span<const LabelledTransition> samples,
-                     std::span<const CandidateArticle> candidates) {
+                     std::span<const CandidateArticle> candidates, bool fit_outlier_fraction) {
   for (const auto& s : samples) {
     if (s.article < 0 || s.article >= int(candidates.size()) || s.held < 0 ||
         s.held >= candidates[s.article].vertex_count() || s.grasped < 0 ||
@@ -46,27 +89,37 @@ LambdaFit fit_lambda(std::span<const LabelledTransition> samples,
   }
   LambdaFit fit;
   fit.samples = samples.size();
-  // Golden section on log λ.
-  double lo = std::log(1.0), hi = std::log(5000.0);
-  const double ratio = (std::sqrt(5.0) - 1) / 2;
-  const auto value = [&](double log_lambda) {
-    return transition_log_likelihood(samples, candidates, std::exp(log_lambda));
-  };
-  double a = hi - ratio * (hi - lo), b = lo + ratio * (hi - lo);
-  double fa = value(a), fb = value(b);
-  for (int iteration = 0; iteration < 60 && hi - lo > 1e-4; ++iteration) {
-    if (fa < fb) {
-      lo = a, a = b, fa = fb;
-      b = lo + ratio * (hi - lo);
-      fb = value(b);
-    } else {
-      hi = b, b = a, fb = fa;
-      a = hi - ratio * (hi - lo);
-      fa = value(a);
-    }
+  std::vector<double> uniform;
+  for (const auto& s : samples) {
+    uniform.push_back(1.0 / double(candidates[s.article].vertex_count() - (s.held_kept ? 1 : 0)));
   }
-  fit.lambda_per_m = std::exp((lo + hi) / 2);
-  fit.log_likelihood = value((lo + hi) / 2);
+  // The best ε_t for one λ, and the log-likelihood there.
+  const auto profile = [&](double log_lambda) {
+    const auto log_q = softmax_log_probabilities(samples, candidates, std::exp(log_lambda));
+    if (!fit_outlier_fraction) return std::pair{0.0, mixture_log_likelihood(log_q, uniform, 0)};
+    return golden_maximum(
+        [&](double outlier) { return mixture_log_likelihood(log_q, uniform, outlier); }, 0.0, 0.5,
+        1e-6);
+  };
+  double lo = std::log(1.0), hi = std::log(5000.0);
+  if (fit_outlier_fraction) {
+    // The profile need not be concave in λ: bracket its best on a grid first.
+    constexpr int kGrid = 40;
+    const double step = (hi - lo) / kGrid;
+    int best = 0;
+    double best_value = -std::numeric_limits<double>::infinity();
+    for (int k = 0; k <= kGrid; ++k) {
+      const double value = profile(lo + k * step).second;
+      if (value > best_value) best = k, best_value = value;
+    }
+    const double centre = lo + best * step;
+    lo = std::max(lo, centre - step), hi = std::min(hi, centre + step);
+  }
+  const auto [log_lambda, log_likelihood] =
+      golden_maximum([&](double x) { return profile(x).second; }, lo, hi, 1e-4);
+  fit.lambda_per_m = std::exp(log_lambda);
+  fit.outlier_fraction = profile(log_lambda).first;
+  fit.log_likelihood = log_likelihood;
   return fit;
 }
 
@@ -79,6 +132,55 @@ GaussianFit fit_gaussian(std::span<const double> residuals, double min_sigma) {
   double variance = 0;
   for (double r : residuals) variance += (r - fit.mean) * (r - fit.mean);
   fit.sigma = std::max(min_sigma, std::sqrt(variance / double(residuals.size())));
+  for (double r : residuals) fit.log_likelihood += normal_log_density(r, fit.mean, fit.sigma);
+  return fit;
+}
+
+GaussianFit fit_gaussian_with_outliers(std::span<const double> residuals, double min_sigma,
+                                       double range_m) {
+  if (residuals.size() < 2) throw std::invalid_argument("fit_gaussian_with_outliers: < 2 samples");
+  if (!(range_m > 0)) throw std::invalid_argument("fit_gaussian_with_outliers: range must be > 0");
+  std::vector<double> sorted(residuals.begin(), residuals.end());
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  std::vector<double> deviation;
+  for (double r : sorted) deviation.push_back(std::abs(r - median));
+  std::sort(deviation.begin(), deviation.end());
+  GaussianFit fit;
+  fit.samples = residuals.size();
+  fit.mean = median;
+  fit.sigma = std::max(min_sigma, 1.4826 * deviation[deviation.size() / 2]);
+  fit.outlier_fraction = 0.1;
+  const double log_uniform = -std::log(range_m);
+  std::vector<double> core(residuals.size());
+  double previous = -std::numeric_limits<double>::infinity();
+  for (int iteration = 0; iteration < 1000; ++iteration) {
+    // E step: the responsibility of the Gaussian for each residual, and the log-likelihood.
+    double log_likelihood = 0;
+    for (size_t k = 0; k < residuals.size(); ++k) {
+      const double g =
+          std::log1p(-fit.outlier_fraction) + normal_log_density(residuals[k], fit.mean, fit.sigma);
+      const double u = std::log(fit.outlier_fraction) + log_uniform;
+      const double top = std::max(g, u);
+      const double total = top + std::log(std::exp(g - top) + std::exp(u - top));
+      core[k] = std::exp(g - total);
+      log_likelihood += total;
+    }
+    fit.log_likelihood = log_likelihood;
+    if (log_likelihood - previous < 1e-10) break;
+    previous = log_likelihood;
+    // M step.
+    double weight = 0, mean = 0, variance = 0;
+    for (size_t k = 0; k < residuals.size(); ++k) weight += core[k], mean += core[k] * residuals[k];
+    mean /= weight;
+    for (size_t k = 0; k < residuals.size(); ++k) {
+      variance += core[k] * (residuals[k] - mean) * (residuals[k] - mean);
+    }
+    fit.mean = mean;
+    fit.sigma = std::max(min_sigma, std::sqrt(variance / weight));
+    // Kept inside (0, 1): ε = 0 or 1 would stop EM there for good.
+    fit.outlier_fraction = std::clamp(1 - weight / double(residuals.size()), 1e-9, 1 - 1e-9);
+  }
   return fit;
 }
 

@@ -31,14 +31,15 @@ double exponentiated_row(const sim::HangingTable& hanging, int held, double lamb
 }  // namespace
 
 std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
-                                     double lambda_per_m) {
+                                     double lambda_per_m, double outlier_fraction) {
   if (held < 0 || held >= hanging.vertex_count) {
     throw std::out_of_range(
         cat("lowest_point_row: held vertex ", held, " of ", hanging.vertex_count));
   }
   std::vector<double> row;
   const double sum = exponentiated_row(hanging, held, lambda_per_m, row);
-  for (double& p : row) p /= sum;
+  const double uniform = outlier_fraction / double(row.size());
+  for (double& p : row) p = (1 - outlier_fraction) * p / sum + uniform;
   return row;
 }
 
@@ -54,15 +55,20 @@ void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArti
     // own log-mass is added back, so the marginal P(a) is unchanged (§IV-A).
     const double largest = *std::max_element(log_p.begin(), log_p.end());
     if (largest == -std::numeric_limits<double>::infinity()) continue;
+    const double outlier = parameters.lowest_point_outlier_fraction;
     next.assign(log_p.size(), 0.0);
+    double total_weight = 0;
     for (size_t i = 0; i < log_p.size(); ++i) {
       const double weight = std::exp(log_p[i] - largest);
       if (weight == 0) continue;
+      total_weight += weight;
       const double scale =
-          weight / exponentiated_row(hanging, int(i), parameters.lambda_per_m, row);
+          (1 - outlier) * weight / exponentiated_row(hanging, int(i), parameters.lambda_per_m, row);
       for (size_t j = 0; j < next.size(); ++j) next[j] += scale * row[j];
     }
-    for (size_t j = 0; j < next.size(); ++j) log_p[j] = largest + std::log(next[j]);
+    // The outlier part of every row is the same uniform row: Σ_i w_i · ε_t / N.
+    const double uniform = outlier * total_weight / double(next.size());
+    for (size_t j = 0; j < next.size(); ++j) log_p[j] = largest + std::log(next[j] + uniform);
   }
   // Mass is conserved row by row; this only removes rounding.
   (void)belief.normalise();
@@ -83,11 +89,13 @@ Belief second_grasp_transition(const Belief& belief, std::span<const CandidateAr
       // A one-vertex mesh has no second vertex to grasp; make_candidate allows it, the pair
       // phase cannot use it.
       if (!(sum > 0)) continue;
-      const double log_sum = std::log(sum);
+      const double outlier = parameters.lowest_point_outlier_fraction;
+      const double uniform = outlier / double(row.size() - 1);
       for (int j = 0; j < int(row.size()); ++j) {
-        if (j == i || row[j] == 0) continue;
+        const double p = (1 - outlier) * row[j] / sum + uniform;
+        if (j == i || p == 0) continue;
         pairs[a].push_back(holding == Gripper::left ? GraspState{i, j} : GraspState{j, i});
-        log_p[a].push_back(held[i] + std::log(row[j]) - log_sum);
+        log_p[a].push_back(held[i] + std::log(p));
       }
     }
   }

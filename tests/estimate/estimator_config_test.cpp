@@ -11,9 +11,12 @@ const char* kValid = R"(format: unfurl-estimator-1
 training_set: [tshirt_xl, tea_towel]
 fitted_by: "unfurl-fit --train garments/train"
 lambda_per_m: 95.5
+lowest_point_outlier_fraction: 0.08
 height:
   mu_m: -0.004
   sigma_h_m: 0.018
+  outlier_fraction: 0.12
+  outlier_range_m: 1.5
 contour:
   uniform_cost: 610
   decay_per_cost: 0.004
@@ -40,12 +43,24 @@ TEST(EstimatorConfig, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(p.lambda_per_m, 95.5);
   EXPECT_DOUBLE_EQ(p.mu_m, -0.004);
   EXPECT_DOUBLE_EQ(p.sigma_h_m, 0.018);
+  EXPECT_DOUBLE_EQ(p.lowest_point_outlier_fraction, 0.08);
+  EXPECT_DOUBLE_EQ(p.height_outlier_fraction, 0.12);
+  EXPECT_DOUBLE_EQ(p.height_outlier_range_m, 1.5);
   EXPECT_DOUBLE_EQ(p.contour_uniform_cost, 610);
   EXPECT_DOUBLE_EQ(p.contour_decay_per_cost, 0.004);
   EXPECT_EQ(p.contour_points, 120);
   EXPECT_EQ(p.dtw_band, 12);
   EXPECT_DOUBLE_EQ(p.feature_weights.first_derivative, 8);
   EXPECT_DOUBLE_EQ(p.feature_weights.second_derivative, 40);
+}
+
+TEST(EstimatorConfig, WithoutOutlierFractionsItIsThePapersModel) {
+  std::string text = replaced(kValid, "lowest_point_outlier_fraction: 0.08\n", "");
+  text = replaced(text, "  outlier_fraction: 0.12\n  outlier_range_m: 1.5\n", "");
+  const auto config = parse_estimator_config(text, "estimator.yaml");
+  ASSERT_TRUE(config) << config.error().message;
+  EXPECT_EQ(config->parameters.lowest_point_outlier_fraction, 0.0);
+  EXPECT_EQ(config->parameters.height_outlier_fraction, 0.0);
 }
 
 TEST(EstimatorConfig, WritesWhatItReads) {
@@ -63,7 +78,13 @@ TEST(EstimatorConfig, BadFilesNameTheLineFieldAndProblem) {
     std::string text, expected;
   } cases[] = {
       {replaced(kValid, "sigma_h_m: 0.018", "sigma_h_m: -0.018"),
-       "estimator.yaml:7: height.sigma_h_m: must be positive"},
+       "estimator.yaml:8: height.sigma_h_m: must be positive"},
+      {replaced(kValid, "outlier_fraction: 0.12", "outlier_fraction: 1"),
+       "estimator.yaml:9: height.outlier_fraction: must be in [0, 1)"},
+      {replaced(kValid, "lowest_point_outlier_fraction: 0.08",
+                "lowest_point_outlier_fraction: -0.1"),
+       "lowest_point_outlier_fraction: must be in [0, 1)"},
+      {replaced(kValid, "outlier_range_m: 1.5", "outlier_range_m: 0"), "height.outlier_range_m"},
       {replaced(kValid, "lambda_per_m: 95.5", "lambda_per_m: fast"), "lambda_per_m"},
       {replaced(kValid, "points: 120", "points: 2"), "contour.points"},
       {replaced(kValid, "dtw_band: 12", "dtw_band: 1.5"), "contour.dtw_band"},

@@ -35,6 +35,26 @@ TEST(HeightLikelihood, IsTheNormalDensityAroundTheSimulatedHeightPlusMu) {
   EXPECT_NEAR(height_log_likelihood(0.67, 0.70, parameters), peak - 0.5, 1e-12);
 }
 
+TEST(HeightLikelihood, WithOutliersIsTheMixtureWithAUniformFloor) {
+  EstimatorParameters parameters;
+  parameters.mu_m = 0.02;
+  parameters.sigma_h_m = 0.05;
+  parameters.height_outlier_fraction = 0.1;
+  parameters.height_outlier_range_m = 2.0;
+  const auto gaussian = [](double z) {
+    return std::exp(-0.5 * z * z) / (0.05 * std::sqrt(2 * std::numbers::pi));
+  };
+  EXPECT_NEAR(height_log_likelihood(0.72, 0.70, parameters), std::log(0.9 * gaussian(0) + 0.05),
+              1e-12);
+  EXPECT_NEAR(height_log_likelihood(0.77, 0.70, parameters), std::log(0.9 * gaussian(1) + 0.05),
+              1e-12);
+  // A height 0.6 m short of the prediction (a garment hanging folded) costs log(ε/H), not 72 nats.
+  EXPECT_NEAR(height_log_likelihood(0.12, 0.70, parameters), std::log(0.05), 1e-9);
+  parameters.height_outlier_fraction = 1.0;
+  Belief belief = uniform_over(towels());
+  EXPECT_FALSE(apply_height_observation(belief, towels(), 0.5, parameters));
+}
+
 TEST(HeightObservation, TheSmallTowelsHeightMakesItTheMapArticle) {
   const auto& candidates = towels();  // [0] hand towel, [1] small, [2] large
   const EstimatorParameters parameters;

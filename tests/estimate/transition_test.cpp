@@ -31,6 +31,17 @@ TEST(LowestPointRow, IsASoftmaxOfTheDepths) {
   EXPECT_EQ(sharp[0], 0.0);
 }
 
+TEST(LowestPointRow, WithAnOutlierFractionIsMixedWithAUniformRow) {
+  const auto article = testing::hand_built({{0, 0.1f, 0.3f}, {0.2f, 0, 0.2f}, {0.3f, 0.1f, 0}});
+  const auto softmax = lowest_point_row(article.hanging, 0, 10.0);
+  const auto mixed = lowest_point_row(article.hanging, 0, 10.0, 0.3);
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(mixed[j], 0.7 * softmax[j] + 0.1, 1e-12) << j;
+  // However sharp λ, no vertex is ruled out.
+  const auto sharp = lowest_point_row(article.hanging, 0, 1e6, 0.3);
+  EXPECT_NEAR(sharp[0], 0.1, 1e-12);
+  EXPECT_NEAR(sharp[2], 0.8, 1e-12);
+}
+
 TEST(LowestPointRow, RowsOfASimulatedTowelSumToOneAndFavourTheLowestVertices) {
   const auto& towel = towels()[0];
   const auto& hanging = towel.hanging;
@@ -91,24 +102,31 @@ TEST(LowestPointTransition, MixesRowsByTheBeliefAndKeepsTheArticleMarginal) {
     for (size_t i = 0; i < log_p.size(); ++i) log_p[i] = std::log(article_mass[a]) - 0.1 * i;
   }
   ASSERT_TRUE(belief.normalise());
-  const Belief before = belief;
-  const EstimatorParameters parameters;
-  apply_lowest_point_transition(belief, candidates, parameters);
-  const auto marginal_before = before.article_marginal(),
-             marginal_after = belief.article_marginal();
-  for (int a = 0; a < 3; ++a) {
-    EXPECT_NEAR(marginal_after[a], marginal_before[a], 1e-12);
-    // P'(j) = Σ_i P(i) T(i → j), summed here the slow way.
-    const int n = candidates[a].vertex_count();
-    std::vector<double> expected(size_t(n), 0.0);
-    for (int i = 0; i < n; ++i) {
-      const auto row = lowest_point_row(candidates[a].hanging, i, parameters.lambda_per_m);
-      for (int j = 0; j < n; ++j) expected[j] += before.probability(a, i) * row[j];
+  const Belief start = belief;
+  EstimatorParameters parameters;
+  for (const double outlier : {0.0, 0.15}) {
+    SCOPED_TRACE(outlier);
+    parameters.lowest_point_outlier_fraction = outlier;
+    belief = start;
+    const Belief before = belief;
+    apply_lowest_point_transition(belief, candidates, parameters);
+    const auto marginal_before = before.article_marginal(),
+               marginal_after = belief.article_marginal();
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(marginal_after[a], marginal_before[a], 1e-12);
+      // P'(j) = Σ_i P(i) T(i → j), summed here the slow way.
+      const int n = candidates[a].vertex_count();
+      std::vector<double> expected(size_t(n), 0.0);
+      for (int i = 0; i < n; ++i) {
+        const auto row = lowest_point_row(candidates[a].hanging, i, parameters.lambda_per_m,
+                                          parameters.lowest_point_outlier_fraction);
+        for (int j = 0; j < n; ++j) expected[j] += before.probability(a, i) * row[j];
+      }
+      for (int j = 0; j < n; ++j) EXPECT_NEAR(belief.probability(a, j), expected[j], 1e-12) << j;
     }
-    for (int j = 0; j < n; ++j) EXPECT_NEAR(belief.probability(a, j), expected[j], 1e-12) << j;
+    // The lowest-point regrasp concentrates the belief (§IV-A: it converges to few regions).
+    EXPECT_LT(belief.entropy_nats(), before.entropy_nats());
   }
-  // The lowest-point regrasp concentrates the belief (§IV-A: it converges to few regions).
-  EXPECT_LT(belief.entropy_nats(), before.entropy_nats());
 }
 
 TEST(LowestPointTransition, RejectsABeliefThatDoesNotMatchTheCandidates) {

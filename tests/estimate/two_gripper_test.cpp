@@ -85,29 +85,35 @@ TEST(SecondGraspTransition, KeepsEachArticlesMassAndOrdersPairsByGripper) {
   one.log_probabilities(0)[0] += std::log(2.0);
   ASSERT_TRUE(one.normalise());
   const auto before = one.article_marginal();
-  const EstimatorParameters parameters;
-  for (const Gripper holding : {Gripper::left, Gripper::right}) {
-    const Belief two = second_grasp_transition(one, towels, parameters, holding);
-    EXPECT_EQ(two.phase(), GraspPhase::two_grippers);
-    EXPECT_NEAR(total_mass(two), 1.0, 1e-9);
-    const auto after = two.article_marginal();
-    for (size_t a = 0; a < after.size(); ++a) EXPECT_NEAR(after[a], before[a], 1e-8);
-    // Held vertex 0 of article 0 alone: its pairs carry its own mass times T'(0 → j).
-    const auto row = lowest_point_row(towels[0].hanging, 0, parameters.lambda_per_m);
-    const double no_self = 1 - row[0];
-    double pairs_of_zero = 0;
-    for (int s = 0; s < two.state_count(0); ++s) {
-      const GraspState g = two.grasp_state(0, s);
-      ASSERT_NE(g.first_vertex, g.second_vertex);
-      const int held = holding == Gripper::left ? g.first_vertex : g.second_vertex;
-      const int grasped = holding == Gripper::left ? g.second_vertex : g.first_vertex;
-      if (held != 0) continue;
-      pairs_of_zero += two.probability(0, s);
-      EXPECT_NEAR(two.probability(0, s), one.probability(0, 0) * row[grasped] / no_self,
-                  1e-9 + 1e-6 * two.probability(0, s));
+  EstimatorParameters parameters;
+  for (const double outlier : {0.0, 0.1})
+    for (const Gripper holding : {Gripper::left, Gripper::right}) {
+      SCOPED_TRACE(outlier);
+      parameters.lowest_point_outlier_fraction = outlier;
+      const Belief two = second_grasp_transition(one, towels, parameters, holding);
+      EXPECT_EQ(two.phase(), GraspPhase::two_grippers);
+      EXPECT_NEAR(total_mass(two), 1.0, 1e-9);
+      const auto after = two.article_marginal();
+      for (size_t a = 0; a < after.size(); ++a) EXPECT_NEAR(after[a], before[a], 1e-8);
+      // Held vertex 0 of article 0 alone: its pairs carry its own mass times T'(0 → j), the
+      // softmax without j = 0 mixed with ε_t uniform over the other vertices.
+      const auto row = lowest_point_row(towels[0].hanging, 0, parameters.lambda_per_m);
+      const double no_self = 1 - row[0];
+      const double uniform = outlier / (towels[0].vertex_count() - 1);
+      double pairs_of_zero = 0;
+      for (int s = 0; s < two.state_count(0); ++s) {
+        const GraspState g = two.grasp_state(0, s);
+        ASSERT_NE(g.first_vertex, g.second_vertex);
+        const int held = holding == Gripper::left ? g.first_vertex : g.second_vertex;
+        const int grasped = holding == Gripper::left ? g.second_vertex : g.first_vertex;
+        if (held != 0) continue;
+        pairs_of_zero += two.probability(0, s);
+        EXPECT_NEAR(two.probability(0, s),
+                    one.probability(0, 0) * ((1 - outlier) * row[grasped] / no_self + uniform),
+                    1e-9 + 1e-6 * two.probability(0, s));
+      }
+      EXPECT_NEAR(pairs_of_zero, one.probability(0, 0), 1e-8);
     }
-    EXPECT_NEAR(pairs_of_zero, one.probability(0, 0), 1e-8);
-  }
 }
 
 TEST(SecondGraspTransition, TheLowestPointIsTheLikeliestSecondGrasp) {

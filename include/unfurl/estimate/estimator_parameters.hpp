@@ -11,10 +11,21 @@ struct EstimatorParameters {
   // §IV-A softmax sharpness λ, per metre of depth: a vertex hanging 2.5 cm above the lowest one
   // is e^(−1) as likely to be grasped as the lowest. Placeholder.
   double lambda_per_m = 40.0;
+  // Beyond §IV-A: with probability ε_t the free gripper takes a vertex whatever its depth
+  // (uniformly among those it may take). In the world a garment that has not unfolded, or a fold
+  // caught with the tip, put the vertex really taken up to 0.47 m above the simulated lowest one
+  // (unfurl-fit --labels); with ε_t = 0 one such grasp flattens the fitted λ for every state.
+  // 0 is the paper's model.
+  double lowest_point_outlier_fraction = 0.0;
   // §IV-B: observed height ~ N(h_sim + μ, σ_h²). Placeholders: no bias, 3 cm spread (the world's
   // measurement noise is ±1.5 cm per garment measurement, the height reading ~1 cm).
   double mu_m = 0.0;
   double sigma_h_m = 0.03;
+  // Beyond §IV-B: with probability ε_h the height is any in [0, H] (uniform): the world's heights
+  // have a Gaussian core of a few cm and a tail to 0.95 m short where the garment hung folded.
+  // ε_h = 0 is the paper's model.
+  double height_outlier_fraction = 0.0;
+  double height_outlier_range_m = 2.0;  // H: longer than any hang below the grippers
 
   // §IV-C contour likelihood of a DTW cost c (DESIGN.md's normalised form): uniform below f,
   // exponential with rate d above it. Placeholders chosen from the costs the tests see with the

@@ -13,7 +13,8 @@
 
 namespace unfurl::estimate {
 
-// log N(observed; simulated + μ, σ_h²), the full normalised density (nats).
+// log N(observed; simulated + μ, σ_h²), the full normalised density (nats); with an outlier
+// fraction ε_h > 0, log((1 − ε_h) N(…) + ε_h / H) (EstimatorParameters).
 double height_log_likelihood(double observed_height_m, double simulated_height_m,
                              const EstimatorParameters& parameters);
 

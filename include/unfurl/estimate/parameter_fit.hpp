@@ -19,21 +19,33 @@ struct LabelledTransition {
 
 struct LambdaFit {
   double lambda_per_m = 0;
-  double log_likelihood = 0;  // at the optimum, nats
+  double outlier_fraction = 0;  // ε_t (transition.hpp); 0 unless fitted
+  double log_likelihood = 0;    // at the optimum, nats
   size_t samples = 0;
 };
 
 // argmax_λ Σ log softmax(λ·d_held,·)_grasped over λ in [1, 5000] per metre. The log-likelihood is
 // concave in λ (a linear term minus a log-sum-exp), so a golden-section search finds the optimum.
+// With `fit_outlier_fraction`, argmax over (λ, ε_t ∈ [0, 0.5]) of Σ log((1 − ε_t) softmax + ε_t /
+// N'), N' the vertices the gripper may take: concave in ε_t for each λ (a golden section inside),
+// the profile over λ searched on a grid and then refined by a golden section around its best.
 LambdaFit fit_lambda(std::span<const LabelledTransition> samples,
-                     std::span<const CandidateArticle> candidates);
+                     std::span<const CandidateArticle> candidates,
+                     bool fit_outlier_fraction = false);
 
 struct GaussianFit {
   double mean = 0, sigma = 0;
+  double outlier_fraction = 0;  // ε of the uniform part; 0 for fit_gaussian
+  double log_likelihood = 0;    // nats, at the fit
   size_t samples = 0;
 };
 // ML mean and standard deviation (the biased, ML one), σ floored at `min_sigma`.
 GaussianFit fit_gaussian(std::span<const double> residuals, double min_sigma);
+// ML (μ, σ, ε) of (1 − ε) N(μ, σ²) + ε / range_m (height_model.hpp) by expectation-maximisation
+// from the median and the scaled median absolute deviation, σ floored at `min_sigma`. Needs ≥ 2
+// residuals (std::invalid_argument otherwise).
+GaussianFit fit_gaussian_with_outliers(std::span<const double> residuals, double min_sigma,
+                                       double range_m);
 
 struct ContourDensityFit {
   double uniform_cost = 0;    // f

@@ -1,6 +1,8 @@
 // §IV-A, the lowest-point regrasp: held by vertex i alone, the free gripper grasps the lowest
 // point and the first gripper lets go. P(j is lowest | a, i held) = softmax_j(λ · d_ij), d_ij the
-// simulated depth of j below i (HangingTable::depth). The article marginal does not change.
+// simulated depth of j below i (HangingTable::depth); beyond the paper, mixed with a uniform row:
+// (1 − ε_t) softmax_j(λ · d_ij) + ε_t / N (EstimatorParameters::lowest_point_outlier_fraction;
+// ε_t = 0 is §IV-A exactly). The article marginal does not change.
 #pragma once
 
 #include <span>
@@ -15,7 +17,7 @@ namespace unfurl::estimate {
 // Row i of the transition matrix T_a: probabilities over j, summing to 1 (computed with the
 // largest depth subtracted, so no exponent overflows whatever λ).
 std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
-                                     double lambda_per_m);
+                                     double lambda_per_m, double outlier_fraction = 0);
 
 // P'(a, j) = Σ_i P(a, i) · T_a(i → j), rows computed on demand for the held states with mass
 // only: O(live states × N) per article, no N×N matrix kept. The belief must be in the
@@ -30,10 +32,10 @@ enum class Gripper { left, right };
 // §IV-C's entry into the two-gripper phase: held by vertex i alone in `holding`, the free gripper
 // grasps the lowest point j and the first gripper keeps holding. P(a, i, j) = P(a, i) · T'_a(i →
 // j), T' the lowest-point row with j = i left out (a gripper cannot take the vertex the other one
-// holds) and renormalised. The result is the two-gripper belief over every pair that gets mass,
-// (i, j) stored as (left, right) = (i, j) when `holding` is the left gripper and (j, i) otherwise,
-// then pruned by mass (kPrunedMassBound). The article marginal does not change. Same
-// preconditions on `belief` as apply_lowest_point_transition.
+// holds) and renormalised (its uniform part ε_t / (N − 1)). The result is the two-gripper belief
+// over every pair that gets mass, (i, j) stored as (left, right) = (i, j) when `holding` is the
+// left gripper and (j, i) otherwise, then pruned by mass (kPrunedMassBound). The article marginal
+// does not change. Same preconditions on `belief` as apply_lowest_point_transition.
 Belief second_grasp_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
                                const EstimatorParameters& parameters, Gripper holding);
 
