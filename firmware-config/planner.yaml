@@ -21,8 +21,8 @@ graspable:
 # A hang too deep to draw back is laid by the side drag (over the table's left edge) only when
 # it is taut: the grippers' separation at least side_drag_min_tautness ([0, 1]) of the geodesic
 # distance between the held points. Measured in the world (tests/plan/side_drag_world_test.cpp):
-# a t-shirt by its shoulders at 0.95 landed 1.8 cm from the model at the median; the hand towel
-# by its top corners at 0.58, 9.1 cm, past what the jaws catch.
+# a t-shirt by its shoulders at 0.98 landed 2.9 cm from the model at the median; the hand towel
+# by its top corners at 0.60, 51 cm (its layers slid apart), past what the jaws catch.
 lay_down:
   near_edge_margin_m: 0.05
   lateral_offset_m: 0.0

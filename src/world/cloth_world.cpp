@@ -81,31 +81,55 @@ bool inside_jaws(const Eigen::Vector3d& local, const JawGeometry& jaws) {
 }
 
 // Real fingers pinch the fabric wherever it passes between them, not only at the mesh's vertices
-// (~5 cm apart here, wider than the 3 × 2.4 cm jaws): a triangle crossing the jaws is caught by
-// its vertex nearest the pinch, which is then held where it is (at most about half an edge from
-// the fingers). Triangles are sampled on a barycentric grid (a 5 cm edge in steps of ~6 mm).
-std::optional<int> vertex_of_pinched_triangle(const garment::Mesh& mesh, const Eigen::Matrix3Xd& x,
-                                              const Eigen::Isometry3d& to_jaws,
-                                              const JawGeometry& jaws) {
+// (~5 cm apart here, wider than the 3 × 2.4 cm jaws): every layer that crosses the jaws is caught,
+// a layer with no vertex inside by the vertex of its crossing triangle nearest the pinch, then held
+// where it is (at most about half an edge from the fingers). A triangle is another layer when each
+// of its vertices lies at least kOtherLayer_m (rest shape) from every vertex caught so far: a
+// fold, not the caught patch's neighbours. Triangles are sampled on a barycentric grid (a 5 cm
+// edge in steps of ~6 mm), nearest the jaws' centre first.
+std::vector<int> pinched_layer_vertices(const garment::Mesh& mesh, const Eigen::Matrix3Xd& x,
+                                        const Eigen::Isometry3d& to_jaws, const JawGeometry& jaws,
+                                        std::vector<int> caught) {
   constexpr int kSteps = 8;
-  double best_m = std::numeric_limits<double>::infinity();
-  std::optional<int> best_vertex;
+  constexpr double kOtherLayer_m = 0.1;
+  std::vector<std::pair<double, int>> crossing;  // (distance to the jaws' centre, vertex)
   for (const auto& t : mesh.triangles) {
     const Eigen::Vector3d a = to_jaws * Eigen::Vector3d(x.col(t[0]));
     const Eigen::Vector3d b = to_jaws * Eigen::Vector3d(x.col(t[1]));
     const Eigen::Vector3d c = to_jaws * Eigen::Vector3d(x.col(t[2]));
+    double best_m = std::numeric_limits<double>::infinity();
+    int best_vertex = -1;
     for (int i = 0; i <= kSteps; ++i) {
       for (int j = 0; i + j <= kSteps; ++j) {
-        const double u = double(i) / kSteps, v = double(j) / kSteps;
-        const Eigen::Vector3d p = a + u * (b - a) + v * (c - a);
+        const Eigen::Vector3d p = a + double(i) / kSteps * (b - a) + double(j) / kSteps * (c - a);
         if (!inside_jaws(p, jaws) || p.norm() >= best_m) continue;
         best_m = p.norm();
         const std::array<double, 3> to_corner{(p - a).norm(), (p - b).norm(), (p - c).norm()};
         best_vertex = t[std::min_element(to_corner.begin(), to_corner.end()) - to_corner.begin()];
       }
     }
+    if (best_vertex < 0) continue;
+    bool other_layer = true;
+    for (int corner : t) {
+      for (int v : caught) {
+        other_layer &= (mesh.rest_m.col(corner) - mesh.rest_m.col(v)).norm() >= kOtherLayer_m;
+      }
+    }
+    if (other_layer) crossing.emplace_back(best_m, best_vertex);
   }
-  return best_vertex;
+  std::sort(crossing.begin(), crossing.end());
+  std::vector<int> added;
+  for (const auto& [distance_m, vertex] : crossing) {
+    (void)distance_m;
+    bool other_layer = true;
+    for (int v : caught) {
+      other_layer &= (mesh.rest_m.col(vertex) - mesh.rest_m.col(v)).norm() >= kOtherLayer_m;
+    }
+    if (!other_layer) continue;
+    caught.push_back(vertex);
+    added.push_back(vertex);
+  }
+  return added;
 }
 
 }  // namespace
@@ -326,10 +350,10 @@ Grasp ClothWorld::close_gripper(int gripper, const JawGeometry& jaws,
     }
   }
   std::sort(inside.begin(), inside.end());
-  if (inside.empty()) {
-    if (const auto pinched = vertex_of_pinched_triangle(mesh_, x, to_jaws, jaws)) {
-      inside.emplace_back(0.0, *pinched);
-    }
+  std::vector<int> caught;
+  for (const auto& [distance_m, v] : inside) caught.push_back(v);
+  for (int v : pinched_layer_vertices(mesh_, x, to_jaws, jaws, caught)) {
+    inside.emplace_back(std::numeric_limits<double>::infinity(), v);  // after the ones inside
   }
   mjModel* m = engine_->model;
   Grasp grasp;

@@ -100,7 +100,7 @@ TEST(LayDownInWorld, TheTowelByItsTopCornersLandsWhereTheModelSaysAndItsBottomCo
       (laid.positions_m - laid.predicted.positions_m).rowwise().mean();
   std::sort(off_m.begin(), off_m.end());
   const double median_m = off_m[off_m.size() / 2];
-  // Measured: median 2.5 cm, at most 4.2 cm, the mean shift 2.4 cm towards the robot (the hang
+  // Measured: median 2.6 cm, at most 4.3 cm, the mean shift 2.6 cm towards the robot (the hang
   // touches down 2 cm early: the grippers let go release_height_m above the table) and 2.4 cm up
   // (the world's particle cloth is that thick).
   EXPECT_LT(median_m, 0.04) << "mean shift " << mean_shift.transpose();

@@ -118,8 +118,9 @@ TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
   const std::vector<double>& off_m = shirt.off_m;
   // Where the world's cloth lies against the model, over the vertices the model puts on the table
   // (the near sleeve's end hangs over the near edge: 14 of 190 vertices). Measured: median
-  // 1.8 cm, 90% within 3.1 cm, at most 7.9 cm (all vertices); tautness 0.95. The draw back of
-  // the small towel (lay_down_world_test.cpp) is 2.5 cm at the median.
+  // 2.9 cm, 90% within 3.9 cm, at most 8.3 cm (all vertices); tautness 0.98 (with the world's
+  // cloth-on-cloth friction at 0.9 before 2026-12-14: 1.8, 3.1 and 7.9 cm). The draw back of the
+  // small towel (lay_down_world_test.cpp) is 2.6 cm at the median.
   EXPECT_LT(off_m[off_m.size() / 2], 0.035);
   EXPECT_LT(off_m[off_m.size() * 9 / 10], 0.06);
   EXPECT_LT(off_m.back(), 0.12);
@@ -136,7 +137,8 @@ TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
 
 // Why the planner side-drags only taut hangs (planner.yaml lay_down.side_drag_min_tautness): the
 // hand towel by its top corners 0.30 m apart, 0.58 of the geodesic between them, hangs in folds
-// the model (a planar hang) does not have, and lands far from it. Measured: median 9.1 cm.
+// the model (a planar hang) does not have, and lands far from it. Measured: median 51 cm (its
+// layers slide over each other on the way; 9.1 cm with the cloth-on-cloth friction at 0.9).
 TEST(SideDragInWorld, ASlackTowelLandsFartherFromTheModelThanTheJawsCatch) {
   const SideDragged towel =
       side_drag_in_world("/garments/test/hand_towel.yaml", "top_left", "top_right", 0.30);

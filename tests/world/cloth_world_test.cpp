@@ -178,8 +178,12 @@ TEST(ClothWorld, ClosingTheGripperOnAFoldPinsDistantPoints) {
   cloth.open_gripper(kLeftGripper);
   ASSERT_TRUE(move_gripper(cloth, kLeftGripper, park_pose(kLeftGripper), 2.0));
   ASSERT_TRUE(cloth.settle(2.0).ok());
-  // From above down to the table, as a table grasp is made: the fingers reach every layer.
-  Eigen::Vector3d top = cloth.positions_m().col(far);
+  // From above down to the table, as a table grasp is made: the fingers reach every layer. Aimed
+  // 2.5 cm in from the bottom layer's corner towards the towel's middle, where the folded-over
+  // corner lies on it (it lands a centimetre or two off the corner it was carried to).
+  const Eigen::Matrix3Xd x1 = cloth.positions_m();
+  const Eigen::Vector3d middle = x0.rowwise().mean();
+  Eigen::Vector3d top = x1.col(a) + 0.025 * (middle - x1.col(a)).normalized();
   top.z() = cloth.table().top_z_m() + 0.005;
   ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above(top), 2.0));
   const auto grasp = cloth.close_gripper(kRightGripper);

@@ -48,7 +48,12 @@ struct ClothParameters {
   double bending_stiffness_n_m = 0.05;     // springs between vertices two edges apart
   double tendon_damping_n_s_m = 0.0;       // explicit in MuJoCo: damping comes from the joints
   double air_damping_n_s_m = 0.002;        // per slide joint (implicit, so always stable)
-  double friction = 0.9;
+  // Cloth on cloth (the spheres'; the table's default 1 wins against the cloth, MuJoCo takes the
+  // larger). The spheres' bumpy surface interlocks beyond its coefficient: at 0.9 a sweater held
+  // by two points stayed bunched a third short of its hang and a t-shirt held by one point kept
+  // its folds, which real knitwear shaken out by gravity does not (with it the estimator found 4
+  // of 7 test grasps in the world, 6 of 7 at 0.3). Woven cotton on cotton is about 0.3–0.6.
+  double friction = 0.3;
   double timestep_s = 0.002;
   // A pinned vertex whose constraint force exceeds this slips out of the jaws (fingertip friction
   // on one vertex's patch of cloth): a garment yanked hard, or spread wider than it is, pulls out
@@ -88,8 +93,9 @@ class ClothWorld {
   // (the drives' velocity limits do that in the served world).
   void set_gripper_pose(int gripper, const Eigen::Isometry3d& pose);
   Eigen::Isometry3d gripper_pose(int gripper) const;
-  // Pins every vertex whose centre is inside the jaws; where none is but a triangle crosses them,
-  // the triangle's vertex nearest the pinch (none at all: a miss). The jaws sit at
+  // Pins every vertex whose centre is inside the jaws, and for each other layer of cloth that
+  // crosses them without a vertex inside (a fold), its vertex nearest the pinch; none at all is a
+  // miss. The jaws sit at
   // `jaw_offset_m` (gripper frame) from the commanded tool point: a real grasp lands a few
   // millimetres off where it was aimed.
   Grasp close_gripper(int gripper, const JawGeometry& jaws = {},
