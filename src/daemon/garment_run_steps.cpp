@@ -560,23 +560,37 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
   }
   std::optional<hw::Side> holding_side;
   Eigen::Vector3d grasp = tries.front();
-  const hw::Side side = heap.y() >= 0 ? hw::Side::left : hw::Side::right;
+  // The arm on the heap's side first. Near the table's centre line its wrist can meet the parked
+  // other arm's (the e2e seed 63 heap at y = −0.009 m: 2.9 cm into it), so the other arm is tried
+  // before the attempt is given up.
+  const hw::Side nearer = heap.y() >= 0 ? hw::Side::left : hw::Side::right;
   for (size_t attempt = 0; attempt < tries.size() && !holding_side; ++attempt) {
     grasp = tries[attempt];
+    const Eigen::Isometry3d above =
+        robot::grasp_pose_from_above(grasp + Eigen::Vector3d(0, 0, kPreGraspHeight_m), 0.0);
+    const Eigen::Isometry3d at = robot::grasp_pose_from_above(grasp, 0.0);
+    std::optional<hw::Side> chosen;
+    std::optional<Error> why_not;
+    for (const hw::Side candidate : {nearer, other(nearer)}) {
+      auto q = reach(candidate, above, "pick up (above the heap)");
+      if (q) q = reach(candidate, at, "pick up (grasp)");
+      if (q) {
+        chosen = candidate;
+        break;
+      }
+      if (!why_not) why_not = q.error();
+    }
+    if (!chosen) {
+      if (attempt + 1 < tries.size()) continue;
+      return *why_not;
+    }
+    const hw::Side side = *chosen;
     ctx.progress(cat("pick up: heap at (", grasp.x(), ", ", grasp.y(), ", ", grasp.z(), "), the ",
                      name_of(side), " arm grasps from above (attempt ", attempt + 1, " of ",
                      tries.size(), ")"));
-    const Eigen::Isometry3d above =
-        robot::grasp_pose_from_above(grasp + Eigen::Vector3d(0, 0, kPreGraspHeight_m), 0.0);
-    if (auto q = reach(side, above, "pick up (above the heap)"); !q) {
-      if (attempt + 1 < tries.size()) continue;
-      return q.error();
-    }
     if (auto s = move_to(side, above, kCarrySpeed_rad_s, "pick up (above the heap)", ctx); !s)
       return s.error();
-    if (auto s = move_to(side, robot::grasp_pose_from_above(grasp, 0.0), kApproachSpeed_rad_s,
-                         "pick up (grasp)", ctx);
-        !s)
+    if (auto s = move_to(side, at, kApproachSpeed_rad_s, "pick up (grasp)", ctx); !s)
       return s.error();
     bool holding = false;
     if (auto s = close_gripper(side, holding, ctx); !s)
@@ -593,6 +607,7 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
   if (!holding_side) {
     return Error{cat("pick up: the gripper closed on nothing (", tries.size(), " attempts)")};
   }
+  const hw::Side side = *holding_side;
   holder_ = side;
   // As high above the heap as the arm reaches there (a far heap allows less): the rest of the
   // garment is dragged off the table as the base backs off.
