@@ -91,6 +91,11 @@ std::vector<int> pinched_layer_vertices(const garment::Mesh& mesh, const Eigen::
                                         std::vector<int> caught) {
   constexpr int kSteps = 8;
   constexpr double kOtherLayer_m = 0.1;
+  const auto far_from_caught = [&](int vertex) {
+    return std::all_of(caught.begin(), caught.end(), [&](int v) {
+      return (mesh.rest_m.col(vertex) - mesh.rest_m.col(v)).norm() >= kOtherLayer_m;
+    });
+  };
   std::vector<std::pair<double, int>> crossing;  // (distance to the jaws' centre, vertex)
   for (const auto& t : mesh.triangles) {
     const Eigen::Vector3d a = to_jaws * Eigen::Vector3d(x.col(t[0]));
@@ -108,23 +113,14 @@ std::vector<int> pinched_layer_vertices(const garment::Mesh& mesh, const Eigen::
       }
     }
     if (best_vertex < 0) continue;
-    bool other_layer = true;
-    for (int corner : t) {
-      for (int v : caught) {
-        other_layer &= (mesh.rest_m.col(corner) - mesh.rest_m.col(v)).norm() >= kOtherLayer_m;
-      }
-    }
-    if (other_layer) crossing.emplace_back(best_m, best_vertex);
+    if (std::all_of(t.begin(), t.end(), far_from_caught))
+      crossing.emplace_back(best_m, best_vertex);
   }
   std::sort(crossing.begin(), crossing.end());
   std::vector<int> added;
   for (const auto& [distance_m, vertex] : crossing) {
     (void)distance_m;
-    bool other_layer = true;
-    for (int v : caught) {
-      other_layer &= (mesh.rest_m.col(vertex) - mesh.rest_m.col(v)).norm() >= kOtherLayer_m;
-    }
-    if (!other_layer) continue;
+    if (!far_from_caught(vertex)) continue;
     caught.push_back(vertex);
     added.push_back(vertex);
   }

@@ -37,6 +37,13 @@ RegraspPlanner make_planner(const robot::RobotModel& robot, const PlannerConfig&
   return planner;
 }
 
+// pr2 with no wrist pitch to draw back at: every lay-down is a side drag.
+RegraspPlanner planner_without_draw_back() {
+  PlannerConfig config = shipped_config();
+  config.motion.pitches_rad.clear();
+  return make_planner(pr2(), config);
+}
+
 // Every step starts where the last ended, grasps vertices graspable and on the table in the
 // laid-down configuration it starts from, at their laid-down points, and the last ends at the goal.
 void expect_valid_plan(RegraspPlanner& planner, const Plan& plan, GraspState start,
@@ -95,9 +102,7 @@ TEST(RegraspPlanner, HeldByOneLongSideTheOtherSideIsOneRegraspAway) {
 // the arms grasp it with the base moved sideways to the laid towel's middle.
 TEST(RegraspPlanner, WhereTheArmsCannotDrawBackTheySideDragAndGraspWithTheBaseMoved) {
   const Towel towel;
-  PlannerConfig config = shipped_config();
-  config.motion.pitches_rad.clear();
-  auto planner = make_planner(pr2(), config);
+  auto planner = planner_without_draw_back();
   const GraspState start{towel.top_left, towel.bottom_left};
   const std::array goal{towel.top_right, towel.bottom_right};
   const auto outcome = planner.plan(start, goal);
@@ -170,9 +175,7 @@ TEST(RegraspPlanner, TheStartIsLaidDownAsItIsHeld) {
 // the 0.40 m between them, the towel's long side is refused by a robot that cannot draw back.
 TEST(RegraspPlanner, ASlackHangIsNotSideDragged) {
   const Towel towel;
-  PlannerConfig config = shipped_config();
-  config.motion.pitches_rad.clear();
-  auto planner = make_planner(pr2(), config);
+  auto planner = planner_without_draw_back();
   const GraspState start{towel.top_left, towel.bottom_left};
   ASSERT_TRUE(planner.lay_down_motion(start));  // the pair table's, taut
   ASSERT_TRUE(planner.use_held_hang(simulated_hang(towel, start, 0.20)));
