@@ -1,29 +1,29 @@
-// unfurl-demo: what `make demo` runs until the daemon drives a whole run (issue #5):
-// 1. a t-shirt from the test catalogue simulated held by its two shoulders and held by one sleeve
-//    cuff, each solved by our interior-point method and by SDPA for reference, drawn as PNGs;
-// 2. the estimator in the world: a crumpled t-shirt in the MuJoCo world is picked up, its lowest
-//    point regrasped twice, spread between both grippers, and the estimator names the article
-//    and the held points from the head camera's frames alone, among the seven test articles;
-//    scored against the world's ground truth. Pictures: every camera view, the contour alignment.
+// unfurl-demo: what `make demo` runs.
+// 1. unfurld end to end: a fresh MuJoCo world (`unfurl-world serve`) with a crumpled garment and
+//    a fresh unfurld on its loopback bus, driven over the control socket (start, then status
+//    until the run ends) exactly as unfurl-eval end-to-end runs it; the report (report.md) shows
+//    the run's timeline, the belief after every observation, the estimate and the plan against
+//    the world's truth, and unfurld's pictures of every reconfigure step.
+// 2. the simulator: the same garment simulated held by its desired pair and by one of those
+//    points, by our interior-point method and by SDPA for reference, drawn as PNGs
+//    (simulator.md).
 //
-//   unfurl-demo [--garment garments/test/tshirt_m.yaml] [--out out/demo] [--no-sdpa]
-//       [--no-world] [--candidates garments/test] [--seed 1] [--tables build/tables]
+//   unfurl-demo [--garment garments/test/infant_pants_6m.yaml] [--seed 14] [--out out/demo]
+//       [--candidates garments/test] [--article ID ...] [--tables build/tables] [--bin build/bin]
+//       [--firmware firmware-config] [--no-run] [--no-sim] [--no-sdpa]
 #include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"
-#include "unfurl/core/thread_pool.hpp"
-#include "unfurl/estimate/candidate_set.hpp"
-#include "unfurl/estimate/estimator_config.hpp"
-#include "unfurl/eval/disambiguation.hpp"
-#include "unfurl/eval/disambiguation_report.hpp"
-#include "unfurl/eval/world_sequence.hpp"
+#include "unfurl/eval/end_to_end.hpp"
+#include "unfurl/eval/run_report.hpp"
 #include "unfurl/garment/garment_mesh.hpp"
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/sim/ipm_solver.hpp"
@@ -39,152 +39,45 @@ struct Scene {
   std::vector<std::pair<std::string, unfurl::sim::GraspPoint>> grasps;  // landmark → grasp
 };
 
-// Part 2 of the demo; appends its section to `summary`. The value says whether the estimator got
-// the article and both grasp points right; an error, that the run could not be made.
-unfurl::Result<bool> identify_in_world(const unfurl::garment::GarmentSpec& truth,
-                                       const std::string& candidates_dir,
-                                       const std::string& tables_dir, std::uint64_t seed,
-                                       const std::string& out_dir, std::ostringstream& summary) {
-  using namespace unfurl;
-  eval::WorldSequenceSettings settings;
-  auto camera = eval::load_head_camera("firmware-config/camera.yaml", "firmware-config/pr2.yaml",
-                                       settings.view_target_m);
-  if (!camera) return camera.error();
-  auto specs = garment::load_garment_dir(candidates_dir);
-  if (!specs) return specs.error();
-  estimate::EstimatorParameters parameters;
-  std::string parameters_note = "placeholder parameters";
-  if (auto config = estimate::load_estimator_config("firmware-config/estimator.yaml")) {
-    parameters = config->parameters;
-    parameters_note = "firmware-config/estimator.yaml (fitted on garments/train)";
-  }
-  ThreadPool pool(2);
-  estimate::CandidateOptions options;
-  options.table_cache_dir = tables_dir;
-  std::cout << "unfurl-demo: world: candidate articles (meshes, hanging tables)\n";
-  auto candidates = estimate::build_candidates(
-      *specs, pool, options, [](size_t done, size_t total, const std::string& id) {
-        std::cout << "  [" << done << "/" << total << "] " << id << "\n" << std::flush;
-      });
-  if (!candidates) return candidates.error();
-  std::cout << "unfurl-demo: world: crumpling " << truth.id << " (seed " << seed
-            << "), pick-up, 2 lowest-point regrasps, spread ...\n"
-            << std::flush;
-  auto sequences = eval::run_world_sequences(std::span(&truth, 1), 1, seed, *camera, settings, 1);
-  if (!sequences[0]) return Error{cat("world: ", sequences[0].error().message)};
-  std::cout << "unfurl-demo: world: estimating (every live grasp state of " << candidates->size()
-            << " articles is simulated; a few minutes on 2 cores) ...\n"
-            << std::flush;
-  estimate::PairSimulationCache cache;
-  const auto result = eval::score_sequence(
-      *sequences[0], *candidates, parameters, cache, pool, {}, [](size_t done, size_t total) {
-        std::printf("\r  contour update: %zu / %zu (simulations, then scored states)\033[K", done,
-                    total);
-        if (done == total) std::printf("\n");
-        std::fflush(stdout);
-      });
-  if (!result.failure.empty()) return Error{cat("estimator: ", result.failure)};
-  std::vector<cv::Mat3b> views;
-  for (const auto& step : sequences[0]->steps) {
-    cv::Mat3b small;
-    cv::resize(step.frame, small, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
-    views.push_back(small);
-  }
-  cv::Mat3b strip;
-  cv::hconcat(views, strip);
-  for (const auto& [name, image] :
-       {std::pair<std::string, cv::Mat>{"world-views.png", strip},
-        {"world-alignment.png", eval::alignment_picture(*sequences[0], result, parameters)}}) {
-    if (auto s = vision::write_png(out_dir + "/" + name, image); !s) return s.error();
-  }
-  const auto& map_id = (*candidates)[result.map_article].id;
-  summary << "\n## The estimator in the world\n\n"
-          << "A crumpled `" << truth.id << "` (the world's own noisy copy and mesh, seed " << seed
-          << ") picked up, its lowest point regrasped twice, then held by both grippers. The "
-             "estimator ("
-          << parameters_note
-          << ") saw only the head camera's frames and the "
-             "grippers' poses; candidates: every article of `"
-          << candidates_dir << "`.\n\n"
-          << "- heights measured:";
-  for (double h : result.heights_m) summary << " " << h << " m";
-  summary << "\n- grasp states scored at the view: " << result.contour.states << " ("
-          << result.contour.simulated << " simulations, " << result.contour.wall_ms / 1000
-          << " s on 2 threads)\n"
-          << "- MAP: `" << map_id << "` (P = " << result.map_article_probability
-          << "), held vertices (" << result.map_grasp.first_vertex << ", "
-          << result.map_grasp.second_vertex << "); truth (" << result.truth_vertices[0] << ", "
-          << result.truth_vertices[1] << ")\n"
-          << "- verdict: article " << (result.article_correct ? "right" : "WRONG")
-          << ", grasp error " << result.grasp_error_m << " m ("
-          << (result.grasp_correct ? "within" : "NOT within") << " 5 cm)\n\n"
-          << "Camera views after each step: ![views](world-views.png)\n\n"
-          << "Observed contour (green), the MAP state's predicted contour (magenta), DTW "
-             "correspondences (yellow): ![alignment](world-alignment.png)\n";
-  std::cout << "unfurl-demo: world: MAP " << map_id << ", article "
-            << (result.article_correct ? "right" : "wrong") << ", grasp error "
-            << result.grasp_error_m << " m\n";
-  return result.grasp_correct;
-}
-
 int fail(const std::string& message) {
   std::cerr << "unfurl-demo: " << message << "\n";
   return 1;
 }
 
-}  // namespace
+bool failed(const std::string& message) {
+  fail(message);
+  return false;
+}
 
-int main(int argc, char** argv) {
-  CLI::App app{"Simulate a t-shirt held by the shoulders and by a cuff; write pictures"};
-  std::string garment_path = "garments/test/tshirt_m.yaml", out_dir = "out/demo";
-  bool no_sdpa = false;
-  app.add_option("--garment", garment_path, "garment file (YAML)");
-  app.add_option("--out", out_dir, "output directory");
-  app.add_flag("--no-sdpa", no_sdpa, "skip the SDPA reference solves");
-  bool no_world = false;
-  std::string candidates_dir = "garments/test", tables_dir = "build/tables";
-  std::uint64_t seed = 1;
-  app.add_flag("--no-world", no_world, "skip the identification in the world");
-  app.add_option("--candidates", candidates_dir, "candidate articles for the estimator");
-  app.add_option("--seed", seed, "the world's seed (crumpling, noise)");
-  app.add_option("--tables", tables_dir, "hanging-table cache directory");
-  CLI11_PARSE(app, argc, argv);
-
-  auto spec = unfurl::garment::load_garment(garment_path);
-  if (!spec) return fail(spec.error().message);
-  auto garment = unfurl::garment::build_garment_mesh(*spec);
-  if (!garment) return fail(garment.error().message);
-  auto model = unfurl::sim::ClothModel::create(garment->mesh, 1.03, spec->id);
-  if (!model) return fail(model.error().message);
-  for (const std::string& dir : {std::string("out"), out_dir}) {
-    if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
-      return fail(cat("Failed to create ", dir, ": ", std::strerror(errno)));
-    }
-  }
-  std::cout << "unfurl-demo: " << spec->id << " (" << unfurl::garment::to_string(spec->type)
-            << "): " << model->vertex_count() << " vertices, " << model->triangle_count()
-            << " triangles\n";
-
+// Part 2: the simulator pictures and table of simulator.md. False when a solve failed.
+bool simulate(const unfurl::garment::GarmentSpec& spec, const std::string& garment_path,
+              bool no_sdpa, const std::string& out_dir) {
+  auto garment = unfurl::garment::build_garment_mesh(spec);
+  if (!garment) return failed(garment.error().message);
+  auto model = unfurl::sim::ClothModel::create(garment->mesh, 1.03, spec.id);
+  if (!model) return failed(model.error().message);
+  std::cout << "unfurl-demo: simulator: " << spec.id << " ("
+            << unfurl::garment::to_string(spec.type) << "): " << model->vertex_count()
+            << " vertices, " << model->triangle_count() << " triangles\n";
   const auto& rest = garment->mesh.rest_m;
   const int left = garment->desired[0], right = garment->desired[1];
   const double rest_sep = (rest.col(left) - rest.col(right)).norm();
-  const double sep = 0.9 * rest_sep;  // the shoulders held a little closer than laid flat
-  const int cuff = garment->landmarks.at("left_cuff");
-  const double top_m = 1.2;  // gripper height above the table
+  const double sep = 0.9 * rest_sep;  // held a little closer than laid flat
+  const double top_m = 1.2;           // gripper height above the table
   const std::vector<Scene> scenes = {
-      {"shoulders",
-       cat("held by the shoulders, ", sep, " m apart (the desired configuration)"),
-       {{spec->desired[0], {left, {0, sep / 2, top_m}}},
-        {spec->desired[1], {right, {0, -sep / 2, top_m}}}}},
-      {"cuff", "held by the left sleeve cuff", {{"left_cuff", {cuff, {0, 0, top_m}}}}},
+      {"desired",
+       cat("held by ", spec.desired[0], " and ", spec.desired[1], ", ", sep,
+           " m apart (the desired configuration)"),
+       {{spec.desired[0], {left, {0, sep / 2, top_m}}},
+        {spec.desired[1], {right, {0, -sep / 2, top_m}}}}},
+      {"one-point", cat("held by ", spec.desired[0]), {{spec.desired[0], {left, {0, 0, top_m}}}}},
   };
-
   unfurl::sim::IpmSolver ipm(*model);
   std::unique_ptr<unfurl::sim::SdpaSolver> sdpa;
   if (!no_sdpa) sdpa = std::make_unique<unfurl::sim::SdpaSolver>(*model);
   std::ostringstream summary;
   summary
-      << "# unfurl demo: " << spec->id << "\n\n"
+      << "# The simulator: " << spec.id << "\n\n"
       << "Convex strain-limited simulation (paper §V, σ = 1.03) of `" << garment_path
       << "`: " << model->vertex_count() << " vertices, " << model->triangle_count()
       << " triangles (max area 15 cm²). Grippers " << top_m << " m above the table.\n\n"
@@ -199,7 +92,7 @@ int main(int argc, char** argv) {
       grasps.push_back(g);
       markers.push_back({g.position_m, cv::Scalar(40, 40, 230), name});
     }
-    std::cout << "unfurl-demo: " << scene.name << ": solving ..." << std::flush;
+    std::cout << "unfurl-demo: simulator: " << scene.name << ": solving ..." << std::flush;
     const auto r = ipm.solve(grasps);
     std::cout << " " << unfurl::sim::to_string(r.status) << " in " << r.iterations
               << " Newton steps, " << r.solve_ms << " ms" << std::flush;
@@ -220,7 +113,7 @@ int main(int argc, char** argv) {
     }
     Eigen::Index lowest_vertex;
     const double lowest = top_m - r.positions_m.row(2).minCoeff(&lowest_vertex);
-    const std::string png = scene.name + ".png";
+    const std::string png = "simulator-" + scene.name + ".png";
     cv::Mat image;
     if (grasps.size() == 1) {
       // One grasp: the optimum is the vertical line below it (§V), so show where each point of
@@ -231,32 +124,95 @@ int main(int argc, char** argv) {
           {rest.col(lowest_vertex), cv::Scalar(230, 200, 40), "lowest point"}};
       image = unfurl::vision::render_value_map(
           rest, garment->mesh.triangles, depth, flat,
-          cat(spec->id, " ", scene.title, ": depth below the gripper"), "m");
+          cat(spec.id, " ", scene.title, ": depth below the gripper"), "m");
     } else {
       unfurl::vision::ViewOptions view;
-      view.caption = cat(spec->id, " ", scene.title);
+      view.caption = cat(spec.id, " ", scene.title);
       image = unfurl::vision::render_view(r.positions_m, garment->mesh.triangles, markers, view);
     }
     if (auto s = unfurl::vision::write_png(out_dir + "/" + png, image); !s) {
-      return fail(s.error().message);
+      return failed(s.error().message);
     }
     summary << "| " << scene.name << " | " << unfurl::sim::to_string(r.status) << " | "
             << r.iterations << " | " << r.solve_ms << " | " << sdpa_ms << " | " << r.objective_m
             << " | " << diff << " | " << r.max_strain << " | " << lowest << " | ![" << scene.name
             << "](" << png << ") |\n";
   }
-  if (!no_world) {
-    auto identified = identify_in_world(*spec, candidates_dir, tables_dir, seed, out_dir, summary);
-    if (!identified) return fail(identified.error().message);
-    // A wrong estimate is a result, reported in the summary, not a failed demo: the demo fails
-    // when a step cannot be made.
-    if (!*identified) std::cout << "unfurl-demo: the estimate was wrong this time (summary.md)\n";
+  if (auto s = unfurl::write_file_atomic(out_dir + "/simulator.md", summary.str()); !s) {
+    return failed(s.error().message);
   }
-  summary << "\nReproduce: `make demo` (or `build/bin/unfurl-demo --garment " << garment_path
-          << " --out " << out_dir << " --seed " << seed << "`).\n";
-  if (auto s = unfurl::write_file_atomic(out_dir + "/summary.md", summary.str()); !s) {
+  return all_ok;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "unfurld brings a crumpled garment into its desired configuration in the world; a report "
+      "with pictures"};
+  std::string garment_path = "garments/test/infant_pants_6m.yaml", out_dir = "out/demo";
+  std::string candidates_dir = "garments/test", tables_dir = "build/tables", bin_dir = "build/bin",
+              firmware_dir = "firmware-config";
+  std::vector<std::string> articles;
+  std::uint64_t seed = 14;
+  bool no_sdpa = false, no_run = false, no_sim = false;
+  int timeout_s = 1800;
+  app.add_option("--garment", garment_path, "the garment the world crumples (YAML)");
+  app.add_option("--seed", seed, "the world's seed (crumpling, noise, grasps)");
+  app.add_option("--out", out_dir, "output directory (report.md, simulator.md, pictures)");
+  app.add_option("--candidates", candidates_dir, "the catalogue unfurld chooses among");
+  app.add_option("--article", articles, "restrict the candidates (as unfurlctl start --article)");
+  app.add_option("--tables", tables_dir, "hanging and pair tables (computed once, then kept)");
+  app.add_option("--bin", bin_dir, "where unfurl-world and unfurld are");
+  app.add_option("--firmware", firmware_dir, "pr2.yaml, camera.yaml, planner.yaml, unfurld.yaml");
+  app.add_option("--timeout", timeout_s, "give the run up after this many seconds");
+  app.add_flag("--no-run", no_run, "skip the unfurld run");
+  app.add_flag("--no-sim", no_sim, "skip the simulator pictures");
+  app.add_flag("--no-sdpa", no_sdpa, "skip the SDPA reference solves");
+  CLI11_PARSE(app, argc, argv);
+
+  auto spec = unfurl::garment::load_garment(garment_path);
+  if (!spec) return fail(spec.error().message);
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) return fail(cat(out_dir, ": cannot create: ", ec.message()));
+  const bool simulated = no_sim || simulate(*spec, garment_path, no_sdpa, out_dir);
+  if (no_run) return simulated ? 0 : 1;
+
+  const auto absolute = [](const std::string& p) { return std::filesystem::absolute(p).string(); };
+  unfurl::eval::EndToEndSetup setup;
+  setup.bin_dir = absolute(bin_dir);
+  setup.firmware_dir = absolute(firmware_dir);
+  setup.candidates_dir = absolute(candidates_dir);
+  setup.articles = articles;
+  setup.tables_dir = absolute(tables_dir);
+  setup.work_dir = absolute(out_dir + "/run");
+  setup.run_timeout_s = timeout_s;
+  std::cout << "unfurl-demo: a crumpled " << spec->id << " (world seed " << seed
+            << "); unfurld chooses among "
+            << (articles.empty() ? "every article of " + candidates_dir
+                                 : cat(articles.size(), " article(s) of ", candidates_dir))
+            << " (first runs compute the tables under " << tables_dir << ")\n"
+            << std::flush;
+  auto run = unfurl::eval::run_end_to_end(setup, absolute(garment_path), seed,
+                                          [](const std::string& line) {
+                                            std::cout << "  " << line << "\n" << std::flush;
+                                          });
+  if (!run) return fail(run.error().message);
+  std::string command = cat("build/bin/unfurl-demo --garment ", garment_path, " --seed ", seed,
+                            " --candidates ", candidates_dir);
+  for (const auto& a : articles) command += " --article " + a;
+  if (auto s = unfurl::eval::write_run_report(out_dir, *run, candidates_dir, command,
+                                              no_sim ? "" : "simulator.md");
+      !s) {
     return fail(s.error().message);
   }
-  std::cout << "unfurl-demo: wrote " << out_dir << "/summary.md and its pictures\n";
-  return all_ok ? 0 : 1;
+  std::cout << "unfurl-demo: "
+            << (run->success()
+                    ? "the garment reached its desired configuration"
+                    : cat("the run did not reach the desired configuration (", run->result, ", ",
+                          run->reached, run->cause.empty() ? "" : ": " + run->cause, ")"))
+            << "; report: " << out_dir << "/report.md\n";
+  // A run that fails is a result the report explains; the demo fails when it cannot be made.
+  return simulated ? 0 : 1;
 }

@@ -331,7 +331,8 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
   if (run_id.empty()) {
     run.result = "no run";
   } else {
-    read_record(cat(dir, "/state/runs/", run_id, ".jsonl"), run, map_left, map_right);
+    run.record_path = cat(dir, "/state/runs/", run_id, ".jsonl");
+    read_record(run.record_path, run, map_left, map_right);
   }
   if (timed_out) run.reason = cat("timed out after ", setup.run_timeout_s, " s; ", run.reason);
 
@@ -346,6 +347,9 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
   run.article_correct = run.identified_article == spec->id;
   const auto held_at_identify =
       identify_truth_kept ? held_points(dir + "/truth-at-identify.json") : held;
+  run.map_vertices = {map_left, map_right};
+  run.held_at_identify_uv_m = held_at_identify;
+  run.held_at_end_uv_m = held;
   auto catalogue = daemon::load_candidates(setup.candidates_dir, {spec->id});
   std::optional<garment::GarmentMesh> mesh;
   if (catalogue && !catalogue->empty()) {

@@ -11,6 +11,8 @@
 // simulation did not solve), not built (a step this build does not have yet), other.
 #pragma once
 
+#include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -35,11 +37,12 @@ struct EndToEndSetup {
 struct EndToEndRun {
   std::string garment_id;
   std::uint64_t seed = 0;
-  std::string dir;      // the run's directory under work_dir
-  std::string result;   // the run record's: done, failed, cancelled; "no run" when none started
-  std::string reached;  // the last state the run entered
-  std::string reason;   // why it ended, when it failed
-  std::string cause;    // classify_end_to_end; empty when done and right
+  std::string dir;          // the run's directory under work_dir
+  std::string record_path;  // the daemon's run record (JSON lines); empty when no run started
+  std::string result;       // the run record's: done, failed, cancelled; "no run" when none started
+  std::string reached;      // the last state the run entered
+  std::string reason;       // why it ended, when it failed
+  std::string cause;        // classify_end_to_end; empty when done and right
   double duration_s = 0;
   std::string identified_article;  // empty when the run did not identify
   bool article_correct = false;
@@ -47,6 +50,10 @@ struct EndToEndRun {
   // as it was when the run entered Plan), up to symmetries.
   double grasp_error_m = std::numeric_limits<double>::infinity();
   bool grasp_correct = false;
+  std::array<int, 2> map_vertices{-1, -1};  // the MAP grasp state's (left, right) vertices
+  // Per gripper (left, right), the rest-shape points the world's grippers held (metres): as the
+  // run entered Plan, and at the end.
+  std::array<std::vector<Eigen::Vector2d>, 2> held_at_identify_uv_m, held_at_end_uv_m;
   int plan_steps = -1;  // -1 without a plan
   // At the end: what the grippers hold against the article's desired pair (either order), from
   // the truth; the paper's success test.
