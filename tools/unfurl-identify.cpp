@@ -20,7 +20,7 @@
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/estimator.hpp"
 #include "unfurl/estimate/estimator_config.hpp"
-#include "unfurl/eval/disambiguation_report.hpp"
+#include "unfurl/estimate/view_picture.hpp"
 #include "unfurl/eval/observation_file.hpp"
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/vision/render.hpp"
@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
 
   const estimate::Belief& belief = estimator.belief();
   const auto marginal = belief.article_marginal();
-  const auto best = belief.map();
+  const auto best = belief.map_of_likeliest_article();
   const auto states = belief.top_k(top);
   const auto describe = [&](const estimate::StateProbability& s) {
     const auto& mesh = *(*candidates)[s.article].garment;
@@ -157,18 +157,11 @@ int main(int argc, char** argv) {
     cv::Mat3b left;
     const auto& view = estimator.last_view();
     if (view) {
-      vision::Contour predicted;
-      const auto simulation = cache.find(article, best.grasp.first_vertex, best.grasp.second_vertex,
-                                         cache.bucket_of(view->separation_m()));
-      const auto contour_options = estimate::contour_options_for(*view, parameters);
-      if (simulation && simulation->status == sim::SolveStatus::optimal && contour_options) {
-        if (auto p = estimate::predict_state_contour(article, best.grasp, *simulation, *view,
-                                                     *contour_options)) {
-          predicted = std::move(p).value();
-        }
-      }
-      left = eval::draw_alignment(sequence->steps.back().frame, view->observed_px, predicted,
-                                  parameters.feature_weights);
+      auto predicted =
+          estimate::cached_state_contour(article, best.grasp, *view, cache, parameters);
+      left = estimate::draw_view_alignment(sequence->steps.back().frame, view->observed_px,
+                                           predicted ? *predicted : vision::Contour{},
+                                           parameters.feature_weights);
     } else {
       left = sequence->steps.back().frame.clone();
     }

@@ -15,6 +15,7 @@
 #include "unfurl/daemon/candidate_catalogue.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/observation.hpp"
+#include "unfurl/estimate/view_picture.hpp"
 #include "unfurl/robot/reach.hpp"
 #include "unfurl/sim/ipm_solver.hpp"
 #include "unfurl/vision/contour.hpp"
@@ -825,9 +826,15 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
         config_.hang.point_m.z() + fraction * (config_.hang.view_z_m - config_.hang.point_m.z());
     auto left_q =
         reach(hw::Side::left, hang_pose(hw::Side::left, half_m * fraction, z_m), "spread");
-    if (!left_q) return left_q.error();
-    auto right_q =
-        reach(hw::Side::right, hang_pose(hw::Side::right, -half_m * fraction, z_m), "spread");
+    auto right_q = left_q ? reach(hw::Side::right,
+                                  hang_pose(hw::Side::right, -half_m * fraction, z_m), "spread")
+                          : left_q;
+    // The first pose is a waypoint only: with the grippers 9 cm apart a wrist can meet the other
+    // forearm there (the world's infant pants, seed 14), and the spread goes straight on.
+    if (!right_q && fraction < 1) {
+      ctx.progress(cat("spread: skipping the first waypoint: ", right_q.error().message));
+      continue;
+    }
     if (!right_q) return right_q.error();
     if (auto s = move_arms(*left_q, *right_q,
                            fraction < 1 ? kCarrySpeed_rad_s : kApproachSpeed_rad_s, ctx);
@@ -858,6 +865,20 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
   estimator_->set_progress({});
   snapshot_belief();
   if (!stats) return Error{cat("two-point view: ", stats.error().message)};
+  // The view as the estimator saw it, with the predicted contour of the state the run acts on
+  // (the paper's Figs. 5–6), for the run's pictures.
+  std::string picture;
+  if (const auto& view = estimator_->last_view()) {
+    const auto best = estimator_->belief().map_of_likeliest_article();
+    const auto predicted =
+        estimate::cached_state_contour(candidates_.at(static_cast<size_t>(best.article)),
+                                       best.grasp, *view, estimator_->cache(), parameters_);
+    picture =
+        save_picture(ctx, "two-point-view",
+                     estimate::draw_view_alignment(to_mat(frame->frame.left), view->observed_px,
+                                                   predicted ? *predicted : vision::Contour{},
+                                                   parameters_.feature_weights));
+  }
   StepReport report;
   report.summary = cat("two-point view at ", std::round(stats->separation_m * 100) / 100,
                        " m: ", stats->states, " states scored, ", stats->simulated, " simulated");
@@ -870,12 +891,13 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
                         {"solver_failures", stats->solver_failures},
                         {"contour_failures", stats->contour_failures},
                         {"frame", frame->frame.sequence}};
+  if (!picture.empty()) report.observation["picture"] = picture;
   report.belief = belief(5);
   return report;
 }
 
 nlohmann::json GarmentRunSteps::map_summary() const {
-  const auto best = estimator_->belief().map();
+  const auto best = estimator_->belief().map_of_likeliest_article();
   return {{"article", candidates_.at(static_cast<size_t>(best.article)).id},
           {"probability", best.probability},
           {"left_vertex", best.grasp.first_vertex},
@@ -886,7 +908,8 @@ Result<StepReport> GarmentRunSteps::identify(StepContext&) {
   if (!estimator_) return Error{"identify: begin() did not run"};
   nlohmann::json best = map_summary();
   const auto marginal = estimator_->belief().article_marginal();
-  const double article_p = marginal.at(static_cast<size_t>(estimator_->belief().map().article));
+  const double article_p =
+      marginal.at(static_cast<size_t>(estimator_->belief().map_of_likeliest_article().article));
   best["article_probability"] = article_p;
   StepReport report;
   report.confident = article_p >= config_.identify_min_probability;
@@ -907,7 +930,7 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
   if (belief_now.phase() != estimate::GraspPhase::two_grippers) {
     return Error{"plan: the garment is not held by both grippers"};
   }
-  const auto best = belief_now.map();
+  const auto best = belief_now.map_of_likeliest_article();
   const estimate::CandidateArticle& article = candidates_.at(static_cast<size_t>(best.article));
   ctx.progress(cat("plan: ", article.id, " held by vertices (", best.grasp.first_vertex, ", ",
                    best.grasp.second_vertex, "); its pair table from ", config_.tables_dir));

@@ -131,6 +131,18 @@ StateProbability Belief::map() const {
   return {best_article, best_state, grasp_state(best_article, best_state), std::exp(best)};
 }
 
+StateProbability Belief::map_of_likeliest_article() const {
+  const std::vector<double> marginal = article_marginal();
+  const int article = static_cast<int>(
+      std::distance(marginal.begin(), std::max_element(marginal.begin(), marginal.end())));
+  int best_state = 0;
+  double best = kNoMass;
+  for (int s = 0; s < state_count(article); ++s) {
+    if (log_p_[article][s] > best) best = log_p_[article][s], best_state = s;
+  }
+  return {article, best_state, grasp_state(article, best_state), std::exp(best)};
+}
+
 std::vector<StateProbability> Belief::top_k(int k) const {
   std::vector<StateProbability> live;
   for (int a = 0; a < article_count(); ++a) {

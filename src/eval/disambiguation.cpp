@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "unfurl/core/strings.hpp"
+#include "unfurl/estimate/view_picture.hpp"
 #include "unfurl/eval/observation_file.hpp"
 #include "unfurl/world/cloth_world.hpp"
 
@@ -67,7 +68,7 @@ Disambiguation score_sequence(const WorldSequence& sequence,
   if (belief.phase() != estimate::GraspPhase::two_grippers) {
     return finish("the sequence has no two-gripper view");
   }
-  const auto best = belief.map();
+  const auto best = belief.map_of_likeliest_article();
   result.map_article = best.article;
   result.map_grasp = best.grasp;
   result.map_state_probability = best.probability;
@@ -91,15 +92,9 @@ Disambiguation score_sequence(const WorldSequence& sequence,
     }
   }
   if (result.view) {
-    const auto& article = candidates[best.article];
-    const auto options = estimate::contour_options_for(*result.view, parameters);
-    const auto simulation = cache.find(article, best.grasp.first_vertex, best.grasp.second_vertex,
-                                       cache.bucket_of(result.view->separation_m()));
-    if (options && simulation && simulation->status == sim::SolveStatus::optimal) {
-      if (auto predicted = estimate::predict_state_contour(article, best.grasp, *simulation,
-                                                           *result.view, *options)) {
-        result.map_predicted_px = std::move(predicted).value();
-      }
+    if (auto predicted = estimate::cached_state_contour(candidates[best.article], best.grasp,
+                                                        *result.view, cache, parameters)) {
+      result.map_predicted_px = std::move(predicted).value();
     }
   }
   return finish("");

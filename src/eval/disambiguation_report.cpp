@@ -5,10 +5,9 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "unfurl/align/contour_features.hpp"
-#include "unfurl/align/dtw.hpp"
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"
+#include "unfurl/estimate/view_picture.hpp"
 #include "unfurl/vision/render.hpp"
 
 namespace unfurl::eval {
@@ -40,16 +39,6 @@ std::string percent(int count, int total) {
   return text;
 }
 
-cv::Point pixel(const Eigen::Vector2d& p) {
-  return {int(std::lround(p.x())), int(std::lround(p.y()))};
-}
-
-void draw_polyline(cv::Mat3b& image, const vision::Contour& contour, const cv::Scalar& colour) {
-  for (size_t k = 1; k < contour.size(); ++k) {
-    cv::line(image, pixel(contour[k - 1]), pixel(contour[k]), colour, 2, cv::LINE_AA);
-  }
-}
-
 std::string verdict(const Disambiguation& r, std::span<const std::string> ids) {
   if (!r.failure.empty()) return cat("FAILED: ", r.failure);
   const std::string article =
@@ -64,30 +53,12 @@ std::string verdict(const Disambiguation& r, std::span<const std::string> ids) {
 
 }  // namespace
 
-cv::Mat3b draw_alignment(const cv::Mat3b& frame, const vision::Contour& observed,
-                         const vision::Contour& predicted, const align::FeatureWeights& weights) {
-  cv::Mat3b image = frame.clone();
-  if (!predicted.empty() && !observed.empty()) {
-    const auto a = align::compute_features(predicted, weights);
-    const auto b = align::compute_features(observed, weights);
-    const auto alignment = align::dtw_align(a, b);
-    for (size_t k = 0; k < alignment.path.size(); k += 4) {
-      const auto [i, j] = alignment.path[k];
-      cv::line(image, pixel(predicted[i]), pixel(observed[j]), cv::Scalar(0, 220, 255), 1,
-               cv::LINE_AA);
-    }
-    draw_polyline(image, predicted, cv::Scalar(255, 0, 255));
-  }
-  draw_polyline(image, observed, cv::Scalar(0, 255, 0));
-  return image;
-}
-
 cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation& result,
                             const estimate::EstimatorParameters& parameters) {
   if (sequence.steps.empty()) return {};
   if (!result.view) return sequence.steps.back().frame.clone();
-  return draw_alignment(sequence.steps.back().frame, result.view->observed_px,
-                        result.map_predicted_px, parameters.feature_weights);
+  return estimate::draw_view_alignment(sequence.steps.back().frame, result.view->observed_px,
+                                       result.map_predicted_px, parameters.feature_weights);
 }
 
 Status write_disambiguation_report(const std::string& dir, std::span<const SettingResults> settings,

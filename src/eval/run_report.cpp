@@ -21,10 +21,10 @@ namespace {
 using nlohmann::json;
 
 const cv::Scalar kInk(40, 40, 40);
-const cv::Scalar kMapColour(200, 40, 200);       // magenta: the estimate
-const cv::Scalar kTruthColour(40, 160, 40);      // green: what the world held
-const cv::Scalar kDesiredColour(220, 120, 30);   // blue: the desired pair
-const cv::Scalar kEndColour(30, 140, 240);       // orange: held at the end
+const cv::Scalar kMapColour(200, 40, 200);      // magenta: the estimate
+const cv::Scalar kTruthColour(40, 160, 40);     // green: what the world held
+const cv::Scalar kDesiredColour(220, 120, 30);  // blue: the desired pair
+const cv::Scalar kEndColour(30, 140, 240);      // orange: held at the end
 const cv::Scalar kStepColours[] = {{60, 60, 200}, {40, 170, 200}, {160, 110, 40}, {120, 60, 160}};
 
 std::string centimetres(double metres) {
@@ -192,7 +192,7 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
     const std::string name = entry.path().filename().string();
     if (entry.path().extension() == ".png" &&
         (name.starts_with("belief-") || name.starts_with("unfurld-") || name == "estimate.png" ||
-         name == "plan.png")) {
+         name == "plan.png" || name == "truth.png")) {
       std::filesystem::remove(entry.path(), ec);
     }
   }
@@ -252,8 +252,8 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
                       ""});
       if (type == "plan" && data.contains("observation")) plan = data["observation"];
     } else if (type == "end") {
-      rows.push_back({t_s, "end", cat(data.value("result", "?"), " ", data.value("reason", "")),
-                      ""});
+      rows.push_back(
+          {t_s, "end", cat(data.value("result", "?"), " ", data.value("reason", "")), ""});
     } else if (type == "belief") {
       ++beliefs;
       const std::string name = cat("belief-", beliefs, ".png");
@@ -261,8 +261,8 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
       const cv::Mat3b picture = belief_picture(
           data, meshes,
           cat("belief ", beliefs, " at ", std::round(t_s * 10) / 10, " s (",
-              phase == "two_grippers" ? "both grippers hold" : "one gripper holds",
-              "), entropy ", std::round(data.value("entropy_nats", 0.0) * 100) / 100, " nats"));
+              phase == "two_grippers" ? "both grippers hold" : "one gripper holds", "), entropy ",
+              std::round(data.value("entropy_nats", 0.0) * 100) / 100, " nats"));
       if (auto s = vision::write_png(dir + "/" + name, picture); !s) {
         problems.push_back(s.error().message);
         continue;
@@ -294,6 +294,21 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
       problems.push_back(s.error().message);
     } else {
       estimate_section = "![the estimate](estimate.png)\n";
+    }
+  }
+  // A wrong article: what was really held, on the true article's rest shape.
+  const auto true_article = meshes.find(run.garment_id);
+  if (!run.article_correct && true_article != meshes.end() &&
+      !run.held_at_identify_uv_m[0].empty()) {
+    RestShapeCanvas canvas(true_article->second,
+                           cat(run.garment_id, " (the truth): what the grippers held"));
+    mark_held(canvas, run.held_at_identify_uv_m, kTruthColour, "held");
+    canvas.legend(0, kTruthColour, "what the world's grippers held as the run entered Plan");
+    if (auto s = vision::write_png(dir + "/truth.png", canvas.image()); !s) {
+      problems.push_back(s.error().message);
+    } else {
+      estimate_section += cat("\nThe article is wrong; what the world held, on `", run.garment_id,
+                              "`:\n\n![the truth](truth.png)\n");
     }
   }
   if (identified != meshes.end() && plan && plan->contains("steps")) {
@@ -357,25 +372,27 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
     }
   }
 
-  std::string md = cat("# unfurl demo: ", run.garment_id, " (world seed ", run.seed, ")\n\n`",
-                       command, "`\n\n");
+  std::string md =
+      cat("# unfurl demo: ", run.garment_id, " (world seed ", run.seed, ")\n\n`", command, "`\n\n");
   md += cat(
       "A crumpled `", run.garment_id,
       "` in the MuJoCo world (`unfurl-world serve`: its own cloth engine, camera noise, imperfect "
       "grasps) and `unfurld` on its loopback bus, driven over the control socket as an operator "
       "would. The daemon sees only camera frames and drive reports; the truth is read here.\n\n");
-  md += cat("| result | last state | identified | grasp error at Identify | plan steps | "
-            "goal error at the end | run time |\n|---|---|---|---|---|---|---|\n| **",
-            run.success() ? "reached the desired configuration" : run.result, "** | ",
-            run.reached, " | ", run.identified_article.empty() ? "-" : run.identified_article,
-            " | ", centimetres(run.grasp_error_m), " | ",
-            run.plan_steps < 0 ? std::string("-") : cat(run.plan_steps), " | ",
-            centimetres(run.goal_error_m), " | ", std::round(run.duration_s), " s |\n\n");
+  md +=
+      cat("| result | last state | identified | grasp error at Identify | plan steps | "
+          "goal error at the end | run time |\n|---|---|---|---|---|---|---|\n| **",
+          run.success() ? "reached the desired configuration" : run.result, "** | ", run.reached,
+          " | ", run.identified_article.empty() ? "-" : run.identified_article, " | ",
+          centimetres(run.grasp_error_m), " | ",
+          run.plan_steps < 0 ? std::string("-") : cat(run.plan_steps), " | ",
+          centimetres(run.goal_error_m), " | ", std::round(run.duration_s), " s |\n\n");
   if (!run.reason.empty()) md += cat("Why it ended: ", run.reason, "\n\n");
   if (!run.cause.empty()) md += cat("Cause (Table II's classes): **", run.cause, "**\n\n");
   if (!record_problem.empty()) md += cat("Run record: ", record_problem, "\n\n");
-  md += "## Timeline (the run record)\n\n| t (s) | state | what happened | belief after |\n"
-        "|---|---|---|---|\n";
+  md +=
+      "## Timeline (the run record)\n\n| t (s) | state | what happened | belief after |\n"
+      "|---|---|---|---|\n";
   for (const Row& r : rows) {
     std::string what = r.what;
     for (char& c : what) {
@@ -385,11 +402,12 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
               " |\n");
   }
   if (!estimate_section.empty()) {
-    md += cat("\n## The estimate\n\nThe MAP grasp state (magenta) on the identified article's "
-              "rest shape and, when the article is right, the points the world's grippers held "
-              "(green): error ",
-              centimetres(run.grasp_error_m), " (the paper's test: both within 5 cm).\n\n",
-              estimate_section);
+    md +=
+        cat("\n## The estimate\n\nThe MAP grasp state (magenta) on the identified article's "
+            "rest shape and, when the article is right, the points the world's grippers held "
+            "(green): error ",
+            centimetres(run.grasp_error_m), " (the paper's test: both within 5 cm).\n\n",
+            estimate_section);
   }
   if (!plan_section.empty()) md += cat("\n## The plan\n\n", plan_section);
   if (!daemon_pictures.empty()) {
@@ -400,8 +418,7 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
     for (const auto& p : problems) md += cat("- ", p, "\n");
   }
   if (!see_also.empty()) md += cat("\nSee also: [", see_also, "](", see_also, ")\n");
-  md += cat("\nEverything of the run (logs, the world's truth, the run record): `", run.dir,
-            "`\n");
+  md += cat("\nEverything of the run (logs, the world's truth, the run record): `", run.dir, "`\n");
   return write_file_atomic(dir + "/report.md", md);
 }
 

@@ -101,6 +101,10 @@ TEST(Belief, MarginalMapAndTopKOfAHandBuiltBelief) {
   EXPECT_EQ(best.grasp.first_vertex, 3);
   EXPECT_NEAR(best.probability, 5.5 / total, 1e-12);
 
+  // Article 1 also has the larger marginal, so the two decisions agree here.
+  EXPECT_EQ(belief.map_of_likeliest_article().article, 1);
+  EXPECT_EQ(belief.map_of_likeliest_article().state, 3);
+
   // Ties (article 0 state 1 and article 1 state 2, both 4) go to the lower article.
   const auto top = belief.top_k(4);
   ASSERT_EQ(top.size(), 4u);
@@ -113,6 +117,16 @@ TEST(Belief, MarginalMapAndTopKOfAHandBuiltBelief) {
   // Only the 7 states with mass, whatever k.
   EXPECT_EQ(belief.top_k(100).size(), 7u);
   EXPECT_TRUE(belief.top_k(0).empty());
+}
+
+TEST(Belief, TheArticleIsDecidedByItsMarginalBeforeItsState) {
+  // Article 0 holds the single most probable state (6), article 1 more mass (4 × 3 = 12 of 18).
+  const Belief belief = from_weights({{6, 0, 0, 0}, {3, 3, 3, 3}});
+  EXPECT_EQ(belief.map().article, 0);
+  const StateProbability acted_on = belief.map_of_likeliest_article();
+  EXPECT_EQ(acted_on.article, 1);
+  EXPECT_EQ(acted_on.state, 0);  // ties within the article go to the lowest state
+  EXPECT_NEAR(acted_on.probability, 3.0 / 18, 1e-12);
 }
 
 TEST(Belief, PruningDropsOnlyTheSmallestStatesAndKeepsAllButOneBillionthOfTheMass) {

@@ -22,6 +22,7 @@
 #include "unfurl/estimate/contour_update.hpp"
 #include "unfurl/estimate/height_model.hpp"
 #include "unfurl/estimate/transition.hpp"
+#include "unfurl/estimate/view_picture.hpp"
 #include "unfurl/garment/garment_mesh.hpp"
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/sim/cloth_model.hpp"
@@ -290,6 +291,29 @@ TEST(ContourObservation, FindsTheTowelAndBothHeldCornersFromAnIndependentMesh) {
       towel_pair_error_m(*towels[0].model, best.grasp, scene.left_rest, scene.right_rest, 0.9),
       0.05);
   EXPECT_GT(belief.article_marginal()[0], 0.99);
+
+  // The view's picture: the MAP state's predicted contour from the cache follows the observed
+  // one (an independent mesh) to a few pixels; a state that was not simulated has none.
+  const auto predicted = cached_state_contour(towels[0], best.grasp, scene.view, cache, parameters);
+  ASSERT_TRUE(predicted) << predicted.error().message;
+  ASSERT_EQ(predicted->size(), scene.view.observed_px.size());
+  double mean_px = 0;
+  for (size_t k = 0; k < predicted->size(); ++k)
+    mean_px += ((*predicted)[k] - scene.view.observed_px[k]).norm() / predicted->size();
+  EXPECT_LT(mean_px, 10.0);
+  EXPECT_FALSE(cached_state_contour(towels[1], {0, 1}, scene.view, cache, parameters));
+  const cv::Mat3b frame(scene.camera.height, scene.camera.width, cv::Vec3b(0, 0, 0));
+  const cv::Mat3b picture =
+      draw_view_alignment(frame, scene.view.observed_px, *predicted, parameters.feature_weights);
+  int green = 0, magenta = 0;
+  for (const cv::Vec3b& px : picture) {
+    if (px == cv::Vec3b(0, 255, 0)) ++green;
+    if (px == cv::Vec3b(255, 0, 255)) ++magenta;
+  }
+  EXPECT_GT(green, 100);
+  EXPECT_GT(magenta, 20);                            // mostly under the green one, where they agree
+  EXPECT_EQ(cv::countNonZero(frame.reshape(1)), 0);  // the frame itself is not drawn on
+
   // The same observation again comes entirely from the cache; progress ends at its total.
   std::mutex mutex;
   std::vector<std::pair<size_t, size_t>> reports;

@@ -121,8 +121,8 @@ TEST_F(RunReport, DrawsEveryBeliefTheEstimateAndThePlanAndKeepsWhatFailed) {
   EXPECT_TRUE(std::filesystem::exists(out + "/simulator-desired.png"));
 
   const std::string md = slurp(out + "/report.md");
-  for (const char* picture : {"belief-1.png", "belief-2.png", "estimate.png", "plan.png",
-                              "unfurld-step-1-laid.png"}) {
+  for (const char* picture :
+       {"belief-1.png", "belief-2.png", "estimate.png", "plan.png", "unfurld-step-1-laid.png"}) {
     EXPECT_NE(md.find(cat("(", picture, ")")), std::string::npos) << picture << "\n" << md;
     const cv::Mat image = cv::imread(out + "/" + picture);
     EXPECT_FALSE(image.empty()) << picture;

@@ -87,6 +87,13 @@ class Belief {
   std::vector<double> article_marginal() const;
   // The most probable (article, state); ties go to the lowest article, then the lowest state.
   StateProbability map() const;
+  // The most probable state of the most probable article (by article_marginal(); ties to the
+  // lowest): what the robot acts on. The joint MAP can sit in an article with less mass — an
+  // article whose grasp states are few or alike concentrates its mass, one with many spreads it
+  // (the world's infant pants, seed 14: marginal 0.518 against the bodysuit's 0.48, the joint
+  // MAP a bodysuit state at 0.020) — and the plan is made for the article, so the article is
+  // decided first, then its state (the Bayes decision for the article under 0–1 loss).
+  StateProbability map_of_likeliest_article() const;
   // The k most probable states with mass, most probable first (fewer when fewer have mass).
   std::vector<StateProbability> top_k(int k) const;
   // −Σ p log p over the states with mass, in nats.

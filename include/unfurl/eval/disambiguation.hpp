@@ -1,5 +1,7 @@
 // Scoring a world sequence the way the paper's §VII-B does: replay the observations through the
-// estimator and compare its MAP (article, grasp) with the world's ground truth.
+// estimator and compare its MAP (article, grasp) with the world's ground truth. The MAP is what
+// unfurld acts on: the likeliest article by its marginal, then its likeliest state
+// (Belief::map_of_likeliest_article).
 //
 // Success (the paper's test): the MAP article is the one the world holds, and both MAP grasp
 // points lie within 5 cm, in the garment's rest shape, of the points the grippers really hold.

@@ -26,13 +26,8 @@ struct SettingResults {
   std::vector<std::string> world_failures;  // runs the world could not play (not scored)
 };
 
-// `frame` with the observed contour (green), a predicted one (magenta) and every 4th DTW
-// correspondence between them (yellow), like the paper's Figs. 5–6.
-cv::Mat3b draw_alignment(const cv::Mat3b& frame, const vision::Contour& observed,
-                         const vision::Contour& predicted, const align::FeatureWeights& weights);
-
-// The run's view frame through draw_alignment with the MAP prediction. Empty when the run has no
-// frames.
+// The run's view frame through estimate::draw_view_alignment with the MAP prediction. Empty when
+// the run has no frames.
 cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation& result,
                             const estimate::EstimatorParameters& parameters);
 
