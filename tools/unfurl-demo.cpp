@@ -1,14 +1,16 @@
 // unfurl-demo: what `make demo` runs.
-// 1. unfurld end to end: a fresh MuJoCo world (`unfurl-world serve`) with a crumpled garment and
+// 1. unfurld end to end: a fresh MuJoCo world (`unfurl-world serve`) with a crumpled t-shirt and
 //    a fresh unfurld on its loopback bus, driven over the control socket (start, then status
 //    until the run ends) exactly as unfurl-eval end-to-end runs it; the report (report.md) shows
 //    the run's timeline, the belief after every observation, the estimate and the plan against
-//    the world's truth, and unfurld's pictures of every reconfigure step.
+//    the world's truth, and unfurld's own pictures (every camera view it acted on, the belief
+//    over the garment after each observation). Exits 1 unless the garment reached its desired
+//    configuration.
 // 2. the simulator: the same garment simulated held by its desired pair and by one of those
 //    points, by our interior-point method and by SDPA for reference, drawn as PNGs
 //    (simulator.md).
 //
-//   unfurl-demo [--garment garments/test/infant_pants_6m.yaml] [--seed 14] [--out out/demo]
+//   unfurl-demo [--garment garments/test/tshirt_m.yaml] [--seed 1] [--out out/demo]
 //       [--candidates garments/test] [--article ID ...] [--tables build/tables] [--bin build/bin]
 //       [--firmware firmware-config] [--no-run] [--no-sim] [--no-sdpa]
 #include <sys/stat.h>
@@ -150,11 +152,11 @@ int main(int argc, char** argv) {
   CLI::App app{
       "unfurld brings a crumpled garment into its desired configuration in the world; a report "
       "with pictures"};
-  std::string garment_path = "garments/test/infant_pants_6m.yaml", out_dir = "out/demo";
+  std::string garment_path = "garments/test/tshirt_m.yaml", out_dir = "out/demo";
   std::string candidates_dir = "garments/test", tables_dir = "build/tables", bin_dir = "build/bin",
               firmware_dir = "firmware-config";
   std::vector<std::string> articles;
-  std::uint64_t seed = 14;
+  std::uint64_t seed = 1;
   bool no_sdpa = false, no_run = false, no_sim = false;
   int timeout_s = 1800;
   app.add_option("--garment", garment_path, "the garment the world crumples (YAML)");
@@ -213,6 +215,7 @@ int main(int argc, char** argv) {
                     : cat("the run did not reach the desired configuration (", run->result, ", ",
                           run->reached, run->cause.empty() ? "" : ": " + run->cause, ")"))
             << "; report: " << out_dir << "/report.md\n";
-  // A run that fails is a result the report explains; the demo fails when it cannot be made.
-  return simulated ? 0 : 1;
+  // Issue #5: the demo exits non-zero unless the garment reached its desired configuration (the
+  // report says why not).
+  return simulated && run->success() ? 0 : 1;
 }

@@ -17,6 +17,7 @@
 
 #include "unfurl/core/strings.hpp"
 #include "unfurl/core/thread_pool.hpp"
+#include "unfurl/estimate/belief_picture.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/estimator.hpp"
 #include "unfurl/estimate/estimator_config.hpp"
@@ -165,21 +166,8 @@ int main(int argc, char** argv) {
     } else {
       left = sequence->steps.back().frame.clone();
     }
-    Eigen::VectorXd held = Eigen::VectorXd::Zero(article.vertex_count());
-    for (int s = 0; s < belief.state_count(best.article); ++s) {
-      const auto g = belief.grasp_state(best.article, s);
-      const double p = belief.probability(best.article, s) / marginal[best.article];
-      held[g.first_vertex] += p;
-      if (g.second_vertex >= 0) held[g.second_vertex] += p;
-    }
-    const cv::Mat map = vision::render_value_map(
-        article.garment->mesh.rest_m, article.garment->mesh.triangles, held, {},
-        cat("P(held) over ", article.id), "", left.cols, left.rows);
-    cv::Mat3b right;
-    if (map.channels() == 3)
-      right = map;
-    else
-      cv::cvtColor(map, right, cv::COLOR_GRAY2BGR);
+    const cv::Mat3b right = estimate::draw_held_probability(
+        belief, article, best.article, cat("P(held) over ", article.id), left.cols, left.rows);
     cv::Mat3b both;
     cv::hconcat(left, right, both);
     if (auto s = vision::write_png(png, both); !s) return fail(s.error().message);

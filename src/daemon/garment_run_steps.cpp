@@ -13,6 +13,7 @@
 #include "garment_run_support.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/daemon/candidate_catalogue.hpp"
+#include "unfurl/estimate/belief_picture.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/observation.hpp"
 #include "unfurl/estimate/view_picture.hpp"
@@ -105,6 +106,9 @@ Status GarmentRunSteps::begin(const RunRequest& request, StepContext& ctx) {
       std::make_unique<estimate::Estimator>(candidates_, parameters_, *cache_, ctx.solver_pool());
   holder_.reset();
   height_pending_ = false;
+  last_lowest_view_.release();
+  lowest_points_caught_ = 0;
+  belief_pictures_ = 0;
   planning_.reset();
   plan_.reset();
   {
@@ -440,13 +444,17 @@ Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
       }
     }
   }
-  if (const char* dir = std::getenv("UNFURL_DEBUG_DIR"); dir) {
+  // Both eyes side by side, the pixels read marked: the run's picture of this reading, saved
+  // when the lowest point is caught.
+  {
+    cv::Mat3b eyes[2];
     for (int eye = 0; eye < 2; ++eye) {
-      cv::Mat3b shown = to_mat(eye == 0 ? frame.frame.left : frame.frame.right);
+      eyes[eye] = to_mat(eye == 0 ? frame.frame.left : frame.frame.right);
       const Eigen::Vector2d& px = eye == 0 ? *left_px : right_px;
-      cv::circle(shown, cv::Point(int(px.x()), int(px.y())), 5, {0, 0, 255}, 2);
-      (void)vision::write_png(cat(dir, "/lowest_", eye, "_", frame.frame.sequence, ".png"), shown);
+      if (px.x() >= 0)
+        cv::circle(eyes[eye], cv::Point(int(px.x()), int(px.y())), 6, {0, 0, 255}, 2);
     }
+    cv::hconcat(eyes[0], eyes[1], last_lowest_view_);
   }
   if (right_px.x() >= 0) {
     // A wrong run on the row still triangulates exactly: the point must also hang below the
@@ -513,11 +521,12 @@ Result<GarmentRunSteps::HeapSighting> GarmentRunSteps::heap_point(StepContext& c
   cv::Point deepest;
   cv::minMaxLoc(distance, nullptr, nullptr, nullptr, &deepest);
   const Eigen::Vector2d left_px(deepest.x, deepest.y);
-  if (const char* dir = std::getenv("UNFURL_DEBUG_DIR"); dir) {
+  {
+    // The heap as the pick-up saw it: its deepest pixel (red), the silhouette's centre (blue).
     cv::Mat3b shown = to_mat(frame->frame.left);
-    cv::circle(shown, deepest, 4, {0, 0, 255}, 2);
-    cv::circle(shown, cv::Point(int(left_centre->x()), int(left_centre->y())), 4, {255, 0, 0}, 2);
-    (void)vision::write_png(cat(dir, "/pick_up_left.png"), shown);
+    cv::circle(shown, deepest, 5, {0, 0, 255}, 2);
+    cv::circle(shown, cv::Point(int(left_centre->x()), int(left_centre->y())), 5, {255, 0, 0}, 2);
+    save_picture(ctx, "pick-up", shown);
   }
   const Eigen::Vector2d right_px(deepest.x - (left_centre->x() - right_centre->x()), deepest.y);
   Eigen::Vector3d heap;
@@ -580,6 +589,15 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
         break;
       }
       if (!why_not) why_not = q.error();
+    }
+    // Both wrists can meet the other, parked arm's over a heap near the centre line (the e2e
+    // towel, seed 72: y = −0.027 m): the heap side's arm goes once the other is swung out.
+    if (!chosen) {
+      if (auto s = swing_other_arm_out(nearer, {above, at}, ctx); !s) {
+        ctx.progress(cat("pick up: ", s.error().message));
+      } else if (*s) {
+        chosen = nearer;
+      }
     }
     if (!chosen) {
       if (attempt + 1 < tries.size()) continue;
@@ -730,6 +748,8 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
     if (holding) {
       ctx.progress(cat("lowest point: the ", name_of(free), " gripper holds it (attempt ",
                        attempt + 1, ")"));
+      if (!last_lowest_view_.empty())
+        save_picture(ctx, cat("lowest-point-", ++lowest_points_caught_), last_lowest_view_);
       return {};
     }
     if (auto s = open_gripper(free, ctx); !s) return s;
@@ -779,6 +799,7 @@ Result<StepReport> GarmentRunSteps::lowest_point_regrasp(StepContext& ctx, int i
   observations.push_back({{"kind", "lowest_point_regrasp"}, {"holding", name_of(free)}});
   report.observation = observations;
   report.belief = belief(5);
+  save_belief_picture(ctx, cat("after lowest-point regrasp ", index));
   // The regrasps decide the article; the grasp state is the two-point view's to decide.
   const auto marginal = estimator_->belief().article_marginal();
   report.confident = !marginal.empty() && *std::max_element(marginal.begin(), marginal.end()) >=
@@ -794,6 +815,7 @@ Result<StepReport> GarmentRunSteps::measure_height(StepContext& ctx) {
   report.summary = cat("height ", (*height)["height_m"].get<double>(), " m");
   report.observation = *height;
   report.belief = belief(5);
+  save_belief_picture(ctx, "after the height");
   return report;
 }
 
@@ -893,6 +915,7 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
                         {"frame", frame->frame.sequence}};
   if (!picture.empty()) report.observation["picture"] = picture;
   report.belief = belief(5);
+  save_belief_picture(ctx, "after the two-point view");
   return report;
 }
 
@@ -998,6 +1021,37 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
 nlohmann::json GarmentRunSteps::plan_summary() const {
   std::lock_guard lock(mutex_);
   return plan_snapshot_;
+}
+
+Result<bool> GarmentRunSteps::swing_other_arm_out(hw::Side side,
+                                                  std::initializer_list<Eigen::Isometry3d> targets,
+                                                  StepContext& ctx) {
+  const hw::Side swung = other(side);
+  const auto& park = config_.park_rad[static_cast<int>(swung)];
+  robot::ArmJoints out_q;
+  for (int j = 0; j < robot::kArmDof; ++j) out_q[j] = park[static_cast<size_t>(j)];
+  // The shoulder pan turns the arm outwards: +q for the left arm, −q for the right one.
+  const robot::Joint& pan = robot_.arm(robot_side(swung)).joints[0];
+  out_q[0] = std::clamp(out_q[0] + (swung == hw::Side::left ? kSwingOut_rad : -kSwingOut_rad),
+                        pan.lower_rad, pan.upper_rad);
+  for (const Eigen::Isometry3d& target : targets) {
+    if (!robot::check_reach(robot_, robot_side(side), target, &out_q).reachable) return false;
+  }
+  ctx.progress(cat("the ", name_of(swung), " arm swings out of the ", name_of(side), " arm's way"));
+  if (auto s = move_arm(swung, out_q, kCarrySpeed_rad_s, ctx); !s) return s.error();
+  return true;
+}
+
+void GarmentRunSteps::save_belief_picture(StepContext& ctx, const std::string& after) {
+  const estimate::Belief& now = estimator_->belief();
+  const auto best = now.map_of_likeliest_article();
+  const auto& article = candidates_.at(static_cast<size_t>(best.article));
+  const double p = now.article_marginal().at(static_cast<size_t>(best.article));
+  save_picture(
+      ctx, cat("held-probability-", ++belief_pictures_),
+      estimate::draw_held_probability(
+          now, article, best.article,
+          cat("P(held | ", article.id, ", p = ", std::round(p * 1000) / 1000, ") ", after)));
 }
 
 Status GarmentRunSteps::park(StepContext& ctx) {

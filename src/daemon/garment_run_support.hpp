@@ -19,6 +19,8 @@ namespace unfurl::daemon::run_support {
 inline constexpr double kCarrySpeed_rad_s = 1.5;
 inline constexpr double kApproachSpeed_rad_s = 0.5;
 inline constexpr double kPreGraspHeight_m = 0.12;  // above a table grasp
+// How much further out than its park pose an arm swings to clear the other's way (shoulder pan).
+inline constexpr double kSwingOut_rad = 0.6;
 
 inline robot::Side robot_side(hw::Side side) {
   return side == hw::Side::left ? robot::Side::left : robot::Side::right;

@@ -356,7 +356,14 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
     for (const auto& entry : std::filesystem::directory_iterator(pictures, ec)) {
       if (entry.path().extension() == ".png") files.push_back(entry.path());
     }
-    std::sort(files.begin(), files.end());
+    // In the order unfurld wrote them: the run's story.
+    const auto written = [](const std::filesystem::path& p) {
+      std::error_code e;
+      return std::filesystem::last_write_time(p, e);
+    };
+    std::sort(files.begin(), files.end(), [&](const auto& a, const auto& b) {
+      return std::pair(written(a), a) < std::pair(written(b), b);
+    });
     for (const auto& file : files) {
       const std::string name = "unfurld-" + file.filename().string();
       auto bytes = read_file(file.string());
@@ -411,7 +418,12 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
   }
   if (!plan_section.empty()) md += cat("\n## The plan\n\n", plan_section);
   if (!daemon_pictures.empty()) {
-    md += cat("\n## unfurld's pictures of the reconfigure steps\n\n", daemon_pictures);
+    md +=
+        cat("\n## unfurld's pictures, in the order it took them\n\nThe camera's views (the heap "
+            "at the pick-up, both eyes at each lowest point caught, the two-point view with the "
+            "MAP state's predicted contour and the DTW correspondences, each reconfigure "
+            "step's), and the belief over the garment after each observation:\n\n",
+            daemon_pictures);
   }
   if (!problems.empty()) {
     md += "\n## Problems writing this report\n\n";

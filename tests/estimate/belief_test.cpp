@@ -1,4 +1,5 @@
 #include "unfurl/estimate/belief.hpp"
+#include "unfurl/estimate/belief_picture.hpp"
 
 #include <gtest/gtest.h>
 
@@ -127,6 +128,28 @@ TEST(Belief, TheArticleIsDecidedByItsMarginalBeforeItsState) {
   EXPECT_EQ(acted_on.article, 1);
   EXPECT_EQ(acted_on.state, 0);  // ties within the article go to the lowest state
   EXPECT_NEAR(acted_on.probability, 3.0 / 18, 1e-12);
+}
+
+TEST(Belief, HeldProbabilityIsTheMassAtEachVertexGivenTheArticle) {
+  // One gripper: the state is the vertex; given article 1 (mass 8 of 10).
+  const Belief one = from_weights({{2, 0, 0}, {0, 6, 2}});
+  const Eigen::VectorXd held_one = held_probability(one, 1);
+  ASSERT_EQ(held_one.size(), 3);
+  EXPECT_NEAR(held_one[1], 0.75, 1e-12);
+  EXPECT_NEAR(held_one[2], 0.25, 1e-12);
+  EXPECT_NEAR(held_one.sum(), 1.0, 1e-12);
+  // Two grippers: each state counts at both its vertices, so the total is 2.
+  const auto two = Belief::two_grippers({{{0, 1}, {1, 2}}, {{0, 1}}},
+                                        {{std::log(3.0), std::log(1.0)}, {kNoMass}});
+  ASSERT_TRUE(two) << two.error().message;
+  const Eigen::VectorXd held_two = held_probability(*two, 0);
+  ASSERT_EQ(held_two.size(), 3);
+  EXPECT_NEAR(held_two[0], 0.75, 1e-12);
+  EXPECT_NEAR(held_two[1], 1.0, 1e-12);
+  EXPECT_NEAR(held_two[2], 0.25, 1e-12);
+  EXPECT_NEAR(held_two.sum(), 2.0, 1e-12);
+  // An article without mass holds nothing anywhere.
+  EXPECT_EQ(held_probability(*two, 1).sum(), 0.0);
 }
 
 TEST(Belief, PruningDropsOnlyTheSmallestStatesAndKeepsAllButOneBillionthOfTheMass) {

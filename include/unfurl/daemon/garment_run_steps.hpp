@@ -26,15 +26,19 @@
 // - two_point_view: the free gripper takes the lowest point while the holder keeps its grasp,
 //   both move level and apart across the line of sight, observe_two_gripper_view.
 // - identify: the MAP (article, grasp state); confident at config.identify_min_probability.
-// With UNFURL_DEBUG_DIR set, the frames behind the pick-up and every lowest-point reading are
-// written there as PNGs with the chosen pixels marked (for looking at what the daemon saw).
+// Pictures of the run go to StepContext::pictures_dir(): the pick-up's view of the heap, both
+// eyes' view of each lowest point caught, the two-point view with the MAP state's prediction,
+// the belief over the garment after each observation, and each reconfigure step's.
 #pragma once
 
+#include <initializer_list>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <utility>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "unfurl/daemon/article_planning.hpp"
 #include "unfurl/daemon/daemon_config.hpp"
@@ -91,6 +95,12 @@ class GarmentRunSteps final : public RunSteps {
                                  const char* what) const;
   Status move_to(hw::Side side, const Eigen::Isometry3d& target, double speed_rad_s,
                  const char* what, StepContext& ctx);
+  // held-probability-N.png: the belief over the likeliest article's rest shape, `after` what.
+  void save_belief_picture(StepContext& ctx, const std::string& after);
+  // Moves the other arm from its park pose to one swung further outwards (garment_run_support.hpp)
+  // when `side` reaches every target with it there; false (nothing moved) when it would not.
+  Result<bool> swing_other_arm_out(hw::Side side, std::initializer_list<Eigen::Isometry3d> targets,
+                                   StepContext& ctx);
   Status point_head(const Eigen::Vector3d& target_m, StepContext& ctx);
   // Drives the base to `travel_m` along its x axis and `lateral_m` along its y axis at once
   // (pr2.yaml base.travel_limits_m, lateral_limits_m); robot_ follows the measured base.
@@ -157,7 +167,11 @@ class GarmentRunSteps final : public RunSteps {
 
   mutable std::mutex mutex_;
   nlohmann::json belief_snapshot_;  // top states, for belief() from the control thread
-  nlohmann::json plan_snapshot_;    // plan_to_json of plan_, for plan_summary()
+  // The run's pictures (save_picture): the last lowest-point reading's view, and counters.
+  cv::Mat3b last_lowest_view_;
+  int lowest_points_caught_ = 0;
+  int belief_pictures_ = 0;
+  nlohmann::json plan_snapshot_;  // plan_to_json of plan_, for plan_summary()
 };
 
 }  // namespace unfurl::daemon
