@@ -507,8 +507,19 @@ Result<GarmentRunSteps::HeapSighting> GarmentRunSteps::heap_point(StepContext& c
     return s.error();
   auto frame = settled_frame(ctx, 3);
   if (!frame) return frame.error();
-  const cv::Mat1b left = vision::segment_garment(to_mat(frame->frame.left), {}, {});
-  const cv::Mat1b right = vision::segment_garment(to_mat(frame->frame.right), {}, {});
+  // The parked grippers hang over the table's near half, as dark as cloth against the green: a
+  // heap partly out of view was smaller than they and they were grasped at (the demo's t-shirt,
+  // seed 1: six closings on nothing). They are masked out, as in every other view.
+  std::vector<Eigen::Isometry3d> tools;
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    auto tool = measured_tool(side);
+    if (!tool) return tool.error();
+    tools.push_back(*tool);
+  }
+  const cv::Mat1b left = vision::segment_garment(
+      to_mat(frame->frame.left), {}, estimate::gripper_regions(frame->cameras.left, tools));
+  const cv::Mat1b right = vision::segment_garment(
+      to_mat(frame->frame.right), {}, estimate::gripper_regions(frame->cameras.right, tools));
   const auto left_centre = centroid(left), right_centre = centroid(right);
   if (!left_centre || !right_centre) {
     return Error{"no garment on the table in the head camera"};
@@ -967,10 +978,9 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
   if (!planning) return Error{cat("plan: ", planning.error().message)};
   planning_ = std::move(*planning);
   const plan::GraspState start{best.grasp.first_vertex, best.grasp.second_vertex};
-  // The start as it is held: its hang simulated at the grippers' separation now (the two-point
-  // view's), not the pair table's (plan::RegraspPlanner::use_held_hang) — or, when the arms
-  // cannot lay it down so (a slack hang is not side-dragged), spread taut first, at the pair
-  // table's clip 0.95·σ·D; the lay-down's first move spreads the grippers so.
+  // The start spread taut, at the pair table's clip 0.95·σ·D (the lay-down's first move spreads
+  // the grippers so), or, when the arms cannot lay it down so, as it is held: its hang simulated
+  // at the grippers' separation now (the two-point view's; plan::RegraspPlanner::use_held_hang).
   auto left_tool = measured_tool(hw::Side::left);
   if (!left_tool) return left_tool.error();
   auto right_tool = measured_tool(hw::Side::right);
@@ -981,7 +991,11 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
     const double taut_separation_m =
         0.95 * article.model->sigma() * planning_->geodesic_m(start.left, start.right);
     sim::IpmSolver solver(*article.model);
-    for (const double separation_m : {held_separation_m, taut_separation_m}) {
+    // Taut first: in the world a taut hang lands as the lay-down model predicts (the side drag:
+    // 2.9 cm median), a slack one does not (the side drag at 0.60 of taut: 51 cm; the infant
+    // pants by the cuffs 0.30 m apart, drawn back, folded into a blob, seed 14). As held when
+    // the arms cannot lay the taut hang down.
+    for (const double separation_m : {taut_separation_m, held_separation_m}) {
       sim::PairRecord held = sim::simulate_pair(solver, start.left, start.right, separation_m);
       if (held.status != sim::SolveStatus::optimal) {
         ctx.progress(cat("plan: the start's hang ", separation_m,

@@ -10,6 +10,8 @@ namespace unfurl::world {
 namespace {
 
 constexpr double kStep_s = 0.01;
+// A crumple whose heap keeps less of the cloth on the table than this is made again.
+constexpr double kHeapOnTableFraction = 0.98;
 
 // Straight-line path between two poses, orientation slerped.
 struct Path {
@@ -82,9 +84,12 @@ Eigen::Isometry3d park_pose(int gripper) {
   return pose;
 }
 
-Status crumple(ClothWorld& world, std::uint64_t seed,
-               std::optional<Eigen::Vector2d> heap_centre_m) {
-  std::mt19937_64 rng(seed);
+namespace {
+
+// One crumple from wherever the cloth lies: a vertex lifted, swirled down over the heap centre,
+// let go, settled.
+Status crumple_once(ClothWorld& world, std::uint64_t seed, std::mt19937_64& rng,
+                    std::optional<Eigen::Vector2d> heap_centre_m) {
   const Eigen::Matrix3Xd x = world.positions_m();
   std::uniform_int_distribution<int> pick(0, static_cast<int>(x.cols()) - 1);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -139,6 +144,38 @@ Status crumple(ClothWorld& world, std::uint64_t seed,
   if (auto s = move_gripper(world, hand, park_pose(hand), 2.0); !s) return s;
   if (auto settled = world.settle(3.0); !settled) return settled.error();
   return {};
+}
+
+}  // namespace
+
+double fraction_on_table(const ClothWorld& world) {
+  const TableBox& table = world.table();
+  const Eigen::Matrix3Xd x = world.positions_m();
+  int on = 0;
+  for (int v = 0; v < x.cols(); ++v) {
+    const Eigen::Vector3d offset = x.col(v) - table.centre_m;
+    if (std::abs(offset.x()) <= table.half_size_m.x() &&
+        std::abs(offset.y()) <= table.half_size_m.y() && x(2, v) >= table.top_z_m() - 0.01)
+      ++on;
+  }
+  return x.cols() ? static_cast<double>(on) / x.cols() : 0.0;
+}
+
+Status crumple(ClothWorld& world, std::uint64_t seed,
+               std::optional<Eigen::Vector2d> heap_centre_m) {
+  std::mt19937_64 rng(seed);
+  // A swirl near the table's front edge can drape the garment over it (the t-shirt at seed 1
+  // fell off towards the robot, out of the head camera's view of the table): crumpled again from
+  // where it lies, up to four times, so that every seed starts from a heap on the table.
+  for (int attempt = 0;; ++attempt) {
+    if (auto s = crumple_once(world, seed, rng, heap_centre_m); !s) return s;
+    const double on_table = fraction_on_table(world);
+    if (on_table >= kHeapOnTableFraction) return {};
+    if (attempt == 3) {
+      return Error{cat("crumple (seed ", seed, "): only ", on_table,
+                       " of the cloth lies on the table after four crumples")};
+    }
+  }
 }
 
 }  // namespace unfurl::world

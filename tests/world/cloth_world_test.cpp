@@ -143,6 +143,7 @@ TEST(ClothWorld, CrumpledClothLiesOnTheTableInAHeap) {
   ASSERT_TRUE(crumple(*scene.cloth, 5));
   EXPECT_GT(scene.cloth->min_clearance_above_table_m(), -0.002);
   EXPECT_LT(scene.cloth->max_stretch(), 1.05);
+  EXPECT_GE(fraction_on_table(*scene.cloth), 0.98);
   // A heap, not a spread garment: its footprint is well below the flat garment's.
   const Eigen::Matrix3Xd x = scene.cloth->positions_m();
   const Eigen::Vector2d extent =
