@@ -78,7 +78,11 @@ class RestShapeCanvas {
     const cv::Point p = pixel(uv_m);
     cv::circle(image_, p, radius_px, colour, 2, cv::LINE_AA);
     if (!label.empty()) {
-      cv::putText(image_, label, p + cv::Point(radius_px + 3, -radius_px + 2 + 14 * labels_at(p)),
+      // Right of the mark, or left of it where the label would run off the picture.
+      const int width_px = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, 0.42, 1, nullptr).width;
+      const int x =
+          p.x + radius_px + 3 + width_px < image_.cols ? radius_px + 3 : -radius_px - 3 - width_px;
+      cv::putText(image_, label, p + cv::Point(x, -radius_px + 2 + 14 * labels_at(p)),
                   cv::FONT_HERSHEY_SIMPLEX, 0.42, colour, 1, cv::LINE_AA);
     }
   }
