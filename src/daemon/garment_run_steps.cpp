@@ -1037,17 +1037,22 @@ nlohmann::json GarmentRunSteps::plan_summary() const {
   return plan_snapshot_;
 }
 
+robot::ArmJoints GarmentRunSteps::swung_out_park_q(hw::Side side) const {
+  const auto& park = config_.park_rad[static_cast<int>(side)];
+  robot::ArmJoints q;
+  for (int j = 0; j < robot::kArmDof; ++j) q[j] = park[static_cast<size_t>(j)];
+  // The shoulder pan turns the arm outwards: +q for the left arm, −q for the right one.
+  const robot::Joint& pan = robot_.arm(robot_side(side)).joints[0];
+  q[0] = std::clamp(q[0] + (side == hw::Side::left ? kSwingOut_rad : -kSwingOut_rad), pan.lower_rad,
+                    pan.upper_rad);
+  return q;
+}
+
 Result<bool> GarmentRunSteps::swing_other_arm_out(hw::Side side,
                                                   std::initializer_list<Eigen::Isometry3d> targets,
                                                   StepContext& ctx) {
   const hw::Side swung = other(side);
-  const auto& park = config_.park_rad[static_cast<int>(swung)];
-  robot::ArmJoints out_q;
-  for (int j = 0; j < robot::kArmDof; ++j) out_q[j] = park[static_cast<size_t>(j)];
-  // The shoulder pan turns the arm outwards: +q for the left arm, −q for the right one.
-  const robot::Joint& pan = robot_.arm(robot_side(swung)).joints[0];
-  out_q[0] = std::clamp(out_q[0] + (swung == hw::Side::left ? kSwingOut_rad : -kSwingOut_rad),
-                        pan.lower_rad, pan.upper_rad);
+  const robot::ArmJoints out_q = swung_out_park_q(swung);
   for (const Eigen::Isometry3d& target : targets) {
     if (!robot::check_reach(robot_, robot_side(side), target, &out_q).reachable) return false;
   }

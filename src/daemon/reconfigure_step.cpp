@@ -18,6 +18,7 @@
 #include "garment_run_support.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/daemon/garment_run_steps.hpp"
+#include "unfurl/estimate/observation.hpp"
 #include "unfurl/plan/grasp_targets_picture.hpp"
 #include "unfurl/robot/reach.hpp"
 #include "unfurl/vision/render.hpp"
@@ -100,13 +101,28 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
   if (on_table == 0) return Error{"the laid-down prediction has no vertex on the table"};
   centre /= on_table;
   if (auto s = point_head(centre, ctx); !s) return s.error();
+  // Parked, the grippers hang over the table's near half, in the head's view of what was laid
+  // there: their dark blob joined the laid pants' silhouette (e2e seed 14). Swung out, and what
+  // is still in view masked out, as in every other view.
+  if (auto s = move_arms(swung_out_park_q(hw::Side::left), swung_out_park_q(hw::Side::right),
+                         kCarrySpeed_rad_s, ctx);
+      !s) {
+    return Error{cat("swinging the arms out of the view: ", s.error().message)};
+  }
   auto frame = settled_frame(ctx, config_.settle_frames);
   if (!frame) return frame.error();
+  std::vector<Eigen::Isometry3d> tools;
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    auto tool = measured_tool(side);
+    if (!tool) return tool.error();
+    tools.push_back(*tool);
+  }
+  const auto exclude = estimate::gripper_regions(frame->cameras.left, tools);
   const cv::Mat3b image = to_mat(frame->frame.left);
-  const cv::Mat1b mask = vision::segment_garment(image, {}, {});
+  const cv::Mat1b mask = vision::segment_garment(image, {}, exclude);
   auto located = plan::locate_grasp_targets(frame->cameras.left, calibration_.table, laid,
                                             planning_->garment->mesh.triangles, mask, step.to,
-                                            planner_config_.grasp);
+                                            planner_config_.grasp, {}, exclude);
   if (!located) {
     save_picture(ctx, cat("step-", index + 1, "-laid"), image);
     return located.error();
@@ -200,14 +216,36 @@ Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
   if (!left_tool) return left_tool.error();
   auto right_tool = measured_tool(hw::Side::right);
   if (!right_tool) return right_tool.error();
+  // Grasps close together can put a wrist into the other forearm straight above them (the
+  // infant pants' waist corners, seed 15): the grippers then also move apart as they lift, up to
+  // the separation they will hang at (the cloth between them is not stretched past it), and turn
+  // about the vertical.
+  const Eigen::Vector2d apart = (left_tool->translation() - right_tool->translation()).head<2>();
+  const double held_m = apart.norm();
+  const Eigen::Vector2d outwards =
+      held_m > 1e-6 ? Eigen::Vector2d(apart / held_m) : Eigen::Vector2d::UnitY();
   Result<std::pair<robot::ArmJoints, robot::ArmJoints>> lift = Error{"no lift height tried"};
+  Result<std::pair<robot::ArmJoints, robot::ArmJoints>> first_refusal = Error{""};
   for (double height_m : kTableLiftHeights_m) {
-    Eigen::Isometry3d left = *left_tool, right = *right_tool;
-    left.translation().z() = right.translation().z() = robot_.table_top_z_m() + height_m;
-    lift = reach_both(left, right, "lift");
+    for (double spread_m : {0.0, 0.05, 0.10}) {
+      if (spread_m > 0 && held_m + spread_m > separation_m) break;
+      for (double turn_rad : {0.0, 0.4, -0.4}) {
+        Eigen::Isometry3d left = *left_tool, right = *right_tool;
+        left.translation().head<2>() += 0.5 * spread_m * outwards;
+        right.translation().head<2>() -= 0.5 * spread_m * outwards;
+        left.translation().z() = right.translation().z() = robot_.table_top_z_m() + height_m;
+        left.linear() = Eigen::AngleAxisd(turn_rad, Eigen::Vector3d::UnitZ()) * left.linear();
+        right.linear() = Eigen::AngleAxisd(-turn_rad, Eigen::Vector3d::UnitZ()) * right.linear();
+        lift = reach_both(left, right, "lift");
+        if (lift) break;
+        if (first_refusal.error().message.empty()) first_refusal = lift;
+      }
+      if (lift) break;
+    }
     if (lift) break;
   }
-  if (!lift) return lift.error();
+  // The straight lift's refusal says most about why (the variations are fallbacks).
+  if (!lift) return first_refusal.error();
   if (auto s = move_arms(lift->first, lift->second, kApproachSpeed_rad_s, ctx); !s) {
     return Error{cat("lift: ", s.error().message)};
   }

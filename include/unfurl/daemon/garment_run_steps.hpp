@@ -97,6 +97,9 @@ class GarmentRunSteps final : public RunSteps {
                  const char* what, StepContext& ctx);
   // held-probability-N.png: the belief over the likeliest article's rest shape, `after` what.
   void save_belief_picture(StepContext& ctx, const std::string& after);
+  // The park pose of `side` with the shoulder swung further outwards (garment_run_support.hpp),
+  // within the pan's limits: out of the head camera's view of the table's middle.
+  robot::ArmJoints swung_out_park_q(hw::Side side) const;
   // Moves the other arm from its park pose to one swung further outwards (garment_run_support.hpp)
   // when `side` reaches every target with it there; false (nothing moved) when it would not.
   Result<bool> swing_other_arm_out(hw::Side side, std::initializer_list<Eigen::Isometry3d> targets,
