@@ -185,6 +185,16 @@ Status GarmentRunSteps::move_arm(hw::Side side, const robot::ArmJoints& q, doubl
                                 : move_arms(*still, q, speed_rad_s, ctx);
 }
 
+Result<std::vector<Eigen::Isometry3d>> GarmentRunSteps::measured_tools() const {
+  std::vector<Eigen::Isometry3d> tools;
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    auto tool = measured_tool(side);
+    if (!tool) return tool.error();
+    tools.push_back(*tool);
+  }
+  return tools;
+}
+
 Result<robot::ArmJoints> GarmentRunSteps::reach(hw::Side side, const Eigen::Isometry3d& target,
                                                 const char* what) const {
   auto other_q = measured_joints(other(side));
@@ -371,12 +381,8 @@ Eigen::Isometry3d GarmentRunSteps::hang_pose(hw::Side side, double offset_m,
 // --- perception -------------------------------------------------------------------------------
 
 Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
-  std::vector<Eigen::Isometry3d> tools;
-  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
-    auto tool = measured_tool(side);
-    if (!tool) return tool.error();
-    tools.push_back(*tool);
-  }
+  auto tools = measured_tools();
+  if (!tools) return tools.error();
   if (!holder_) return Error{"lowest point: nothing is held"};
   const vision::PinholeCamera& left_camera = frame.cameras.left;
   const vision::PinholeCamera& right_camera = frame.cameras.right;
@@ -387,7 +393,7 @@ Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
   unshaved.open_px = 1;
   const auto masks = [&](const hw::RawImage& image, const vision::PinholeCamera& camera) {
     const cv::Mat3b bgr = to_mat(image);
-    const auto exclude = estimate::gripper_regions(camera, tools);
+    const auto exclude = estimate::gripper_regions(camera, *tools);
     return std::pair{vision::segment_garment(bgr, {}, exclude),
                      vision::segment_garment(bgr, unshaved, exclude)};
   };
@@ -400,7 +406,7 @@ Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
   }
   // A first guess from the left image alone: the lowest pixel's ray meets the vertical plane
   // through the holding gripper that faces the camera (where a hanging garment mostly lies).
-  const Eigen::Vector3d gripper = tools[static_cast<size_t>(*holder_)].translation();
+  const Eigen::Vector3d gripper = (*tools)[static_cast<size_t>(*holder_)].translation();
   Eigen::Vector3d facing = left_camera.centre_m() - gripper;
   facing.z() = 0;
   if (facing.norm() < 1e-6) return Error{"lowest point: the camera is above the gripper"};
@@ -510,16 +516,12 @@ Result<GarmentRunSteps::HeapSighting> GarmentRunSteps::heap_point(StepContext& c
   // The parked grippers hang over the table's near half, as dark as cloth against the green: a
   // heap partly out of view was smaller than they and they were grasped at (the demo's t-shirt,
   // seed 1: six closings on nothing). They are masked out, as in every other view.
-  std::vector<Eigen::Isometry3d> tools;
-  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
-    auto tool = measured_tool(side);
-    if (!tool) return tool.error();
-    tools.push_back(*tool);
-  }
+  auto tools = measured_tools();
+  if (!tools) return tools.error();
   const cv::Mat1b left = vision::segment_garment(
-      to_mat(frame->frame.left), {}, estimate::gripper_regions(frame->cameras.left, tools));
+      to_mat(frame->frame.left), {}, estimate::gripper_regions(frame->cameras.left, *tools));
   const cv::Mat1b right = vision::segment_garment(
-      to_mat(frame->frame.right), {}, estimate::gripper_regions(frame->cameras.right, tools));
+      to_mat(frame->frame.right), {}, estimate::gripper_regions(frame->cameras.right, *tools));
   const auto left_centre = centroid(left), right_centre = centroid(right);
   if (!left_centre || !right_centre) {
     return Error{"no garment on the table in the head camera"};

@@ -111,13 +111,9 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
   }
   auto frame = settled_frame(ctx, config_.settle_frames);
   if (!frame) return frame.error();
-  std::vector<Eigen::Isometry3d> tools;
-  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
-    auto tool = measured_tool(side);
-    if (!tool) return tool.error();
-    tools.push_back(*tool);
-  }
-  const auto exclude = estimate::gripper_regions(frame->cameras.left, tools);
+  auto tools = measured_tools();
+  if (!tools) return tools.error();
+  const auto exclude = estimate::gripper_regions(frame->cameras.left, *tools);
   const cv::Mat3b image = to_mat(frame->frame.left);
   const cv::Mat1b mask = vision::segment_garment(image, {}, exclude);
   auto located = plan::locate_grasp_targets(frame->cameras.left, calibration_.table, laid,

@@ -89,6 +89,8 @@ class GarmentRunSteps final : public RunSteps {
   Status move_arm(hw::Side side, const robot::ArmJoints& q, double speed_rad_s, StepContext& ctx);
   Status move_arms(const robot::ArmJoints& left_q, const robot::ArmJoints& right_q,
                    double speed_rad_s, StepContext& ctx);
+  // Both tools' measured poses (left, right): what a view masks the grippers out of.
+  Result<std::vector<Eigen::Isometry3d>> measured_tools() const;
   // IK for `target` with the other arm where it is now (collision-checked); the error says why
   // not.
   Result<robot::ArmJoints> reach(hw::Side side, const Eigen::Isometry3d& target,
