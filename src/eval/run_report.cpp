@@ -238,6 +238,12 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
 
   std::vector<Row> rows;
   std::vector<std::string> problems;
+  // A picture that cannot be written is said under "Problems", and the report goes on.
+  const auto write_picture = [&](const std::string& name, const cv::Mat& image) {
+    const Status written = vision::write_png(dir + "/" + name, image);
+    if (!written) problems.push_back(written.error().message);
+    return written.ok();
+  };
   int beliefs = 0;
   std::optional<json> plan;
   for (const json& line : lines) {
@@ -267,10 +273,7 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
           cat("belief ", beliefs, " at ", std::round(t_s * 10) / 10, " s (",
               phase == "two_grippers" ? "both grippers hold" : "one gripper holds", "), entropy ",
               std::round(data.value("entropy_nats", 0.0) * 100) / 100, " nats"));
-      if (auto s = vision::write_png(dir + "/" + name, picture); !s) {
-        problems.push_back(s.error().message);
-        continue;
-      }
+      if (!write_picture(name, picture)) continue;
       if (rows.empty()) rows.push_back({t_s, "", "belief", ""});
       rows.back().pictures += cat("![belief ", beliefs, "](", name, ") ");
     }
@@ -294,9 +297,7 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
       mark_held(canvas, run.held_at_identify_uv_m, kTruthColour, "held");
       canvas.legend(1, kTruthColour, "what the world's grippers held (truth)");
     }
-    if (auto s = vision::write_png(dir + "/estimate.png", canvas.image()); !s) {
-      problems.push_back(s.error().message);
-    } else {
+    if (write_picture("estimate.png", canvas.image())) {
       estimate_section = "![the estimate](estimate.png)\n";
     }
   }
@@ -308,9 +309,7 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
                            cat(run.garment_id, " (the truth): what the grippers held"));
     mark_held(canvas, run.held_at_identify_uv_m, kTruthColour, "held");
     canvas.legend(0, kTruthColour, "what the world's grippers held as the run entered Plan");
-    if (auto s = vision::write_png(dir + "/truth.png", canvas.image()); !s) {
-      problems.push_back(s.error().message);
-    } else {
+    if (write_picture("truth.png", canvas.image())) {
       estimate_section += cat("\nThe article is wrong; what the world held, on `", run.garment_id,
                               "`:\n\n![the truth](truth.png)\n");
     }
@@ -343,9 +342,7 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
       mark_held(canvas, run.held_at_end_uv_m, kEndColour, "end");
       canvas.legend(1, kEndColour, "what the world's grippers held at the end (truth)");
     }
-    if (auto s = vision::write_png(dir + "/plan.png", canvas.image()); !s) {
-      problems.push_back(s.error().message);
-    } else {
+    if (write_picture("plan.png", canvas.image())) {
       plan_section = cat("The estimated start (magenta) and each step's grasp pair, numbered, on ",
                          mesh.id, "'s rest shape:\n\n![the plan](plan.png)\n");
     }
