@@ -337,7 +337,8 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
         {"grasp_point_m", vec(g.point_m)},
         {"planned_m", vec(planned.table_point_m)},
         {"off_plan_m", std::round((g.edge_point_m - planned.table_point_m).norm() * 1e4) / 1e4},
-        {"vertex_to_contour_px", g.vertex_to_contour_px}};
+        {"vertex_to_contour_px", g.vertex_to_contour_px},
+        {"moved_onto_cloth_px", std::round(g.moved_onto_cloth_px * 10) / 10}};
   };
   report.observation = {{"kind", "reconfigure_step"},
                         {"step", index + 1},

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 
 #include "unfurl/core/strings.hpp"
@@ -42,10 +43,54 @@ std::optional<Eigen::Vector3d> inward_direction(const vision::PinholeCamera& cam
   return std::nullopt;
 }
 
+// Moves `point_m` (on the table), when its pixel is less than half `inset_m` inside the observed
+// mask, to the nearest pixel at least `inset_m` inside it, as seen through `camera` (`depth_px`:
+// the mask's distance transform); returns how far in pixels (0: not moved), or an error when no
+// such pixel lies within `max_px`. Half, so that a point already inset from the contour (its
+// depth a pixel's rounding short of the inset) stays where it is.
+Result<double> onto_cloth(const vision::PinholeCamera& camera, const vision::Plane& table,
+                          const cv::Mat1f& depth_px, double inset_m, double max_px,
+                          Eigen::Vector3d& point_m) {
+  const auto at = camera.project(point_m);
+  if (!at) return Error{"behind the camera"};
+  // The inset's length in pixels there (the table is seen obliquely: the longer of two
+  // directions, so the point is at least inset_m inside either way).
+  double needed_px = 0;
+  for (const Eigen::Vector3d& step :
+       {Eigen::Vector3d(inset_m, 0, 0), Eigen::Vector3d(0, inset_m, 0)}) {
+    if (const auto to = camera.project(point_m + step))
+      needed_px = std::max(needed_px, (*to - *at).norm());
+  }
+  const int cx = int(std::lround(at->x())), cy = int(std::lround(at->y()));
+  const auto depth = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < depth_px.cols && y < depth_px.rows ? double(depth_px(y, x))
+                                                                      : 0.0;
+  };
+  if (depth(cx, cy) >= needed_px / 2) return 0.0;
+  const int reach = int(std::ceil(max_px));
+  double best = std::numeric_limits<double>::infinity();
+  int bx = -1, by = -1;
+  for (int y = cy - reach; y <= cy + reach; ++y) {
+    for (int x = cx - reach; x <= cx + reach; ++x) {
+      const double d = std::hypot(x - at->x(), y - at->y());
+      if (d < best && d <= max_px && depth(x, y) >= needed_px) best = d, bx = x, by = y;
+    }
+  }
+  if (bx < 0) {
+    return Error{cat("no cloth ", inset_m * 100, " cm deep within ", max_px, " px of (", at->x(),
+                     ", ", at->y(), ")")};
+  }
+  auto moved = vision::table_point(camera, Eigen::Vector2d(bx, by), table);
+  if (!moved) return moved.error();
+  point_m = *moved;
+  return best;
+}
+
 Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::Plane& table,
                             const LaidDown& laid, int vertex, double yaw_rad,
                             const GraspParameters& grasp, const GraspTargetOptions& options,
-                            const LocatedGrasps& contours, const cv::Mat1b& observed_mask) {
+                            const LocatedGrasps& contours, const cv::Mat1b& observed_mask,
+                            const cv::Mat1f& depth_px) {
   LocatedGrasp out;
   out.vertex = vertex;
   if (vertex < 0 || vertex >= laid.positions_m.cols()) {
@@ -89,6 +134,12 @@ Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::P
       out.point_m += options.inset_m * *inward;
     }
   }
+  auto moved =
+      onto_cloth(camera, table, depth_px, options.inset_m, options.max_onto_cloth_px, out.point_m);
+  if (!moved) {
+    return Error{cat("grasp targets: vertex ", vertex, ": ", moved.error().message)};
+  }
+  out.moved_onto_cloth_px = *moved;
   out.pose = robot::grasp_pose_from_above(
       out.point_m + Eigen::Vector3d(0, 0, grasp.height_above_table_m), yaw_rad);
   return out;
@@ -121,11 +172,17 @@ Result<LocatedGrasps> locate_grasp_targets(const vision::PinholeCamera& camera,
   const auto predicted_features = align::compute_features(out.predicted, options.weights);
   const auto observed_features = align::compute_features(out.observed, options.weights);
   out.alignment = align::dtw_align(predicted_features, observed_features, options.dtw);
+  // Each mask pixel's distance to the nearest pixel off the garment (or the image's border).
+  cv::Mat1b padded;
+  cv::copyMakeBorder(observed_mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::Mat1f padded_depth;
+  cv::distanceTransform(padded, padded_depth, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  const cv::Mat1f depth_px = padded_depth(cv::Rect(1, 1, observed_mask.cols, observed_mask.rows));
   auto left = locate(camera, table, laid, next.left, grasp.left_yaw_rad, grasp, options, out,
-                     observed_mask);
+                     observed_mask, depth_px);
   if (!left) return left.error();
   auto right = locate(camera, table, laid, next.right, grasp.right_yaw_rad, grasp, options, out,
-                      observed_mask);
+                      observed_mask, depth_px);
   if (!right) return right.error();
   out.left = *left;
   out.right = *right;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 
 #include "test_articles.hpp"
 #include "test_meshes.hpp"
@@ -136,6 +137,49 @@ TEST(GraspTargets, AVertexJustInsideTheOutlineMovesWithItsNearestContourPoint) {
   const double error = (found.right.point_m - truth.col(inside)).norm();
   EXPECT_LT(error, 0.015) << "naive " << naive;
   EXPECT_LT(error, naive / 2);
+}
+
+TEST(GraspTargets, AGraspPointOffTheClothMovesOntoTheNearestClothDeepEnough) {
+  const Scene scene;
+  const auto& triangles = scene.towel.garment.mesh.triangles;
+  const auto& camera = scene.calibration.stereo.left;
+  const Eigen::Matrix3Xd truth = perturbed(scene.laid, 0.05, 0.97, {0.015, 0.02, 0});
+  cv::Mat1b observed = vision::render_silhouette(camera, truth, triangles);
+  const auto undisturbed = require(locate_grasp_targets(camera, scene.calibration.table, scene.laid,
+                                                        triangles, observed, scene.next, {}));
+  EXPECT_EQ(undisturbed.left.moved_onto_cloth_px, 0);
+  EXPECT_EQ(undisturbed.right.moved_onto_cloth_px, 0);
+  // A gap in the cloth where the left grasp would go (a hole, a fold's shadow) behind a rim of
+  // the cloth's edge two pixels wide, so the outer contour and the alignment stay the same.
+  const auto projected = camera.project(undisturbed.left.point_m);
+  ASSERT_TRUE(projected.has_value());
+  const Eigen::Vector2d at = *projected;
+  constexpr int gap_px = 8;
+  cv::Mat1b inner;
+  cv::erode(observed, inner, cv::Mat(), cv::Point(-1, -1), 2);
+  const cv::Mat1b rim = observed - inner;
+  cv::circle(observed, cv::Point(int(std::lround(at.x())), int(std::lround(at.y()))), gap_px,
+             cv::Scalar(0), cv::FILLED);
+  observed |= rim;
+  const auto found = require(locate_grasp_targets(camera, scene.calibration.table, scene.laid,
+                                                  triangles, observed, scene.next, {}));
+  EXPECT_EQ(found.right.moved_onto_cloth_px, 0);
+  EXPECT_GT(found.left.moved_onto_cloth_px, gap_px);
+  EXPECT_LT(found.left.moved_onto_cloth_px, 4 * gap_px);
+  const auto moved_px = camera.project(found.left.point_m);
+  ASSERT_TRUE(moved_px.has_value());
+  const Eigen::Vector2d moved = *moved_px;
+  EXPECT_NE(observed(int(std::lround(moved.y())), int(std::lround(moved.x()))), 0)
+      << "still off the cloth at " << moved.transpose();
+  EXPECT_NEAR(found.left.point_m.z(), scene.robot.table_top_z_m(), 1e-6);
+  EXPECT_LT((found.left.point_m - undisturbed.left.point_m).norm(), 0.04);
+  // No cloth near enough: refused, saying where.
+  GraspTargetOptions strict;
+  strict.max_onto_cloth_px = gap_px / 2;
+  const auto refused = locate_grasp_targets(camera, scene.calibration.table, scene.laid, triangles,
+                                            observed, scene.next, {}, strict);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("no cloth"), std::string::npos) << refused.error().message;
 }
 
 TEST(GraspTargets, AnInteriorVertexOrAnEmptyFrameIsRefused) {

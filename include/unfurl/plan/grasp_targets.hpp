@@ -58,6 +58,12 @@ struct GraspTargetOptions {
   // within their 1–1.5 cm half-width, and a silhouette's edge pixel is a few mm off the cloth
   // (in the world, 2 cm from the edge closed on nothing; 0 = at the contour point).
   double inset_m = 0.012;
+  // A grasp point whose pixel lies on the table, or nearer the garment's edge than inset_m, is
+  // moved to the nearest pixel of the observed mask that deep, up to this far: a point carried by
+  // its contour point's displacement (inside_outline) can fall past a laid garment that came out
+  // smaller than predicted (the infant pants at e2e seed 17), and the inset can cross a narrow
+  // strip or a fold's gap. Farther than this is refused (the cloth is not where it was expected).
+  double max_onto_cloth_px = 30;
 };
 
 struct LocatedGrasp {
@@ -66,7 +72,8 @@ struct LocatedGrasp {
   int predicted_index = -1;                             // into LocatedGrasps::predicted
   int observed_index = -1;                              // into LocatedGrasps::observed
   double vertex_to_contour_px = 0;
-  bool inside_outline = false;  // found by its nearest contour point's displacement
+  bool inside_outline = false;     // found by its nearest contour point's displacement
+  double moved_onto_cloth_px = 0;  // how far the grasp pixel was moved onto the cloth (0: not)
   Eigen::Vector3d edge_point_m = Eigen::Vector3d::Zero();  // the observed contour point's
   Eigen::Vector3d point_m = Eigen::Vector3d::Zero();  // the grasp: inset_m inside, on the table
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -82,7 +89,8 @@ struct LocatedGrasps {
 // mesh's. `observed_mask`: the segmented table frame of `camera` (the same exclusions applied as
 // `exclude`). `next`: the vertices the left and right grippers grasp next. Errors: no garment in
 // a mask, a grasp vertex behind the camera or farther than max_vertex_to_contour_px from the
-// predicted contour, a pixel whose ray misses the table.
+// predicted contour, a pixel whose ray misses the table, a grasp point with no cloth inset_m deep
+// within max_onto_cloth_px of it.
 Result<LocatedGrasps> locate_grasp_targets(const vision::PinholeCamera& camera,
                                            const vision::Plane& table, const LaidDown& laid,
                                            std::span<const std::array<int, 3>> triangles,
