@@ -86,6 +86,16 @@ Result<double> onto_cloth(const vision::PinholeCamera& camera, const vision::Pla
   return best;
 }
 
+double contour_area_px(const vision::Contour& contour) {
+  double twice = 0;  // the shoelace formula
+  for (size_t i = 0; i < contour.size(); ++i) {
+    const Eigen::Vector2d& a = contour[i];
+    const Eigen::Vector2d& b = contour[(i + 1) % contour.size()];
+    twice += a.x() * b.y() - b.x() * a.y();
+  }
+  return std::abs(twice) / 2;
+}
+
 Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::Plane& table,
                             const LaidDown& laid, int vertex, double yaw_rad,
                             const GraspParameters& grasp, const GraspTargetOptions& options,
@@ -169,6 +179,14 @@ Result<LocatedGrasps> locate_grasp_targets(const vision::PinholeCamera& camera,
   if (!observed) return Error{cat("grasp targets: observed contour: ", observed.error().message)};
   out.predicted = std::move(predicted).value();
   out.observed = std::move(observed).value();
+  const double predicted_area_px = contour_area_px(out.predicted);
+  const double observed_area_px = contour_area_px(out.observed);
+  if (observed_area_px < options.min_area_ratio * predicted_area_px) {
+    return Error{cat("grasp targets: the garment seen covers ", std::lround(observed_area_px),
+                     " px, ", std::lround(100 * observed_area_px / predicted_area_px), "% of the ",
+                     std::lround(predicted_area_px), " px predicted (min_area_ratio ",
+                     options.min_area_ratio, "): it is not where it was laid down")};
+  }
   const auto predicted_features = align::compute_features(out.predicted, options.weights);
   const auto observed_features = align::compute_features(out.observed, options.weights);
   out.alignment = align::dtw_align(predicted_features, observed_features, options.dtw);

@@ -182,7 +182,7 @@ TEST(GraspTargets, AGraspPointOffTheClothMovesOntoTheNearestClothDeepEnough) {
   EXPECT_NE(refused.error().message.find("no cloth"), std::string::npos) << refused.error().message;
 }
 
-TEST(GraspTargets, AnInteriorVertexOrAnEmptyFrameIsRefused) {
+TEST(GraspTargets, AnInteriorVertexASmallBlobOrAnEmptyFrameIsRefused) {
   const Scene scene;
   const auto& triangles = scene.towel.garment.mesh.triangles;
   const auto& camera = scene.calibration.stereo.left;
@@ -201,6 +201,16 @@ TEST(GraspTargets, AnInteriorVertexOrAnEmptyFrameIsRefused) {
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.error().message.find("from the predicted contour"), std::string::npos)
       << refused.error().message;
+  // A blob of cloth far smaller than the laid garment (it slid off the table): refused.
+  cv::Mat1b blob(observed.size(), uchar(0));
+  const auto centre = camera.project((scene.laid.left_gripper_m + scene.laid.right_gripper_m) / 2);
+  ASSERT_TRUE(centre.has_value());
+  cv::circle(blob, cv::Point(int(centre->x()), int(centre->y())), 12, cv::Scalar(255), cv::FILLED);
+  const auto slid = locate_grasp_targets(camera, scene.calibration.table, scene.laid, triangles,
+                                         blob, scene.next, {});
+  ASSERT_FALSE(slid.ok());
+  EXPECT_NE(slid.error().message.find("not where it was laid"), std::string::npos)
+      << slid.error().message;
   const cv::Mat1b empty(observed.size(), uchar(0));
   EXPECT_FALSE(locate_grasp_targets(camera, scene.calibration.table, scene.laid, triangles, empty,
                                     scene.next, GraspParameters{})

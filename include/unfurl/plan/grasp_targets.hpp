@@ -64,6 +64,11 @@ struct GraspTargetOptions {
   // smaller than predicted (the infant pants at e2e seed 17), and the inset can cross a narrow
   // strip or a fold's gap. Farther than this is refused (the cloth is not where it was expected).
   double max_onto_cloth_px = 30;
+  // A garment seen covering less than this fraction of the predicted outline's area is not
+  // where it was laid (at e2e seed 18 the infant pants slid off the table's near edge during the
+  // lay-down and a blob of 1/20 the area, in front of the table, was "aligned" to the prediction):
+  // refused before any point is located on it.
+  double min_area_ratio = 0.5;
 };
 
 struct LocatedGrasp {
@@ -88,9 +93,9 @@ struct LocatedGrasps {
 // `laid`: the predicted on-table configuration of the state being laid down, `triangles` its
 // mesh's. `observed_mask`: the segmented table frame of `camera` (the same exclusions applied as
 // `exclude`). `next`: the vertices the left and right grippers grasp next. Errors: no garment in
-// a mask, a grasp vertex behind the camera or farther than max_vertex_to_contour_px from the
-// predicted contour, a pixel whose ray misses the table, a grasp point with no cloth inset_m deep
-// within max_onto_cloth_px of it.
+// a mask, a garment seen smaller than min_area_ratio of the prediction, a grasp vertex behind the
+// camera or farther than max_vertex_to_contour_px from the predicted contour, a pixel whose ray
+// misses the table, a grasp point with no cloth inset_m deep within max_onto_cloth_px of it.
 Result<LocatedGrasps> locate_grasp_targets(const vision::PinholeCamera& camera,
                                            const vision::Plane& table, const LaidDown& laid,
                                            std::span<const std::array<int, 3>> triangles,
