@@ -183,8 +183,9 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
   }
 
   if (const YAML::Node run = root["run"]; run) {
-    if (auto s = r.known_keys(
-            run, "run", {"lowest_point_regrasps", "max_extra_regrasps", "max_reconfigure_steps"});
+    if (auto s = r.known_keys(run, "run",
+                              {"lowest_point_regrasps", "max_extra_regrasps",
+                               "max_reconfigure_steps", "max_attempts"});
         !s) {
       return s.error();
     }
@@ -197,6 +198,9 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
     c.run.lowest_point_regrasps = *k;
     c.run.max_extra_regrasps = *extra;
     c.run.max_reconfigure_steps = *steps;
+    auto attempts = p.integer(run, "run", "max_attempts", 2, 1, 10);
+    if (!attempts) return attempts.error();
+    c.run.max_attempts = *attempts;
   }
   if (const YAML::Node timeouts = root["timeouts_ms"]; timeouts) {
     if (auto s = r.known_keys(timeouts, "timeouts_ms",

@@ -102,9 +102,16 @@ Status GarmentRunSteps::begin(const RunRequest& request, StepContext& ctx) {
   estimator_.reset();
   candidates_ = std::move(*candidates);
   cache_ = std::make_unique<estimate::PairSimulationCache>();
+  reset_belief(ctx);
+  return {};
+}
+
+void GarmentRunSteps::reset_belief(StepContext& ctx) {
+  // The pair simulations cached stay valid (they depend on the articles only).
   estimator_ =
       std::make_unique<estimate::Estimator>(candidates_, parameters_, *cache_, ctx.solver_pool());
   holder_.reset();
+  garment_on_table_ = true;
   height_pending_ = false;
   last_lowest_view_.release();
   lowest_points_caught_ = 0;
@@ -116,6 +123,21 @@ Status GarmentRunSteps::begin(const RunRequest& request, StepContext& ctx) {
     plan_snapshot_ = nullptr;
   }
   snapshot_belief();
+}
+
+Status GarmentRunSteps::start_over(StepContext& ctx) {
+  if (!estimator_) return Error{"start over: begin() did not run"};
+  if (!garment_on_table_) {
+    return Error{
+        "the garment is held away from the table, where letting it go would drop it on "
+        "the floor"};
+  }
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    if (auto s = open_gripper(side, ctx); !s) return Error{cat("start over: ", s.error().message)};
+  }
+  if (auto s = rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); }); !s)
+    return Error{cat("start over: ", s.error().message)};
+  reset_belief(ctx);
   return {};
 }
 
@@ -654,6 +676,7 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
     return Error{cat("pick up (lift): ", s.error().message)};
   // Back off the table so that the garment hangs clear of it, in front of the robot, dragged
   // off the table's edge on the way.
+  garment_on_table_ = false;
   if (auto s = drive_base(config_.hang.base_travel_m, robot_.base_lateral_m, ctx); !s)
     return Error{cat("pick up (backing off the table): ", s.error().message)};
   if (auto s = point_head(in_world(config_.hang.look_at_m), ctx); !s)

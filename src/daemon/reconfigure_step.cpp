@@ -76,6 +76,7 @@ Status GarmentRunSteps::lay_down_held(const plan::PlanStep& step, StepContext& c
         if (auto s = open_gripper(side, ctx); !s) return s;
       }
       holder_.reset();
+      garment_on_table_ = true;
     }
     const bool carrying = w.kind == Kind::carry || w.kind == Kind::start || w.kind == Kind::lower ||
                           w.kind == Kind::turn;
@@ -256,6 +257,7 @@ Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
   }
   holder_ = hw::Side::left;  // both hold; holder_ names the one a later lowest-point step keeps
   // Back first, then sideways to where the next lay-down starts (it is planned from there).
+  garment_on_table_ = false;
   if (auto s = drive_base(config_.hang.base_travel_m, robot_.base_lateral_m, ctx); !s) {
     return Error{cat("backing off the table: ", s.error().message)};
   }

@@ -45,8 +45,11 @@ const char* to_string(RunState state) {
 }
 
 std::string RunStatus::line() const {
-  char elapsed[32];
+  char elapsed[48];
   std::snprintf(elapsed, sizeof elapsed, "%.1f s", run_elapsed_s);
+  if (attempt > 1) {
+    std::snprintf(elapsed, sizeof elapsed, "%.1f s, attempt %d", run_elapsed_s, attempt);
+  }
   switch (state) {
     case RunState::idle:
       if (run_id.empty()) return estop_latched ? "idle, e-stop latched" : "idle, no run yet";
@@ -68,6 +71,7 @@ json RunStatus::to_json() const {
               {"run", run_id.empty() ? json(nullptr) : json(run_id)},
               {"regrasps", regrasps},
               {"reconfigure_steps", reconfigure_steps},
+              {"attempt", attempt},
               {"run_elapsed_s", run_elapsed_s},
               {"state_elapsed_s", state_elapsed_s},
               {"last_step", last_summary},
@@ -327,7 +331,10 @@ void RunStateMachine::run_one(const RunRequest& request) {
     }
     finish(&*record, "failed", why);
   };
-  // Runs one step and records it; false when the run is over (failed or stopped).
+  // Why the attempt in progress ended without the goal; empty when it was stopped instead (the
+  // run then is over, recorded by end_stopped).
+  std::string failure;
+  // Runs one step and records it; false when the attempt is over (failed or stopped).
   auto step = [&](RunState state, auto&& call, StepReport* out) -> bool {
     if (stop_kind()) {
       end_stopped();
@@ -344,7 +351,7 @@ void RunStateMachine::run_one(const RunRequest& request) {
     if (!report) {
       (void)record->append("observation",
                            {{"state", to_string(state)}, {"error", report.error().message}});
-      fail(cat(to_string(state), ": ", report.error().message));
+      failure = cat(to_string(state), ": ", report.error().message);
       return false;
     }
     json observation = {
@@ -365,72 +372,106 @@ void RunStateMachine::run_one(const RunRequest& request) {
     fail(cat("loading the candidates: ", s.error().message));
     return;
   }
-  StepReport report;
-  if (!step(
-          RunState::pick_up, [&] { return steps_.pick_up(ctx); }, &report))
-    return;
-
-  enter(RunState::lowest_point_regrasp);
-  const int most = policy_.lowest_point_regrasps + policy_.max_extra_regrasps;
-  for (int k = 0; k < most; ++k) {
-    if (k > 0) {
-      std::lock_guard lock(mutex_);
-      status_.regrasps = k;
-    }
-    if (k > 0 && observer_) observer_(status());
+  // One attempt: PickUp … Reconfigure; true when the goal was reached.
+  auto attempt = [&]() -> bool {
+    StepReport report;
+    enter(RunState::pick_up);
     if (!step(
-            RunState::lowest_point_regrasp, [&] { return steps_.lowest_point_regrasp(ctx, k); },
-            &report)) {
-      return;
-    }
-    if (k + 1 >= policy_.lowest_point_regrasps && report.confident) break;
-  }
-  {
-    std::lock_guard lock(mutex_);
-    status_.regrasps = std::min(most, status_.regrasps + 1);
-  }
+            RunState::pick_up, [&] { return steps_.pick_up(ctx); }, &report))
+      return false;
 
-  enter(RunState::measure_height);
-  if (!step(
-          RunState::measure_height, [&] { return steps_.measure_height(ctx); }, &report))
-    return;
-  enter(RunState::two_point_view);
-  if (!step(
-          RunState::two_point_view, [&] { return steps_.two_point_view(ctx); }, &report))
-    return;
-  enter(RunState::identify);
-  if (!step(
-          RunState::identify, [&] { return steps_.identify(ctx); }, &report))
-    return;
-  if (!report.confident) {
-    fail(cat("Identify: the belief is not confident enough to plan (", report.summary, ")"));
-    return;
-  }
-  enter(RunState::plan);
-  if (!step(
-          RunState::plan, [&] { return steps_.plan(ctx); }, &report))
-    return;
-
-  enter(RunState::reconfigure);
-  for (int k = 0;; ++k) {
-    if (k >= policy_.max_reconfigure_steps) {
-      fail(cat("Reconfigure: the goal was not reached after ", k, " steps"));
-      return;
+    enter(RunState::lowest_point_regrasp);
+    const int most = policy_.lowest_point_regrasps + policy_.max_extra_regrasps;
+    for (int k = 0; k < most; ++k) {
+      if (k > 0) {
+        std::lock_guard lock(mutex_);
+        status_.regrasps = k;
+      }
+      if (k > 0 && observer_) observer_(status());
+      if (!step(
+              RunState::lowest_point_regrasp, [&] { return steps_.lowest_point_regrasp(ctx, k); },
+              &report)) {
+        return false;
+      }
+      if (k + 1 >= policy_.lowest_point_regrasps && report.confident) break;
     }
     {
       std::lock_guard lock(mutex_);
-      status_.reconfigure_steps = k;
+      status_.regrasps = std::min(most, status_.regrasps + 1);
     }
-    if (k > 0 && observer_) observer_(status());
+
+    enter(RunState::measure_height);
     if (!step(
-            RunState::reconfigure, [&] { return steps_.reconfigure_step(ctx, k); }, &report)) {
+            RunState::measure_height, [&] { return steps_.measure_height(ctx); }, &report))
+      return false;
+    enter(RunState::two_point_view);
+    if (!step(
+            RunState::two_point_view, [&] { return steps_.two_point_view(ctx); }, &report))
+      return false;
+    enter(RunState::identify);
+    if (!step(
+            RunState::identify, [&] { return steps_.identify(ctx); }, &report))
+      return false;
+    if (!report.confident) {
+      failure = cat("Identify: the belief is not confident enough to plan (", report.summary, ")");
+      return false;
+    }
+    enter(RunState::plan);
+    if (!step(
+            RunState::plan, [&] { return steps_.plan(ctx); }, &report))
+      return false;
+
+    enter(RunState::reconfigure);
+    for (int k = 0;; ++k) {
+      if (k >= policy_.max_reconfigure_steps) {
+        failure = cat("Reconfigure: the goal was not reached after ", k, " steps");
+        return false;
+      }
+      {
+        std::lock_guard lock(mutex_);
+        status_.reconfigure_steps = k;
+      }
+      if (k > 0 && observer_) observer_(status());
+      if (!step(
+              RunState::reconfigure, [&] { return steps_.reconfigure_step(ctx, k); }, &report)) {
+        return false;
+      }
+      if (report.goal_reached) {
+        std::lock_guard lock(mutex_);
+        status_.reconfigure_steps = k + 1;
+        return true;
+      }
+    }
+  };
+
+  for (int k = 1;; ++k) {
+    {
+      std::lock_guard lock(mutex_);
+      status_.attempt = k;
+      status_.regrasps = 0;
+      status_.reconfigure_steps = 0;
+    }
+    failure.clear();
+    if (attempt()) break;
+    if (failure.empty()) return;  // stopped: end_stopped recorded it
+    if (k >= policy_.max_attempts) {
+      fail(policy_.max_attempts > 1
+               ? cat(failure, " (attempt ", k, " of ", policy_.max_attempts, ")")
+               : failure);
       return;
     }
-    if (report.goal_reached) {
-      std::lock_guard lock(mutex_);
-      status_.reconfigure_steps = k + 1;
-      break;
+    // A garment let go where it lies on the table can be picked up again from the start.
+    if (Status s = steps_.start_over(ctx); !s) {
+      fail(cat(failure, "; not started over: ", s.error().message));
+      return;
     }
+    if (stop_kind()) {
+      end_stopped();
+      return;
+    }
+    (void)record->append("retry", {{"attempt", k + 1}, {"after", failure}});
+    log::notice(cat(status().run_id, ": ", failure, "; starting over from the pick-up (attempt ",
+                    k + 1, " of ", policy_.max_attempts, ")"));
   }
   enter(RunState::done);
   finish(&*record, "done", "");

@@ -155,11 +155,13 @@ void read_record(const std::string& path, EndToEndRun& run, int& map_left, int& 
   run.reason = summary.reason;
   run.duration_s = summary.duration_s;
   if (!summary.states.empty()) run.reached = summary.states.back();
+  run.attempts = summary.states.empty() ? 0 : 1;
   std::ifstream in(path);
   std::string text;
   while (std::getline(in, text)) {
     const json line = json::parse(text, nullptr, false);
     if (line.is_discarded() || !line.is_object() || !line.contains("data")) continue;
+    if (line.value("type", "") == "retry") ++run.attempts;
     const json& data = line["data"];
     if (!data.is_object() || !data.contains("observation")) continue;
     const json& o = data["observation"];
@@ -281,6 +283,7 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
   std::string run_id, last_line;
   const auto deadline = Clock::now() + std::chrono::seconds(setup.run_timeout_s);
   bool timed_out = false, identify_truth_kept = false;
+  int last_attempt = 0;
   while (true) {
     std::this_thread::sleep_for(std::chrono::seconds(2));
     auto status = status_of(*client);
@@ -299,6 +302,11 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
     // What the grippers held when the estimate was made, for scoring it (the run goes on to
     // regrasp): the truth file as the run enters Plan.
     const std::string state = (*status).value("state", "");
+    // A start over identifies anew.
+    if (const int attempt = (*status).value("attempt", 0); attempt != last_attempt) {
+      last_attempt = attempt;
+      identify_truth_kept = false;
+    }
     if (!identify_truth_kept && (state == "Plan" || state == "Reconfigure" || state == "Done")) {
       if (auto text = read_file(dir + "/truth.json"); text) {
         identify_truth_kept = write_file_atomic(dir + "/truth-at-identify.json", *text).ok();
@@ -386,31 +394,34 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
 Status write_end_to_end_report(const std::string& dir, std::span<const EndToEndRun> runs,
                                const std::string& command) {
   std::map<std::string, int> causes;
-  int successes = 0, identified = 0, planned = 0;
+  int successes = 0, first_attempt = 0, identified = 0, planned = 0;
   for (const auto& r : runs) {
     if (r.success()) ++successes;
+    if (r.success() && r.attempts <= 1) ++first_attempt;
     if (r.article_correct && r.grasp_correct) ++identified;
     if (r.plan_steps >= 0) ++planned;
     if (!r.success()) ++causes[r.cause];
   }
-  std::string md = cat("# End-to-end runs (Table II)\n\n", "`", command, "`\n\n",
-                       "Each run: a fresh world and a fresh unfurld on its loopback bus, driven "
-                       "over the control socket; the ground truth is read only here.\n\n",
-                       "| runs | reached the desired configuration | identified (article and grasp "
-                       "within 5 cm) | planned |\n|---|---|---|---|\n",
-                       "| ", runs.size(), " | ", successes, " | ", identified, " | ", planned,
-                       " |\n\n## Failures by cause\n\n| cause | runs |\n|---|---|\n");
+  std::string md =
+      cat("# End-to-end runs (Table II)\n\n", "`", command, "`\n\n",
+          "Each run: a fresh world and a fresh unfurld on its loopback bus, driven "
+          "over the control socket; the ground truth is read only here.\n\n",
+          "| runs | reached the desired configuration | of them at the first attempt "
+          "| identified (article and grasp within 5 cm) | planned |\n"
+          "|---|---|---|---|---|\n",
+          "| ", runs.size(), " | ", successes, " | ", first_attempt, " | ", identified, " | ",
+          planned, " |\n\n## Failures by cause\n\n| cause | runs |\n|---|---|\n");
   for (const auto& [cause, n] : causes) md += cat("| ", cause, " | ", n, " |\n");
   md +=
-      "\n## Runs\n\n| garment | seed | result | reached | identified | grasp error | plan "
-      "steps | goal error | cause | reason |\n|---|---|---|---|---|---|---|---|---|---|\n";
+      "\n## Runs\n\n| garment | seed | result | attempts | reached | identified | grasp error | "
+      "plan steps | goal error | cause | reason |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     std::string reason = r.reason;
     for (char& c : reason) {
       if (c == '|' || c == '\n') c = ' ';
     }
-    md += cat("| ", r.garment_id, " | ", r.seed, " | ", r.result, " | ", r.reached, " | ",
-              r.identified_article.empty() ? "-" : r.identified_article, " | ",
+    md += cat("| ", r.garment_id, " | ", r.seed, " | ", r.result, " | ", r.attempts, " | ",
+              r.reached, " | ", r.identified_article.empty() ? "-" : r.identified_article, " | ",
               std::isfinite(r.grasp_error_m) ? cat(std::round(r.grasp_error_m * 1000) / 10, " cm")
                                              : std::string("-"),
               " | ", r.plan_steps < 0 ? std::string("-") : cat(r.plan_steps), " | ",

@@ -20,6 +20,8 @@ class FakeRunSteps : public RunSteps {
   int confident_after_regrasps = 2;  // the regrasp with this index + 1 reports confident
   int goal_after_steps = 2;
   std::string fail_in;               // name of the call that fails ("plan", ...)
+  int fail_times = -1;               // fail_in fails this many times (-1: every time)
+  std::string start_over_refusal;    // start_over's error; empty: it starts over
   std::atomic<bool> block{false};    // a step blocks (ignoring cancel) while this is set
   std::atomic<bool> in_step{false};  // a step is running right now
 
@@ -68,6 +70,11 @@ class FakeRunSteps : public RunSteps {
     if (r) r->goal_reached = index + 1 >= goal_after_steps;
     return r;
   }
+  Status start_over(StepContext&) override {
+    note("start_over");
+    if (!start_over_refusal.empty()) return Error{start_over_refusal};
+    return {};
+  }
   Status park(StepContext&) override {
     note("park");
     return {};
@@ -89,7 +96,10 @@ class FakeRunSteps : public RunSteps {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     in_step = false;
-    if (name == fail_in) return Error{name + " went wrong"};
+    if (name == fail_in && fail_times != 0) {
+      if (fail_times > 0) --fail_times;
+      return Error{name + " went wrong"};
+    }
     StepReport report;
     report.summary = name + " done";
     report.observation = {{"what", name}};

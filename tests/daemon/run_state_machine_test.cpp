@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <thread>
 
 #include "fake_run_steps.hpp"
+#include "unfurl/core/atomic_file.hpp"
 
 namespace unfurl::daemon {
 namespace {
@@ -98,16 +100,57 @@ TEST_F(RunStateMachineTest, ConfidentBeliefStopsRegraspsAtK) {
   EXPECT_EQ(steps_.count("lowest_point_regrasp"), 2) << "k = 2 regrasps are always done";
 }
 
-TEST_F(RunStateMachineTest, AFailingStepFailsTheRunWithItsReasonAndParks) {
+TEST_F(RunStateMachineTest, AStepFailingInEveryAttemptFailsTheRunWithItsReasonAndParks) {
   steps_.fail_in = "plan";
   ASSERT_TRUE(machine_->request_start({"g", {}, "uid 0"}));
   ASSERT_TRUE(wait_until([&] { return !machine_->busy(); }, 5000));
   const RunStatus status = machine_->status();
   EXPECT_EQ(status.result, "failed");
-  EXPECT_EQ(status.reason, "Plan: plan went wrong");
+  EXPECT_EQ(status.reason, "Plan: plan went wrong (attempt 2 of 2)");
+  EXPECT_EQ(steps_.count("pick_up"), 2) << "RunPolicy::max_attempts 2";
+  EXPECT_EQ(steps_.count("start_over"), 1);
   EXPECT_EQ(steps_.count("reconfigure_step"), 0);
   EXPECT_EQ(steps_.calls().back(), "park");
-  EXPECT_EQ(runs().runs.at(0).reason, "Plan: plan went wrong");
+  EXPECT_EQ(runs().runs.at(0).reason, "Plan: plan went wrong (attempt 2 of 2)");
+}
+
+TEST_F(RunStateMachineTest, AFailedAttemptStartsOverFromThePickUpAndCanReachTheGoal) {
+  steps_.fail_in = "reconfigure_step";
+  steps_.fail_times = 1;
+  ASSERT_TRUE(machine_->request_start({"g", {}, "uid 0"}));
+  ASSERT_TRUE(wait_until([&] { return !machine_->busy(); }, 5000));
+  const RunStatus status = machine_->status();
+  EXPECT_EQ(status.result, "done") << status.reason;
+  EXPECT_EQ(status.attempt, 2);
+  EXPECT_EQ(status.reconfigure_steps, 2) << "counted in the attempt that reached the goal";
+  const auto calls = steps_.calls();
+  const auto over = std::find(calls.begin(), calls.end(), "start_over");
+  ASSERT_NE(over, calls.end());
+  EXPECT_EQ(*std::next(over), "pick_up") << "the second attempt begins at the pick-up";
+  EXPECT_EQ(steps_.count("begin"), 1) << "the candidates are loaded once";
+  EXPECT_EQ(steps_.count("park"), 0);
+  // The run record says what ended the first attempt.
+  const RunList list = runs();
+  ASSERT_EQ(list.runs.size(), 1u);
+  EXPECT_EQ(list.runs[0].result, "done");
+  auto text = read_file(dir_ + "/runs/" + list.runs[0].id + ".jsonl");
+  ASSERT_TRUE(text.ok());
+  EXPECT_NE(text->find("\"type\":\"retry\""), std::string::npos);
+  EXPECT_NE(text->find("Reconfigure: reconfigure_step went wrong"), std::string::npos);
+}
+
+TEST_F(RunStateMachineTest, AnAttemptThatCannotStartOverFailsTheRunSayingWhy) {
+  steps_.fail_in = "two_point_view";
+  steps_.start_over_refusal = "the garment hangs in front of the table";
+  ASSERT_TRUE(machine_->request_start({"g", {}, "uid 0"}));
+  ASSERT_TRUE(wait_until([&] { return !machine_->busy(); }, 5000));
+  const RunStatus status = machine_->status();
+  EXPECT_EQ(status.result, "failed");
+  EXPECT_EQ(status.reason,
+            "TwoPointView: two_point_view went wrong; not started over: the garment hangs in front "
+            "of the table");
+  EXPECT_EQ(steps_.count("pick_up"), 1);
+  EXPECT_EQ(steps_.calls().back(), "park");
 }
 
 TEST_F(RunStateMachineTest, CancelInEveryStateFinishesTheMotionAndParks) {

@@ -62,16 +62,23 @@ TEST(EndToEnd, TheReportCountsRunsAndCauses) {
   std::vector<EndToEndRun> runs = {
       failed("PickUp", "pick up: the gripper closed on nothing"),
       failed("TwoPointView", "the left arm cannot reach (0.1, 0.0, 0.4) | really"),
+      failed("Reconfigure", ""),
+      failed("Reconfigure", ""),
   };
+  // Two reached the goal, one of them after starting over.
+  for (EndToEndRun* r : {&runs[2], &runs[3]}) r->result = "done", r->goal_correct = true;
+  runs[2].attempts = 1;
+  runs[3].attempts = 2;
   for (auto& r : runs) r.cause = classify_end_to_end(r);
   const std::string dir = ::testing::TempDir() + "/end_to_end_test";
   std::filesystem::remove_all(dir);
-  ASSERT_TRUE(write_end_to_end_report(dir, runs, "unfurl-eval end-to-end --runs 2"));
+  ASSERT_TRUE(write_end_to_end_report(dir, runs, "unfurl-eval end-to-end --runs 4"));
   std::ifstream in(dir + "/report.md");
   std::stringstream text;
   text << in.rdbuf();
   const std::string md = text.str();
-  EXPECT_NE(md.find("| 2 | 0 | 0 | 0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 4 | 2 | 1 | 0 | 0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| done | 2 | Reconfigure |"), std::string::npos) << md;
   EXPECT_NE(md.find("| unreachable | 1 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| other | 1 |"), std::string::npos) << md;
   // A reason with a table separator in it does not break the row.

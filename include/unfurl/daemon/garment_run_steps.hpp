@@ -74,11 +74,14 @@ class GarmentRunSteps final : public RunSteps {
   Result<StepReport> identify(StepContext& ctx) override;
   Result<StepReport> plan(StepContext& ctx) override;
   Result<StepReport> reconfigure_step(StepContext& ctx, int index) override;
+  Status start_over(StepContext& ctx) override;
   Status park(StepContext& ctx) override;
   nlohmann::json belief(int top) const override;
   nlohmann::json plan_summary() const override;
 
  private:
+  // A fresh belief (the uniform prior) and the run's per-attempt bookkeeping.
+  void reset_belief(StepContext& ctx);
   struct Frame {
     hw::StereoFrame frame;
     vision::StereoRig cameras;  // as the head pointed when it was taken
@@ -166,6 +169,9 @@ class GarmentRunSteps final : public RunSteps {
   std::unique_ptr<ArticlePlanning> planning_;  // the identified article's, from plan()
   std::optional<plan::Plan> plan_;
   std::optional<hw::Side> holder_;
+  // The garment lies on the table, or is held over it (start_over may let it go there): before
+  // the pick-up backs off, and from a lay-down's release until the next lift backs off.
+  bool garment_on_table_ = false;
   bool height_pending_ = false;
   std::string last_lowest_;  // how lowest_point() found its answer, for the progress line
   Eigen::Vector2d spread_axis_ = Eigen::Vector2d::UnitY();

@@ -47,9 +47,12 @@ enum class RunState {
 const char* to_string(RunState state);
 
 struct RunPolicy {
-  int lowest_point_regrasps = 2;        // k, always done
-  int max_extra_regrasps = 3;           // more while not confident, at most this many
-  int max_reconfigure_steps = 8;        // a plan longer than this is refused
+  int lowest_point_regrasps = 2;  // k, always done
+  int max_extra_regrasps = 3;     // more while not confident, at most this many
+  int max_reconfigure_steps = 8;  // a plan longer than this is refused
+  // A run whose attempt fails where the garment can be let go on the table (RunSteps::start_over)
+  // starts over from the pick-up, up to this many attempts in all.
+  int max_attempts = 2;
   int idle_check_in_interval_ms = 500;  // the run thread's heartbeat while idle
 };
 
@@ -58,6 +61,7 @@ struct RunStatus {
   std::string run_id;  // "" when no run has started
   int regrasps = 0;
   int reconfigure_steps = 0;
+  int attempt = 0;  // from 1; more than one after a start over
   double run_elapsed_s = 0;
   double state_elapsed_s = 0;
   std::string last_summary;  // the last step's report summary

@@ -79,6 +79,11 @@ class RunSteps {
   // One reconfiguration step of the plan (lay down, regrasp, re-observe); `index` from 0.
   // report.goal_reached ends the run as Done.
   virtual Result<StepReport> reconfigure_step(StepContext& ctx, int index) = 0;
+  // After an attempt failed: lets the garment go where a pick-up can find it again (on the
+  // table), parks, and resets the belief, so that the run can start over from pick_up. An error
+  // when the garment cannot be let go so (it hangs in front of the table: opening would drop it
+  // on the floor) — the run then fails.
+  virtual Status start_over(StepContext& ctx) = 0;
   // Both arms to their park pose, grippers as they are. Called after a cancel or a failure, and
   // at daemon start after an interrupted run (ctx then belongs to no run).
   virtual Status park(StepContext& ctx) = 0;

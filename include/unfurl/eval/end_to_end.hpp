@@ -47,7 +47,7 @@ struct EndToEndRun {
   std::string identified_article;  // empty when the run did not identify
   bool article_correct = false;
   // The MAP grasp state at Identify against what the world's grippers held then (the truth file
-  // as it was when the run entered Plan), up to symmetries.
+  // as it was when the run entered Plan), up to symmetries; of the last attempt.
   double grasp_error_m = std::numeric_limits<double>::infinity();
   bool grasp_correct = false;
   std::array<int, 2> map_vertices{-1, -1};  // the MAP grasp state's (left, right) vertices
@@ -55,6 +55,7 @@ struct EndToEndRun {
   // run entered Plan, and at the end.
   std::array<std::vector<Eigen::Vector2d>, 2> held_at_identify_uv_m, held_at_end_uv_m;
   int plan_steps = -1;  // -1 without a plan
+  int attempts = 0;     // the run's attempts (a failed one can start over: RunPolicy::max_attempts)
   // At the end: what the grippers hold against the article's desired pair (either order), from
   // the truth; the paper's success test.
   double goal_error_m = std::numeric_limits<double>::infinity();
