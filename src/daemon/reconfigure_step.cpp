@@ -207,13 +207,25 @@ Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, Ste
 
 Result<std::pair<robot::ArmJoints, robot::ArmJoints>> GarmentRunSteps::reach_both(
     const Eigen::Isometry3d& left, const Eigen::Isometry3d& right, const char* what) const {
-  // The left arm against the right where it is, the right against the left's solution.
-  auto left_q = reach(hw::Side::left, left, what);
-  if (!left_q) return left_q.error();
-  const robot::ReachAnswer right_answer =
-      robot::check_reach(robot_, robot::Side::right, right, &*left_q);
-  if (!right_answer.reachable) return Error{cat(what, ": the right arm: ", right_answer.reason)};
-  return std::pair{*left_q, right_answer.q};
+  // The left arm against the right where it is, the right against the left's solution; else
+  // the other way round (an IK solution found against where one arm is now can put its wrist
+  // where the other's goes: the infant pants' waist corners at the final hang, e2e seed 20).
+  Result<std::pair<robot::ArmJoints, robot::ArmJoints>> left_first = Error{""};
+  if (auto left_q = reach(hw::Side::left, left, what); !left_q) {
+    left_first = left_q.error();
+  } else if (const robot::ReachAnswer right_answer =
+                 robot::check_reach(robot_, robot::Side::right, right, &*left_q);
+             !right_answer.reachable) {
+    left_first = Error{cat(what, ": the right arm: ", right_answer.reason)};
+  } else {
+    return std::pair{*left_q, right_answer.q};
+  }
+  if (auto right_q = reach(hw::Side::right, right, what); right_q) {
+    const robot::ReachAnswer left_answer =
+        robot::check_reach(robot_, robot::Side::left, left, &*right_q);
+    if (left_answer.reachable) return std::pair{left_answer.q, *right_q};
+  }
+  return left_first;
 }
 
 Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
