@@ -305,7 +305,9 @@ void RunStateMachine::run_one(const RunRequest& request) {
                           stop_reason_.empty() ? std::string("stopped") : stop_reason_);
   };
   // Ends the run after a cancel (park first) or an estop (no motion at all).
+  bool stopped = false;
   auto end_stopped = [&]() {
+    stopped = true;
     auto kind = stop_kind();
     {
       std::lock_guard lock(mutex_);
@@ -331,8 +333,7 @@ void RunStateMachine::run_one(const RunRequest& request) {
     }
     finish(&*record, "failed", why);
   };
-  // Why the attempt in progress ended without the goal; empty when it was stopped instead (the
-  // run then is over, recorded by end_stopped).
+  // Why the attempt in progress ended without the goal (unless it was stopped).
   std::string failure;
   // Runs one step and records it; false when the attempt is over (failed or stopped).
   auto step = [&](RunState state, auto&& call, StepReport* out) -> bool {
@@ -453,7 +454,7 @@ void RunStateMachine::run_one(const RunRequest& request) {
     }
     failure.clear();
     if (attempt()) break;
-    if (failure.empty()) return;  // stopped: end_stopped recorded it
+    if (stopped) return;  // end_stopped recorded it
     if (k >= policy_.max_attempts) {
       fail(policy_.max_attempts > 1
                ? cat(failure, " (attempt ", k, " of ", policy_.max_attempts, ")")

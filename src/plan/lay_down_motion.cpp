@@ -46,7 +46,7 @@ using detail::xyz;
 
 // The waypoints' tool points; the descent parameter s is the distance beyond the release.
 std::vector<Point> tool_points(const robot::RobotModel& robot, const LaidDown& laid,
-                               const LayDownMotionOptions& options) {
+                               const LayDownMotionOptions& options, double carry_lift_m) {
   const double top = robot.table_top_z_m();
   const Eigen::Vector3d far = robot.table.pose.linear().col(0);
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
@@ -60,12 +60,12 @@ std::vector<Point> tool_points(const robot::RobotModel& robot, const LaidDown& l
   std::vector<Point> points;
   Point start = at(s_start, LayDownWaypoint::Kind::start);
   // Carry: over the hang's place (base frame = world at the planner's travel), the grippers as
-  // far apart and as high as at the start.
+  // far apart as at the start and carry_lift_m higher.
   const Eigen::Vector3d carry_mid =
       robot.base_footprint_in_world() *
       Eigen::Vector3d(options.carry_point_m.x(), options.carry_point_m.y(), 0.0);
   const Eigen::Vector3d half = (start.left - start.right) / 2;
-  const Eigen::Vector3d carry_centre(carry_mid.x(), carry_mid.y(), start.left.z());
+  const Eigen::Vector3d carry_centre(carry_mid.x(), carry_mid.y(), start.left.z() + carry_lift_m);
   points.push_back({LayDownWaypoint::Kind::carry, carry_centre + half, carry_centre - half});
   points.push_back(start);
   const int steps = std::max(1, static_cast<int>(std::ceil(s_start / options.step_m)));
@@ -151,27 +151,31 @@ Result<LayDownMotion> plan_lay_down_motion(const robot::RobotModel& robot, const
   if (options.pitches_rad.empty() || !(options.step_m > 0)) {
     return Error{"lay-down motion: no pitch to try or a non-positive step"};
   }
-  const std::vector<Point> points = tool_points(robot, laid, options);
   std::optional<Attempt> farthest;
-  for (double pitch : options.pitches_rad) {
-    Attempt attempt = try_start_pitch(robot, points, pitch, options);
-    if (attempt.failed_at == points.size()) {
-      // Every waypoint at the table, but the carry: its joints hold the garment in front of the
-      // table while the base stands back.
-      const Eigen::Vector3d back =
-          robot.base_in_world.linear() *
-          Eigen::Vector3d(options.hang_base_travel_m - robot.base_travel_m, 0, 0);
-      for (LayDownWaypoint& w : attempt.motion.waypoints) {
-        w.base_travel_m = robot.base_travel_m;
-        w.base_lateral_m = robot.base_lateral_m;
-        if (w.kind != LayDownWaypoint::Kind::carry) continue;
-        w.base_travel_m = options.hang_base_travel_m;
-        w.left.translation() += back;
-        w.right.translation() += back;
+  // The carry lifted if the arms reach it so, else at the start's height.
+  for (const double carry_lift_m : {options.carry_lift_m, 0.0}) {
+    const std::vector<Point> points = tool_points(robot, laid, options, carry_lift_m);
+    for (double pitch : options.pitches_rad) {
+      Attempt attempt = try_start_pitch(robot, points, pitch, options);
+      if (attempt.failed_at == points.size()) {
+        // Every waypoint at the table, but the carry: its joints hold the garment in front of the
+        // table while the base stands back.
+        const Eigen::Vector3d back =
+            robot.base_in_world.linear() *
+            Eigen::Vector3d(options.hang_base_travel_m - robot.base_travel_m, 0, 0);
+        for (LayDownWaypoint& w : attempt.motion.waypoints) {
+          w.base_travel_m = robot.base_travel_m;
+          w.base_lateral_m = robot.base_lateral_m;
+          if (w.kind != LayDownWaypoint::Kind::carry) continue;
+          w.base_travel_m = options.hang_base_travel_m;
+          w.left.translation() += back;
+          w.right.translation() += back;
+        }
+        return std::move(attempt.motion);
       }
-      return std::move(attempt.motion);
+      if (!farthest || attempt.failed_at > farthest->failed_at) farthest = std::move(attempt);
     }
-    if (!farthest || attempt.failed_at > farthest->failed_at) farthest = std::move(attempt);
+    if (!(options.carry_lift_m > 0)) break;
   }
   return Error{cat("laying down a hang ", laid.depth_m, " m deep held ", laid.separation_m,
                    " m apart: no approach reaches every waypoint; starting at pitch ",

@@ -46,11 +46,11 @@ TEST(LayDownMotion, AShallowHangIsDrawnBackAndDownAt45DegreesToTheGrippersLine) 
               options.release_height_m, 1e-9);
   EXPECT_NEAR((w[w.size() - 2].right.translation() - laid.right_gripper_m).norm(),
               options.release_height_m, 1e-9);
-  // The carry over the hang's place at the start's height, the base backed off.
+  // The carry over the hang's place, carry_lift_m above the start's height, the base backed off.
   EXPECT_EQ(w.front().base_travel_m, options.hang_base_travel_m);
   EXPECT_NEAR(w.front().left.translation().x(),
               options.carry_point_m.x() + options.hang_base_travel_m, 1e-9);
-  EXPECT_NEAR(w.front().left.translation().z(), start.z(), 1e-9);
+  EXPECT_NEAR(w.front().left.translation().z(), start.z() + options.carry_lift_m, 1e-9);
   for (size_t i = 1; i + 1 < w.size(); ++i) {
     for (const Eigen::Isometry3d* pose : {&w[i].left, &w[i].right}) {
       const Eigen::Vector3d p = pose->translation();

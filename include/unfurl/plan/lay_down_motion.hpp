@@ -8,9 +8,10 @@
 // (less the release height) beyond the grippers' line — the paper's drag (§VI: "the friction
 // force of the table on the cloth acts similarly to gravity"). Waypoints, in the world frame of
 // the robot model given (the planner's, at the table):
-//   carry    the grippers over `carry_point_m` (the hang's place, base frame) at the start's
-//            height; the same joints hold the garment in front of the table before the base
-//            drives up to it, so the garment crosses the table's edge clear of it;
+//   carry    the grippers over `carry_point_m` (the hang's place, base frame), `carry_lift_m`
+//            above the start's height (at the start's height where the arms cannot reach that);
+//            the same joints hold the garment in front of the table before the base drives up
+//            to it, so the garment crosses the table's edge clear of it;
 //   start    the lowest point `clearance_m` above the table at the far end of the descent;
 //   descent  every `step_m` along the 45° line;
 //   release  the tool points release_height_m over the table at lay_down's gripper points;
@@ -60,6 +61,12 @@ namespace unfurl::plan {
 struct LayDownMotionOptions {
   Eigen::Vector3d carry_point_m{0.60, 0.0, 0.0};  // base frame; z unused (the start's height)
   double clearance_m = 0.03;
+  // The world's cloth hangs longer than the model's (it stretches: the truth's largest stretch
+  // was 1.06 in the infant pants' e2e seed 18 two-point hang, 1.19 at seed 17's end, where the
+  // model's strain limit is 1.03), so a carry at the start's height can bring the hang's bottom
+  // against the table's front as the base drives up. Seed 18's pants were found off the table's
+  // near edge after their lay-down, twice; that this was the cause is likely, not seen.
+  double carry_lift_m = 0.10;
   double release_height_m = 0.02;
   double retreat_height_m = 0.12;
   double step_m = 0.03;
