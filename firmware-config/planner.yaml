@@ -23,8 +23,11 @@ graspable:
 # distance between the held points. Measured in the world (tests/plan/side_drag_world_test.cpp):
 # a t-shirt by its shoulders at 0.98 landed 2.9 cm from the model at the median; the hand towel
 # by its top corners at 0.60, 51 cm (its layers slid apart), past what the jaws catch.
+# The margin is 0.08 m: at 0.05 the infant pants laid by their cuffs slid off the near edge
+# (e2e seeds 18 and 19: gone from the table before the next grasp); it costs the draw back 3 cm
+# of the hang depth it reaches.
 lay_down:
-  near_edge_margin_m: 0.05
+  near_edge_margin_m: 0.08
   lateral_offset_m: 0.0
   side_drag_min_tautness: 0.9
 

@@ -38,7 +38,7 @@ TEST(PlannerConfig, ShippedFileLoads) {
   ASSERT_TRUE(config.ok()) << config.error().message;
   EXPECT_DOUBLE_EQ(config->graspable.geodesic_m, 0.15);
   EXPECT_DOUBLE_EQ(config->graspable.euclidean_m, 0.04);
-  EXPECT_DOUBLE_EQ(config->lay_down.near_edge_margin_m, 0.05);
+  EXPECT_DOUBLE_EQ(config->lay_down.near_edge_margin_m, 0.08);
   EXPECT_TRUE(config->grasp.check_reach);
   EXPECT_FALSE(config->grasp.allow_crossed_arms);
   EXPECT_DOUBLE_EQ(config->grasp.min_separation_m, 0.12);
@@ -72,7 +72,7 @@ TEST(PlannerConfig, SideDragTautnessIsAFraction) {
 }
 
 TEST(PlannerConfig, TextWhereANumberBelongsIsRefused) {
-  expect_refused(replaced(shipped_text(), "near_edge_margin_m: 0.05", "near_edge_margin_m: wide"),
+  expect_refused(replaced(shipped_text(), "near_edge_margin_m: 0.08", "near_edge_margin_m: wide"),
                  "lay_down.near_edge_margin_m", "'wide'");
 }
 

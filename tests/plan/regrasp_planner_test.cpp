@@ -89,10 +89,12 @@ TEST(RegraspPlanner, HeldByOneLongSideTheOtherSideIsOneRegraspAway) {
   ASSERT_TRUE(outcome.ok()) << outcome.explanation;
   ASSERT_EQ(outcome.plan->steps.size(), 1u);
   expect_valid_plan(planner, *outcome.plan, start, goal, true);
-  // Laid down, the free side lies a towel's width (0.25 m) beyond the grippers' line.
+  // Laid down, the free side lies a towel's width (0.25 m) beyond the grippers' line, which is
+  // near_edge_margin_m in from the table's near edge (x = 0.40).
   const auto& step = outcome.plan->steps[0];
-  EXPECT_NEAR(step.left.table_point_m.x(), 0.45 + 0.25, 0.03);
-  EXPECT_NEAR(step.right.table_point_m.x(), 0.45 + 0.25, 0.03);
+  const double grippers_x = 0.40 + shipped_config().lay_down.near_edge_margin_m;
+  EXPECT_NEAR(step.left.table_point_m.x(), grippers_x + 0.25, 0.03);
+  EXPECT_NEAR(step.right.table_point_m.x(), grippers_x + 0.25, 0.03);
   EXPECT_NEAR(step.left.table_point_m.z(), pr2().table_top_z_m(), 1e-9);
   EXPECT_NEAR(step.left.pose.translation().z(), pr2().table_top_z_m() + 0.005, 1e-9);
 }
@@ -200,14 +202,20 @@ TEST(RegraspPlanner, AStateThatIsTheGoalNeedsNoStepInEitherOrder) {
   }
 }
 
-// Held by the top corners, the bottom corners are laid 0.45 m out (x ≈ 0.85), past what the arms
-// reach from above: the paper's planner would send the robot there in one step; ours goes round.
+// Held by the top corners and drawn back with the grippers' line 5 cm in from the near edge, the
+// bottom corners are laid 0.45 m out (x ≈ 0.85), past what the arms reach from above: the
+// paper's planner would send the robot there in one step; ours goes round. (At the shipped
+// margin, 8 cm, this hang is too deep to draw back and is side-dragged instead.)
 TEST(RegraspPlanner, ReachFilteringReplacesAnUnreachableDirectStepByTwoReachableOnes) {
   const Towel towel;
   const GraspState start{towel.top_left, towel.top_right};
   const std::array goal{towel.bottom_left, towel.bottom_right};
+  const auto at_5cm = [](PlannerConfig config) {
+    config.lay_down.near_edge_margin_m = 0.05;
+    return config;
+  };
 
-  auto paper = make_planner(pr2(), without_reach());
+  auto paper = make_planner(pr2(), at_5cm(without_reach()));
   const auto direct = paper.plan(start, goal);
   ASSERT_TRUE(direct.ok()) << direct.explanation;
   ASSERT_EQ(direct.plan->steps.size(), 1u);
@@ -220,7 +228,7 @@ TEST(RegraspPlanner, ReachFilteringReplacesAnUnreachableDirectStepByTwoReachable
     EXPECT_FALSE(answer.reachable) << robot::to_string(side);
   }
 
-  auto planner = make_planner(pr2(), shipped_config());
+  auto planner = make_planner(pr2(), at_5cm(shipped_config()));
   const auto outcome = planner.plan(start, goal);
   ASSERT_TRUE(outcome.ok()) << outcome.explanation;
   EXPECT_EQ(outcome.plan->steps.size(), 2u);
