@@ -63,9 +63,10 @@ struct LayDownMotionOptions {
   double clearance_m = 0.03;
   // The world's cloth hangs longer than the model's (it stretches: the truth's largest stretch
   // was 1.06 in the infant pants' e2e seed 18 two-point hang, 1.19 at seed 17's end, where the
-  // model's strain limit is 1.03), so a carry at the start's height can bring the hang's bottom
-  // against the table's front as the base drives up. Seed 18's pants were found off the table's
-  // near edge after their lay-down, twice; that this was the cause is likely, not seen.
+  // model's strain limit is 1.03), so a carry at the start's height could bring the hang's bottom
+  // against the table's front as the base drives up. Added for seed 18's pants, found off the
+  // table after their lay-down; that turned out to be the near-edge margin (planner.yaml), but
+  // the runs with the 8 cm margin were made with this lift, so it stays until measured without.
   double carry_lift_m = 0.10;
   double release_height_m = 0.02;
   double retreat_height_m = 0.12;
