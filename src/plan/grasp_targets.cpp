@@ -4,6 +4,7 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <vector>
 
 #include "unfurl/core/strings.hpp"
 #include "unfurl/robot/reach.hpp"
@@ -87,13 +88,10 @@ Result<double> onto_cloth(const vision::PinholeCamera& camera, const vision::Pla
 }
 
 double contour_area_px(const vision::Contour& contour) {
-  double twice = 0;  // the shoelace formula
-  for (size_t i = 0; i < contour.size(); ++i) {
-    const Eigen::Vector2d& a = contour[i];
-    const Eigen::Vector2d& b = contour[(i + 1) % contour.size()];
-    twice += a.x() * b.y() - b.x() * a.y();
-  }
-  return std::abs(twice) / 2;
+  std::vector<cv::Point2f> points;
+  points.reserve(contour.size());
+  for (const Eigen::Vector2d& p : contour) points.emplace_back(float(p.x()), float(p.y()));
+  return cv::contourArea(points);
 }
 
 Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::Plane& table,
