@@ -373,10 +373,11 @@ void RunStateMachine::run_one(const RunRequest& request) {
     fail(cat("loading the candidates: ", s.error().message));
     return;
   }
-  // One attempt: PickUp … Reconfigure; true when the goal was reached.
-  auto attempt = [&]() -> bool {
+  // One attempt: PickUp … Reconfigure; true when the goal was reached. The first attempt's
+  // PickUp was entered before begin() (loading the candidates is part of it).
+  auto attempt = [&](int number) -> bool {
     StepReport report;
-    enter(RunState::pick_up);
+    if (number > 1) enter(RunState::pick_up);
     if (!step(
             RunState::pick_up, [&] { return steps_.pick_up(ctx); }, &report))
       return false;
@@ -453,7 +454,7 @@ void RunStateMachine::run_one(const RunRequest& request) {
       status_.reconfigure_steps = 0;
     }
     failure.clear();
-    if (attempt()) break;
+    if (attempt(k)) break;
     if (stopped) return;  // end_stopped recorded it
     if (k >= policy_.max_attempts) {
       fail(policy_.max_attempts > 1
