@@ -48,6 +48,20 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
   LaidDown out;
   out.way = way;
   out.depth_m = (midpoint.z() - hanging_m.row(2).array()).maxCoeff();
+  // Side drag: how far the layout moves away from the near edge so that the cloth beyond the
+  // left gripper stays on the table (LayDownPlacement::side_cloth_near_edge_margin_m).
+  double side_shift_m = 0;
+  if (way == LayDownWay::side_drag) {
+    double farthest_left_m = 0;  // along the lateral axis, towards the left gripper
+    for (int v = 0; v < n; ++v) {
+      farthest_left_m = std::max(farthest_left_m, (hanging_m.col(v) - midpoint).dot(lateral));
+    }
+    const double needed_m = placement.side_cloth_near_edge_margin_m -
+                            placement.side_near_edge_margin_m - separation / 2 + farthest_left_m;
+    const double room_m =
+        placement.side_far_gripper_max_m - placement.side_near_edge_margin_m - separation;
+    side_shift_m = std::clamp(needed_m, 0.0, std::max(0.0, room_m));
+  }
   out.positions_m.resize(3, n);
   out.on_table.assign(size_t(n), 1);
   for (int v = 0; v < n; ++v) {
@@ -58,9 +72,10 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
         way == LayDownWay::draw_back
             ? Eigen::Vector3d(-half.x() + placement.near_edge_margin_m + depth,
                               placement.lateral_offset_m + along, half.z())
-            : Eigen::Vector3d(
-                  -half.x() + placement.side_near_edge_margin_m + separation / 2 - along,
-                  half.y() - placement.side_edge_margin_m - (out.depth_m - depth), half.z());
+            : Eigen::Vector3d(-half.x() + placement.side_near_edge_margin_m + side_shift_m +
+                                  separation / 2 - along,
+                              half.y() - placement.side_edge_margin_m - (out.depth_m - depth),
+                              half.z());
     out.positions_m.col(v) = table.pose * in_box;
     if (in_box.x() < -half.x() || in_box.x() > half.x() || std::abs(in_box.y()) > half.y()) {
       out.on_table[size_t(v)] = 0;

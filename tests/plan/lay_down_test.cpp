@@ -60,6 +60,42 @@ TEST(LayDown, GrippersAtTheNearEdgeAndTheHangLaidFlatAwayFromTheRobot) {
   EXPECT_EQ(laid.off_table_count, 0);
 }
 
+// Cloth that hung beyond the left gripper would lie past the near edge after the side drag: the
+// layout moves away from the robot until it clears the edge, as far as the right arm reaches.
+TEST(LayDown, TheSideDragKeepsClothThatHungBeyondTheLeftGripperOnTheTable) {
+  const double edge = 0.40;
+  const auto hang = [](double half_separation_m) {
+    Eigen::Matrix3Xd h(3, 4);
+    h.col(0) << 0, half_separation_m, 1.0;         // left gripper
+    h.col(1) << 0, -half_separation_m, 1.0;        // right gripper
+    h.col(2) << 0, half_separation_m + 0.10, 0.7;  // 0.10 m beyond the left one, 0.3 m down
+    h.col(3) << 0, 0.0, 0.5;
+    return h;
+  };
+  const LayDownPlacement placement;  // 2 cm, cloth 3 cm in, right gripper at most 0.46 m in
+  const auto laid =
+      require(lay_down(hang(0.15), 0, 1, pr2().table, placement, LayDownWay::side_drag));
+  // Unmoved, vertex 2 would lie 0.02 + 0.15 − 0.25 = −0.08 m, before the near edge.
+  EXPECT_NEAR(laid.positions_m(0, 2), edge + 0.03, 1e-9);
+  EXPECT_NEAR(laid.left_gripper_m.x(), edge + 0.02 + 0.11, 1e-9);
+  EXPECT_NEAR(laid.right_gripper_m.x() - laid.left_gripper_m.x(), 0.30, 1e-9);
+  EXPECT_EQ(laid.off_table_count, 0);
+  // Held 0.44 m apart the right gripper is already at its reach: nothing moves, and the cloth
+  // beyond the left gripper is flagged off the table.
+  const auto wide =
+      require(lay_down(hang(0.22), 0, 1, pr2().table, placement, LayDownWay::side_drag));
+  EXPECT_NEAR(wide.left_gripper_m.x(), edge + 0.02, 1e-9);
+  EXPECT_NEAR(wide.positions_m(0, 2), edge + 0.02 - 0.10, 1e-9);
+  EXPECT_EQ(wide.off_table_count, 1);
+  // Partway: 0.35 m apart leaves room for 0.09 m of the 0.115 m needed.
+  const auto part =
+      require(lay_down(hang(0.175), 0, 1, pr2().table, placement, LayDownWay::side_drag));
+  EXPECT_NEAR(part.right_gripper_m.x(), edge + 0.46, 1e-9);
+  // The draw back is not moved: there the grippers' line is parallel to the near edge.
+  const auto drawn = require(lay_down(hang(0.15), 0, 1, pr2().table, placement));
+  EXPECT_NEAR(drawn.left_gripper_m.x(), edge + placement.near_edge_margin_m, 1e-9);
+}
+
 TEST(LayDown, SwappedGrippersLayTheMirrorImage) {
   const auto& record = top_corners();
   const LayDownPlacement placement{0.05, 0.1};

@@ -135,16 +135,23 @@ TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
   }
 }
 
-// Why the planner side-drags only taut hangs (planner.yaml lay_down.side_drag_min_tautness): the
-// hand towel by its top corners 0.30 m apart, 0.58 of the geodesic between them, hangs in folds
-// the model (a planar hang) does not have, and lands far from it. Measured: median 51 cm (its
-// layers slide over each other on the way; 9.1 cm with the cloth-on-cloth friction at 0.9).
-TEST(SideDragInWorld, ASlackTowelLandsFartherFromTheModelThanTheJawsCatch) {
+// The hand towel by its top corners 0.30 m apart, 0.58 of the geodesic between them: slack, it
+// hangs in folds the model (a planar hang) does not have. Until the side drag's layout moved
+// clear of the near edge (LayDownPlacement::side_cloth_near_edge_margin_m) it landed 51 cm from
+// the model at the median — the cloth that hung beyond the left gripper lay over the near edge
+// and pulled the rest after it (9.1 cm with the cloth-on-cloth friction at 0.9). Clear of the
+// edge: median 4.6 cm, 90% within 7.6 cm, at most 16.8 cm. Still the planner side-drags only taut
+// hangs (planner.yaml lay_down.side_drag_min_tautness), where the shirt above lands at 2.9 cm;
+// slack side drags have not been run end to end.
+TEST(SideDragInWorld, ASlackTowelClearOfTheNearEdgeLandsWithinCentimetresOfTheModel) {
   const SideDragged towel =
       side_drag_in_world("/garments/test/hand_towel.yaml", "top_left", "top_right", 0.30);
   EXPECT_LT(towel.tautness, 0.9);
   ASSERT_FALSE(towel.off_m.empty());
-  EXPECT_GT(towel.off_m[towel.off_m.size() / 2], 0.05);
+  const std::vector<double>& off_m = towel.off_m;
+  EXPECT_GT(off_m[off_m.size() / 2], 0.02);  // farther than the taut shirt's
+  EXPECT_LT(off_m[off_m.size() / 2], 0.07);
+  EXPECT_LT(off_m[off_m.size() * 9 / 10], 0.10);
 }
 
 }  // namespace

@@ -15,7 +15,9 @@
 // robot) beside the table's left edge, the base drives right and draws the cloth up over that
 // edge, so what hung lowest lies nearest the left edge:
 //     x = side_near_edge_margin_m + s/2 − a,  y = w/2 − side_edge_margin_m − (D − d),  z = 0,
-// with s the grippers' separation, w the table's width and D the deepest point's depth. That is
+// with s the grippers' separation, w the table's width and D the deepest point's depth, moved
+// farther in x where cloth would otherwise lie past the near edge (side_cloth_near_edge_margin_m
+// below). That is
 // the draw-back layout turned by −90° about the vertical: the same shape, so the same graspable
 // sets (Algorithm 2 looks only at distances), grasped elsewhere on the table.
 // The out-of-plane coordinate of the hang is dropped: the table holds the cloth flat (the
@@ -45,6 +47,14 @@ struct LayDownPlacement {
   // farther, is at the arm's reach over the table) and from the left edge to what hung lowest.
   double side_near_edge_margin_m = 0.02;
   double side_edge_margin_m = 0.05;
+  // Side drag: cloth that hung beyond the left gripper would lie past the near edge and pull the
+  // garment off the table once let go (e2e t-shirt seed 2: (72, right cuff) 0.29 m apart, 31 of
+  // 171 vertices before the near edge, found gone after the lay-down). The layout moves away
+  // from the robot until the cloth is side_cloth_near_edge_margin_m in from the near edge, but
+  // not so far that the right gripper lies more than side_far_gripper_max_m in (the right arm's
+  // reach over the table: a 0.44 m separation at the 2 cm margin is the largest that reached).
+  double side_cloth_near_edge_margin_m = 0.03;
+  double side_far_gripper_max_m = 0.46;
   // Read by the planner (regrasp_planner.hpp): the side drag only for hangs whose grippers are
   // at least this fraction of the geodesic distance between the held points apart.
   double side_drag_min_tautness = 0.9;
