@@ -65,6 +65,12 @@ hang:
   spread_sep_m: 0.30
   view_z_m: 1.40
   view_look_at_m: [0.60, 0.0, 1.15]
+  # What the free gripper takes for the two-point view: the lowest point (the paper's §IV-C) or
+  # the hang second_grasp_depth_m below the holding gripper. Two lowest points of a t-shirt or a
+  # towel are its extremes (cuff and hem, opposite corners), a hang no lay-down of these arms can
+  # lay; a pair 0.30 m apart along the cloth is spread taut and laid by the side drag.
+  second_grasp: below_holder
+  second_grasp_depth_m: 0.30
 
 identify:
   # The identified article's marginal probability for a confident identification (the grasp

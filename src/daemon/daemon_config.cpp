@@ -56,6 +56,10 @@ class ConfigParser {
 
 }  // namespace
 
+const char* to_string(HangPoint point) {
+  return point == HangPoint::lowest_point ? "lowest_point" : "below_holder";
+}
+
 Result<DaemonConfig> load_daemon_config(const std::string& path) {
   auto text = read_file(path);
   if (!text) return text.error();
@@ -228,7 +232,7 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
   if (const YAML::Node hang = root["hang"]; hang) {
     if (auto s = r.known_keys(hang, "hang",
                               {"base_travel_m", "point_m", "look_at_m", "spread_sep_m", "view_z_m",
-                               "view_look_at_m"});
+                               "view_look_at_m", "second_grasp", "second_grasp_depth_m"});
         !s) {
       return s.error();
     }
@@ -240,10 +244,12 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
       double lowest, highest;
       const char* expected;
     };
-    for (const Ranged& f : {Ranged{"base_travel_m", &c.hang.base_travel_m, -2.0, 0.0,
-                                   "-2..0 m (backwards from the table)"},
-                            Ranged{"spread_sep_m", &c.hang.spread_sep_m, 0.05, 1.0, "0.05..1.0 m"},
-                            Ranged{"view_z_m", &c.hang.view_z_m, 0.8, 2.0, "0.8..2.0 m"}}) {
+    for (const Ranged& f :
+         {Ranged{"base_travel_m", &c.hang.base_travel_m, -2.0, 0.0,
+                 "-2..0 m (backwards from the table)"},
+          Ranged{"spread_sep_m", &c.hang.spread_sep_m, 0.05, 1.0, "0.05..1.0 m"},
+          Ranged{"view_z_m", &c.hang.view_z_m, 0.8, 2.0, "0.8..2.0 m"},
+          Ranged{"second_grasp_depth_m", &c.hang.second_grasp_depth_m, 0.1, 0.6, "0.1..0.6 m"}}) {
       if (const YAML::Node node = hang[f.key]; node) {
         const std::string field = cat("hang.", f.key);
         auto value = r.number(node, field);
@@ -253,6 +259,16 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
         }
         *f.target = *value;
       }
+    }
+    auto second = p.text(hang, "hang", "second_grasp", false, false);
+    if (!second) return second.error();
+    if (*second == "lowest_point") {
+      c.hang.second_grasp = HangPoint::lowest_point;
+    } else if (*second == "below_holder") {
+      c.hang.second_grasp = HangPoint::below_holder;
+    } else if (!second->empty()) {
+      return r.error(hang["second_grasp"], "hang.second_grasp",
+                     cat("expected lowest_point or below_holder, got '", *second, "'"));
     }
     for (auto [key, target] :
          {std::pair{"point_m", &c.hang.point_m}, std::pair{"look_at_m", &c.hang.look_at_m},

@@ -402,10 +402,11 @@ Eigen::Isometry3d GarmentRunSteps::hang_pose(hw::Side side, double offset_m,
 
 // --- perception -------------------------------------------------------------------------------
 
-Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
+Result<Eigen::Vector3d> GarmentRunSteps::hang_point(const Frame& frame, HangPoint target) {
   auto tools = measured_tools();
   if (!tools) return tools.error();
-  if (!holder_) return Error{"lowest point: nothing is held"};
+  const char* what = target == HangPoint::lowest_point ? "lowest point" : "below-holder point";
+  if (!holder_) return Error{cat(what, ": nothing is held")};
   const vision::PinholeCamera& left_camera = frame.cameras.left;
   const vision::PinholeCamera& right_camera = frame.cameras.right;
   // The tip is looked for in the segmentation without its blur and opening, which shave ~1 cm
@@ -421,27 +422,50 @@ Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
   };
   const auto [left_opened, left] = masks(frame.frame.left, left_camera);
   const auto [right_opened, right] = masks(frame.frame.right, right_camera);
-  auto left_px = vision::lowest_tip_point(left_opened, left);
-  if (!left_px) return Error{"lowest point: no garment in the left image"};
-  if (left_px->y() >= left.rows - 2) {
-    return Error{"lowest point: the garment reaches the bottom of the left image (out of view)"};
-  }
-  // A first guess from the left image alone: the lowest pixel's ray meets the vertical plane
-  // through the holding gripper that faces the camera (where a hanging garment mostly lies).
   const Eigen::Vector3d gripper = (*tools)[static_cast<size_t>(*holder_)].translation();
+  std::optional<Eigen::Vector2d> left_px;
+  // Where across its run the point lies (0 its left end, 1 its right end), for the right image.
+  double across_run = 0.5;
+  if (target == HangPoint::lowest_point) {
+    left_px = vision::lowest_tip_point(left_opened, left);
+    if (!left_px) return Error{"lowest point: no garment in the left image"};
+    if (left_px->y() >= left.rows - 2) {
+      return Error{"lowest point: the garment reaches the bottom of the left image (out of view)"};
+    }
+  } else {
+    // On the image row of the point second_grasp_depth_m below the holder, the garment pixel
+    // nearest to it, 6 px (~1 cm at the hang's distance) inside the cloth's edge.
+    const Eigen::Vector3d below =
+        gripper - Eigen::Vector3d(0, 0, config_.hang.second_grasp_depth_m);
+    const auto projected = left_camera.project(below);
+    if (!projected) return Error{"below-holder point: the point below the holder is out of view"};
+    const auto on_row = vision::nearest_on_row(left, *projected, 6);
+    if (!on_row) {
+      return Error{cat("below-holder point: no garment on the left image's row ",
+                       std::lround(projected->y()), " (", config_.hang.second_grasp_depth_m,
+                       " m below the holder)")};
+    }
+    left_px = on_row->px;
+    if (on_row->run.width() > 1)
+      across_run = (on_row->px.x() - on_row->run.first) / (on_row->run.last - on_row->run.first);
+  }
+  // A first guess from the left image alone: the pixel's ray meets the vertical plane through
+  // the holding gripper that faces the camera (where a hanging garment mostly lies).
   Eigen::Vector3d facing = left_camera.centre_m() - gripper;
   facing.z() = 0;
-  if (facing.norm() < 1e-6) return Error{"lowest point: the camera is above the gripper"};
+  if (facing.norm() < 1e-6) return Error{cat(what, ": the camera is above the gripper")};
   const auto guess =
       vision::intersect(left_camera.ray(*left_px), vision::Plane{gripper, facing.normalized()});
-  if (!guess) return Error{"lowest point: the lowest pixel's ray misses the garment's plane"};
+  if (!guess) return Error{cat(what, ": the pixel's ray misses the garment's plane")};
   // The same point in the right image: on the same row (a rectified pair), in the garment run
-  // nearest to where the guess's disparity puts it. A garment with two tips at about the same
-  // height has a different lowest pixel in each image, so the right image's own lowest pixel is
-  // not used.
+  // nearest to where the guess's disparity puts it, as far across it as in the left image. A
+  // garment with two tips at about the same height has a different lowest pixel in each image,
+  // so the right image's own lowest pixel is not used.
   Eigen::Vector2d right_px = Eigen::Vector2d::Constant(-1);
   // When both images' own lowest pixels lie on one row (a single lowest tip), they are the point.
-  const auto right_lowest = vision::lowest_tip_point(right_opened, right);
+  const auto right_lowest = target == HangPoint::lowest_point
+                                ? vision::lowest_tip_point(right_opened, right)
+                                : std::nullopt;
   const bool same_tip = right_lowest && std::abs(right_lowest->y() - left_px->y()) <= 2.0 &&
                         right_lowest->x() < left_px->x();
   const double depth_m = (left_camera.world_from_camera.inverse() * *guess).z();
@@ -455,25 +479,17 @@ Result<Eigen::Vector3d> GarmentRunSteps::lowest_point(const Frame& frame) {
   }
   for (int dv = 0; dv <= 3 && !std::isfinite(best_distance); ++dv) {
     for (int v : {static_cast<int>(left_px->y()) - dv, static_cast<int>(left_px->y()) + dv}) {
-      if (v < 0 || v >= right.rows) continue;
-      for (int u = 0; u < right.cols;) {
-        if (!right(v, u)) {
-          ++u;
-          continue;
+      for (const vision::RowRun& run : vision::row_runs(right, v)) {
+        const double u = run.first + across_run * (run.last - run.first);
+        if (std::abs(u - expected_u) < best_distance) {
+          best_distance = std::abs(u - expected_u);
+          right_px = Eigen::Vector2d(u, v);
         }
-        int end = u;
-        while (end + 1 < right.cols && right(v, end + 1)) ++end;
-        const double centre = 0.5 * (u + end);
-        if (std::abs(centre - expected_u) < best_distance) {
-          best_distance = std::abs(centre - expected_u);
-          right_px = Eigen::Vector2d(centre, v);
-        }
-        u = end + 1;
       }
     }
   }
   // Both eyes side by side, the pixels read marked: the run's picture of this reading, saved
-  // when the lowest point is caught.
+  // when the point is caught.
   {
     cv::Mat3b eyes[2];
     for (int eye = 0; eye < 2; ++eye) {
@@ -693,8 +709,10 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
   return report;
 }
 
-Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
+Status GarmentRunSteps::grasp_hang_point(hw::Side free, HangPoint target, StepContext& ctx) {
   const hw::Side holder = other(free);
+  const std::string what =
+      target == HangPoint::lowest_point ? "lowest point" : "below-holder point";
   std::string last_refusal;
   // A point too far for the free arm: the holder brings the hang nearer before the next attempt.
   size_t assist = 0;
@@ -709,7 +727,7 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
         config_.hang.point_m + Eigen::Vector3d(offset[0], toward_free * offset[1], offset[2]);
     const Eigen::Isometry3d nearer = robot::grasp_pose_sideways(in_world(at), robot_side(holder));
     if (auto s = move_to(holder, nearer, kApproachSpeed_rad_s,
-                         "lowest point (the hang nearer the free arm)", ctx);
+                         cat(what, " (the hang nearer the free arm)").c_str(), ctx);
         !s) {
       ctx.progress(s.error().message);
     }
@@ -717,10 +735,10 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
   for (int attempt = 0; attempt < kLowestPointAttempts; ++attempt) {
     auto frame = still_frame(ctx);
     if (!frame) return frame.error();
-    auto low = lowest_point(*frame);
+    auto low = hang_point(*frame, target);
     if (!low) return low.error();
     ctx.progress(
-        cat("lowest point at (", low->x(), ", ", low->y(), ", ", low->z(), ") by ", last_lowest_));
+        cat(what, " at (", low->x(), ", ", low->y(), ", ", low->z(), ") by ", last_lowest_));
     // Behind the point along the approach; nearer when the arm cannot get that far back (a low
     // point close to the robot); approaching from above-behind when a point is too low for a
     // level approach (a long hang's lowest point).
@@ -732,7 +750,7 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
       for (double back_off_m : {kBackOff_m, 0.08, 0.04}) {
         Eigen::Isometry3d back = pose;
         back.translation() -= back_off_m * pose.linear().col(2);
-        back_q = reach(free, back, "lowest point (behind it)");
+        back_q = reach(free, back, cat(what, " (behind it)").c_str());
         if (back_q) break;
       }
       if (back_q) {
@@ -746,18 +764,18 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
       // far for the free arm is brought nearer by the holder.
       last_refusal = back_q.error().message;
       ctx.progress(cat(last_refusal, " (attempt ", attempt + 1, ")"));
-      if (ctx.stop_requested()) return Error{"lowest point: stopped"};
+      if (ctx.stop_requested()) return Error{cat(what, ": stopped")};
       bring_nearer(*low);
       continue;
     }
     if (auto s = move_arm(free, *back_q, kCarrySpeed_rad_s, ctx); !s) {
-      return Error{cat("lowest point (behind it): ", s.error().message)};
+      return Error{cat(what, " (behind it): ", s.error().message)};
     }
     // The cloth swings as the gripper comes near: the lowest point again before the last
     // approach, as the world's own sequence does.
     auto again = settled_frame(ctx, std::max(3, config_.settle_frames / 2));
     if (!again) return again.error();
-    auto low_again = lowest_point(*again);
+    auto low_again = hang_point(*again, target);
     if (!low_again) return low_again.error();
     // The jaws close over the 5 cm behind the finger tips: the point goes 2 cm between them.
     // The point may have moved out of this approach's reach: the steeper ones are tried too.
@@ -767,37 +785,42 @@ Status GarmentRunSteps::grasp_lowest_point(hw::Side free, StepContext& ctx) {
       pose = robot::grasp_pose_sideways(*low_again + Eigen::Vector3d(0, 0, 0.005), robot_side(free),
                                         pitch);
       pose.translation() += kIntoJaws_m * pose.linear().col(2);
-      grasp_q = reach(free, pose, "lowest point (grasp)");
+      grasp_q = reach(free, pose, cat(what, " (grasp)").c_str());
       if (grasp_q) break;
     }
     if (!grasp_q) {
       last_refusal = grasp_q.error().message;
       ctx.progress(cat(last_refusal, " (attempt ", attempt + 1, ")"));
-      if (ctx.stop_requested()) return Error{"lowest point: stopped"};
+      if (ctx.stop_requested()) return Error{cat(what, ": stopped")};
       bring_nearer(*low_again);
       continue;
     }
     if (auto s = move_arm(free, *grasp_q, kApproachSpeed_rad_s, ctx); !s)
-      return Error{cat("lowest point (grasp): ", s.error().message)};
+      return Error{cat(what, " (grasp): ", s.error().message)};
     bool holding = false;
     if (auto s = close_gripper(free, holding, ctx); !s) return s;
     if (holding) {
-      ctx.progress(cat("lowest point: the ", name_of(free), " gripper holds it (attempt ",
-                       attempt + 1, ")"));
-      if (!last_lowest_view_.empty())
-        save_picture(ctx, cat("lowest-point-", ++lowest_points_caught_), last_lowest_view_);
+      ctx.progress(
+          cat(what, ": the ", name_of(free), " gripper holds it (attempt ", attempt + 1, ")"));
+      if (!last_lowest_view_.empty()) {
+        save_picture(ctx,
+                     target == HangPoint::lowest_point
+                         ? cat("lowest-point-", ++lowest_points_caught_)
+                         : std::string("below-holder-point"),
+                     last_lowest_view_);
+      }
       return {};
     }
     if (auto s = open_gripper(free, ctx); !s) return s;
     // Back to where the approach started (reached once already, so reachable).
     if (auto s = move_arm(free, *back_q, kApproachSpeed_rad_s, ctx); !s)
-      return Error{cat("lowest point (back off): ", s.error().message)};
-    if (ctx.stop_requested()) return Error{"lowest point: stopped"};
+      return Error{cat(what, " (back off): ", s.error().message)};
+    if (ctx.stop_requested()) return Error{cat(what, ": stopped")};
   }
   if (!last_refusal.empty()) {
     return Error{cat(last_refusal, " (", kLowestPointAttempts, " attempts)")};
   }
-  return Error{cat("lowest point: the ", name_of(free), " gripper closed on nothing (",
+  return Error{cat(what, ": the ", name_of(free), " gripper closed on nothing (",
                    kLowestPointAttempts, " attempts)")};
 }
 
@@ -813,7 +836,7 @@ Result<StepReport> GarmentRunSteps::lowest_point_regrasp(StepContext& ctx, int i
   }
   if (ctx.stop_requested()) return Error{"lowest-point regrasp: stopped"};
   const hw::Side holder = *holder_, free = other(holder);
-  if (auto s = grasp_lowest_point(free, ctx); !s) {
+  if (auto s = grasp_hang_point(free, HangPoint::lowest_point, ctx); !s) {
     return Error{cat("lowest-point regrasp ", index + 1, ": ", s.error().message)};
   }
   if (auto s = open_gripper(holder, ctx); !s) return s.error();
@@ -863,10 +886,17 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
       return Error{cat("two-point view: ", height.error().message)};
     }
   }
-  if (auto s = grasp_lowest_point(free, ctx); !s) {
+  const HangPoint second = config_.hang.second_grasp;
+  if (auto s = grasp_hang_point(free, second, ctx); !s) {
     return Error{cat("two-point view: ", s.error().message)};
   }
-  if (auto s = estimator_->second_grasp(estimator_side(holder)); !s) return s.error();
+  if (auto s = second == HangPoint::lowest_point
+                   ? estimator_->second_grasp(estimator_side(holder))
+                   : estimator_->second_grasp_below(
+                         estimator_side(holder),
+                         estimate::BelowHolderGrasp{.depth_m = config_.hang.second_grasp_depth_m});
+      !s)
+    return s.error();
   snapshot_belief();
   // Spread across the camera's line of sight, the left gripper on the image's left.
   auto first = settled_frame(ctx, 1);
@@ -874,7 +904,13 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
   const Eigen::Vector3d eye = first->cameras.left.centre_m();
   const Eigen::Vector2d sight = in_world(config_.hang.point_m).head<2>() - eye.head<2>();
   if (sight.norm() > 1e-6) spread_axis_ = Eigen::Vector2d(-sight.y(), sight.x()).normalized();
-  const double half_m = config_.hang.spread_sep_m / 2;
+  // The cloth between a below-holder pair is about the grasp depth long (at least that: no path
+  // is shorter than the straight line): spread no wider than 0.9 of it.
+  const double half_m =
+      (second == HangPoint::lowest_point
+           ? config_.hang.spread_sep_m
+           : std::min(config_.hang.spread_sep_m, 0.9 * config_.hang.second_grasp_depth_m)) /
+      2;
   if (auto s = point_head(in_world(config_.hang.view_look_at_m), ctx); !s) {
     return Error{cat("two-point view: ", s.error().message)};
   }
@@ -941,6 +977,7 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
   report.summary = cat("two-point view at ", std::round(stats->separation_m * 100) / 100,
                        " m: ", stats->states, " states scored, ", stats->simulated, " simulated");
   report.observation = {{"kind", "two_point_view"},
+                        {"second_grasp", to_string(second)},
                         {"separation_m", stats->separation_m},
                         {"states", stats->states},
                         {"pairs", stats->pairs},

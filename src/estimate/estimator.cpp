@@ -62,6 +62,14 @@ Status Estimator::second_grasp(Gripper holding) {
   return {};
 }
 
+Status Estimator::second_grasp_below(Gripper holding, const BelowHolderGrasp& grasp) {
+  if (belief_.phase() != GraspPhase::one_gripper) {
+    return Error{"estimator: the second grasp needs one gripper holding, both hold already"};
+  }
+  belief_ = below_holder_transition(belief_, candidates_, parameters_, holding, grasp);
+  return {};
+}
+
 Result<ContourUpdateStats> Estimator::observe_two_gripper_view(
     const vision::PinholeCamera& camera, const cv::Mat3b& frame, const Eigen::Isometry3d& left_tool,
     const Eigen::Isometry3d& right_tool) {

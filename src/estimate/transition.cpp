@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 
 #include "check_candidates.hpp"
@@ -74,9 +75,15 @@ void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArti
   (void)belief.normalise();
 }
 
-Belief second_grasp_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
-                               const EstimatorParameters& parameters, Gripper holding) {
-  detail::check_one_gripper_belief(belief, candidates, "second_grasp_transition");
+namespace {
+
+// P(a, i, j) = P(a, i) · row_i(j) for the rows `fill_row(hanging, i, row)` writes (unnormalised,
+// any j = i entry ignored), each mixed with the uniform outlier part over the N − 1 others.
+template <typename FillRow>
+Belief second_grasp_from_rows(const Belief& belief, std::span<const CandidateArticle> candidates,
+                              const EstimatorParameters& parameters, Gripper holding,
+                              const char* caller, FillRow fill_row) {
+  detail::check_one_gripper_belief(belief, candidates, caller);
   std::vector<std::vector<GraspState>> pairs(size_t(belief.article_count()));
   std::vector<std::vector<double>> log_p(pairs.size());
   std::vector<double> row;
@@ -85,14 +92,17 @@ Belief second_grasp_transition(const Belief& belief, std::span<const CandidateAr
     const std::span<const double> held = belief.log_probabilities(a);
     for (int i = 0; i < int(held.size()); ++i) {
       if (held[i] == -std::numeric_limits<double>::infinity()) continue;
-      const double sum = exponentiated_row(hanging, i, parameters.lambda_per_m, row) - row[i];
+      fill_row(hanging, i, row);
+      const double sum = std::accumulate(row.begin(), row.end(), 0.0) - row[i];
       // A one-vertex mesh has no second vertex to grasp; make_candidate allows it, the pair
       // phase cannot use it.
-      if (!(sum > 0)) continue;
+      if (row.size() < 2) continue;
       const double outlier = parameters.lowest_point_outlier_fraction;
       const double uniform = outlier / double(row.size() - 1);
+      // A row without weight off i (every other vertex far from the grasp) is all outlier.
+      const double scale = sum > 0 ? (1 - outlier) / sum : 0.0;
       for (int j = 0; j < int(row.size()); ++j) {
-        const double p = (1 - outlier) * row[j] / sum + uniform;
+        const double p = sum > 0 ? scale * row[j] + uniform : 1.0 / double(row.size() - 1);
         if (j == i || p == 0) continue;
         pairs[a].push_back(holding == Gripper::left ? GraspState{i, j} : GraspState{j, i});
         log_p[a].push_back(held[i] + std::log(p));
@@ -101,9 +111,73 @@ Belief second_grasp_transition(const Belief& belief, std::span<const CandidateAr
   }
   auto next = Belief::two_grippers(std::move(pairs), std::move(log_p));
   // Only a belief without any mass fails, and check_one_gripper_belief's input is normalised.
-  if (!next) throw std::logic_error(cat("second_grasp_transition: ", next.error().message));
+  if (!next) throw std::logic_error(cat(caller, ": ", next.error().message));
   next->prune_by_mass();
   return std::move(next).value();
+}
+
+void check_grasp(const BelowHolderGrasp& grasp) {
+  if (!(grasp.depth_m > 0) || !(grasp.edge_sigma_m > 0) || !(grasp.max_depth_ratio >= 1)) {
+    throw std::invalid_argument(cat("below-holder grasp: depth ", grasp.depth_m, " m, ratio ",
+                                    grasp.max_depth_ratio, ", edge sigma ", grasp.edge_sigma_m,
+                                    " m (need depth > 0, ratio >= 1, sigma > 0)"));
+  }
+}
+
+// Unnormalised: 1 inside [depth, ratio·depth], a Gaussian fall-off outside.
+void fill_below_holder_row(const sim::HangingTable& hanging, int held,
+                           const BelowHolderGrasp& grasp, std::vector<double>& row) {
+  const int n = hanging.vertex_count;
+  const double low = grasp.depth_m, high = grasp.max_depth_ratio * grasp.depth_m;
+  row.resize(size_t(n));
+  for (int j = 0; j < n; ++j) {
+    const double d = hanging.depth(held, j);
+    const double outside = d < low ? low - d : d > high ? d - high : 0.0;
+    row[size_t(j)] = std::exp(-0.5 * std::pow(outside / grasp.edge_sigma_m, 2));
+  }
+}
+
+}  // namespace
+
+Belief second_grasp_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
+                               const EstimatorParameters& parameters, Gripper holding) {
+  return second_grasp_from_rows(
+      belief, candidates, parameters, holding, "second_grasp_transition",
+      [&](const sim::HangingTable& hanging, int i, std::vector<double>& row) {
+        exponentiated_row(hanging, i, parameters.lambda_per_m, row);
+      });
+}
+
+std::vector<double> below_holder_row(const sim::HangingTable& hanging, int held,
+                                     const BelowHolderGrasp& grasp, double outlier_fraction) {
+  if (held < 0 || held >= hanging.vertex_count) {
+    throw std::out_of_range(
+        cat("below_holder_row: held vertex ", held, " of ", hanging.vertex_count));
+  }
+  check_grasp(grasp);
+  std::vector<double> row;
+  fill_below_holder_row(hanging, held, grasp, row);
+  row[size_t(held)] = 0;
+  if (row.size() < 2) return row;
+  const double sum = std::accumulate(row.begin(), row.end(), 0.0);
+  const double uniform = outlier_fraction / double(row.size() - 1);
+  for (size_t j = 0; j < row.size(); ++j) {
+    if (int(j) == held) continue;
+    row[j] =
+        sum > 0 ? (1 - outlier_fraction) * row[j] / sum + uniform : 1.0 / double(row.size() - 1);
+  }
+  return row;
+}
+
+Belief below_holder_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
+                               const EstimatorParameters& parameters, Gripper holding,
+                               const BelowHolderGrasp& grasp) {
+  check_grasp(grasp);
+  return second_grasp_from_rows(
+      belief, candidates, parameters, holding, "below_holder_transition",
+      [&](const sim::HangingTable& hanging, int i, std::vector<double>& row) {
+        fill_below_holder_row(hanging, i, grasp, row);
+      });
 }
 
 }  // namespace unfurl::estimate

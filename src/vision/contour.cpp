@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "unfurl/core/strings.hpp"
@@ -173,6 +174,39 @@ std::optional<Eigen::Vector2d> lowest_mask_point(const cv::Mat1b& mask) {
     if (count > 0) return Eigen::Vector2d(static_cast<double>(sum) / count, row);
   }
   return std::nullopt;
+}
+
+std::vector<RowRun> row_runs(const cv::Mat1b& mask, int row) {
+  std::vector<RowRun> runs;
+  if (row < 0 || row >= mask.rows) return runs;
+  const uchar* pixels = mask.ptr<uchar>(row);
+  for (int u = 0; u < mask.cols;) {
+    if (!pixels[u]) {
+      ++u;
+      continue;
+    }
+    int end = u;
+    while (end + 1 < mask.cols && pixels[end + 1]) ++end;
+    runs.push_back({row, u, end});
+    u = end + 1;
+  }
+  return runs;
+}
+
+std::optional<RowPoint> nearest_on_row(const cv::Mat1b& mask, const Eigen::Vector2d& near_px,
+                                       int inset_px) {
+  const int row = static_cast<int>(std::lround(near_px.y()));
+  std::optional<RowPoint> best;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (const RowRun& run : row_runs(mask, row)) {
+    const double inset = std::min<double>(inset_px, 0.5 * (run.last - run.first));
+    const double u = std::clamp(near_px.x(), run.first + inset, run.last - inset);
+    if (const double distance = std::abs(u - near_px.x()); distance < best_distance) {
+      best_distance = distance;
+      best = RowPoint{Eigen::Vector2d(u, row), run};
+    }
+  }
+  return best;
 }
 
 std::optional<Eigen::Vector2d> lowest_tip_point(const cv::Mat1b& opened, const cv::Mat1b& unopened,

@@ -134,6 +134,74 @@ TEST(SecondGraspTransition, TheLowestPointIsTheLikeliestSecondGrasp) {
   EXPECT_LT((lowest - Eigen::Vector2d(0.25, 0.0)).norm(), 0.05);
 }
 
+TEST(BelowHolderRow, WeighsTheRingAtTheGraspDepthAndAlmostNothingElse) {
+  // Held by 0: vertex 1 hangs 0.10 m below it, 2 and 3 within [0.30, 0.39], 4 at 0.60.
+  const auto article = testing::hand_built({{0, 0.1f, 0.3f, 0.35f, 0.6f},
+                                            {0.1f, 0, 0.2f, 0.25f, 0.5f},
+                                            {0.3f, 0.2f, 0, 0.05f, 0.3f},
+                                            {0.35f, 0.25f, 0.05f, 0, 0.25f},
+                                            {0.6f, 0.5f, 0.3f, 0.25f, 0}});
+  const BelowHolderGrasp grasp{0.30, 1.3, 0.03};
+  const auto row = below_holder_row(article.hanging, 0, grasp);
+  ASSERT_EQ(row.size(), 5u);
+  EXPECT_EQ(row[0], 0.0);  // the holder has it
+  EXPECT_NEAR(row[2], row[3], 1e-12);
+  EXPECT_NEAR(row[1] + row[2] + row[3] + row[4], 1.0, 1e-12);
+  // 0.2 m above the ring's top edge and 0.21 m past its bottom: ~e^-22 of a ring vertex.
+  EXPECT_LT(row[1], 1e-8 * row[2]);
+  EXPECT_LT(row[4], 1e-8 * row[2]);
+  // A vertex 3 cm outside the ring weighs e^-1/2 of one inside it.
+  const auto near = below_holder_row(article.hanging, 0, BelowHolderGrasp{0.33, 1.0, 0.03});
+  EXPECT_NEAR(near[2] / near[3], std::exp(-0.5) / std::exp(-0.5 * std::pow(0.02 / 0.03, 2)), 1e-5);
+  // The outlier part is uniform over the other four.
+  const auto mixed = below_holder_row(article.hanging, 0, grasp, 0.2);
+  EXPECT_NEAR(mixed[1], 0.8 * row[1] + 0.05, 1e-12);
+  EXPECT_NEAR(mixed[2], 0.8 * row[2] + 0.05, 1e-12);
+  EXPECT_EQ(mixed[0], 0.0);
+  EXPECT_THROW(below_holder_row(article.hanging, 5, grasp), std::out_of_range);
+  EXPECT_THROW(below_holder_row(article.hanging, 0, BelowHolderGrasp{0.0, 1.3, 0.03}),
+               std::invalid_argument);
+  EXPECT_THROW(below_holder_row(article.hanging, 0, BelowHolderGrasp{0.3, 0.9, 0.03}),
+               std::invalid_argument);
+}
+
+TEST(BelowHolderTransition, PutsTheMassOnVerticesTheGraspDepthAwayOnTheCloth) {
+  const auto& towel = testing::towels()[0];
+  Belief one = Belief::uniform_one_gripper(std::vector<int>{towel.vertex_count()});
+  const int corner = nearest_vertex(*towel.model, -0.25, 0.9);
+  for (int v = 0; v < towel.vertex_count(); ++v) {
+    if (v != corner) one.log_probabilities(0)[v] = -std::numeric_limits<double>::infinity();
+  }
+  ASSERT_TRUE(one.normalise());
+  EstimatorParameters parameters;
+  parameters.lowest_point_outlier_fraction = 0;
+  const BelowHolderGrasp grasp{0.25, 1.3, 0.03};
+  for (const Gripper holding : {Gripper::left, Gripper::right}) {
+    const Belief two =
+        below_holder_transition(one, std::span(&towel, 1), parameters, holding, grasp);
+    ASSERT_EQ(two.phase(), GraspPhase::two_grippers);
+    EXPECT_NEAR(total_mass(two), 1.0, 1e-9);
+    // On the flat towel the cloth distance is the rest-shape distance: nearly all the mass lies
+    // on vertices 0.25/σ to 1.3 · 0.25 m (and three sigmas either side: the farther rings have
+    // more vertices) from the held corner, and the lowest point (the opposite corner, ~1 m away)
+    // gets none of it.
+    const Eigen::Vector2d held_at = towel.model->rest_m().col(corner).head<2>();
+    double in_ring = 0;
+    for (int s = 0; s < two.state_count(0); ++s) {
+      const GraspState g = two.grasp_state(0, s);
+      ASSERT_EQ(holding == Gripper::left ? g.first_vertex : g.second_vertex, corner);
+      const int grasped = holding == Gripper::left ? g.second_vertex : g.first_vertex;
+      const double apart_m = (towel.model->rest_m().col(grasped).head<2>() - held_at).norm();
+      if (apart_m > 0.25 / 1.03 - 0.09 && apart_m < 1.3 * 0.25 + 0.09)
+        in_ring += two.probability(0, s);
+      if (apart_m > 0.6) {
+        EXPECT_LT(two.probability(0, s), 1e-6) << grasped;
+      }
+    }
+    EXPECT_GT(in_ring, 0.98);
+  }
+}
+
 TEST(Belief, TwoGripperBeliefRefusesRepeatedOrDegeneratePairs) {
   EXPECT_FALSE(Belief::two_grippers({{{0, 1}, {0, 1}}}, {{0.0, 0.0}}));
   EXPECT_FALSE(Belief::two_grippers({{{2, 2}}}, {{0.0}}));

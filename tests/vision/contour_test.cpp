@@ -185,6 +185,40 @@ TEST(LowestMaskPoint, IsTheMiddleOfTheLowestRow) {
   EXPECT_EQ(*lowest, Eigen::Vector2d(15, 400));
 }
 
+TEST(NearestOnRow, TakesThePixelItselfInsideARunAndAnInsetEndOutside) {
+  cv::Mat1b mask = cv::Mat1b::zeros(20, 100);
+  mask.row(10).colRange(10, 31).setTo(255);  // run [10, 30]
+  mask.row(10).colRange(60, 63).setTo(255);  // run [60, 62], narrower than twice the inset
+  const auto runs = row_runs(mask, 10);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].first, 10);
+  EXPECT_EQ(runs[0].last, 30);
+  EXPECT_EQ(runs[1].width(), 3);
+  EXPECT_TRUE(row_runs(mask, 3).empty());
+  EXPECT_TRUE(row_runs(mask, 25).empty());
+  // Inside the wide run: the pixel itself.
+  auto inside = nearest_on_row(mask, Eigen::Vector2d(20, 10.2), 4);
+  ASSERT_TRUE(inside);
+  EXPECT_DOUBLE_EQ(inside->px.x(), 20);
+  EXPECT_DOUBLE_EQ(inside->px.y(), 10);
+  EXPECT_EQ(inside->run.first, 10);
+  // Left of it and near its edge: 4 px inside the nearer end.
+  auto left = nearest_on_row(mask, Eigen::Vector2d(2, 10), 4);
+  ASSERT_TRUE(left);
+  EXPECT_DOUBLE_EQ(left->px.x(), 14);
+  auto edge = nearest_on_row(mask, Eigen::Vector2d(29, 10), 4);
+  ASSERT_TRUE(edge);
+  EXPECT_DOUBLE_EQ(edge->px.x(), 26);
+  // Nearer the narrow run: its middle.
+  auto narrow = nearest_on_row(mask, Eigen::Vector2d(70, 10), 4);
+  ASSERT_TRUE(narrow);
+  EXPECT_DOUBLE_EQ(narrow->px.x(), 61);
+  EXPECT_EQ(narrow->run.first, 60);
+  // A row without garment, or outside the image: nothing.
+  EXPECT_FALSE(nearest_on_row(mask, Eigen::Vector2d(20, 5), 4));
+  EXPECT_FALSE(nearest_on_row(mask, Eigen::Vector2d(20, -3), 4));
+}
+
 // A garment tip pointing down (40° at the apex, 400 px) on the green background: the
 // segmentation's opening shaves it; lowest_tip_point finds it again in the unopened mask.
 TEST(LowestTipPoint, FindsTheTipTheOpeningShaved) {

@@ -19,6 +19,10 @@ enum class CanTransportKind { loopback, socketcan };
 // "The hang geometry"): the base backs off the table by base_travel_m (negative: backwards) and
 // the garment hangs in front of it, reachable by both arms with the tool horizontal (a from-above
 // grasp is out of reach this high). point_m and look_at_m are in the base frame at that travel.
+// Where on a hanging garment the free gripper takes it.
+enum class HangPoint { lowest_point, below_holder };
+const char* to_string(HangPoint point);
+
 struct HangConfig {
   double base_travel_m = -0.5;
   Eigen::Vector3d point_m{0.60, 0.0, 1.50};
@@ -28,6 +32,11 @@ struct HangConfig {
   double spread_sep_m = 0.30;
   double view_z_m = 1.40;
   Eigen::Vector3d view_look_at_m{0.60, 0.0, 1.15};
+  // What the free gripper takes for the two-point view: the lowest point (§IV-C), or the hang
+  // second_grasp_depth_m below the holding gripper (estimate::below_holder_transition: a pair
+  // that close can be laid down, a t-shirt's or towel's extremes cannot).
+  HangPoint second_grasp = HangPoint::below_holder;
+  double second_grasp_depth_m = 0.30;
 };
 
 struct DaemonConfig {

@@ -23,8 +23,12 @@
 //   holder lets go and parks; the new holder carries the garment to the hang pose.
 // - measure_height / the height before each regrasp: Estimator::observe_height with the camera
 //   from the head's measured joints (RobotModel::head_camera_pose). Every hang is observed once.
-// - two_point_view: the free gripper takes the lowest point while the holder keeps its grasp,
-//   both move level and apart across the line of sight, observe_two_gripper_view.
+// - two_point_view: the free gripper takes the lowest point, or the hang
+//   config.hang.second_grasp_depth_m below the holder (config.hang.second_grasp: on that image
+//   row, the garment pixel nearest below the holder, matched in the right image by its place
+//   across its run), while the holder keeps its grasp; both move level and apart across the line
+//   of sight (at most 0.9 of that depth for a below-holder pair, which cannot be spread wider
+//   than the cloth between), observe_two_gripper_view.
 // - identify: the MAP (article, grasp state); confident at config.identify_min_probability.
 // Pictures of the run go to StepContext::pictures_dir(): the pick-up's view of the heap, both
 // eyes' view of each lowest point caught, the two-point view with the MAP state's prediction,
@@ -124,15 +128,17 @@ class GarmentRunSteps final : public RunSteps {
   Result<Frame> still_frame(StepContext& ctx);
   Status close_gripper(hw::Side side, bool& holding, StepContext& ctx);
   Status open_gripper(hw::Side side, StepContext& ctx);
-  Result<Eigen::Vector3d> lowest_point(const Frame& frame);
+  // The hang's point `target` (the lowest point, or config.hang.second_grasp_depth_m below the
+  // holder) in both images, triangulated; the gripper plane's guess where stereo fails.
+  Result<Eigen::Vector3d> hang_point(const Frame& frame, HangPoint target);
   // The head at the table: the crumpled heap's deepest point (stereo) and that pixel's ray.
   struct HeapSighting {
     Eigen::Vector3d point_m;
     vision::Ray ray;
   };
   Result<HeapSighting> heap_point(StepContext& ctx);
-  // The free gripper takes the lowest point of the garment the holder holds.
-  Status grasp_lowest_point(hw::Side free, StepContext& ctx);
+  // The free gripper takes `target` of the garment the holder holds.
+  Status grasp_hang_point(hw::Side free, HangPoint target, StepContext& ctx);
   Result<nlohmann::json> observe_pending_height(StepContext& ctx);
   // At config.hang.point_m, `offset_m` along the spread axis, at `z_m` when given.
   Eigen::Isometry3d hang_pose(hw::Side side, double offset_m = 0.0,
@@ -173,12 +179,12 @@ class GarmentRunSteps final : public RunSteps {
   // the pick-up backs off, and from a lay-down's release until the next lift backs off.
   bool garment_on_table_ = false;
   bool height_pending_ = false;
-  std::string last_lowest_;  // how lowest_point() found its answer, for the progress line
+  std::string last_lowest_;  // how hang_point() found its answer, for the progress line
   Eigen::Vector2d spread_axis_ = Eigen::Vector2d::UnitY();
 
   mutable std::mutex mutex_;
   nlohmann::json belief_snapshot_;  // top states, for belief() from the control thread
-  // The run's pictures (save_picture): the last lowest-point reading's view, and counters.
+  // The run's pictures (save_picture): the last hang_point() reading's view, and counters.
   cv::Mat3b last_lowest_view_;
   int lowest_points_caught_ = 0;
   int belief_pictures_ = 0;

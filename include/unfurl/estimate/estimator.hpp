@@ -1,6 +1,6 @@
 // The §IV estimator as a sequence of observations and actions, in the order the robot makes them:
-//   pick up → observe_height → (lowest_point_regrasp → observe_height)×k → second_grasp →
-//   observe_two_gripper_view.
+//   pick up → observe_height → (lowest_point_regrasp → observe_height)×k → second_grasp (or
+//   second_grasp_below) → observe_two_gripper_view.
 // Each call checks that it comes in an order that makes sense (a height while two grippers hold,
 // a view before the second grasp are refused as errors, the belief untouched). The daemon's
 // state machine drives one of these; unfurl-identify and unfurl-eval replay recorded sequences
@@ -41,6 +41,9 @@ class Estimator {
   Status lowest_point_regrasp();
   // §IV-C: the free gripper took the lowest point, `holding` kept its grasp.
   Status second_grasp(Gripper holding);
+  // The free gripper took the hang grasp.depth_m below `holding`, which kept its grasp
+  // (below_holder_transition).
+  Status second_grasp_below(Gripper holding, const BelowHolderGrasp& grasp);
   Result<ContourUpdateStats> observe_two_gripper_view(const vision::PinholeCamera& camera,
                                                       const cv::Mat3b& frame,
                                                       const Eigen::Isometry3d& left_tool,

@@ -39,4 +39,33 @@ enum class Gripper { left, right };
 Belief second_grasp_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
                                const EstimatorParameters& parameters, Gripper holding);
 
+// Beyond the paper: the second grasp `depth_m` directly below the holding gripper instead of at
+// the lowest point. Two lowest-point regrasps leave a t-shirt or a towel held by its extremes
+// (cuff and hem, opposite corners), whose two-point hang is too deep for the draw back and too
+// wide for the side drag (plan/lay_down_motion.hpp); a pair ~0.3 m apart on the cloth can be
+// spread taut within the side drag's 0.44 m and laid down.
+// What hangs depth_m below the held vertex i lies at least depth_m from it along the cloth (no
+// path is shorter than the straight line) and not much farther unless the cloth folds on the
+// way; in the hanging table's vertical-line optimum d_ij ≈ σ·D_ij. So j weighs 1 for d_ij in
+// [depth_m, max_depth_ratio·depth_m] and falls off as a Gaussian of edge_sigma_m outside; which
+// of that ring was caught is the two-point view's to tell.
+struct BelowHolderGrasp {
+  double depth_m = 0.30;
+  double max_depth_ratio = 1.3;
+  double edge_sigma_m = 0.03;
+};
+
+// Row i: probabilities over j, summing to 1, j = i excluded (the holder has it), mixed with the
+// uniform outlier row as the lowest-point row is. Throws std::out_of_range for a bad `held`,
+// std::invalid_argument for a non-positive depth, sigma or a ratio below 1 (programming errors:
+// the configuration is checked where it is loaded).
+std::vector<double> below_holder_row(const sim::HangingTable& hanging, int held,
+                                     const BelowHolderGrasp& grasp, double outlier_fraction = 0);
+
+// As second_grasp_transition with below_holder_row for the lowest-point row; same
+// preconditions, gripper order and pruning.
+Belief below_holder_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
+                               const EstimatorParameters& parameters, Gripper holding,
+                               const BelowHolderGrasp& grasp);
+
 }  // namespace unfurl::estimate

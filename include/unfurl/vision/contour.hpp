@@ -65,6 +65,25 @@ std::optional<Eigen::Vector2d> lowest_mask_point(const cv::Mat1b& mask);
 std::optional<Eigen::Vector2d> lowest_tip_point(const cv::Mat1b& opened, const cv::Mat1b& unopened,
                                                 int window_px = 12);
 
+// A run of mask pixels on one row: columns [first, last].
+struct RowRun {
+  int row = 0, first = 0, last = 0;
+  double centre() const { return 0.5 * (first + last); }
+  int width() const { return last - first + 1; }
+};
+// The garment pixel on `near_px`'s row nearest to it, at least `inset_px` inside its run (the
+// run's middle when it is narrower than twice that), with the run; nothing when the row is
+// outside the mask or has no garment pixel. Where the free gripper takes a hang at a chosen
+// height (unfurld's below-holder grasp).
+struct RowPoint {
+  Eigen::Vector2d px;
+  RowRun run;
+};
+std::optional<RowPoint> nearest_on_row(const cv::Mat1b& mask, const Eigen::Vector2d& near_px,
+                                       int inset_px);
+// Every run of garment pixels on `row`, left to right (none outside the mask).
+std::vector<RowRun> row_runs(const cv::Mat1b& mask, int row);
+
 // Length of a contour as a polyline (open: first to last point).
 double contour_length(const Contour& contour);
 
