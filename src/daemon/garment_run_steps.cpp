@@ -880,13 +880,29 @@ Result<StepReport> GarmentRunSteps::measure_height(StepContext& ctx) {
 
 Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
   if (!holder_) return Error{"two-point view: nothing is held"};
-  const hw::Side holder = *holder_, free = other(holder);
-  if (height_pending_) {
+  const auto observe_height = [&]() -> Status {
+    if (!height_pending_) return {};
     if (auto height = observe_pending_height(ctx); !height) {
       return Error{cat("two-point view: ", height.error().message)};
     }
-  }
+    return {};
+  };
+  if (auto s = observe_height(); !s) return s.error();
   const HangPoint second = config_.hang.second_grasp;
+  // A below-holder pair is laid by the side drag with the left gripper nearer the robot, and the
+  // rest of the garment lies beyond the point below the holder: taken by the right gripper, that
+  // is over the table's far side; taken by the left one, it hung over the near edge and slid off
+  // (tests/plan/side_drag_world_test.cpp). A right-hand holder first makes one more lowest-point
+  // regrasp, which hands the garment to the left gripper.
+  nlohmann::json handed_over;
+  if (second == HangPoint::below_holder && *holder_ == hw::Side::right) {
+    ctx.progress("two-point view: one more lowest-point regrasp, to hold the garment on the left");
+    auto regrasp = lowest_point_regrasp(ctx, lowest_points_caught_);
+    if (!regrasp) return Error{cat("two-point view: ", regrasp.error().message)};
+    handed_over = regrasp->observation;
+    if (auto s = observe_height(); !s) return s.error();
+  }
+  const hw::Side holder = *holder_, free = other(holder);
   if (auto s = grasp_hang_point(free, second, ctx); !s) {
     return Error{cat("two-point view: ", s.error().message)};
   }
@@ -978,6 +994,7 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
                        " m: ", stats->states, " states scored, ", stats->simulated, " simulated");
   report.observation = {{"kind", "two_point_view"},
                         {"second_grasp", to_string(second)},
+                        {"handed_over", handed_over},
                         {"separation_m", stats->separation_m},
                         {"states", stats->states},
                         {"pairs", stats->pairs},

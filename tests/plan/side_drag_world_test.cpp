@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -44,12 +45,17 @@ struct SideDragged {
 // Holds garment `file` by landmarks `left`, `right` in the world — `separation_m` apart, or at the
 // pair table's separation rule (sim/tables.hpp: the taller single hang, clipped to what the cloth
 // between the two reaches) — and lays it down along the planner's side-drag motion.
-SideDragged side_drag_in_world(const std::string& file, const std::string& left_name,
-                               const std::string& right_name,
+// `left_vertex` and `right_vertex`: names of landmarks or vertex ids.
+SideDragged side_drag_in_world(const std::string& file, const std::string& left_vertex,
+                               const std::string& right_vertex,
                                std::optional<double> separation_m = std::nullopt) {
   const auto spec = require(garment::load_garment(testing::source_dir() + file));
   const auto mesh = require(garment::build_garment_mesh_near(spec, 300));
-  const int left = mesh.landmarks.at(left_name), right = mesh.landmarks.at(right_name);
+  const auto vertex = [&](const std::string& name) {
+    return std::isdigit(static_cast<unsigned char>(name.front())) ? std::stoi(name)
+                                                                  : mesh.landmarks.at(name);
+  };
+  const int left = vertex(left_vertex), right = vertex(right_vertex);
   const auto model = require(sim::ClothModel::create(mesh.mesh, 1.03, spec.id));
   sim::IpmSolver solver(model);
   const auto from_left = require(garment::geodesic_distances_from(mesh.mesh, left));
@@ -143,6 +149,24 @@ TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
 // edge: median 4.6 cm, 90% within 7.6 cm, at most 16.8 cm. Still the planner side-drags only taut
 // hangs (planner.yaml lay_down.side_drag_min_tautness), where the shirt above lands at 2.9 cm;
 // slack side drags have not been run end to end.
+// unfurld's start after a below-holder second grasp (daemon/garment_run_steps.hpp): the left hem
+// corner (two lowest-point regrasps' holder) on the left, vertex 89 (0.33 m from it along the
+// cloth, what hung ~0.3 m below it) on the right, 0.29 m apart. The rest of the shirt lies beyond
+// the right gripper, so the side drag lays it out over the table's far side: all of it lands on
+// the table top (measured: 171 of 171, 11 cm from the model at the median). Mirrored — 89 in
+// the left gripper, nearer the robot — the shirt hung 26 cm past the near gripper, over the near
+// edge, and slid off the table after the release (e2e t-shirt seeds 2 and 3), hence unfurld's
+// holder is the left gripper.
+TEST(SideDragInWorld, AHemCornerAndThePointBelowItLandOnTheTableHeldLeftOfIt) {
+  const SideDragged shirt =
+      side_drag_in_world("/garments/test/tshirt_m.yaml", "left_hem", "89", 0.29);
+  ASSERT_FALSE(shirt.off_m.empty());
+  for (Eigen::Index v = 0; v < shirt.laid_m.cols(); ++v) {
+    EXPECT_GT(shirt.laid_m(2, v), shirt.table_top_z_m - 0.01) << v;
+  }
+  EXPECT_LT(shirt.off_m[shirt.off_m.size() / 2], 0.15);
+}
+
 TEST(SideDragInWorld, ASlackTowelClearOfTheNearEdgeLandsWithinCentimetresOfTheModel) {
   const SideDragged towel =
       side_drag_in_world("/garments/test/hand_towel.yaml", "top_left", "top_right", 0.30);

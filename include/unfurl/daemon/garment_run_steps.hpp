@@ -26,7 +26,9 @@
 // - two_point_view: the free gripper takes the lowest point, or the hang
 //   config.hang.second_grasp_depth_m below the holder (config.hang.second_grasp: on that image
 //   row, the garment pixel nearest below the holder, matched in the right image by its place
-//   across its run), while the holder keeps its grasp; both move level and apart across the line
+//   across its run; a right-hand holder first regrasps the lowest point once more, so that the
+//   garment's rest lies beyond the right gripper, over the table's far side in the side drag),
+//   while the holder keeps its grasp; both move level and apart across the line
 //   of sight (at most 0.9 of that depth for a below-holder pair, which cannot be spread wider
 //   than the cloth between), observe_two_gripper_view.
 // - identify: the MAP (article, grasp state); confident at config.identify_min_probability.
