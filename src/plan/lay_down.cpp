@@ -85,6 +85,12 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
   out.separation_m = separation;
   out.left_gripper_m = out.positions_m.col(left_vertex);
   out.right_gripper_m = out.positions_m.col(right_vertex);
+  if (way == LayDownWay::side_drag) {
+    // In the table's frame x grows away from the robot; the laid cloth's x is that frame's.
+    const Eigen::Matrix3Xd in_table = table.pose.inverse() * out.positions_m;
+    const double left_x = (table.pose.inverse() * out.left_gripper_m).x();
+    out.near_overhang_m = std::max(0.0, left_x - in_table.row(0).minCoeff());
+  }
   return out;
 }
 

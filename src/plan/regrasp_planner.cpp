@@ -421,6 +421,12 @@ const Result<LayDownMotion>& RegraspPlanner::lay_down_motion(GraspState state) {
                        config_.lay_down.side_drag_min_tautness, ")")};
   } else if (!motion) {
     auto side = laid_as(LayDownWay::side_drag);
+    if (side && side->near_overhang_m > config_.lay_down.side_max_near_overhang_m) {
+      side = Error{cat("the side drag would leave cloth ", side->near_overhang_m,
+                       " m nearer the robot than the left gripper, over the near edge ",
+                       "(lay_down.side_max_near_overhang_m ",
+                       config_.lay_down.side_max_near_overhang_m, ")")};
+    }
     Result<LayDownMotion> dragged = side ? plan_lay_down_motion(robot_, *side, config_.motion)
                                          : Result<LayDownMotion>(side.error());
     motion = dragged ? std::move(dragged)

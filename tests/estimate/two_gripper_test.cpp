@@ -117,14 +117,20 @@ TEST(SecondGraspTransition, KeepsEachArticlesMassAndOrdersPairsByGripper) {
     }
 }
 
+// One gripper holds `vertex` of the one candidate `article`, for certain.
+Belief held_by(const CandidateArticle& article, int vertex) {
+  Belief one = Belief::uniform_one_gripper(std::vector<int>{article.vertex_count()});
+  for (int v = 0; v < article.vertex_count(); ++v) {
+    if (v != vertex) one.log_probabilities(0)[v] = -std::numeric_limits<double>::infinity();
+  }
+  EXPECT_TRUE(one.normalise());
+  return one;
+}
+
 TEST(SecondGraspTransition, TheLowestPointIsTheLikeliestSecondGrasp) {
   const auto& towel = testing::towels()[0];
-  Belief one = Belief::uniform_one_gripper(std::vector<int>{towel.vertex_count()});
   const int corner = nearest_vertex(*towel.model, -0.25, 0.9);
-  for (int v = 0; v < towel.vertex_count(); ++v) {
-    if (v != corner) one.log_probabilities(0)[v] = -std::numeric_limits<double>::infinity();
-  }
-  ASSERT_TRUE(one.normalise());
+  const Belief one = held_by(towel, corner);
   const Belief two =
       second_grasp_transition(one, std::span(&towel, 1), EstimatorParameters{}, Gripper::right);
   const GraspState best = two.map().grasp;
@@ -167,12 +173,8 @@ TEST(BelowHolderRow, WeighsTheRingAtTheGraspDepthAndAlmostNothingElse) {
 
 TEST(BelowHolderTransition, PutsTheMassOnVerticesTheGraspDepthAwayOnTheCloth) {
   const auto& towel = testing::towels()[0];
-  Belief one = Belief::uniform_one_gripper(std::vector<int>{towel.vertex_count()});
   const int corner = nearest_vertex(*towel.model, -0.25, 0.9);
-  for (int v = 0; v < towel.vertex_count(); ++v) {
-    if (v != corner) one.log_probabilities(0)[v] = -std::numeric_limits<double>::infinity();
-  }
-  ASSERT_TRUE(one.normalise());
+  const Belief one = held_by(towel, corner);
   EstimatorParameters parameters;
   parameters.lowest_point_outlier_fraction = 0;
   const BelowHolderGrasp grasp{0.25, 1.3, 0.03};

@@ -80,6 +80,10 @@ TEST(LayDown, TheSideDragKeepsClothThatHungBeyondTheLeftGripperOnTheTable) {
   EXPECT_NEAR(laid.left_gripper_m.x(), edge + 0.02 + 0.11, 1e-9);
   EXPECT_NEAR(laid.right_gripper_m.x() - laid.left_gripper_m.x(), 0.30, 1e-9);
   EXPECT_EQ(laid.off_table_count, 0);
+  // Still 0.10 m of cloth nearer the robot than the left gripper: more than the planner side-drags
+  // (lay_down.side_max_near_overhang_m).
+  EXPECT_NEAR(laid.near_overhang_m, 0.10, 1e-9);
+  EXPECT_GT(laid.near_overhang_m, placement.side_max_near_overhang_m);
   // Held 0.44 m apart the right gripper is already at its reach: nothing moves, and the cloth
   // beyond the left gripper is flagged off the table.
   const auto wide =
@@ -94,6 +98,7 @@ TEST(LayDown, TheSideDragKeepsClothThatHungBeyondTheLeftGripperOnTheTable) {
   // The draw back is not moved: there the grippers' line is parallel to the near edge.
   const auto drawn = require(lay_down(hang(0.15), 0, 1, pr2().table, placement));
   EXPECT_NEAR(drawn.left_gripper_m.x(), edge + placement.near_edge_margin_m, 1e-9);
+  EXPECT_EQ(drawn.near_overhang_m, 0.0);
 }
 
 TEST(LayDown, SwappedGrippersLayTheMirrorImage) {

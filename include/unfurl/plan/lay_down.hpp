@@ -55,6 +55,11 @@ struct LayDownPlacement {
   // reach over the table: a 0.44 m separation at the 2 cm margin is the largest that reached).
   double side_cloth_near_edge_margin_m = 0.03;
   double side_far_gripper_max_m = 0.46;
+  // Read by the planner: no side drag where the model's cloth lies more than this nearer the
+  // robot than the left gripper. The world's hang reaches farther out there than the model's
+  // (seed 2's (vertex 89, left hem): 26 cm against 10 cm) and what lies over the near edge pulls
+  // the garment off the table after the release (e2e t-shirt seeds 2 and 3, twice each).
+  double side_max_near_overhang_m = 0.05;
   // Read by the planner (regrasp_planner.hpp): the side drag only for hangs whose grippers are
   // at least this fraction of the geodesic distance between the held points apart.
   double side_drag_min_tautness = 0.9;
@@ -73,6 +78,9 @@ struct LaidDown {
   // lay-down motion holds the grippers so, lay_down_motion.hpp).
   double depth_m = 0;
   double separation_m = 0;
+  // Side drag: how much nearer the robot than the left gripper the nearest cloth lies (0 when
+  // none does; 0 for the draw back).
+  double near_overhang_m = 0;
 };
 
 // Lays down the configuration `hanging_m` (3×N, z up, any frame with z vertical) held by vertex
