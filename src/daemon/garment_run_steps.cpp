@@ -29,6 +29,11 @@ namespace {
 
 using namespace run_support;
 
+// For messages.
+const char* point_name(HangPoint point) {
+  return point == HangPoint::lowest_point ? "lowest point" : "below-holder point";
+}
+
 constexpr double kAtTarget_rad = 1e-2;
 constexpr double kBaseAtTarget_m = 2e-3;
 constexpr int kBaseTimeout_ms = 30'000;
@@ -405,7 +410,7 @@ Eigen::Isometry3d GarmentRunSteps::hang_pose(hw::Side side, double offset_m,
 Result<Eigen::Vector3d> GarmentRunSteps::hang_point(const Frame& frame, HangPoint target) {
   auto tools = measured_tools();
   if (!tools) return tools.error();
-  const char* what = target == HangPoint::lowest_point ? "lowest point" : "below-holder point";
+  const char* what = point_name(target);
   if (!holder_) return Error{cat(what, ": nothing is held")};
   const vision::PinholeCamera& left_camera = frame.cameras.left;
   const vision::PinholeCamera& right_camera = frame.cameras.right;
@@ -711,8 +716,7 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
 
 Status GarmentRunSteps::grasp_hang_point(hw::Side free, HangPoint target, StepContext& ctx) {
   const hw::Side holder = other(free);
-  const std::string what =
-      target == HangPoint::lowest_point ? "lowest point" : "below-holder point";
+  const char* what = point_name(target);
   std::string last_refusal;
   // A point too far for the free arm: the holder brings the hang nearer before the next attempt.
   size_t assist = 0;
