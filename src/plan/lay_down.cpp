@@ -61,6 +61,9 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
     const double room_m =
         placement.side_far_gripper_max_m - placement.side_near_edge_margin_m - separation;
     side_shift_m = std::clamp(needed_m, 0.0, std::max(0.0, room_m));
+    // The left gripper holds the cloth separation/2 along: what lies beyond it lies that much
+    // nearer the robot, however far the layout moved.
+    out.near_overhang_m = std::max(0.0, farthest_left_m - separation / 2);
   }
   out.positions_m.resize(3, n);
   out.on_table.assign(size_t(n), 1);
@@ -85,12 +88,6 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
   out.separation_m = separation;
   out.left_gripper_m = out.positions_m.col(left_vertex);
   out.right_gripper_m = out.positions_m.col(right_vertex);
-  if (way == LayDownWay::side_drag) {
-    // In the table's frame x grows away from the robot; the laid cloth's x is that frame's.
-    const Eigen::Matrix3Xd in_table = table.pose.inverse() * out.positions_m;
-    const double left_x = (table.pose.inverse() * out.left_gripper_m).x();
-    out.near_overhang_m = std::max(0.0, left_x - in_table.row(0).minCoeff());
-  }
   return out;
 }
 
