@@ -77,6 +77,20 @@ void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArti
 
 namespace {
 
+// An unnormalised row of weights w_j (at least two) as the probabilities of the second grasp
+// taking j while `held` is held: (1 − ε)·w_j / Σ_{k≠held} w_k + ε/(N − 1) for j ≠ held, 0 for
+// held; uniform over the others when none of them has weight (every other vertex far from the
+// grasp: all outlier).
+void to_second_grasp_probabilities(std::vector<double>& row, int held, double outlier) {
+  row[size_t(held)] = 0;
+  const double sum = std::accumulate(row.begin(), row.end(), 0.0);
+  const double others = double(row.size() - 1);
+  for (size_t j = 0; j < row.size(); ++j) {
+    if (int(j) == held) continue;
+    row[j] = sum > 0 ? (1 - outlier) * row[j] / sum + outlier / others : 1.0 / others;
+  }
+}
+
 // P(a, i, j) = P(a, i) · row_i(j) for the rows `fill_row(hanging, i, row)` writes (unnormalised,
 // any j = i entry ignored), each mixed with the uniform outlier part over the N − 1 others.
 template <typename FillRow>
@@ -93,16 +107,12 @@ Belief second_grasp_from_rows(const Belief& belief, std::span<const CandidateArt
     for (int i = 0; i < int(held.size()); ++i) {
       if (held[i] == -std::numeric_limits<double>::infinity()) continue;
       fill_row(hanging, i, row);
-      const double sum = std::accumulate(row.begin(), row.end(), 0.0) - row[i];
       // A one-vertex mesh has no second vertex to grasp; make_candidate allows it, the pair
       // phase cannot use it.
       if (row.size() < 2) continue;
-      const double outlier = parameters.lowest_point_outlier_fraction;
-      const double uniform = outlier / double(row.size() - 1);
-      // A row without weight off i (every other vertex far from the grasp) is all outlier.
-      const double scale = sum > 0 ? (1 - outlier) / sum : 0.0;
+      to_second_grasp_probabilities(row, i, parameters.lowest_point_outlier_fraction);
       for (int j = 0; j < int(row.size()); ++j) {
-        const double p = sum > 0 ? scale * row[j] + uniform : 1.0 / double(row.size() - 1);
+        const double p = row[size_t(j)];
         if (j == i || p == 0) continue;
         pairs[a].push_back(holding == Gripper::left ? GraspState{i, j} : GraspState{j, i});
         log_p[a].push_back(held[i] + std::log(p));
@@ -157,15 +167,11 @@ std::vector<double> below_holder_row(const sim::HangingTable& hanging, int held,
   check_grasp(grasp);
   std::vector<double> row;
   fill_below_holder_row(hanging, held, grasp, row);
-  row[size_t(held)] = 0;
-  if (row.size() < 2) return row;
-  const double sum = std::accumulate(row.begin(), row.end(), 0.0);
-  const double uniform = outlier_fraction / double(row.size() - 1);
-  for (size_t j = 0; j < row.size(); ++j) {
-    if (int(j) == held) continue;
-    row[j] =
-        sum > 0 ? (1 - outlier_fraction) * row[j] / sum + uniform : 1.0 / double(row.size() - 1);
+  if (row.size() < 2) {
+    row[size_t(held)] = 0;
+    return row;
   }
+  to_second_grasp_probabilities(row, held, outlier_fraction);
   return row;
 }
 
