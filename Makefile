@@ -11,12 +11,16 @@ ifeq ($(SAN),1)
   BUILD ?= build-san
   SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
   OPTFLAGS := -O1 -g
+  HOTFLAGS :=
 else
   BUILD ?= build
   SANFLAGS :=
   # Eigen's bounds assertions cost ~2x in the solver's small fixed-size kernels; the sanitizer
   # build keeps them. Our own assert()s stay on in both.
   OPTFLAGS := -O2 -g -DEIGEN_NO_DEBUG
+  # The solver's inner loops: at -O3 g++ inlines Eigen's 2×2 and 3×2 products there, ~15% more
+  # simulations per second (bench/sim_bench); the rest of the tree compiles faster at -O2.
+  HOTFLAGS := -O3
 endif
 
 # AVX2/FMA (x86-64-v3). Not -march=native: with AVX-512, g++ 12 raises -Werror=uninitialized
@@ -83,6 +87,12 @@ $(BUILD)/obj/tests/%.o: tests/%.cpp $(FLAGS_STAMP) | bootstrap
 $(BUILD)/obj/bench/%.o: bench/%.cpp $(FLAGS_STAMP) | bootstrap
 	@mkdir -p $(dir $@)
 	$(CXX) $(CPPFLAGS) $(PKG_CFLAGS) $(CXXFLAGS) -c $< -o $@
+
+HOT_OBJS := $(BUILD)/obj/sim/ipm_solver.o $(BUILD)/obj/sim/block_cholesky.o
+HOT_FLAGS_STAMP := $(BUILD)/.hotflags
+$(shell [ "$$(cat $(HOT_FLAGS_STAMP) 2>/dev/null)" = "$(HOTFLAGS)" ] || echo "$(HOTFLAGS)" > $(HOT_FLAGS_STAMP))
+$(HOT_OBJS): CXXFLAGS += $(HOTFLAGS)
+$(HOT_OBJS): $(HOT_FLAGS_STAMP)
 
 define module_lib
 $(BUILD)/lib/libunfurl_$(1).a: $(call module_objs,$(1))

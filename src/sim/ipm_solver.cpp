@@ -44,7 +44,11 @@ struct IpmSolver::Impl {
   // triangle blocks and never changes.
   std::vector<int> col_start, row_index;
   std::vector<double> values;
-  std::vector<int> scatter;  // per triangle 81 entries: value index, or -1 (lower half)
+  // Per triangle, the value index of each entry of its 9×9 block's upper half (p ≤ q, row by
+  // row): the global entry (min, max) of the pair, 45 per triangle (kTriangleUpperEntries).
+  std::vector<int> upper_slot;
+  // Per vertex, the value indices in its three rows and columns, cleared for a grasped vertex.
+  std::vector<std::vector<int>> slots_of_vertex;
   std::vector<int> diagonal;
   std::unique_ptr<SparseCholesky> cholesky;
   std::vector<char> pinned;  // per vertex
@@ -83,14 +87,21 @@ struct IpmSolver::Impl {
     };
     diagonal.resize(n);
     for (int j = 0; j < n; ++j) diagonal[j] = index_of(j, j);
-    scatter.resize(81 * model.triangle_count());
+    upper_slot.reserve(kTriangleUpperEntries * model.triangle_count());
     for (int e = 0; e < model.triangle_count(); ++e) {
       const auto& t = model.triangles()[e];
       for (int p = 0; p < 9; ++p) {
-        for (int q = 0; q < 9; ++q) {
+        for (int q = p; q < 9; ++q) {
           const int gi = 3 * t[p / 3] + p % 3, gj = 3 * t[q / 3] + q % 3;
-          scatter[81 * e + 9 * p + q] = gi <= gj ? index_of(gi, gj) : -1;
+          upper_slot.push_back(index_of(std::min(gi, gj), std::max(gi, gj)));
         }
+      }
+    }
+    slots_of_vertex.resize(model.vertex_count());
+    for (int j = 0; j < n; ++j) {
+      for (int k = col_start[j]; k < col_start[j + 1]; ++k) {
+        slots_of_vertex[j / 3].push_back(k);
+        if (row_index[k] / 3 != j / 3) slots_of_vertex[row_index[k] / 3].push_back(k);
       }
     }
     cholesky = make_sparse_cholesky(backend);
@@ -178,21 +189,24 @@ struct IpmSolver::Impl {
     return false;
   }
 
-  // Adds a 9×9 triangle block (and nothing for grasped vertices) into `values`.
+  // Adds the upper half of a triangle's 9×9 block into `values`; set_pinned_identity then
+  // removes what landed in grasped vertices' rows and columns (branch-free inner loop).
+  void scatter_upper(int e, const TriangleUpper& upper) {
+    const int* slot = &upper_slot[kTriangleUpperEntries * e];
+    for (int k = 0; k < kTriangleUpperEntries; ++k) values[slot[k]] += upper[k];
+  }
   void scatter_block(int e, const Eigen::Matrix<double, 9, 9>& block) {
-    const auto& t = model.triangles()[e];
-    const int* slot = &scatter[81 * e];
+    TriangleUpper upper;
+    int k = 0;
     for (int p = 0; p < 9; ++p) {
-      if (pinned[t[p / 3]]) continue;
-      for (int q = 0; q < 9; ++q) {
-        if (slot[9 * p + q] < 0 || pinned[t[q / 3]]) continue;
-        values[slot[9 * p + q]] += block(p, q);
-      }
+      for (int q = p; q < 9; ++q) upper[k++] = block(p, q);
     }
+    scatter_upper(e, upper);
   }
   void set_pinned_identity() {
     for (int v = 0; v < model.vertex_count(); ++v) {
       if (!pinned[v]) continue;
+      for (int k : slots_of_vertex[v]) values[k] = 0.0;
       for (int r = 0; r < 3; ++r) values[diagonal[3 * v + r]] = 1.0;
     }
   }
@@ -398,7 +412,10 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
     return PrimalDualOutcome::failed;
   }
   // Initial duals on the central path of the barrier at the start: Λ = μ₀W with the μ₀ that
-  // best fits stationarity (least squares in the Newton metric).
+  // best fits stationarity (least squares in the Newton metric). With Λ = W/t₀ the first
+  // primal-dual Newton matrix is the barrier Hessian over t₀, so its factorisation serves the
+  // first iteration too (solves scaled by t₀).
+  double t0 = 1;
   {
     double unused_s, unused_ss;
     if (!assemble(x, sigma, false, unused_s, unused_ss) || !factor()) {
@@ -410,7 +427,7 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
     cholesky->solve(u);
     w_scratch = gradient;
     cholesky->solve(w_scratch);
-    const double t0 = std::max(1e-6, -cost.dot(w_scratch) / cost.dot(u));
+    t0 = std::max(1e-6, -cost.dot(w_scratch) / cost.dot(u));
     for (int e = 0; e < m; ++e) lambda[e] = w[e] / t0;
   }
   // The best iterate whose gap is small, for when the end game stalls on the last digits of
@@ -455,22 +472,28 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
       best_message = cat("optimal: duality gap ", gap, " m, dual residual ", residual_norm);
     }
     const double mu = gap / (2.0 * m);
-    // Newton matrix.
-    std::fill(values.begin(), values.end(), 0.0);
-    Eigen::Matrix<double, 9, 9> block;
-    for (int e = 0; e < m; ++e) {
-      triangle_primal_dual_hessian(f[e], model.shape_gradients()[e], w[e], lambda[e], block);
-      scatter_block(e, block);
+    // Newton matrix M, applied as M⁻¹v = solve_scale · (factorised matrix)⁻¹v.
+    double solve_scale = 1.0;
+    if (iteration == 0) {
+      solve_scale = t0;
+    } else {
+      std::fill(values.begin(), values.end(), 0.0);
+      TriangleUpper block;
+      for (int e = 0; e < m; ++e) {
+        triangle_primal_dual_hessian(f[e], model.shape_gradients()[e], w[e], lambda[e], block);
+        scatter_upper(e, block);
+      }
+      set_pinned_identity();
+      if (!factor()) {
+        return best_or(PrimalDualOutcome::failed,
+                       cat("primal-dual Newton matrix not positive definite at step ", steps));
+      }
+      ++steps;
     }
-    set_pinned_identity();
-    if (!factor()) {
-      return best_or(PrimalDualOutcome::failed,
-                     cat("primal-dual Newton matrix not positive definite at step ", steps));
-    }
-    ++steps;
     // Predictor (affine scaling, μ = 0): M Δx = −c.
     dx_aff = -cost;
     cholesky->solve(dx_aff);
+    dx_aff *= solve_scale;
     double alpha_p = 1.0, alpha_d = 1.0;
     for (int e = 0; e < m; ++e) {
       df[e] = gradient_of(dx_aff, e);  // ΔF is linear in Δx, as F is in x
@@ -499,6 +522,7 @@ IpmSolver::Impl::PrimalDualOutcome IpmSolver::Impl::primal_dual(Eigen::VectorXd&
     }
     rhs -= centring * mu * barrier_gradient;
     cholesky->solve(rhs);
+    rhs *= solve_scale;
     const Eigen::VectorXd& dx = rhs;
     alpha_p = 1.0 / 0.99;
     alpha_d = 1.0 / 0.99;

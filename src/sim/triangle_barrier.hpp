@@ -9,9 +9,14 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 
 namespace unfurl::sim {
+
+// The upper half (p ≤ q, row by row) of a symmetric 9×9 triangle block.
+constexpr int kTriangleUpperEntries = 45;
+using TriangleUpper = std::array<double, kTriangleUpperEntries>;
 
 struct TriangleDerivatives {
   Eigen::Matrix<double, 9, 1> gradient;  // index 3·k + r: k-th vertex of the triangle, axis r
@@ -110,7 +115,7 @@ namespace unfurl::sim {
 inline void triangle_primal_dual_hessian(const Eigen::Matrix<double, 3, 2>& f,
                                          const Eigen::Matrix<double, 3, 2>& g,
                                          const Eigen::Matrix2d& w, const Eigen::Matrix2d& lambda,
-                                         Eigen::Matrix<double, 9, 9>& out) {
+                                         TriangleUpper& out) {
   const Eigen::Matrix3d a_l = g * lambda * g.transpose();  // g_aᵀ Λ g_b
   const Eigen::Matrix3d a_w = g * w * g.transpose();
   const Eigen::Matrix3d b_l = g * lambda * f.transpose();  // (a, r): g_aᵀ Λ f_r
@@ -118,7 +123,8 @@ inline void triangle_primal_dual_hessian(const Eigen::Matrix<double, 3, 2>& f,
   const Eigen::Matrix3d q_l = f * lambda * f.transpose();  // f_rᵀ Λ f_s
   const Eigen::Matrix3d q_w = f * w * f.transpose();
   // T(P,Q)[(a,r),(b,s)] = B_P(b,r)B_Q(a,s) + Q_P(r,s)A_Q(a,b) + A_P(a,b)Q_Q(r,s) + B_P(a,s)B_Q(b,r)
-  // The matrix is symmetric: compute the upper half and mirror it.
+  // The matrix is symmetric: only its upper half is computed.
+  int k = 0;
   for (int p = 0; p < 9; ++p) {
     const int a = p / 3, r = p % 3;
     for (int q = p; q < 9; ++q) {
@@ -128,8 +134,7 @@ inline void triangle_primal_dual_hessian(const Eigen::Matrix<double, 3, 2>& f,
       const double t_lw = b_l(b, r) * b_w(a, s) + q_l(r, s) * a_w(a, b) + a_l(a, b) * q_w(r, s) +
                           b_l(a, s) * b_w(b, r);
       const double value = (r == s ? 2 * a_l(a, b) : 0.0) + t_lw;
-      out(p, q) = value;
-      out(q, p) = value;
+      out[k++] = value;
     }
   }
 }

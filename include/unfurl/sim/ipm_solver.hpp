@@ -47,7 +47,7 @@ struct IpmOptions {
   // Stop when the duality gap (bound) is at most relative_gap · (1 + |Σz|) and, for the
   // primal-dual method, the stationarity residual ‖c + Σ∇⟨Λ, FᵀF⟩‖∞ is at most dual_residual
   // (c has unit entries: one per free vertex height).
-  double relative_gap = 1e-10;
+  double relative_gap = 1e-9;
   double dual_residual = 1e-7;
   // If the end game stalls, the best iterate with a small gap is accepted when its residual is
   // at most this.
