@@ -321,12 +321,13 @@ double dual_step_limit(const Eigen::Matrix2d& l, const Eigen::Matrix2d& d, doubl
 }
 
 // Largest α ≤ cap with σ_max(F + αD) < σ; ‖F + αD‖ is convex in α, so the admissible α form an
-// interval containing 0 and bisection finds its end.
+// interval containing 0 and bisection finds its end; to 1e-6 of `cap`, since the step taken is
+// 0.99 of the smallest limit anyway.
 double primal_step_limit(const Eigen::Matrix<double, 3, 2>& f, const Eigen::Matrix<double, 3, 2>& d,
                          double sigma, double cap) {
   if (strictly_inside(f + cap * d, sigma)) return cap;
   double lo = 0, hi = cap;
-  for (int k = 0; k < 50 && hi - lo > 1e-12 * cap; ++k) {
+  for (int k = 0; k < 50 && hi - lo > 1e-6 * cap; ++k) {
     const double mid = 0.5 * (lo + hi);
     (strictly_inside(f + mid * d, sigma) ? lo : hi) = mid;
   }

@@ -111,30 +111,50 @@ namespace unfurl::sim {
 //   H[dF, dF'] = 2 tr(Λ dFᵀdF') + ½[tr(S Λ S' W) + tr(S W S' Λ)],
 // the Hessian of the Lagrangian plus the symmetrised linearisation of Λ G = μI. With Λ = μW it
 // is μ times the barrier Hessian above. In vertex coordinates (dF = e_r g_aᵀ, f_r the rows of F)
-// the second term expands into 3×3 products of g, F, Λ and W (see T below).
+// the second term expands into 3×3 products of g, F, Λ and W (T below).
 inline void triangle_primal_dual_hessian(const Eigen::Matrix<double, 3, 2>& f,
                                          const Eigen::Matrix<double, 3, 2>& g,
                                          const Eigen::Matrix2d& w, const Eigen::Matrix2d& lambda,
                                          TriangleUpper& out) {
-  const Eigen::Matrix3d a_l = g * lambda * g.transpose();  // g_aᵀ Λ g_b
-  const Eigen::Matrix3d a_w = g * w * g.transpose();
-  const Eigen::Matrix3d b_l = g * lambda * f.transpose();  // (a, r): g_aᵀ Λ f_r
-  const Eigen::Matrix3d b_w = g * w * f.transpose();
-  const Eigen::Matrix3d q_l = f * lambda * f.transpose();  // f_rᵀ Λ f_s
-  const Eigen::Matrix3d q_w = f * w * f.transpose();
   // T(P,Q)[(a,r),(b,s)] = B_P(b,r)B_Q(a,s) + Q_P(r,s)A_Q(a,b) + A_P(a,b)Q_Q(r,s) + B_P(a,s)B_Q(b,r)
-  // The matrix is symmetric: only its upper half is computed.
+  // with A_P(a,b) = g_aᵀ P g_b, B_P(a,r) = g_aᵀ P f_r, Q_P(r,s) = f_rᵀ P f_s. T(Λ,W) and T(W,Λ)
+  // have the same four products (pairwise swapped), so the symmetrisation is T(Λ,W) itself.
+  const Eigen::Matrix<double, 3, 2> f_l = f * lambda, f_w = f * w;
+  const Eigen::Matrix3d q_l = f_l * f.transpose();
+  const Eigen::Matrix3d q_w = f_w * f.transpose();
+  const Eigen::Matrix<double, 2, 2> g01 = g.topRows<2>();
+  const Eigen::Matrix2d a_l = g01 * lambda * g01.transpose();
+  const Eigen::Matrix2d a_w = g01 * w * g01.transpose();
+  const Eigen::Matrix<double, 2, 3> b_l = g01 * f_l.transpose();
+  const Eigen::Matrix<double, 2, 3> b_w = g01 * f_w.transpose();
+  // The 3×3 block of vertices (a, b), computed only for a, b ∈ {0, 1}: the rows of g sum to zero
+  // (linear shape functions), so Σ_a H_(a,b) = 0 gives every block of vertex 2 by sums.
+  auto block = [&](int a, int b, Eigen::Matrix3d& out_block) {
+    for (int r = 0; r < 3; ++r) {
+      for (int s = 0; s < 3; ++s) {
+        out_block(r, s) = (r == s ? 2 * a_l(a, b) : 0.0) + b_l(b, r) * b_w(a, s) +
+                          q_l(r, s) * a_w(a, b) + a_l(a, b) * q_w(r, s) + b_l(a, s) * b_w(b, r);
+      }
+    }
+  };
+  Eigen::Matrix3d h00, h01, h11;
+  block(0, 0, h00);
+  block(0, 1, h01);
+  block(1, 1, h11);
+  const Eigen::Matrix3d h02 = -(h00 + h01);
+  const Eigen::Matrix3d h12 = -(h01.transpose() + h11);
+  const Eigen::Matrix3d h22 = -(h02 + h12);
+  // Upper half, row by row: row (a, r) holds the diagonal block's s ≥ r, then the full blocks
+  // to its right.
+  const Eigen::Matrix3d* row_blocks[3][3] = {
+      {&h00, &h01, &h02}, {nullptr, &h11, &h12}, {nullptr, nullptr, &h22}};
   int k = 0;
-  for (int p = 0; p < 9; ++p) {
-    const int a = p / 3, r = p % 3;
-    for (int q = p; q < 9; ++q) {
-      const int b = q / 3, s = q % 3;
-      // T(Λ,W) and T(W,Λ) have the same four products (pairwise swapped), so the
-      // symmetrisation ½[T(Λ,W) + T(W,Λ)] is T(Λ,W) itself.
-      const double t_lw = b_l(b, r) * b_w(a, s) + q_l(r, s) * a_w(a, b) + a_l(a, b) * q_w(r, s) +
-                          b_l(a, s) * b_w(b, r);
-      const double value = (r == s ? 2 * a_l(a, b) : 0.0) + t_lw;
-      out[k++] = value;
+  for (int a = 0; a < 3; ++a) {
+    for (int r = 0; r < 3; ++r) {
+      for (int s = r; s < 3; ++s) out[k++] = (*row_blocks[a][a])(r, s);
+      for (int b = a + 1; b < 3; ++b) {
+        for (int s = 0; s < 3; ++s) out[k++] = (*row_blocks[a][b])(r, s);
+      }
     }
   }
 }
