@@ -160,7 +160,7 @@ struct IpmSolver::Impl {
         gradient[3 * vp + p % 3] += d.gradient[p];
         if (free_bound) h_xs[3 * vp + p % 3] += d.cross_bound[p];
       }
-      scatter_block(e, d.hessian);
+      scatter_upper(e, d.hessian);
       grad_s += d.gradient_bound;
       h_ss += d.hessian_bound;
     }
@@ -194,14 +194,6 @@ struct IpmSolver::Impl {
   void scatter_upper(int e, const TriangleUpper& upper) {
     const int* slot = &upper_slot[kTriangleUpperEntries * e];
     for (int k = 0; k < kTriangleUpperEntries; ++k) values[slot[k]] += upper[k];
-  }
-  void scatter_block(int e, const Eigen::Matrix<double, 9, 9>& block) {
-    TriangleUpper upper;
-    int k = 0;
-    for (int p = 0; p < 9; ++p) {
-      for (int q = p; q < 9; ++q) upper[k++] = block(p, q);
-    }
-    scatter_upper(e, upper);
   }
   void set_pinned_identity() {
     for (int v = 0; v < model.vertex_count(); ++v) {

@@ -19,8 +19,8 @@ constexpr int kTriangleUpperEntries = 45;
 using TriangleUpper = std::array<double, kTriangleUpperEntries>;
 
 struct TriangleDerivatives {
-  Eigen::Matrix<double, 9, 1> gradient;  // index 3·k + r: k-th vertex of the triangle, axis r
-  Eigen::Matrix<double, 9, 9> hessian;
+  Eigen::Matrix<double, 9, 1> gradient;     // index 3·k + r: k-th vertex of the triangle, axis r
+  TriangleUpper hessian;                    // upper half of the 9×9 Hessian
   Eigen::Matrix<double, 9, 1> cross_bound;  // Phase I only
   double gradient_bound = 0;
   double hessian_bound = 0;
@@ -51,16 +51,6 @@ inline bool strain_gram_inverse(const Eigen::Matrix<double, 3, 2>& f, double bou
   return true;
 }
 
-// The same with log det G (the barrier's value).
-inline bool strain_gram_inverse(const Eigen::Matrix<double, 3, 2>& f, double bound,
-                                Eigen::Matrix2d& w, double& log_det) {
-  double g00, g11, g01, det;
-  if (!strain_gram(f, bound, g00, g11, g01, det)) return false;
-  w << g11 / det, -g01 / det, -g01 / det, g00 / det;
-  log_det = std::log(det);
-  return true;
-}
-
 inline bool triangle_barrier_value(const Eigen::Matrix<double, 3, 2>& f, double bound,
                                    double& value) {
   double g00, g11, g01, det;
@@ -68,43 +58,6 @@ inline bool triangle_barrier_value(const Eigen::Matrix<double, 3, 2>& f, double 
   value = -std::log(det);
   return true;
 }
-
-inline bool triangle_barrier_derivatives(const Eigen::Matrix<double, 3, 2>& f,
-                                         const Eigen::Matrix<double, 3, 2>& g, double bound,
-                                         bool with_bound, TriangleDerivatives& out) {
-  Eigen::Matrix2d w;
-  double log_det;
-  if (!strain_gram_inverse(f, bound, w, log_det)) return false;
-  const Eigen::Matrix<double, 3, 2> q = f * w;
-  const Eigen::Matrix3d alpha = g * w * g.transpose();  // α_ab = g_aᵀ W g_b
-  const Eigen::Matrix3d coupling = q * f.transpose();   // f_rᵀ W f_s (symmetric)
-  const Eigen::Matrix3d beta = g * q.transpose();       // β_{a,r} = g_a·q_r
-  for (int a = 0; a < 3; ++a) {
-    for (int r = 0; r < 3; ++r) {
-      const int p = 3 * a + r;
-      out.gradient[p] = 2 * beta(a, r);
-      for (int b = 0; b < 3; ++b) {
-        for (int s = 0; s < 3; ++s) {
-          out.hessian(p, 3 * b + s) = 2 * alpha(a, b) * ((r == s ? 1.0 : 0.0) + coupling(r, s)) +
-                                      2 * beta(a, s) * beta(b, r);
-        }
-      }
-    }
-  }
-  if (with_bound) {
-    const Eigen::Matrix3d gamma = g * (q * w).transpose();  // g_v·(W q_r)
-    for (int a = 0; a < 3; ++a) {
-      for (int r = 0; r < 3; ++r) out.cross_bound[3 * a + r] = -4 * bound * gamma(a, r);
-    }
-    out.gradient_bound = -2 * bound * w.trace();
-    out.hessian_bound = -2 * w.trace() + 4 * bound * bound * (w * w).trace();
-  }
-  return true;
-}
-
-}  // namespace unfurl::sim
-
-namespace unfurl::sim {
 
 // The primal-dual (HKM-type) Newton matrix of one triangle for the constraint
 // G(F) = σ²I − FᵀF ⪰ 0 with dual Λ ⪰ 0 and W = G⁻¹: with S(dF) = dFᵀF + FᵀdF,
@@ -157,6 +110,29 @@ inline void triangle_primal_dual_hessian(const Eigen::Matrix<double, 3, 2>& f,
       }
     }
   }
+}
+
+inline bool triangle_barrier_derivatives(const Eigen::Matrix<double, 3, 2>& f,
+                                         const Eigen::Matrix<double, 3, 2>& g, double bound,
+                                         bool with_bound, TriangleDerivatives& out) {
+  Eigen::Matrix2d w;
+  if (!strain_gram_inverse(f, bound, w)) return false;
+  const Eigen::Matrix<double, 3, 2> q = f * w;
+  const Eigen::Matrix3d beta = g * q.transpose();  // β_{a,r} = g_a·q_r
+  for (int a = 0; a < 3; ++a) {
+    for (int r = 0; r < 3; ++r) out.gradient[3 * a + r] = 2 * beta(a, r);
+  }
+  // The primal-dual block with Λ = W is this Hessian (see above).
+  triangle_primal_dual_hessian(f, g, w, w, out.hessian);
+  if (with_bound) {
+    const Eigen::Matrix3d gamma = g * (q * w).transpose();  // g_v·(W q_r)
+    for (int a = 0; a < 3; ++a) {
+      for (int r = 0; r < 3; ++r) out.cross_bound[3 * a + r] = -4 * bound * gamma(a, r);
+    }
+    out.gradient_bound = -2 * bound * w.trace();
+    out.hessian_bound = -2 * w.trace() + 4 * bound * bound * (w * w).trace();
+  }
+  return true;
 }
 
 }  // namespace unfurl::sim

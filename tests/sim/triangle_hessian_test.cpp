@@ -41,7 +41,8 @@ Eigen::Matrix2d random_spd(std::mt19937& rng) {
 
 // H[dF, dF'] = 2 tr(Λ dFᵀdF') + ½[tr(S Λ S' W) + tr(S W S' Λ)], S(dF) = dFᵀF + FᵀdF, for the
 // vertex directions dF = e_r g_aᵀ, written out with dense 2×2 and 3×2 matrices.
-Eigen::Matrix<double, 9, 9> hessian_by_definition(const Triangle& t, const Eigen::Matrix2d& lambda) {
+Eigen::Matrix<double, 9, 9> hessian_by_definition(const Triangle& t,
+                                                  const Eigen::Matrix2d& lambda) {
   auto direction = [&](int p) {
     Eigen::Matrix<double, 3, 2> d = Eigen::Matrix<double, 3, 2>::Zero();
     d.row(p % 3) = t.g.row(p / 3);
@@ -86,16 +87,37 @@ TEST(TrianglePrimalDualHessian, MatchesItsDefinitionForAnyDual) {
   }
 }
 
-TEST(TrianglePrimalDualHessian, OnTheCentralPathIsMuTimesTheBarrierHessian) {
+TEST(TriangleBarrier, HessianIsTheDerivativeOfTheGradient) {
+  // Central differences of the analytic gradient 2 g_v·q_r (O(h²) accurate) against the Hessian,
+  // which is the primal-dual block with Λ = W.
   std::mt19937 rng(12);
+  const double h = 1e-6;
+  for (int trial = 0; trial < 50; ++trial) {
+    const Triangle t = random_triangle(rng, 1.03);
+    TriangleDerivatives at;
+    ASSERT_TRUE(triangle_barrier_derivatives(t.f, t.g, 1.03, false, at));
+    Eigen::Matrix<double, 9, 9> differences;
+    for (int q = 0; q < 9; ++q) {
+      Eigen::Matrix<double, 3, 2> step = Eigen::Matrix<double, 3, 2>::Zero();
+      step.row(q % 3) = h * t.g.row(q / 3);  // vertex q/3 moved by h along axis q%3
+      TriangleDerivatives plus, minus;
+      ASSERT_TRUE(triangle_barrier_derivatives(t.f + step, t.g, 1.03, false, plus));
+      ASSERT_TRUE(triangle_barrier_derivatives(t.f - step, t.g, 1.03, false, minus));
+      differences.col(q) = (plus.gradient - minus.gradient) / (2 * h);
+    }
+    EXPECT_LT(relative_difference(unpack(at.hessian), differences), 1e-6) << "trial " << trial;
+  }
+}
+
+TEST(TrianglePrimalDualHessian, OnTheCentralPathIsMuTimesTheBarrierHessian) {
+  std::mt19937 rng(14);
   for (int trial = 0; trial < 50; ++trial) {
     const Triangle t = random_triangle(rng, 1.03);
     const double mu = 1e-3 * (1 + trial);
     TriangleUpper upper;
     triangle_primal_dual_hessian(t.f, t.g, t.w, mu * t.w, upper);
-    TriangleDerivatives barrier;
-    ASSERT_TRUE(triangle_barrier_derivatives(t.f, t.g, 1.03, false, barrier));
-    EXPECT_LT(relative_difference(unpack(upper), mu * barrier.hessian), 1e-12) << "trial " << trial;
+    EXPECT_LT(relative_difference(unpack(upper), mu * hessian_by_definition(t, t.w)), 1e-12)
+        << "trial " << trial;
   }
 }
 

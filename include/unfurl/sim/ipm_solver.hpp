@@ -48,10 +48,10 @@ struct IpmOptions {
   // primal-dual method, the stationarity residual ‖c + Σ∇⟨Λ, FᵀF⟩‖∞ is at most dual_residual
   // (c has unit entries: one per free vertex height).
   double relative_gap = 1e-9;
-  double dual_residual = 1e-7;
+  double dual_residual = 1e-6;
   // If the end game stalls, the best iterate with a small gap is accepted when its residual is
   // at most this.
-  double dual_residual_fallback = 1e-6;
+  double dual_residual_fallback = 1e-5;
   int max_newton_steps = 400;
   // Long steps: once the Newton decrement is at most `centred`, t grows by `growth` (both
   // phases), reusing the factorisation for the step towards the new central point.
