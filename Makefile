@@ -90,7 +90,7 @@ $(BUILD)/obj/bench/%.o: bench/%.cpp $(FLAGS_STAMP) | bootstrap
 
 HOT_OBJS := $(BUILD)/obj/sim/ipm_solver.o $(BUILD)/obj/sim/block_cholesky.o
 HOT_FLAGS_STAMP := $(BUILD)/.hotflags
-$(shell [ "$$(cat $(HOT_FLAGS_STAMP) 2>/dev/null)" = "$(HOTFLAGS)" ] || echo "$(HOTFLAGS)" > $(HOT_FLAGS_STAMP))
+$(shell [ -f $(HOT_FLAGS_STAMP) ] && [ "$$(cat $(HOT_FLAGS_STAMP))" = "$(HOTFLAGS)" ] || echo "$(HOTFLAGS)" > $(HOT_FLAGS_STAMP))
 $(HOT_OBJS): CXXFLAGS += $(HOTFLAGS)
 $(HOT_OBJS): $(HOT_FLAGS_STAMP)
 
