@@ -12,6 +12,8 @@ namespace {
 constexpr double kStep_s = 0.01;
 // A crumple whose heap keeps less of the cloth on the table than this is made again.
 constexpr double kHeapOnTableFraction = 0.98;
+// Crumples made at most (the towel at seed 4 in the sanitizer build kept 97% on after four).
+constexpr int kMaxCrumples = 6;
 
 // Straight-line path between two poses, orientation slerped.
 struct Path {
@@ -91,16 +93,28 @@ namespace {
 Status crumple_once(ClothWorld& world, std::uint64_t seed, std::mt19937_64& rng,
                     std::optional<Eigen::Vector2d> heap_centre_m) {
   const Eigen::Matrix3Xd x = world.positions_m();
-  std::uniform_int_distribution<int> pick(0, static_cast<int>(x.cols()) - 1);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
   const TableBox& table = world.table();
+  // Only cloth on the table top is picked: a vertex hanging over an edge (a heap that slid
+  // part-way off) gives the jaws nothing to close on from above, and each miss pushed the towel
+  // at seed 4 (in the sanitizer build) further off until it fell (there is no floor).
+  std::vector<int> on_top;
+  for (int v = 0; v < x.cols(); ++v) {
+    const Eigen::Vector3d offset = x.col(v) - table.centre_m;
+    if (std::abs(offset.x()) <= table.half_size_m.x() &&
+        std::abs(offset.y()) <= table.half_size_m.y() && x(2, v) >= table.top_z_m() - 0.01) {
+      on_top.push_back(v);
+    }
+  }
+  if (on_top.empty()) return Error{cat("crumple (seed ", seed, "): no cloth left on the table")};
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(on_top.size()) - 1);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
   const int hand = kLeftGripper;
   world.open_gripper(kLeftGripper);
   world.open_gripper(kRightGripper);
   // A closing on a single flat layer can miss (the t-shirt at seed 3 lay uncrumpled): another
   // vertex, up to five times, so every seed starts from a heap.
   for (int attempt = 0; attempt < 5 && world.grasp(hand).vertices.empty(); ++attempt) {
-    const Eigen::Vector3d p = x.col(pick(rng));
+    const Eigen::Vector3d p = x.col(on_top[pick(rng)]);
     if (auto s = move_gripper(world, hand, pose_from_above(p + Eigen::Vector3d(0, 0, 0.15)), 2.0);
         !s) {
       return s;
@@ -166,14 +180,14 @@ Status crumple(ClothWorld& world, std::uint64_t seed,
   std::mt19937_64 rng(seed);
   // A swirl near the table's front edge can drape the garment over it (the t-shirt at seed 1
   // fell off towards the robot, out of the head camera's view of the table): crumpled again from
-  // where it lies, up to four times, so that every seed starts from a heap on the table.
+  // where it lies, up to kMaxCrumples times, so that every seed starts from a heap on the table.
   for (int attempt = 0;; ++attempt) {
     if (auto s = crumple_once(world, seed, rng, heap_centre_m); !s) return s;
     const double on_table = fraction_on_table(world);
     if (on_table >= kHeapOnTableFraction) return {};
-    if (attempt == 3) {
+    if (attempt + 1 == kMaxCrumples) {
       return Error{cat("crumple (seed ", seed, "): only ", on_table,
-                       " of the cloth lies on the table after four crumples")};
+                       " of the cloth lies on the table after ", kMaxCrumples, " crumples")};
     }
   }
 }
