@@ -15,6 +15,13 @@ constexpr double kHeapOnTableFraction = 0.98;
 // Crumples made at most (the towel at seed 4 in the sanitizer build kept 97% on after four).
 constexpr int kMaxCrumples = 6;
 
+// Over the table top (within its x/y extent, at most 1 cm below its surface).
+bool on_table_top(const TableBox& table, const Eigen::Vector3d& point_m) {
+  const Eigen::Vector3d offset = point_m - table.centre_m;
+  return std::abs(offset.x()) <= table.half_size_m.x() &&
+         std::abs(offset.y()) <= table.half_size_m.y() && point_m.z() >= table.top_z_m() - 0.01;
+}
+
 // Straight-line path between two poses, orientation slerped.
 struct Path {
   Eigen::Isometry3d start, target;
@@ -99,11 +106,7 @@ Status crumple_once(ClothWorld& world, std::uint64_t seed, std::mt19937_64& rng,
   // at seed 4 (in the sanitizer build) further off until it fell (there is no floor).
   std::vector<int> on_top;
   for (int v = 0; v < x.cols(); ++v) {
-    const Eigen::Vector3d offset = x.col(v) - table.centre_m;
-    if (std::abs(offset.x()) <= table.half_size_m.x() &&
-        std::abs(offset.y()) <= table.half_size_m.y() && x(2, v) >= table.top_z_m() - 0.01) {
-      on_top.push_back(v);
-    }
+    if (on_table_top(table, x.col(v))) on_top.push_back(v);
   }
   if (on_top.empty()) return Error{cat("crumple (seed ", seed, "): no cloth left on the table")};
   std::uniform_int_distribution<int> pick(0, static_cast<int>(on_top.size()) - 1);
@@ -166,12 +169,7 @@ double fraction_on_table(const ClothWorld& world) {
   const TableBox& table = world.table();
   const Eigen::Matrix3Xd x = world.positions_m();
   int on = 0;
-  for (int v = 0; v < x.cols(); ++v) {
-    const Eigen::Vector3d offset = x.col(v) - table.centre_m;
-    if (std::abs(offset.x()) <= table.half_size_m.x() &&
-        std::abs(offset.y()) <= table.half_size_m.y() && x(2, v) >= table.top_z_m() - 0.01)
-      ++on;
-  }
+  for (int v = 0; v < x.cols(); ++v) on += on_table_top(table, x.col(v)) ? 1 : 0;
   return x.cols() ? static_cast<double>(on) / x.cols() : 0.0;
 }
 
