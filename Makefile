@@ -19,7 +19,8 @@ else
   # build keeps them. Our own assert()s stay on in both.
   OPTFLAGS := -O2 -g -DEIGEN_NO_DEBUG
   # The solver's inner loops: at -O3 g++ inlines Eigen's 2×2 and 3×2 products there, ~15% more
-  # simulations per second (bench/sim_bench); the rest of the tree compiles faster at -O2.
+  # simulations per second on sim_bench's problems (an A/B run, 2026-12-21); the rest of the
+  # tree compiles faster at -O2.
   HOTFLAGS := -O3
 endif
 
