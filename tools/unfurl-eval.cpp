@@ -136,7 +136,7 @@ int run_disambiguation(const Args& args) {
       }
     }
   }
-  estimate::PairSimulationCache cache;
+  estimate::PairSimulationCache cache(0.01, args.tables);
   std::vector<eval::SettingResults> results;
   for (const std::string setting : {"correct", "variants", "all"}) {
     if (!wants(setting)) continue;
@@ -244,7 +244,8 @@ int main(int argc, char** argv) {
   dis->add_option("--settings", args.settings, "comma-separated: correct,variants,all");
   dis->add_option("--regrasps", args.regrasps, "lowest-point regrasps before the spread")
       ->check(CLI::Range(0, 10));
-  dis->add_option("--tables", args.tables, "hanging-table cache directory");
+  dis->add_option("--tables", args.tables,
+                  "cache directory of the hanging tables and the views' pair simulations");
   dis->add_option("--record", args.record,
                   "also write each run's observations (DIR/<garment>-<seed>/observations.json, "
                   "replayable with unfurl-identify)");

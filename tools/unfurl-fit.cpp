@@ -118,7 +118,7 @@ int run(const Args& args) {
                                 });
 
   const estimate::EstimatorParameters start;
-  estimate::PairSimulationCache cache;
+  estimate::PairSimulationCache cache(0.01, args.tables);
   std::vector<estimate::LabelledTransition> transitions;
   std::vector<double> residuals, costs;
   int world_failures = 0, skipped = 0;
@@ -220,7 +220,8 @@ int main(int argc, char** argv) {
   app.add_option("--jobs", args.jobs, "worlds run in parallel")->check(CLI::Range(1, 16));
   app.add_option("--regrasps", args.regrasps, "lowest-point regrasps per run")
       ->check(CLI::Range(0, 10));
-  app.add_option("--tables", args.tables, "hanging-table cache directory");
+  app.add_option("--tables", args.tables,
+                 "cache directory of the hanging tables and the views' pair simulations");
   app.add_option("--labels", args.labels,
                  "also write every labelled observation (JSON), for a person to look at");
   app.add_flag("--paper-model", args.paper_model,

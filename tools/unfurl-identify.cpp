@@ -62,7 +62,8 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "machine-readable output");
   app.add_option("--png", png, "picture: contour alignment and belief over the outline");
   app.add_option("--estimator", estimator_path, "fitted parameters (estimator.yaml)");
-  app.add_option("--tables", tables, "hanging-table cache directory");
+  app.add_option("--tables", tables,
+                 "cache directory of the hanging tables and the views' pair simulations");
   app.add_option("--triangles", triangles, "candidate meshes' size (the paper's: ~300)")
       ->check(CLI::Range(20, 5000));
   try {
@@ -99,7 +100,7 @@ int main(int argc, char** argv) {
   options.target_triangles = triangles;
   auto candidates = estimate::build_candidates(specs, pool, options);
   if (!candidates) return fail(candidates.error().message);
-  estimate::PairSimulationCache cache;
+  estimate::PairSimulationCache cache(0.01, tables);
   estimate::Estimator estimator(*candidates, parameters, cache, pool);
   auto replayed = eval::replay(*sequence, estimator);
   if (!replayed) return fail(cat(observations, ": ", replayed.error().message));

@@ -106,7 +106,7 @@ Status GarmentRunSteps::begin(const RunRequest& request, StepContext& ctx) {
   if (!candidates) return Error{cat("candidates: ", candidates.error().message)};
   estimator_.reset();
   candidates_ = std::move(*candidates);
-  cache_ = std::make_unique<estimate::PairSimulationCache>();
+  cache_ = std::make_unique<estimate::PairSimulationCache>(0.01, config_.tables_dir);
   reset_belief(ctx);
   return {};
 }

@@ -4,13 +4,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 
+#include "unfurl/core/log.hpp"
 #include "unfurl/core/strings.hpp"
+#include "unfurl/sim/table_file.hpp"
 
 namespace unfurl::estimate {
 
-PairSimulationCache::PairSimulationCache(double bucket_width_m) : bucket_width_m_(bucket_width_m) {
+PairSimulationCache::PairSimulationCache(double bucket_width_m, std::string persist_dir)
+    : bucket_width_m_(bucket_width_m), persist_dir_(std::move(persist_dir)) {
   if (!(bucket_width_m > 0) || !std::isfinite(bucket_width_m)) {
     throw std::invalid_argument(cat("PairSimulationCache: bucket width ", bucket_width_m));
   }
@@ -53,6 +58,7 @@ size_t PairSimulationCache::fill(ThreadPool& pool, const CandidateArticle& artic
                                  std::span<const std::pair<int, int>> pairs, int bucket,
                                  const sim::SolverFactory& make_solver,
                                  const std::function<void()>& simulated_one) {
+  load_persisted(article, bucket);
   std::vector<Key> missing;
   {
     std::lock_guard lock(mutex_);
@@ -90,9 +96,100 @@ size_t PairSimulationCache::fill(ThreadPool& pool, const CandidateArticle& artic
                      if (simulated_one) simulated_one();
                    });
   }
-  std::lock_guard lock(mutex_);
-  for (size_t k = 0; k < missing.size(); ++k) entries_.emplace(missing[k], std::move(results[k]));
+  {
+    std::lock_guard lock(mutex_);
+    for (size_t k = 0; k < missing.size(); ++k) entries_.emplace(missing[k], std::move(results[k]));
+  }
+  save_persisted(article, bucket);
   return missing.size();
+}
+
+std::string PairSimulationCache::persisted_path(const CandidateArticle& article, int bucket) const {
+  char fingerprint[17];
+  std::snprintf(fingerprint, sizeof fingerprint, "%016llx",
+                static_cast<unsigned long long>(article.mesh_fingerprint));
+  const long separation_mm = std::lround(separation_of(bucket) * 1000);
+  return cat(persist_dir_, "/", article.id, "-", fingerprint, "-view-", separation_mm, "mm.pairs");
+}
+
+void PairSimulationCache::load_persisted(const CandidateArticle& article, int bucket) {
+  if (persist_dir_.empty()) return;
+  {
+    std::lock_guard lock(mutex_);
+    if (!loaded_.emplace(article.mesh_fingerprint, bucket).second) return;
+  }
+  const std::string path = persisted_path(article, bucket);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return;
+  auto table = sim::read_pair_table(path, *article.model);
+  if (!table) {
+    // The reader's message names the file.
+    log::warning(cat("pair simulations: ", table.error().message,
+                     "; not used, simulated again and replaced"));
+    return;
+  }
+  const double separation_m = separation_of(bucket);
+  std::vector<std::pair<Key, std::shared_ptr<const PairSimulation>>> read;
+  read.reserve(table->records.size());
+  for (size_t k = 0; k < table->records.size(); ++k) {
+    const sim::PairRecord& record = table->records[k];
+    if (std::abs(record.separation_m - separation_m) > 1e-6) {
+      log::warning(cat("pair simulations ", path, ": record ", k, " (", record.first, ", ",
+                       record.second, ") is at separation ", record.separation_m, " m, not ",
+                       separation_m, " m; not used, simulated again and replaced"));
+      return;
+    }
+    const bool optimal = record.status == sim::SolveStatus::optimal;
+    if (optimal != !record.positions_m.empty()) {
+      log::warning(cat("pair simulations ", path, ": record ", k, " (", record.first, ", ",
+                       record.second, ") is ", optimal ? "optimal without" : "not optimal but has",
+                       " positions; not used, simulated again and replaced"));
+      return;
+    }
+    auto simulation = std::make_shared<PairSimulation>();
+    simulation->status = record.status;
+    simulation->separation_m = separation_m;
+    if (optimal) {
+      simulation->positions_m =
+          Eigen::Map<const Eigen::Matrix3Xf>(record.positions_m.data(), 3, table->vertex_count);
+    }
+    read.emplace_back(key_of(article, record.first, record.second, bucket), std::move(simulation));
+  }
+  std::lock_guard lock(mutex_);
+  for (auto& [key, simulation] : read) entries_.emplace(key, std::move(simulation));
+}
+
+void PairSimulationCache::save_persisted(const CandidateArticle& article, int bucket) const {
+  if (persist_dir_.empty()) return;
+  sim::PairTable table;
+  table.vertex_count = article.vertex_count();
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [key, simulation] : entries_) {
+      if (key.mesh != article.mesh_fingerprint || key.bucket != bucket) continue;
+      sim::PairRecord record;
+      record.first = key.low;
+      record.second = key.high;
+      record.separation_m = static_cast<float>(simulation->separation_m);
+      record.status = simulation->status;
+      if (simulation->status == sim::SolveStatus::optimal) {
+        const Eigen::Matrix3Xf& p = simulation->positions_m;
+        record.positions_m.assign(p.data(), p.data() + p.size());
+      }
+      table.records.push_back(std::move(record));
+    }
+  }
+  std::sort(table.records.begin(), table.records.end(),
+            [](const sim::PairRecord& a, const sim::PairRecord& b) {
+              return std::tie(a.first, a.second) < std::tie(b.first, b.second);
+            });
+  std::error_code ec;
+  std::filesystem::create_directories(persist_dir_, ec);
+  // A cache that cannot be written costs the next process time, not this one its answer.
+  if (auto written = sim::write_pair_table(persisted_path(article, bucket), *article.model, table);
+      !written) {
+    log::warning(cat("pair simulations not kept: ", written.error().message));
+  }
 }
 
 size_t PairSimulationCache::size() const {

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <memory>
@@ -281,6 +282,76 @@ TEST(PairSimulationCache, SimulatesEachPairOncePerBucketAndPlacesItAtTheGrippers
   const std::vector<std::pair<int, int>> far{{a, c}};
   cache.fill(pool, towel, far, 150, sim::ipm_solver_factory());
   EXPECT_EQ(cache.find(towel, a, c, 150)->status, sim::SolveStatus::infeasible);
+}
+
+// A second process on the same directory reads the view's simulations instead of repeating
+// them; a file that does not read back is simulated again and replaced, never used.
+TEST(PairSimulationCache, PersistsABucketForTheNextProcessAndReplacesABadFile) {
+  const auto& towel = testing::towels()[0];
+  ThreadPool pool(2);
+  char pattern[] = "/tmp/unfurl-pair-cache-XXXXXX";
+  const std::string dir = mkdtemp(pattern);
+  const int a = nearest_vertex(*towel.model, -0.25, 0.9),
+            b = nearest_vertex(*towel.model, 0.25, 0.9);
+  const int c = nearest_vertex(*towel.model, 0.25, 0.0);
+  const std::vector<std::pair<int, int>> pairs{{a, b}, {a, c}};
+  const auto solver = sim::ipm_solver_factory();
+  std::shared_ptr<const PairSimulation> first_ab;
+  {
+    PairSimulationCache cache(0.01, dir);
+    EXPECT_EQ(cache.fill(pool, towel, pairs, 40, solver), 2u);
+    first_ab = cache.find(towel, a, b, 40);
+  }
+  PairSimulationCache probe(0.01, dir);
+  const std::string path = probe.persisted_path(towel, 40);
+  EXPECT_NE(path.find("-view-400mm.pairs"), std::string::npos) << path;
+  ASSERT_TRUE(std::filesystem::exists(path));
+  {
+    PairSimulationCache cache(0.01, dir);
+    EXPECT_EQ(cache.fill(pool, towel, pairs, 40, solver), 0u);
+    const auto ab = cache.find(towel, b, a, 40);
+    ASSERT_TRUE(ab && first_ab);
+    ASSERT_EQ(ab->status, first_ab->status);
+    EXPECT_EQ(ab->positions_m, first_ab->positions_m);
+    EXPECT_DOUBLE_EQ(ab->separation_m, first_ab->separation_m);
+    // A pair the file lacks is simulated and the file grows to hold it.
+    const std::vector<std::pair<int, int>> more{{b, c}};
+    EXPECT_EQ(cache.fill(pool, towel, more, 40, solver), 1u);
+  }
+  {
+    PairSimulationCache cache(0.01, dir);
+    const std::vector<std::pair<int, int>> all{{a, b}, {a, c}, {b, c}};
+    EXPECT_EQ(cache.fill(pool, towel, all, 40, solver), 0u);
+  }
+  // Truncated: refused, everything simulated again, and the file rewritten whole.
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
+  {
+    PairSimulationCache cache(0.01, dir);
+    EXPECT_EQ(cache.fill(pool, towel, pairs, 40, solver), 2u);
+  }
+  {
+    PairSimulationCache cache(0.01, dir);
+    EXPECT_EQ(cache.fill(pool, towel, pairs, 40, solver), 0u);
+  }
+  // Another bucket's file under this bucket's name: its separation does not match, refused.
+  {
+    PairSimulationCache cache(0.01, dir);
+    EXPECT_EQ(cache.fill(pool, towel, pairs, 41, solver), 2u);
+  }
+  std::filesystem::copy_file(probe.persisted_path(towel, 41), path,
+                             std::filesystem::copy_options::overwrite_existing);
+  {
+    PairSimulationCache cache(0.01, dir);
+    EXPECT_EQ(cache.fill(pool, towel, pairs, 40, solver), 2u);
+    EXPECT_NEAR(cache.find(towel, a, b, 40)->separation_m, 0.40, 1e-9);
+  }
+  // Without a directory nothing is written.
+  {
+    PairSimulationCache cache(0.01);
+    EXPECT_EQ(cache.fill(pool, towel, pairs, 42, solver), 2u);
+    EXPECT_FALSE(std::filesystem::exists(probe.persisted_path(towel, 42)));
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // The hand towel held by one corner, then by that corner and the lowest point, spread 0.6 m in

@@ -1,7 +1,10 @@
 // The two-point simulations of the contour update (§IV-C), cached by (article's mesh, unordered
 // pair, separation bucket) so that a grasp state costs one simulation per separation however
 // often it is scored (issue #4 §3). The robot sets the separation itself, so observations within
-// one run share a bucket, and runs on the same garments reuse each other's simulations.
+// one run share a bucket, and runs on the same garments reuse each other's simulations. With a
+// directory, the cache also persists: a view's pairs are written there (one pair-table file per
+// article and bucket, sim/table_file.hpp) and read back by the next process, so only the first run
+// on an article pays for its view's simulations (minutes for seven articles).
 //
 // Canonical frame of a cached configuration: the lower vertex id held at (0, +s/2, 0), the other at
 // (0, −s/2, 0), s the bucket's separation, z up. Both grasps lie in the plane x = 0, so the
@@ -13,7 +16,9 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <span>
+#include <string>
 #include <unordered_map>
 #include <utility>
 
@@ -33,7 +38,11 @@ class PairSimulationCache {
  public:
   // Bucket k holds separations in [(k − ½)·w, (k + ½)·w) and is simulated at k·w. 1 cm moves a
   // hanging hem by about a pixel at the working distance, below the contour's noise.
-  explicit PairSimulationCache(double bucket_width_m = 0.01);
+  // `persist_dir` empty: in memory only. Otherwise fill() reads `persisted_path()` the first
+  // time it sees an (article, bucket) and writes it back, merged, after simulating pairs it
+  // lacked; a file that does not read back (truncated, another mesh, another bucket) is logged,
+  // ignored and replaced.
+  explicit PairSimulationCache(double bucket_width_m = 0.01, std::string persist_dir = {});
 
   double bucket_width_m() const { return bucket_width_m_; }
   int bucket_of(double separation_m) const;
@@ -54,6 +63,9 @@ class PairSimulationCache {
   size_t size() const;
   void clear();
 
+  // <persist_dir>/<article id>-<mesh fingerprint>-view-<separation in mm>mm.pairs
+  std::string persisted_path(const CandidateArticle& article, int bucket) const;
+
  private:
   struct Key {
     uint64_t mesh = 0;
@@ -64,8 +76,13 @@ class PairSimulationCache {
     size_t operator()(const Key& key) const;
   };
   Key key_of(const CandidateArticle& article, int first, int second, int bucket) const;
+  // Reads the persisted bucket once per process (no-op without a directory).
+  void load_persisted(const CandidateArticle& article, int bucket);
+  void save_persisted(const CandidateArticle& article, int bucket) const;
 
   double bucket_width_m_;
+  std::string persist_dir_;
+  std::set<std::pair<uint64_t, int>> loaded_;  // (mesh, bucket) read from persist_dir_ or tried
   mutable std::mutex mutex_;
   std::unordered_map<Key, std::shared_ptr<const PairSimulation>, KeyHash> entries_;
 };
