@@ -3,12 +3,20 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "unfurl/world/motion.hpp"
+
 namespace unfurl::world {
 
 GroundTruth ground_truth(const ClothWorld& world, const WorldGarment& garment) {
   GroundTruth truth;
   truth.time_s = world.time_s();
   truth.max_stretch = world.max_stretch();
+  const Eigen::Matrix3Xd positions = world.positions_m();
+  if (positions.cols() > 0) {
+    truth.cloth_min_m = positions.rowwise().minCoeff();
+    truth.cloth_max_m = positions.rowwise().maxCoeff();
+  }
+  truth.on_table_fraction = fraction_on_table(world);
   for (int g = 0; g < 2; ++g) {
     truth.gripper_position_m[g] = world.gripper_pose(g).translation();
     for (int v : world.grasp(g).vertices) {
@@ -41,10 +49,14 @@ std::string to_json(const GroundTruth& truth) {
   nlohmann::json out;
   out["time_s"] = truth.time_s;
   out["max_stretch"] = truth.max_stretch;
+  const auto xyz = [](const Eigen::Vector3d& p) { return nlohmann::json{p.x(), p.y(), p.z()}; };
+  out["cloth"] = {{"min_m", xyz(truth.cloth_min_m)},
+                  {"max_m", xyz(truth.cloth_max_m)},
+                  {"on_table_fraction", truth.on_table_fraction}};
   const char* names[2] = {"left", "right"};
   for (int g = 0; g < 2; ++g) {
     const Eigen::Vector3d& p = truth.gripper_position_m[g];
-    out["gripper_position_m"][names[g]] = {p.x(), p.y(), p.z()};
+    out["gripper_position_m"][names[g]] = xyz(p);
     auto& held = out["held"][names[g]];
     held = nlohmann::json::array();
     for (const auto& p : truth.held[g]) {

@@ -122,6 +122,10 @@ TEST(ClothWorld, TwoPointHangSettles) {
   const auto truth = ground_truth(cloth, garment);
   EXPECT_EQ(truth.held[kLeftGripper].front().world_vertex, a);
   EXPECT_EQ(truth.held[kRightGripper].front().world_vertex, b);
+  // Hanging from 1.5 m, clear of the table: none of it on the table, all of it below the grips.
+  EXPECT_EQ(truth.on_table_fraction, 0.0);
+  EXPECT_NEAR(truth.cloth_max_m.z(), 1.5, 0.03);
+  EXPECT_NEAR(truth.cloth_min_m.z(), x.row(2).minCoeff(), 1e-12);
 }
 
 TEST(ClothWorld, IdenticalSeedsGiveIdenticalRuns) {

@@ -25,6 +25,10 @@ struct GroundTruth {
   std::array<Eigen::Vector3d, 2> gripper_position_m{Eigen::Vector3d::Zero(),
                                                     Eigen::Vector3d::Zero()};
   double max_stretch = 1;
+  // Where the cloth is (world frame): its bounding box and the fraction of its vertices lying on
+  // the table top (motion.hpp's fraction_on_table), so that a run that lost the garment says where.
+  Eigen::Vector3d cloth_min_m = Eigen::Vector3d::Zero(), cloth_max_m = Eigen::Vector3d::Zero();
+  double on_table_fraction = 0;
 };
 
 GroundTruth ground_truth(const ClothWorld& world, const WorldGarment& garment);
