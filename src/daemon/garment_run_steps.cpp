@@ -13,6 +13,7 @@
 #include "garment_run_support.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/daemon/candidate_catalogue.hpp"
+#include "unfurl/daemon/hang_assist.hpp"
 #include "unfurl/estimate/belief_picture.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/observation.hpp"
@@ -47,15 +48,6 @@ constexpr double kLiftZ_m[] = {1.15, 1.05, 0.95};  // above the heap, before the
 constexpr double kGraspForce_n = 30.0;
 constexpr int kLowestPointAttempts = 3;
 constexpr double kLowestPointPitches_rad[] = {0.0, 0.4, 0.8};
-// Where the holder brings the hang when the free arm cannot reach its lowest point (a long
-// hang's is ~1.06 m from the free shoulder, past its 1.0 m reach): offsets from the hang point
-// in the base frame — a little nearer the robot (more and the head camera, 0.43 m in front of
-// the hang, loses a long hang's lowest point), towards the free arm's side (+: that side),
-// higher. The lowest point moves with the holder, ~0.18 m nearer the free shoulder at the second.
-constexpr double kReachAssist_m[][3] = {{-0.04, 0.10, 0.06}, {-0.08, 0.20, 0.12}};
-// ... when the point is farther than this fraction of the arm's reach bound from its shoulder
-// (the approach from behind needs the rest).
-constexpr double kFarFromShoulder = 0.85;
 constexpr int kMotionTimeout_ms = 20'000;
 constexpr int kGripperTimeout_ms = 3'000;
 
@@ -718,18 +710,14 @@ Status GarmentRunSteps::grasp_hang_point(hw::Side free, HangPoint target, StepCo
   const hw::Side holder = other(free);
   const char* what = point_name(target);
   std::string last_refusal;
-  // A point too far for the free arm: the holder brings the hang nearer before the next attempt.
-  size_t assist = 0;
+  // A point too far for the free arm, or behind the holder: the holder brings the hang nearer
+  // or forward before the next attempt (hang_assist.hpp).
+  int assist = 0;
   const auto bring_nearer = [&](const Eigen::Vector3d& low) {
-    const robot::Side free_arm = robot_side(free);
-    const bool far = (low - robot_.shoulder_position(free_arm)).norm() >
-                     kFarFromShoulder * robot_.reach_bound_m(free_arm);
-    if (!far || assist >= std::size(kReachAssist_m)) return;
-    const double* offset = kReachAssist_m[assist++];
-    const double toward_free = free == hw::Side::right ? -1.0 : 1.0;
-    const Eigen::Vector3d at =
-        config_.hang.point_m + Eigen::Vector3d(offset[0], toward_free * offset[1], offset[2]);
-    const Eigen::Isometry3d nearer = robot::grasp_pose_sideways(in_world(at), robot_side(holder));
+    const auto at = hang_assist_point(robot_, robot_side(free), config_.hang.point_m, low, assist);
+    if (!at) return;
+    ++assist;
+    const Eigen::Isometry3d nearer = robot::grasp_pose_sideways(*at, robot_side(holder));
     if (auto s = move_to(holder, nearer, kApproachSpeed_rad_s,
                          cat(what, " (the hang nearer the free arm)").c_str(), ctx);
         !s) {

@@ -282,7 +282,10 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
 
   std::string run_id, last_line;
   const auto deadline = Clock::now() + std::chrono::seconds(setup.run_timeout_s);
-  bool timed_out = false, identify_truth_kept = false;
+  // identify_truth_kept: truth-at-identify.json holds the truth of the latest identification
+  // (an attempt's, kept when a later attempt stops before identifying: the record's estimate is
+  // still that attempt's); pending: the current attempt's is still to be taken.
+  bool timed_out = false, identify_truth_kept = false, identify_truth_pending = true;
   int last_attempt = 0;
   while (true) {
     std::this_thread::sleep_for(std::chrono::seconds(2));
@@ -305,11 +308,12 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
     // A start over identifies anew.
     if (const int attempt = (*status).value("attempt", 0); attempt != last_attempt) {
       last_attempt = attempt;
-      identify_truth_kept = false;
+      identify_truth_pending = true;
     }
-    if (!identify_truth_kept && (state == "Plan" || state == "Reconfigure" || state == "Done")) {
+    if (identify_truth_pending && (state == "Plan" || state == "Reconfigure" || state == "Done")) {
       if (auto text = read_file(dir + "/truth.json"); text) {
         identify_truth_kept = write_file_atomic(dir + "/truth-at-identify.json", *text).ok();
+        identify_truth_pending = !identify_truth_kept;
       }
     }
     if (state == "Idle" && status->contains("last_result") && !run_id.empty()) break;
