@@ -71,6 +71,11 @@ hang:
   # lay; a pair 0.30 m apart along the cloth is spread taut and laid by the side drag.
   second_grasp: below_holder
   second_grasp_depth_m: 0.30
+  # Before the below-holder grasp: the paper's view of the holder and its lowest point, then the
+  # right gripper lets go. The lowest-point regrasps alternate between a t-shirt's cuffs and hem
+  # corners, and which one the holder has depends on the first grasp; the lowest pair is the same
+  # two ends whichever gripper holds which, and its view tells them apart.
+  lowest_pair_view: true
 
 identify:
   # The identified article's marginal probability for a confident identification (the grasp

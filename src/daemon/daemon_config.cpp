@@ -230,9 +230,10 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
     *target = value->empty() ? base_dir + "/" + file : *value;
   }
   if (const YAML::Node hang = root["hang"]; hang) {
-    if (auto s = r.known_keys(hang, "hang",
-                              {"base_travel_m", "point_m", "look_at_m", "spread_sep_m", "view_z_m",
-                               "view_look_at_m", "second_grasp", "second_grasp_depth_m"});
+    if (auto s = r.known_keys(
+            hang, "hang",
+            {"base_travel_m", "point_m", "look_at_m", "spread_sep_m", "view_z_m", "view_look_at_m",
+             "second_grasp", "second_grasp_depth_m", "lowest_pair_view"});
         !s) {
       return s.error();
     }
@@ -269,6 +270,12 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
     } else if (!second->empty()) {
       return r.error(hang["second_grasp"], "hang.second_grasp",
                      cat("expected lowest_point or below_holder, got '", *second, "'"));
+    }
+    if (const YAML::Node node = hang["lowest_pair_view"]; node) {
+      if (!node.IsScalar() || !YAML::convert<bool>::decode(node, c.hang.lowest_pair_view)) {
+        return r.error(node, "hang.lowest_pair_view",
+                       cat("expected true or false, got ", r.shown(node)));
+      }
     }
     for (auto [key, target] :
          {std::pair{"point_m", &c.hang.point_m}, std::pair{"look_at_m", &c.hang.look_at_m},

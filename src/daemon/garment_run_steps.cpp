@@ -47,6 +47,7 @@ constexpr double kBackOff_m = 0.12;                // behind an air grasp, along
 constexpr double kLiftZ_m[] = {1.15, 1.05, 0.95};  // above the heap, before the back-off
 constexpr double kGraspForce_n = 30.0;
 constexpr int kLowestPointAttempts = 3;
+constexpr double kPickUpYaws_rad[] = {0.0, 0.5, -0.5, 1.0, -1.0};
 constexpr double kLowestPointPitches_rad[] = {0.0, 0.4, 0.8};
 constexpr int kMotionTimeout_ms = 20'000;
 constexpr int kGripperTimeout_ms = 3'000;
@@ -624,19 +625,30 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
   const hw::Side nearer = heap.y() >= 0 ? hw::Side::left : hw::Side::right;
   for (size_t attempt = 0; attempt < tries.size() && !holding_side; ++attempt) {
     grasp = tries[attempt];
-    const Eigen::Isometry3d above =
+    Eigen::Isometry3d above =
         robot::grasp_pose_from_above(grasp + Eigen::Vector3d(0, 0, kPreGraspHeight_m), 0.0);
-    const Eigen::Isometry3d at = robot::grasp_pose_from_above(grasp, 0.0);
+    Eigen::Isometry3d at = robot::grasp_pose_from_above(grasp, 0.0);
     std::optional<hw::Side> chosen;
     std::optional<Error> why_not;
-    for (const hw::Side candidate : {nearer, other(nearer)}) {
-      auto q = reach(candidate, above, "pick up (above the heap)");
-      if (q) q = reach(candidate, at, "pick up (grasp)");
-      if (q) {
-        chosen = candidate;
-        break;
+    // The jaws closed along the table's depth first; a heap near the far corners is reached
+    // only with the wrist turned (the demo's restart at (0.77, 0.28): the left arm's IK ended
+    // 3 mm from the pose at yaw 0).
+    for (const double yaw_rad : kPickUpYaws_rad) {
+      for (const hw::Side candidate : {nearer, other(nearer)}) {
+        const Eigen::Isometry3d turned_above =
+            robot::grasp_pose_from_above(grasp + Eigen::Vector3d(0, 0, kPreGraspHeight_m), yaw_rad);
+        const Eigen::Isometry3d turned_at = robot::grasp_pose_from_above(grasp, yaw_rad);
+        auto q = reach(candidate, turned_above, "pick up (above the heap)");
+        if (q) q = reach(candidate, turned_at, "pick up (grasp)");
+        if (q) {
+          chosen = candidate;
+          above = turned_above;
+          at = turned_at;
+          break;
+        }
+        if (!why_not) why_not = q.error();
       }
-      if (!why_not) why_not = q.error();
+      if (chosen) break;
     }
     // Both wrists can meet the other, parked arm's over a heap near the centre line (the e2e
     // towel, seed 72: y = −0.027 m): the heap side's arm goes once the other is swung out.
@@ -870,57 +882,17 @@ Result<StepReport> GarmentRunSteps::measure_height(StepContext& ctx) {
   return report;
 }
 
-Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
-  if (!holder_) return Error{"two-point view: nothing is held"};
-  const auto observe_height = [&]() -> Status {
-    if (!height_pending_) return {};
-    if (auto height = observe_pending_height(ctx); !height) {
-      return Error{cat("two-point view: ", height.error().message)};
-    }
-    return {};
-  };
-  if (auto s = observe_height(); !s) return s.error();
-  const HangPoint second = config_.hang.second_grasp;
-  // A below-holder pair is laid by the side drag with the left gripper nearer the robot, and the
-  // rest of the garment lies beyond the point below the holder: taken by the right gripper, that
-  // is over the table's far side; taken by the left one, it hung over the near edge and slid off
-  // (tests/plan/side_drag_world_test.cpp). A right-hand holder first makes one more lowest-point
-  // regrasp, which hands the garment to the left gripper.
-  nlohmann::json handed_over;
-  if (second == HangPoint::below_holder && *holder_ == hw::Side::right) {
-    ctx.progress("two-point view: one more lowest-point regrasp, to hold the garment on the left");
-    auto regrasp = lowest_point_regrasp(ctx, lowest_points_caught_);
-    if (!regrasp) return Error{cat("two-point view: ", regrasp.error().message)};
-    handed_over = regrasp->observation;
-    if (auto s = observe_height(); !s) return s.error();
-  }
-  const hw::Side holder = *holder_, free = other(holder);
-  if (auto s = grasp_hang_point(free, second, ctx); !s) {
-    return Error{cat("two-point view: ", s.error().message)};
-  }
-  if (auto s = second == HangPoint::lowest_point
-                   ? estimator_->second_grasp(estimator_side(holder))
-                   : estimator_->second_grasp_below(
-                         estimator_side(holder),
-                         estimate::BelowHolderGrasp{.depth_m = config_.hang.second_grasp_depth_m});
-      !s)
-    return s.error();
-  snapshot_belief();
+Result<GarmentRunSteps::ViewDone> GarmentRunSteps::spread_and_view(double half_m,
+                                                                   const std::string& name,
+                                                                   StepContext& ctx) {
   // Spread across the camera's line of sight, the left gripper on the image's left.
   auto first = settled_frame(ctx, 1);
   if (!first) return first.error();
   const Eigen::Vector3d eye = first->cameras.left.centre_m();
   const Eigen::Vector2d sight = in_world(config_.hang.point_m).head<2>() - eye.head<2>();
   if (sight.norm() > 1e-6) spread_axis_ = Eigen::Vector2d(-sight.y(), sight.x()).normalized();
-  // The cloth between a below-holder pair is about the grasp depth long (at least that: no path
-  // is shorter than the straight line): spread no wider than 0.9 of it.
-  const double half_m =
-      (second == HangPoint::lowest_point
-           ? config_.hang.spread_sep_m
-           : std::min(config_.hang.spread_sep_m, 0.9 * config_.hang.second_grasp_depth_m)) /
-      2;
   if (auto s = point_head(in_world(config_.hang.view_look_at_m), ctx); !s) {
-    return Error{cat("two-point view: ", s.error().message)};
+    return Error{cat(name, ": ", s.error().message)};
   }
   for (double fraction : {0.3, 1.0}) {
     // The base does not travel vertically: the heights are the same in both frames.
@@ -959,43 +931,138 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
     std::lock_guard lock(progress_mutex);
     if (tenths > reported_tenths) {
       reported_tenths = tenths;
-      ctx.progress(cat("two-point view: ", done, "/", total, " states simulated and scored"));
+      ctx.progress(cat(name, ": ", done, "/", total, " states simulated and scored"));
     }
   });
   auto stats = estimator_->observe_two_gripper_view(frame->cameras.left, to_mat(frame->frame.left),
                                                     *left_tool, *right_tool);
   estimator_->set_progress({});
   snapshot_belief();
-  if (!stats) return Error{cat("two-point view: ", stats.error().message)};
+  if (!stats) return Error{cat(name, ": ", stats.error().message)};
   // The view as the estimator saw it, with the predicted contour of the state the run acts on
   // (the paper's Figs. 5–6), for the run's pictures.
-  std::string picture;
+  ViewDone done;
+  done.stats = *stats;
   if (const auto& view = estimator_->last_view()) {
     const auto best = estimator_->belief().map_of_likeliest_article();
     const auto predicted =
         estimate::cached_state_contour(candidates_.at(static_cast<size_t>(best.article)),
                                        best.grasp, *view, estimator_->cache(), parameters_);
-    picture =
-        save_picture(ctx, "two-point-view",
+    std::string file = name;
+    std::replace(file.begin(), file.end(), ' ', '-');
+    done.picture =
+        save_picture(ctx, file,
                      estimate::draw_view_alignment(to_mat(frame->frame.left), view->observed_px,
                                                    predicted ? *predicted : vision::Contour{},
                                                    parameters_.feature_weights));
   }
+  done.observation = {{"separation_m", stats->separation_m},
+                      {"states", stats->states},
+                      {"pairs", stats->pairs},
+                      {"simulated", stats->simulated},
+                      {"infeasible", stats->infeasible},
+                      {"solver_failures", stats->solver_failures},
+                      {"contour_failures", stats->contour_failures},
+                      {"frame", frame->frame.sequence}};
+  if (!done.picture.empty()) done.observation["picture"] = done.picture;
+  return done;
+}
+
+Result<nlohmann::json> GarmentRunSteps::lowest_pair_view(StepContext& ctx) {
+  const hw::Side holder = *holder_, free = other(holder);
+  if (auto s = grasp_hang_point(free, HangPoint::lowest_point, ctx); !s) {
+    return Error{cat("lowest-pair view: ", s.error().message)};
+  }
+  if (auto s = estimator_->second_grasp(estimator_side(holder)); !s) return s.error();
+  snapshot_belief();
+  auto viewed = spread_and_view(config_.hang.spread_sep_m / 2, "lowest-pair view", ctx);
+  if (!viewed) return viewed.error();
+  save_belief_picture(ctx, "after the lowest-pair view");
+  // The left gripper keeps its end, whichever it is (the below-holder pair is laid with the
+  // holder on the left, see two_point_view); the right one lets go and parks.
+  if (auto s = open_gripper(hw::Side::right, ctx); !s) return s.error();
+  holder_ = hw::Side::left;
+  if (auto s = estimator_->release(estimate::Gripper::right); !s) return s.error();
+  snapshot_belief();
+  const auto& park = config_.park_rad[static_cast<int>(hw::Side::right)];
+  robot::ArmJoints park_q;
+  for (int j = 0; j < robot::kArmDof; ++j) park_q[j] = park[static_cast<size_t>(j)];
+  if (auto s = move_arm(hw::Side::right, park_q, kCarrySpeed_rad_s, ctx); !s)
+    return Error{cat("lowest-pair view: parking the right arm: ", s.error().message)};
+  if (auto s = point_head(in_world(config_.hang.look_at_m), ctx); !s)
+    return Error{cat("lowest-pair view: ", s.error().message)};
+  if (auto s = move_to(hw::Side::left, hang_pose(hw::Side::left), kCarrySpeed_rad_s,
+                       "lowest-pair view (to the hang)", ctx);
+      !s)
+    return s.error();
+  height_pending_ = true;
+  auto height = observe_pending_height(ctx);
+  if (!height) return Error{cat("lowest-pair view: ", height.error().message)};
+  save_belief_picture(ctx, "after letting the right gripper go");
+  viewed->observation["height"] = *height;
+  return viewed->observation;
+}
+
+Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
+  if (!holder_) return Error{"two-point view: nothing is held"};
+  const auto observe_height = [&]() -> Status {
+    if (!height_pending_) return {};
+    if (auto height = observe_pending_height(ctx); !height) {
+      return Error{cat("two-point view: ", height.error().message)};
+    }
+    return {};
+  };
+  if (auto s = observe_height(); !s) return s.error();
+  const HangPoint second = config_.hang.second_grasp;
+  // A below-holder pair is laid by the side drag with the left gripper nearer the robot, and the
+  // rest of the garment lies beyond the point below the holder: taken by the right gripper, that
+  // is over the table's far side; taken by the left one, it hung over the near edge and slid off
+  // (tests/plan/side_drag_world_test.cpp). After the lowest-pair view the left gripper keeps its
+  // end; without it, a right-hand holder first makes one more lowest-point regrasp, which hands
+  // the garment to the left gripper.
+  nlohmann::json handed_over, pair_view;
+  if (second == HangPoint::below_holder && config_.hang.lowest_pair_view) {
+    auto viewed = lowest_pair_view(ctx);
+    if (!viewed) return viewed.error();
+    pair_view = *viewed;
+  } else if (second == HangPoint::below_holder && *holder_ == hw::Side::right) {
+    ctx.progress("two-point view: one more lowest-point regrasp, to hold the garment on the left");
+    auto regrasp = lowest_point_regrasp(ctx, lowest_points_caught_);
+    if (!regrasp) return Error{cat("two-point view: ", regrasp.error().message)};
+    handed_over = regrasp->observation;
+    if (auto s = observe_height(); !s) return s.error();
+  }
+  const hw::Side holder = *holder_, free = other(holder);
+  if (auto s = grasp_hang_point(free, second, ctx); !s) {
+    return Error{cat("two-point view: ", s.error().message)};
+  }
+  if (auto s = second == HangPoint::lowest_point
+                   ? estimator_->second_grasp(estimator_side(holder))
+                   : estimator_->second_grasp_below(
+                         estimator_side(holder),
+                         estimate::BelowHolderGrasp{.depth_m = config_.hang.second_grasp_depth_m});
+      !s)
+    return s.error();
+  snapshot_belief();
+  // The cloth between a below-holder pair is about the grasp depth long (at least that: no path
+  // is shorter than the straight line): spread no wider than 0.9 of it.
+  const double half_m =
+      (second == HangPoint::lowest_point
+           ? config_.hang.spread_sep_m
+           : std::min(config_.hang.spread_sep_m, 0.9 * config_.hang.second_grasp_depth_m)) /
+      2;
+  auto viewed = spread_and_view(half_m, "two-point view", ctx);
+  if (!viewed) return viewed.error();
+  const estimate::ContourUpdateStats& stats = viewed->stats;
   StepReport report;
-  report.summary = cat("two-point view at ", std::round(stats->separation_m * 100) / 100,
-                       " m: ", stats->states, " states scored, ", stats->simulated, " simulated");
-  report.observation = {{"kind", "two_point_view"},
-                        {"second_grasp", to_string(second)},
-                        {"handed_over", handed_over},
-                        {"separation_m", stats->separation_m},
-                        {"states", stats->states},
-                        {"pairs", stats->pairs},
-                        {"simulated", stats->simulated},
-                        {"infeasible", stats->infeasible},
-                        {"solver_failures", stats->solver_failures},
-                        {"contour_failures", stats->contour_failures},
-                        {"frame", frame->frame.sequence}};
-  if (!picture.empty()) report.observation["picture"] = picture;
+  report.summary = cat("two-point view at ", std::round(stats.separation_m * 100) / 100,
+                       " m: ", stats.states, " states scored, ", stats.simulated, " simulated",
+                       pair_view.is_null() ? "" : " (after the lowest-pair view)");
+  report.observation = viewed->observation;
+  report.observation["kind"] = "two_point_view";
+  report.observation["second_grasp"] = to_string(second);
+  report.observation["handed_over"] = handed_over;
+  if (!pair_view.is_null()) report.observation["lowest_pair_view"] = pair_view;
   report.belief = belief(5);
   save_belief_picture(ctx, "after the two-point view");
   return report;

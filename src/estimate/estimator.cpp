@@ -70,6 +70,15 @@ Status Estimator::second_grasp_below(Gripper holding, const BelowHolderGrasp& gr
   return {};
 }
 
+Status Estimator::release(Gripper released) {
+  if (belief_.phase() != GraspPhase::two_grippers) {
+    return Error{"estimator: letting one gripper go needs both grippers holding"};
+  }
+  belief_ = release_transition(belief_, candidates_, released);
+  belief_.prune_by_mass();
+  return {};
+}
+
 Result<ContourUpdateStats> Estimator::observe_two_gripper_view(
     const vision::PinholeCamera& camera, const cv::Mat3b& frame, const Eigen::Isometry3d& left_tool,
     const Eigen::Isometry3d& right_tool) {

@@ -186,4 +186,33 @@ Belief below_holder_transition(const Belief& belief, std::span<const CandidateAr
       });
 }
 
+Belief release_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
+                          Gripper released) {
+  if (belief.phase() != GraspPhase::two_grippers ||
+      belief.article_count() != int(candidates.size())) {
+    throw std::invalid_argument(cat("release_transition: needs a two-gripper belief over the ",
+                                    candidates.size(), " candidates"));
+  }
+  std::vector<int> counts;
+  for (const auto& candidate : candidates) counts.push_back(candidate.vertex_count());
+  Belief next = Belief::uniform_one_gripper(counts);
+  for (int a = 0; a < belief.article_count(); ++a) {
+    std::vector<double> mass(size_t(counts[size_t(a)]), 0.0);
+    for (int s = 0; s < belief.state_count(a); ++s) {
+      const GraspState g = belief.grasp_state(a, s);
+      const int kept = released == Gripper::right ? g.first_vertex : g.second_vertex;
+      mass.at(size_t(kept)) += belief.probability(a, s);
+    }
+    const std::span<double> log_p = next.log_probabilities(a);
+    for (size_t i = 0; i < mass.size(); ++i) {
+      log_p[i] = mass[i] > 0 ? std::log(mass[i]) : -std::numeric_limits<double>::infinity();
+    }
+  }
+  // The marginals sum to the belief's mass, 1: normalising only removes rounding.
+  if (auto normalised = next.normalise(); !normalised) {
+    throw std::logic_error(cat("release_transition: ", normalised.error().message));
+  }
+  return next;
+}
+
 }  // namespace unfurl::estimate

@@ -87,6 +87,7 @@ TEST(DaemonConfig, HangAndIdentifySections) {
                                 "hang:\n  base_travel_m: -0.4\n  point_m: [0.3, -0.1, 1.3]\n"
                                 "  spread_sep_m: 0.25\n  view_z_m: 1.3\n"
                                 "  second_grasp: lowest_point\n  second_grasp_depth_m: 0.35\n"
+                                "  lowest_pair_view: false\n"
                                 "identify:\n  min_probability: 0.8\nsettle_frames: 4\n";
   auto config = parse_daemon_config(with_hang, "unfurld.yaml", "/etc/unfurl");
   ASSERT_TRUE(config) << config.error().message;
@@ -97,6 +98,8 @@ TEST(DaemonConfig, HangAndIdentifySections) {
   EXPECT_EQ(config->hang.second_grasp, HangPoint::lowest_point);
   EXPECT_DOUBLE_EQ(config->hang.second_grasp_depth_m, 0.35);
   EXPECT_EQ(defaults->hang.second_grasp, HangPoint::below_holder);
+  EXPECT_FALSE(config->hang.lowest_pair_view);
+  EXPECT_TRUE(defaults->hang.lowest_pair_view);
   EXPECT_DOUBLE_EQ(config->hang.view_look_at_m.z(), HangConfig{}.view_look_at_m.z());
   EXPECT_DOUBLE_EQ(defaults->hang.base_travel_m, HangConfig{}.base_travel_m);
   EXPECT_DOUBLE_EQ(config->hang.look_at_m.z(), HangConfig{}.look_at_m.z());
@@ -108,6 +111,8 @@ TEST(DaemonConfig, HangAndIdentifySections) {
                  "hang.base_travel_m: expected -2..0 m (backwards from the table), got '0.4'");
   expect_refused(replaced(with_hang, "second_grasp: lowest_point", "second_grasp: highest"),
                  "hang.second_grasp: expected lowest_point or below_holder, got 'highest'");
+  expect_refused(replaced(with_hang, "lowest_pair_view: false", "lowest_pair_view: maybe"),
+                 "hang.lowest_pair_view: expected true or false, got 'maybe'");
   expect_refused(replaced(with_hang, "second_grasp_depth_m: 0.35", "second_grasp_depth_m: 0.9"),
                  "hang.second_grasp_depth_m: expected 0.1..0.6 m, got '0.9'");
   expect_refused(replaced(with_hang, "view_z_m: 1.3", "view_z_m: 0.3"),

@@ -47,18 +47,16 @@ TEST(HangAssist, TakesAHangWhoseLowestPointIsBehindTheHolderForwardWithinReach) 
   EXPECT_GT(first->x(), holder.x() + 0.05);  // forward
   EXPECT_NEAR(first->y(), holder.y(), 1e-9);
   // The holder (the right arm) reaches its new place, and the point, moved with it, is reached.
-  EXPECT_TRUE(
-      robot::check_reach(robot, robot::Side::right,
-                         robot::grasp_pose_sideways(*first, robot::Side::right), nullptr)
-          .reachable);
+  EXPECT_TRUE(robot::check_reach(robot, robot::Side::right,
+                                 robot::grasp_pose_sideways(*first, robot::Side::right), nullptr)
+                  .reachable);
   EXPECT_TRUE(approachable(robot, robot::Side::left, low + (*first - holder)));
   const auto second = hang_assist_point(robot, robot::Side::left, kHangPoint, low, 1);
   ASSERT_TRUE(second);
   EXPECT_GT(second->x(), first->x());
-  EXPECT_TRUE(
-      robot::check_reach(robot, robot::Side::right,
-                         robot::grasp_pose_sideways(*second, robot::Side::right), nullptr)
-          .reachable);
+  EXPECT_TRUE(robot::check_reach(robot, robot::Side::right,
+                                 robot::grasp_pose_sideways(*second, robot::Side::right), nullptr)
+                  .reachable);
   EXPECT_FALSE(hang_assist_point(robot, robot::Side::left, kHangPoint, low, kHangAssists));
 }
 

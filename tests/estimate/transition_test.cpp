@@ -135,5 +135,52 @@ TEST(LowestPointTransition, RejectsABeliefThatDoesNotMatchTheCandidates) {
   EXPECT_THROW(apply_lowest_point_transition(belief, towels(), parameters), std::invalid_argument);
 }
 
+// Letting one gripper go after a second grasp gives back what the kept gripper held (nothing is
+// learnt by letting go); letting the holder go leaves the second grasp's distribution.
+TEST(ReleaseTransition, KeepsTheKeptGrippersMarginal) {
+  const auto& candidates = towels();
+  std::vector<int> counts;
+  for (const auto& c : candidates) counts.push_back(c.vertex_count());
+  Belief one = Belief::uniform_one_gripper(counts);
+  const double article_mass[] = {0.2, 0.3, 0.5};
+  for (int a = 0; a < 3; ++a) {
+    auto log_p = one.log_probabilities(a);
+    for (size_t i = 0; i < log_p.size(); ++i) log_p[i] = std::log(article_mass[a]) - 0.2 * i;
+  }
+  ASSERT_TRUE(one.normalise());
+  EstimatorParameters parameters;
+  parameters.lowest_point_outlier_fraction = 0.1;
+  for (const Gripper holding : {Gripper::left, Gripper::right}) {
+    SCOPED_TRACE(holding == Gripper::left ? "held on the left" : "held on the right");
+    const Belief two = second_grasp_transition(one, candidates, parameters, holding);
+    const Gripper free = holding == Gripper::left ? Gripper::right : Gripper::left;
+    const Belief kept = release_transition(two, candidates, free);
+    ASSERT_EQ(kept.phase(), GraspPhase::one_gripper);
+    // The second grasp prunes up to kPrunedMassBound of the mass.
+    for (int a = 0; a < 3; ++a) {
+      for (int i = 0; i < counts[a]; ++i) {
+        EXPECT_NEAR(kept.probability(a, i), one.probability(a, i), 1e-8) << a << " " << i;
+      }
+    }
+    // The holder let go: the second grasp's distribution, Σ_i P(i) T'(i → j).
+    const Belief taken = release_transition(two, candidates, holding);
+    for (int a = 0; a < 3; ++a) {
+      std::vector<double> expected(size_t(counts[a]), 0.0);
+      for (int s = 0; s < two.state_count(a); ++s) {
+        const GraspState g = two.grasp_state(a, s);
+        expected[size_t(holding == Gripper::left ? g.second_vertex : g.first_vertex)] +=
+            two.probability(a, s);
+      }
+      double differs = 0;
+      for (int j = 0; j < counts[a]; ++j) {
+        EXPECT_NEAR(taken.probability(a, j), expected[j], 1e-12) << j;
+        differs += std::abs(expected[j] - one.probability(a, j));
+      }
+      EXPECT_GT(differs, 1e-3);  // not the holder's distribution again
+    }
+  }
+  EXPECT_THROW(release_transition(one, candidates, Gripper::left), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace unfurl::estimate

@@ -37,6 +37,13 @@ struct HangConfig {
   // that close can be laid down, a t-shirt's or towel's extremes cannot).
   HangPoint second_grasp = HangPoint::below_holder;
   double second_grasp_depth_m = 0.30;
+  // With a below-holder second grasp: first the paper's view of the holder and its lowest point,
+  // then the right gripper lets go and the left's end is held for the below-holder grasp
+  // (estimate::release_transition). The lowest-point chain alternates between a t-shirt's cuffs
+  // and hem corners (a towel's corners), and which one ends in the holder depends on the random
+  // first grasp: the below-holder view alone took a hem for a cuff in both e2e t-shirt runs of
+  // 2026-12-22, while the lowest pair is the same two ends whichever holds which.
+  bool lowest_pair_view = true;
 };
 
 struct DaemonConfig {

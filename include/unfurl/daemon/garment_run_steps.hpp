@@ -23,7 +23,10 @@
 //   holder lets go and parks; the new holder carries the garment to the hang pose.
 // - measure_height / the height before each regrasp: Estimator::observe_height with the camera
 //   from the head's measured joints (RobotModel::head_camera_pose). Every hang is observed once.
-// - two_point_view: the free gripper takes the lowest point, or the hang
+// - two_point_view: with config.hang.lowest_pair_view (and a below-holder second grasp), first
+//   the paper's view of the holder and its lowest point, which tells the pair apart, then the
+//   right gripper lets go, the height of the left's hang is observed, and on as below. Then
+//   the free gripper takes the lowest point, or the hang
 //   config.hang.second_grasp_depth_m below the holder (config.hang.second_grasp: on that image
 //   row, the garment pixel nearest below the holder, matched in the right image by its place
 //   across its run; a right-hand holder first regrasps the lowest point once more, so that the
@@ -142,6 +145,18 @@ class GarmentRunSteps final : public RunSteps {
   // The free gripper takes `target` of the garment the holder holds.
   Status grasp_hang_point(hw::Side free, HangPoint target, StepContext& ctx);
   Result<nlohmann::json> observe_pending_height(StepContext& ctx);
+  // Both grippers holding: spread `half_m` either side of the hang point across the line of
+  // sight, observe_two_gripper_view; `name` says which view in messages and its picture's name.
+  struct ViewDone {
+    estimate::ContourUpdateStats stats;
+    std::string picture;
+    nlohmann::json observation;
+  };
+  Result<ViewDone> spread_and_view(double half_m, const std::string& name, StepContext& ctx);
+  // config.hang.lowest_pair_view: the free gripper takes the lowest point, the pair is viewed,
+  // the right gripper lets go (Estimator::release), the left carries the hang back to the hang
+  // pose and its height is observed. Returns the view's record.
+  Result<nlohmann::json> lowest_pair_view(StepContext& ctx);
   // At config.hang.point_m, `offset_m` along the spread axis, at `z_m` when given.
   Eigen::Isometry3d hang_pose(hw::Side side, double offset_m = 0.0,
                               std::optional<double> z_m = std::nullopt) const;

@@ -1,6 +1,7 @@
 // The §IV estimator as a sequence of observations and actions, in the order the robot makes them:
 //   pick up → observe_height → (lowest_point_regrasp → observe_height)×k → second_grasp (or
-//   second_grasp_below) → observe_two_gripper_view.
+//   second_grasp_below) → observe_two_gripper_view, and unfurld's hang.lowest_pair_view goes on
+//   with release → observe_height → second_grasp_below → observe_two_gripper_view.
 // Each call checks that it comes in an order that makes sense (a height while two grippers hold,
 // a view before the second grasp are refused as errors, the belief untouched). The daemon's
 // state machine drives one of these; unfurl-identify and unfurl-eval replay recorded sequences
@@ -44,6 +45,8 @@ class Estimator {
   // The free gripper took the hang grasp.depth_m below `holding`, which kept its grasp
   // (below_holder_transition).
   Status second_grasp_below(Gripper holding, const BelowHolderGrasp& grasp);
+  // Both held; `released` let go, the other kept its grasp (release_transition).
+  Status release(Gripper released);
   Result<ContourUpdateStats> observe_two_gripper_view(const vision::PinholeCamera& camera,
                                                       const cv::Mat3b& frame,
                                                       const Eigen::Isometry3d& left_tool,

@@ -68,4 +68,14 @@ Belief below_holder_transition(const Belief& belief, std::span<const CandidateAr
                                const EstimatorParameters& parameters, Gripper holding,
                                const BelowHolderGrasp& grasp);
 
+// Beyond the paper: both grippers held, `released` let go and the other kept its grasp. The
+// one-gripper belief over the kept gripper's vertex is the two-gripper belief's marginal,
+// P(a, i) = Σ_j P(a, (i, j)) for the left gripper kept, Σ_j P(a, (j, i)) for the right — nothing
+// is learnt by letting go. unfurld views the lowest-point pair first (the paper's §IV-C: which
+// pair is held is clear from it, which gripper holds which end less so) and then lets one end go
+// for the below-holder grasp (daemon_config.hpp, hang.lowest_pair_view). Throws
+// std::invalid_argument unless `belief` is a two-gripper belief over `candidates`.
+Belief release_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
+                          Gripper released);
+
 }  // namespace unfurl::estimate
