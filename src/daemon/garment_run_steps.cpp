@@ -47,6 +47,7 @@ constexpr double kBackOff_m = 0.12;                // behind an air grasp, along
 constexpr double kLiftZ_m[] = {1.15, 1.05, 0.95};  // above the heap, before the back-off
 constexpr double kGraspForce_n = 30.0;
 constexpr int kLowestPointAttempts = 3;
+constexpr double kStereoHeightAgreement_m = 0.25;
 constexpr double kPickUpYaws_rad[] = {0.0, 0.5, -0.5, 1.0, -1.0};
 constexpr double kLowestPointPitches_rad[] = {0.0, 0.4, 0.8};
 constexpr int kMotionTimeout_ms = 20'000;
@@ -527,15 +528,38 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
   auto free_tool = measured_tool(other(*holder_));
   if (!free_tool) return free_tool.error();
   const std::vector<Eigen::Isometry3d> others = {*free_tool};
-  auto height =
-      estimator_->observe_height(frame->cameras.left, to_mat(frame->frame.left), *holding, others);
   height_pending_ = false;
+  auto plane =
+      estimator_->measure_height(frame->cameras.left, to_mat(frame->frame.left), *holding, others);
+  if (!plane) return Error{cat("height: ", plane.error().message)};
+  // The single-camera reading puts the lowest point on the vertical plane through the gripper
+  // facing the camera. The head is 0.43 m in front of the hang looking down at ~60°, so a lowest
+  // point 5 cm nearer the camera than that plane reads ~10 cm too long: tshirt_m read 1.0 m in
+  // today's e2e runs, where none of its single-point hangs is longer than 0.895 m in the model
+  // and 0.893 m in the world, and was taken for the hand towel (1.05 m). The stereo point of the
+  // lowest-point regrasp (hang_point) has its depth; it is used where it agrees with the
+  // reading within kStereoHeightAgreement_m (a wrong run on the row can pass its checks).
+  double height_m = plane->height_m;
+  Eigen::Vector3d lowest_m = plane->lowest_point_m;
+  std::string method = "gripper plane";
+  if (auto low = hang_point(*frame, HangPoint::lowest_point);
+      low && last_lowest_.starts_with("stereo")) {
+    const double stereo_m = holding->translation().z() - low->z();
+    if (std::abs(stereo_m - plane->height_m) < kStereoHeightAgreement_m) {
+      height_m = stereo_m;
+      lowest_m = *low;
+      method = "stereo";
+    }
+  }
+  const Status applied = estimator_->observe_height_m(height_m);
   snapshot_belief();
-  if (!height) return Error{cat("height: ", height.error().message)};
+  if (!applied) return Error{cat("height: ", applied.error().message)};
   return nlohmann::json{{"kind", "height"},
                         {"holding", name_of(*holder_)},
-                        {"height_m", std::round(height->height_m * 1e4) / 1e4},
-                        {"lowest_point_m", vec(height->lowest_point_m)},
+                        {"height_m", std::round(height_m * 1e4) / 1e4},
+                        {"method", method},
+                        {"gripper_plane_height_m", std::round(plane->height_m * 1e4) / 1e4},
+                        {"lowest_point_m", vec(lowest_m)},
                         {"frame", frame->frame.sequence}};
 }
 
@@ -875,7 +899,8 @@ Result<StepReport> GarmentRunSteps::measure_height(StepContext& ctx) {
   auto height = observe_pending_height(ctx);
   if (!height) return Error{cat("measure height: ", height.error().message)};
   StepReport report;
-  report.summary = cat("height ", (*height)["height_m"].get<double>(), " m");
+  report.summary = cat("height ", (*height)["height_m"].get<double>(), " m (",
+                       (*height)["method"].get<std::string>(), ")");
   report.observation = *height;
   report.belief = belief(5);
   save_belief_picture(ctx, "after the height");

@@ -34,15 +34,29 @@ Result<vision::HeightMeasurement> Estimator::observe_height(
   if (belief_.phase() != GraspPhase::one_gripper) {
     return Error{"estimator: a height is observed while one gripper holds, but both hold"};
   }
-  auto height = estimate::observe_height(camera, frame, holding, others, frame_options_);
+  auto height = measure_height(camera, frame, holding, others);
   if (!height) return height.error();
-  if (auto applied = apply_height_observation(belief_, candidates_, height->height_m, parameters_);
+  if (auto applied = observe_height_m(height->height_m); !applied) return applied.error();
+  return height;
+}
+
+Result<vision::HeightMeasurement> Estimator::measure_height(
+    const vision::PinholeCamera& camera, const cv::Mat3b& frame, const Eigen::Isometry3d& holding,
+    std::span<const Eigen::Isometry3d> others) const {
+  return estimate::observe_height(camera, frame, holding, others, frame_options_);
+}
+
+Status Estimator::observe_height_m(double height_m) {
+  if (belief_.phase() != GraspPhase::one_gripper) {
+    return Error{"estimator: a height is observed while one gripper holds, but both hold"};
+  }
+  if (auto applied = apply_height_observation(belief_, candidates_, height_m, parameters_);
       !applied) {
     return applied.error();
   }
   belief_.prune_by_mass();
-  heights_m_.push_back(height->height_m);
-  return height;
+  heights_m_.push_back(height_m);
+  return {};
 }
 
 Status Estimator::lowest_point_regrasp() {

@@ -38,6 +38,12 @@ class Estimator {
                                                    const cv::Mat3b& frame,
                                                    const Eigen::Isometry3d& holding,
                                                    std::span<const Eigen::Isometry3d> others = {});
+  // §IV-B with a height measured by the caller (unfurld's stereo lowest point).
+  Status observe_height_m(double height_m);
+  // The frame's measurement (estimate::observe_height) without applying it.
+  Result<vision::HeightMeasurement> measure_height(
+      const vision::PinholeCamera& camera, const cv::Mat3b& frame, const Eigen::Isometry3d& holding,
+      std::span<const Eigen::Isometry3d> others = {}) const;
   // §IV-A: the free gripper took the lowest point, the other let go.
   Status lowest_point_regrasp();
   // §IV-C: the free gripper took the lowest point, `holding` kept its grasp.
