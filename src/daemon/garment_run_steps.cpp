@@ -47,7 +47,6 @@ constexpr double kBackOff_m = 0.12;                // behind an air grasp, along
 constexpr double kLiftZ_m[] = {1.15, 1.05, 0.95};  // above the heap, before the back-off
 constexpr double kGraspForce_n = 30.0;
 constexpr int kLowestPointAttempts = 3;
-constexpr double kStereoHeightAgreement_m = 0.25;
 constexpr double kPickUpYaws_rad[] = {0.0, 0.5, -0.5, 1.0, -1.0};
 constexpr double kLowestPointPitches_rad[] = {0.0, 0.4, 0.8};
 constexpr int kMotionTimeout_ms = 20'000;
@@ -533,34 +532,30 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
       estimator_->measure_height(frame->cameras.left, to_mat(frame->frame.left), *holding, others);
   if (!plane) return Error{cat("height: ", plane.error().message)};
   // The single-camera reading puts the lowest point on the vertical plane through the gripper
-  // facing the camera. The head is 0.43 m in front of the hang looking down at ~60°, so a lowest
-  // point 5 cm nearer the camera than that plane reads ~10 cm too long: tshirt_m read 1.0 m in
-  // today's e2e runs, where none of its single-point hangs is longer than 0.895 m in the model
-  // and 0.893 m in the world, and was taken for the hand towel (1.05 m). The stereo point of the
-  // lowest-point regrasp (hang_point) has its depth; it is used where it agrees with the
-  // reading within kStereoHeightAgreement_m (a wrong run on the row can pass its checks).
-  double height_m = plane->height_m;
-  Eigen::Vector3d lowest_m = plane->lowest_point_m;
-  std::string method = "gripper plane";
+  // facing the camera; from 0.43 m in front of the hang, looking down at ~60°, a lowest point
+  // 5 cm off that plane reads ~10 cm off. tshirt_m read 0.89–1.08 m in today's e2e runs (7 of 8
+  // readings ≥ 0.97 m), longer than any of its single-point hangs in the model (0.895 m) or in a
+  // clean world hang (0.893 m by the cuff), and was taken for the hand towel (1.05 m). The
+  // stereo lowest point (hang_point) is recorded beside it, not used: the height model was
+  // fitted on this reading (unfurl-fit), and in the first run that recorded both the stereo
+  // heights differed from it both ways (0.40 against 0.60 m, 1.12 against 0.97 m, the latter
+  // longer than the shirt can hang).
+  const double height_m = plane->height_m;
+  std::optional<double> stereo_m;
   if (auto low = hang_point(*frame, HangPoint::lowest_point);
       low && last_lowest_.starts_with("stereo")) {
-    const double stereo_m = holding->translation().z() - low->z();
-    if (std::abs(stereo_m - plane->height_m) < kStereoHeightAgreement_m) {
-      height_m = stereo_m;
-      lowest_m = *low;
-      method = "stereo";
-    }
+    stereo_m = holding->translation().z() - low->z();
   }
   const Status applied = estimator_->observe_height_m(height_m);
   snapshot_belief();
   if (!applied) return Error{cat("height: ", applied.error().message)};
-  return nlohmann::json{{"kind", "height"},
-                        {"holding", name_of(*holder_)},
-                        {"height_m", std::round(height_m * 1e4) / 1e4},
-                        {"method", method},
-                        {"gripper_plane_height_m", std::round(plane->height_m * 1e4) / 1e4},
-                        {"lowest_point_m", vec(lowest_m)},
-                        {"frame", frame->frame.sequence}};
+  return nlohmann::json{
+      {"kind", "height"},
+      {"holding", name_of(*holder_)},
+      {"height_m", std::round(height_m * 1e4) / 1e4},
+      {"stereo_height_m", stereo_m ? nlohmann::json(std::round(*stereo_m * 1e4) / 1e4) : nullptr},
+      {"lowest_point_m", vec(plane->lowest_point_m)},
+      {"frame", frame->frame.sequence}};
 }
 
 // --- the steps --------------------------------------------------------------------------------
@@ -899,8 +894,7 @@ Result<StepReport> GarmentRunSteps::measure_height(StepContext& ctx) {
   auto height = observe_pending_height(ctx);
   if (!height) return Error{cat("measure height: ", height.error().message)};
   StepReport report;
-  report.summary = cat("height ", (*height)["height_m"].get<double>(), " m (",
-                       (*height)["method"].get<std::string>(), ")");
+  report.summary = cat("height ", (*height)["height_m"].get<double>(), " m");
   report.observation = *height;
   report.belief = belief(5);
   save_belief_picture(ctx, "after the height");
