@@ -74,7 +74,8 @@ hang:
   # Before the below-holder grasp: the paper's view of the holder and its lowest point, then the
   # right gripper lets go. The lowest-point regrasps alternate between a t-shirt's cuffs and hem
   # corners, and which one the holder has depends on the first grasp; the lowest pair is the same
-  # two ends whichever gripper holds which, and its view tells them apart.
+  # two ends whichever gripper holds which (the paper's §IV-C view). Its effect on the t-shirt's
+  # identification is not measured yet (README, "The daemon in the world").
   lowest_pair_view: true
 
 identify:

@@ -90,18 +90,24 @@ TEST(LowestPointTransition, OfAPointMassIsThatRow) {
   EXPECT_EQ(belief.article_marginal()[2], 0.0);
 }
 
-TEST(LowestPointTransition, MixesRowsByTheBeliefAndKeepsTheArticleMarginal) {
-  const auto& candidates = towels();
+// A non-uniform one-gripper belief over the three towels: article masses 0.2/0.3/0.5, and
+// within each vertex i's log-probability falling by `slope` per vertex.
+Belief uneven_one_gripper_belief(const std::vector<CandidateArticle>& candidates, double slope) {
   std::vector<int> counts;
   for (const auto& c : candidates) counts.push_back(c.vertex_count());
   Belief belief = Belief::uniform_one_gripper(counts);
-  // A non-uniform belief: article masses 0.2/0.3/0.5 and uneven within each.
   const double article_mass[] = {0.2, 0.3, 0.5};
   for (int a = 0; a < 3; ++a) {
     auto log_p = belief.log_probabilities(a);
-    for (size_t i = 0; i < log_p.size(); ++i) log_p[i] = std::log(article_mass[a]) - 0.1 * i;
+    for (size_t i = 0; i < log_p.size(); ++i) log_p[i] = std::log(article_mass[a]) - slope * i;
   }
-  ASSERT_TRUE(belief.normalise());
+  EXPECT_TRUE(belief.normalise());
+  return belief;
+}
+
+TEST(LowestPointTransition, MixesRowsByTheBeliefAndKeepsTheArticleMarginal) {
+  const auto& candidates = towels();
+  Belief belief = uneven_one_gripper_belief(candidates, 0.1);
   const Belief start = belief;
   EstimatorParameters parameters;
   for (const double outlier : {0.0, 0.15}) {
@@ -141,13 +147,7 @@ TEST(ReleaseTransition, KeepsTheKeptGrippersMarginal) {
   const auto& candidates = towels();
   std::vector<int> counts;
   for (const auto& c : candidates) counts.push_back(c.vertex_count());
-  Belief one = Belief::uniform_one_gripper(counts);
-  const double article_mass[] = {0.2, 0.3, 0.5};
-  for (int a = 0; a < 3; ++a) {
-    auto log_p = one.log_probabilities(a);
-    for (size_t i = 0; i < log_p.size(); ++i) log_p[i] = std::log(article_mass[a]) - 0.2 * i;
-  }
-  ASSERT_TRUE(one.normalise());
+  const Belief one = uneven_one_gripper_belief(candidates, 0.2);
   EstimatorParameters parameters;
   parameters.lowest_point_outlier_fraction = 0.1;
   for (const Gripper holding : {Gripper::left, Gripper::right}) {

@@ -42,7 +42,8 @@ struct HangConfig {
   // (estimate::release_transition). The lowest-point chain alternates between a t-shirt's cuffs
   // and hem corners (a towel's corners), and which one ends in the holder depends on the random
   // first grasp: the below-holder view alone took a hem for a cuff in both e2e t-shirt runs of
-  // 2026-12-22, while the lowest pair is the same two ends whichever holds which.
+  // 2026-12-22, while the lowest pair is the same two ends whichever holds which (its effect on
+  // identification not measured yet).
   bool lowest_pair_view = true;
 };
 
