@@ -531,15 +531,15 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
   auto plane =
       estimator_->measure_height(frame->cameras.left, to_mat(frame->frame.left), *holding, others);
   if (!plane) return Error{cat("height: ", plane.error().message)};
-  // The single-camera reading puts the lowest point on the vertical plane through the gripper
-  // facing the camera; from 0.43 m in front of the hang, looking down at ~60°, a lowest point
-  // 5 cm off that plane reads ~10 cm off. tshirt_m read 0.89–1.08 m in today's e2e runs (7 of 8
-  // readings ≥ 0.97 m), longer than any of its single-point hangs in the model (0.895 m) or in a
-  // clean world hang (0.893 m by the cuff), and was taken for the hand towel (1.05 m). The
-  // stereo lowest point (hang_point) is recorded beside it, not used: the height model was
-  // fitted on this reading (unfurl-fit), and in the first run that recorded both the stereo
-  // heights differed from it both ways (0.40 against 0.60 m, 1.12 against 0.97 m, the latter
-  // longer than the shirt can hang).
+  // The single-camera reading back-projects the garment's lowest pixels onto the vertical plane
+  // through the gripper facing the camera. From 0.43 m in front of the hang, looking down ~60°,
+  // any cloth nearer the camera than that plane projects onto it too low: in this geometry the
+  // reading was 0.93–1.44 m for tshirt_m hangs whose truth was 0.86–0.89 m (world, 10 hangs;
+  // README, "The daemon in the world"), and the shirt was taken for the hand towel (1.05 m).
+  // The stereo lowest point (hang_point) is recorded beside it, not used: the two eyes' lowest
+  // tips read the same hangs 0.68–0.87 m, and the height model was fitted on this reading in
+  // the eval's sequences, which hang the garment ~1 m from the head (eval/world_sequence.hpp),
+  // where it is nearly unbiased.
   const double height_m = plane->height_m;
   std::optional<double> stereo_m;
   if (auto low = hang_point(*frame, HangPoint::lowest_point);
