@@ -150,43 +150,50 @@ Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, Ste
   // Points close together near the centre line put one wrist into the other straight above them
   // (the pants' waist corners, e2e seed 17: 7 cm): the tools then tilt, each approach leaning
   // inwards so that its wrist stands further out (about the world's x axis through the point).
-  for (const double tilt_rad : {0.0, 0.3, 0.5}) {
-    for (const hw::Side first : {hw::Side::left, hw::Side::right}) {
-      for (const double approach_m : {kPreGraspHeight_m, kPreGraspHeight_m / 2}) {
-        std::array<robot::ArmJoints, 2> at = {*parked_left, *parked_right};
-        std::vector<Move> moves;
-        bool reachable = true;
-        for (int k = 0; k < 2 && reachable; ++k) {
-          const hw::Side side = k == 0 ? first : other(first);
-          const int i = static_cast<int>(side);
-          Eigen::Isometry3d grasp = grasps[i]->pose;
-          grasp.linear() = Eigen::AngleAxisd(side == hw::Side::left ? -tilt_rad : tilt_rad,
-                                             Eigen::Vector3d::UnitX()) *
-                           grasp.linear();
-          Eigen::Isometry3d above = grasp;
-          above.translation().z() += approach_m;
-          for (const auto& [pose, close] : {std::pair{above, false}, std::pair{grasp, true}}) {
-            const robot::ReachAnswer answer =
-                robot::check_reach(robot_, robot_side(side), pose, &at[static_cast<size_t>(1 - i)]);
-            if (!answer.reachable) {
-              const Eigen::Vector3d p = pose.translation();
-              refusal = cat("the ", name_of(side), " arm cannot reach (", p.x(), ", ", p.y(), ", ",
-                            p.z(), "): ", answer.reason);
-              reachable = false;
-              break;
+  // A point the plan found reachable may lie where the real cloth puts it a few centimetres out
+  // of it at the planned yaw (the demo's t-shirt: both arms' IK ended 7 and 13 mm from their
+  // grasps at (0.75, 0.32) and (0.73, 0.43)): the wrist then turns about the vertical.
+  for (const double yaw_rad : {0.0, 0.5, -0.5}) {
+    if (!sequence.empty()) break;
+    for (const double tilt_rad : {0.0, 0.3, 0.5}) {
+      for (const hw::Side first : {hw::Side::left, hw::Side::right}) {
+        for (const double approach_m : {kPreGraspHeight_m, kPreGraspHeight_m / 2}) {
+          std::array<robot::ArmJoints, 2> at = {*parked_left, *parked_right};
+          std::vector<Move> moves;
+          bool reachable = true;
+          for (int k = 0; k < 2 && reachable; ++k) {
+            const hw::Side side = k == 0 ? first : other(first);
+            const int i = static_cast<int>(side);
+            Eigen::Isometry3d grasp = grasps[i]->pose;
+            grasp.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(side == hw::Side::left ? -tilt_rad : tilt_rad,
+                                               Eigen::Vector3d::UnitX()) *
+                             grasp.linear();
+            Eigen::Isometry3d above = grasp;
+            above.translation().z() += approach_m;
+            for (const auto& [pose, close] : {std::pair{above, false}, std::pair{grasp, true}}) {
+              const robot::ReachAnswer answer = robot::check_reach(robot_, robot_side(side), pose,
+                                                                   &at[static_cast<size_t>(1 - i)]);
+              if (!answer.reachable) {
+                const Eigen::Vector3d p = pose.translation();
+                refusal = cat("the ", name_of(side), " arm cannot reach (", p.x(), ", ", p.y(),
+                              ", ", p.z(), "): ", answer.reason);
+                reachable = false;
+                break;
+              }
+              at[static_cast<size_t>(i)] = answer.q;
+              moves.push_back({side, answer.q, close});
             }
-            at[static_cast<size_t>(i)] = answer.q;
-            moves.push_back({side, answer.q, close});
+          }
+          if (reachable) {
+            sequence = std::move(moves);
+            break;
           }
         }
-        if (reachable) {
-          sequence = std::move(moves);
-          break;
-        }
+        if (!sequence.empty()) break;
       }
       if (!sequence.empty()) break;
     }
-    if (!sequence.empty()) break;
   }
   if (sequence.empty()) return Error{refusal};
   for (const Move& move : sequence) {

@@ -1,0 +1,188 @@
+// How well the head camera measures a one-gripper hang's height (§IV-B) where unfurld hangs the
+// garment, against the world's truth, with the place the estimator was fitted in (eval's world
+// sequences, eval/world_sequence.hpp) as the reference in the same run. Two readings: the
+// estimator's single-camera one (vision::measure_hanging_height: the lowest mask pixels
+// back-projected onto the gripper's vertical plane facing the camera) and the two eyes' lowest
+// tips triangulated (vision::lowest_tip_point, vision::triangulate).
+//
+//   build/bench/height_bench [--layouts 3]
+//
+// Each hang: the world garment (seed 3) laid flat at one of `layouts` yaws, picked up by a
+// landmark, carried to the hang point and settled; truth = gripper height − lowest vertex.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "unfurl/daemon/daemon_config.hpp"
+#include "unfurl/eval/world_sequence.hpp"
+#include "unfurl/garment/garment_spec.hpp"
+#include "unfurl/robot/robot_model.hpp"
+#include "unfurl/vision/camera_model.hpp"
+#include "unfurl/vision/contour.hpp"
+#include "unfurl/vision/measure.hpp"
+#include "unfurl/vision/segmentation.hpp"
+#include "unfurl/world/camera_render.hpp"
+#include "unfurl/world/cloth_world.hpp"
+#include "unfurl/world/motion.hpp"
+#include "unfurl/world/world_garment.hpp"
+
+namespace {
+
+using namespace unfurl;
+
+struct Geometry {
+  std::string name;
+  vision::StereoRig cameras;  // both eyes looking at the hang
+  Eigen::Vector3d hang_m;     // the holding gripper, world frame
+  world::TableBox table;
+};
+
+struct Reading {
+  double truth_m = 0, single_m = NAN, stereo_m = NAN;
+};
+
+Reading hang_and_read(const garment::GarmentSpec& spec, const std::string& landmark, double yaw,
+                      const Geometry& g) {
+  auto garment = world::make_world_garment(spec, 3);
+  if (!garment) {
+    std::fprintf(stderr, "%s\n", garment.error().message.c_str());
+    std::exit(1);
+  }
+  const world::ClothParameters parameters;
+  const double radius_m =
+      parameters.sphere_radius_per_edge * world::mean_edge_length_m(garment->mesh.mesh);
+  const Eigen::Vector2d on_table(g.table.centre_m.x() - g.table.half_size_m.x() + 0.35, 0.0);
+  auto cloth = world::ClothWorld::create(
+      garment->mesh.mesh, world::layout_flat(garment->mesh, g.table, radius_m, on_table, yaw),
+      parameters, g.table);
+  if (!cloth) {
+    std::fprintf(stderr, "%s\n", cloth.error().message.c_str());
+    std::exit(1);
+  }
+  world::ClothWorld& c = **cloth;
+  (void)c.settle(2.0);
+  const int v = garment->mesh.landmarks.at(landmark);
+  const Eigen::Vector3d p = c.positions_m().col(v);
+  (void)world::move_gripper(c, 0, world::pose_from_above(p + Eigen::Vector3d(0, 0, 0.1)), 2.0);
+  (void)world::move_gripper(c, 0, world::pose_from_above(p));
+  c.close_gripper(0);
+  (void)world::move_gripper(c, 0, world::pose_from_above({p.x(), p.y(), g.hang_m.z() + 0.1}));
+  (void)world::move_gripper(c, 0, world::pose_from_above(g.hang_m));
+  (void)world::move_gripper(c, 1, world::park_pose(1));
+  (void)c.settle(6.0);
+  const Eigen::Matrix3Xd x = c.positions_m();
+  const Eigen::Vector3d grip = c.gripper_pose(0).translation();
+  Reading r;
+  r.truth_m = grip.z() - x.row(2).minCoeff();
+  const auto scene = world::scene_of(c, x);
+  const cv::Mat1b left = vision::segment_garment(
+      world::render_camera_frame(g.cameras.left, scene, {}, 7), {}, {});
+  const cv::Mat1b right = vision::segment_garment(
+      world::render_camera_frame(g.cameras.right, scene, {}, 8), {}, {});
+  if (auto h = vision::measure_hanging_height(g.cameras.left, left, grip)) r.single_m = h->height_m;
+  const auto lp = vision::lowest_tip_point(left, left), rp = vision::lowest_tip_point(right, right);
+  if (lp && rp) {
+    if (auto t = vision::triangulate(g.cameras, *lp, Eigen::Vector2d(rp->x(), lp->y())))
+      r.stereo_m = grip.z() - t->point_m.z();
+  }
+  return r;
+}
+
+vision::StereoRig looking_at(const robot::RobotModel& robot, vision::StereoRig rig,
+                             const Eigen::Vector3d& target) {
+  const auto angles = robot.head_angles_to_look_at(target, robot::StereoEye::left);
+  if (!angles) {
+    std::fprintf(stderr, "head: %s\n", angles.error().message.c_str());
+    std::exit(1);
+  }
+  rig.left.world_from_camera =
+      robot.head_camera_pose(angles->pan_rad, angles->tilt_rad, robot::StereoEye::left);
+  rig.right.world_from_camera =
+      robot.head_camera_pose(angles->pan_rad, angles->tilt_rad, robot::StereoEye::right);
+  return rig;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int layouts = 3;
+  for (int k = 1; k + 1 < argc; ++k) {
+    if (std::strcmp(argv[k], "--layouts") == 0) layouts = std::atoi(argv[k + 1]);
+  }
+  const std::string source = std::getenv("UNFURL_SOURCE_DIR") ? std::getenv("UNFURL_SOURCE_DIR") : ".";
+  const auto config = daemon::load_daemon_config(source + "/firmware-config/unfurld.yaml");
+  const auto robot = robot::load_robot_model(source + "/firmware-config/pr2.yaml");
+  const auto calibration = vision::load_camera_calibration(source + "/firmware-config/camera.yaml");
+  if (!config || !robot || !calibration) {
+    std::fprintf(stderr, "height_bench: cannot load firmware-config (run from the repository)\n");
+    return 1;
+  }
+  world::TableBox table;
+  table.centre_m = robot->table.pose.translation();
+  table.half_size_m = robot->table.half_extents_m;
+  std::vector<Geometry> geometries;
+  {
+    // unfurld: the base backed off by hang.base_travel_m, the garment at hang.point_m, the head
+    // at hang.look_at_m, as GarmentRunSteps measures a height.
+    const robot::RobotModel backed = robot->with_base_at(config->hang.base_travel_m, 0.0);
+    const Eigen::Isometry3d base = backed.base_footprint_in_world();
+    geometries.push_back({"unfurld (hang.point_m)",
+                          looking_at(backed, calibration->stereo, base * config->hang.look_at_m),
+                          base * config->hang.point_m, table});
+  }
+  {
+    const eval::WorldSequenceSettings eval_settings;
+    const Eigen::Vector3d hang(eval_settings.scene.hang_x_m, eval_settings.scene.hang_y_m,
+                               eval_settings.scene.hang_z_m);
+    geometries.push_back({"eval sequences (reference)",
+                          looking_at(*robot, calibration->stereo, eval_settings.view_target_m),
+                          hang, table});
+  }
+  struct Hold {
+    const char* garment;
+    const char* landmark;
+  };
+  const Hold holds[] = {{"tshirt_m", "right_cuff"}, {"tshirt_m", "left_hem"},
+                        {"hand_towel", "top_left"}};
+  std::printf("| geometry | garment | held by | layout yaw | truth (m) | single camera (m) | "
+              "stereo tips (m) |\n|---|---|---|---|---|---|---|\n");
+  for (const Geometry& g : geometries) {
+    std::vector<double> single_errors, stereo_errors;
+    for (const Hold& hold : holds) {
+      const auto spec = garment::load_garment(source + "/garments/test/" + hold.garment + ".yaml");
+      if (!spec) {
+        std::fprintf(stderr, "%s\n", spec.error().message.c_str());
+        return 1;
+      }
+      for (int k = 0; k < layouts; ++k) {
+        const double yaw = 0.8 * k;
+        const Reading r = hang_and_read(*spec, hold.landmark, yaw, g);
+        std::printf("| %s | %s | %s | %.1f | %.3f | %.3f | %.3f |\n", g.name.c_str(), hold.garment,
+                    hold.landmark, yaw, r.truth_m, r.single_m, r.stereo_m);
+        std::fflush(stdout);
+        if (std::isfinite(r.single_m)) single_errors.push_back(r.single_m - r.truth_m);
+        if (std::isfinite(r.stereo_m)) stereo_errors.push_back(r.stereo_m - r.truth_m);
+      }
+    }
+    const auto summary = [](const std::vector<double>& e) {
+      double sum = 0, worst = 0;
+      for (double x : e) {
+        sum += x;
+        worst = std::max(worst, std::abs(x));
+      }
+      return std::pair{e.empty() ? NAN : sum / double(e.size()), worst};
+    };
+    const auto [single_mean, single_worst] = summary(single_errors);
+    const auto [stereo_mean, stereo_worst] = summary(stereo_errors);
+    std::printf("\n%s: single camera %+.3f m mean error (worst %.3f, %zu read), stereo tips "
+                "%+.3f m (worst %.3f, %zu read)\n\n",
+                g.name.c_str(), single_mean, single_worst, single_errors.size(), stereo_mean,
+                stereo_worst, stereo_errors.size());
+  }
+  return 0;
+}
