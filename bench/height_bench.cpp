@@ -80,10 +80,10 @@ Reading hang_and_read(const garment::GarmentSpec& spec, const std::string& landm
   Reading r;
   r.truth_m = grip.z() - x.row(2).minCoeff();
   const auto scene = world::scene_of(c, x);
-  const cv::Mat1b left = vision::segment_garment(
-      world::render_camera_frame(g.cameras.left, scene, {}, 7), {}, {});
-  const cv::Mat1b right = vision::segment_garment(
-      world::render_camera_frame(g.cameras.right, scene, {}, 8), {}, {});
+  const cv::Mat1b left =
+      vision::segment_garment(world::render_camera_frame(g.cameras.left, scene, {}, 7), {}, {});
+  const cv::Mat1b right =
+      vision::segment_garment(world::render_camera_frame(g.cameras.right, scene, {}, 8), {}, {});
   if (auto h = vision::measure_hanging_height(g.cameras.left, left, grip)) r.single_m = h->height_m;
   const auto lp = vision::lowest_tip_point(left, left), rp = vision::lowest_tip_point(right, right);
   if (lp && rp) {
@@ -114,7 +114,8 @@ int main(int argc, char** argv) {
   for (int k = 1; k + 1 < argc; ++k) {
     if (std::strcmp(argv[k], "--layouts") == 0) layouts = std::atoi(argv[k + 1]);
   }
-  const std::string source = std::getenv("UNFURL_SOURCE_DIR") ? std::getenv("UNFURL_SOURCE_DIR") : ".";
+  const std::string source =
+      std::getenv("UNFURL_SOURCE_DIR") ? std::getenv("UNFURL_SOURCE_DIR") : ".";
   const auto config = daemon::load_daemon_config(source + "/firmware-config/unfurld.yaml");
   const auto robot = robot::load_robot_model(source + "/firmware-config/pr2.yaml");
   const auto calibration = vision::load_camera_calibration(source + "/firmware-config/camera.yaml");
@@ -147,10 +148,11 @@ int main(int argc, char** argv) {
     const char* garment;
     const char* landmark;
   };
-  const Hold holds[] = {{"tshirt_m", "right_cuff"}, {"tshirt_m", "left_hem"},
-                        {"hand_towel", "top_left"}};
-  std::printf("| geometry | garment | held by | layout yaw | truth (m) | single camera (m) | "
-              "stereo tips (m) |\n|---|---|---|---|---|---|---|\n");
+  const Hold holds[] = {
+      {"tshirt_m", "right_cuff"}, {"tshirt_m", "left_hem"}, {"hand_towel", "top_left"}};
+  std::printf(
+      "| geometry | garment | held by | layout yaw | truth (m) | single camera (m) | "
+      "stereo tips (m) |\n|---|---|---|---|---|---|---|\n");
   for (const Geometry& g : geometries) {
     std::vector<double> single_errors, stereo_errors;
     for (const Hold& hold : holds) {
@@ -179,10 +181,11 @@ int main(int argc, char** argv) {
     };
     const auto [single_mean, single_worst] = summary(single_errors);
     const auto [stereo_mean, stereo_worst] = summary(stereo_errors);
-    std::printf("\n%s: single camera %+.3f m mean error (worst %.3f, %zu read), stereo tips "
-                "%+.3f m (worst %.3f, %zu read)\n\n",
-                g.name.c_str(), single_mean, single_worst, single_errors.size(), stereo_mean,
-                stereo_worst, stereo_errors.size());
+    std::printf(
+        "\n%s: single camera %+.3f m mean error (worst %.3f, %zu read), stereo tips "
+        "%+.3f m (worst %.3f, %zu read)\n\n",
+        g.name.c_str(), single_mean, single_worst, single_errors.size(), stereo_mean, stereo_worst,
+        stereo_errors.size());
   }
   return 0;
 }

@@ -533,13 +533,12 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
   if (!plane) return Error{cat("height: ", plane.error().message)};
   // The single-camera reading back-projects the garment's lowest pixels onto the vertical plane
   // through the gripper facing the camera. From 0.43 m in front of the hang, looking down ~60°,
-  // any cloth nearer the camera than that plane projects onto it too low: in this geometry the
-  // reading was 0.93–1.44 m for tshirt_m hangs whose truth was 0.86–0.89 m (world, 10 hangs;
-  // README, "The daemon in the world"), and the shirt was taken for the hand towel (1.05 m).
-  // The stereo lowest point (hang_point) is recorded beside it, not used: the two eyes' lowest
-  // tips read the same hangs 0.68–0.87 m, and the height model was fitted on this reading in
-  // the eval's sequences, which hang the garment ~1 m from the head (eval/world_sequence.hpp),
-  // where it is nearly unbiased.
+  // any cloth nearer the camera than that plane projects onto it too low: here the reading errs
+  // +17 cm on average against the world's truth, +7 cm where the height model was fitted (eval's
+  // sequences hang garments ~1 m from the head; build/bench/height_bench), and tshirt_m was
+  // taken for the hand towel. The stereo lowest point (hang_point) is recorded beside it, not
+  // used: the two eyes' lowest tips err −8 cm on average in the same benchmark, and the height
+  // model was fitted on this reading.
   const double height_m = plane->height_m;
   std::optional<double> stereo_m;
   if (auto low = hang_point(*frame, HangPoint::lowest_point);
@@ -866,10 +865,7 @@ Result<StepReport> GarmentRunSteps::lowest_point_regrasp(StepContext& ctx, int i
   holder_ = free;
   if (auto s = estimator_->lowest_point_regrasp(); !s) return s.error();
   snapshot_belief();
-  const auto& park = config_.park_rad[static_cast<int>(holder)];
-  robot::ArmJoints park_q;
-  for (int j = 0; j < robot::kArmDof; ++j) park_q[j] = park[static_cast<size_t>(j)];
-  if (auto s = move_arm(holder, park_q, kCarrySpeed_rad_s, ctx); !s)
+  if (auto s = move_arm(holder, park_q(holder), kCarrySpeed_rad_s, ctx); !s)
     return Error{
         cat("lowest-point regrasp: parking the ", name_of(holder), " arm: ", s.error().message)};
   if (auto s = move_to(free, hang_pose(free), kCarrySpeed_rad_s,
@@ -962,6 +958,7 @@ Result<GarmentRunSteps::ViewDone> GarmentRunSteps::spread_and_view(double half_m
   // (the paper's Figs. 5–6), for the run's pictures.
   ViewDone done;
   done.stats = *stats;
+  std::string picture;
   if (const auto& view = estimator_->last_view()) {
     const auto best = estimator_->belief().map_of_likeliest_article();
     const auto predicted =
@@ -969,7 +966,7 @@ Result<GarmentRunSteps::ViewDone> GarmentRunSteps::spread_and_view(double half_m
                                        best.grasp, *view, estimator_->cache(), parameters_);
     std::string file = name;
     std::replace(file.begin(), file.end(), ' ', '-');
-    done.picture =
+    picture =
         save_picture(ctx, file,
                      estimate::draw_view_alignment(to_mat(frame->frame.left), view->observed_px,
                                                    predicted ? *predicted : vision::Contour{},
@@ -983,7 +980,7 @@ Result<GarmentRunSteps::ViewDone> GarmentRunSteps::spread_and_view(double half_m
                       {"solver_failures", stats->solver_failures},
                       {"contour_failures", stats->contour_failures},
                       {"frame", frame->frame.sequence}};
-  if (!done.picture.empty()) done.observation["picture"] = done.picture;
+  if (!picture.empty()) done.observation["picture"] = picture;
   return done;
 }
 
@@ -1003,10 +1000,7 @@ Result<nlohmann::json> GarmentRunSteps::lowest_pair_view(StepContext& ctx) {
   holder_ = hw::Side::left;
   if (auto s = estimator_->release(estimate::Gripper::right); !s) return s.error();
   snapshot_belief();
-  const auto& park = config_.park_rad[static_cast<int>(hw::Side::right)];
-  robot::ArmJoints park_q;
-  for (int j = 0; j < robot::kArmDof; ++j) park_q[j] = park[static_cast<size_t>(j)];
-  if (auto s = move_arm(hw::Side::right, park_q, kCarrySpeed_rad_s, ctx); !s)
+  if (auto s = move_arm(hw::Side::right, park_q(hw::Side::right), kCarrySpeed_rad_s, ctx); !s)
     return Error{cat("lowest-pair view: parking the right arm: ", s.error().message)};
   if (auto s = point_head(in_world(config_.hang.look_at_m), ctx); !s)
     return Error{cat("lowest-pair view: ", s.error().message)};
@@ -1194,10 +1188,15 @@ nlohmann::json GarmentRunSteps::plan_summary() const {
   return plan_snapshot_;
 }
 
-robot::ArmJoints GarmentRunSteps::swung_out_park_q(hw::Side side) const {
+robot::ArmJoints GarmentRunSteps::park_q(hw::Side side) const {
   const auto& park = config_.park_rad[static_cast<int>(side)];
   robot::ArmJoints q;
   for (int j = 0; j < robot::kArmDof; ++j) q[j] = park[static_cast<size_t>(j)];
+  return q;
+}
+
+robot::ArmJoints GarmentRunSteps::swung_out_park_q(hw::Side side) const {
+  robot::ArmJoints q = park_q(side);
   // The shoulder pan turns the arm outwards: +q for the left arm, −q for the right one.
   const robot::Joint& pan = robot_.arm(robot_side(side)).joints[0];
   q[0] = std::clamp(q[0] + (side == hw::Side::left ? kSwingOut_rad : -kSwingOut_rad), pan.lower_rad,

@@ -111,6 +111,8 @@ class GarmentRunSteps final : public RunSteps {
                  const char* what, StepContext& ctx);
   // held-probability-N.png: the belief over the likeliest article's rest shape, `after` what.
   void save_belief_picture(StepContext& ctx, const std::string& after);
+  // config.park_rad of `side`.
+  robot::ArmJoints park_q(hw::Side side) const;
   // The park pose of `side` with the shoulder swung further outwards (garment_run_support.hpp),
   // within the pan's limits: out of the head camera's view of the table's middle.
   robot::ArmJoints swung_out_park_q(hw::Side side) const;
@@ -149,8 +151,7 @@ class GarmentRunSteps final : public RunSteps {
   // sight, observe_two_gripper_view; `name` says which view in messages and its picture's name.
   struct ViewDone {
     estimate::ContourUpdateStats stats;
-    std::string picture;
-    nlohmann::json observation;
+    nlohmann::json observation;  // the view's record, its picture's path included
   };
   Result<ViewDone> spread_and_view(double half_m, const std::string& name, StepContext& ctx);
   // config.hang.lowest_pair_view: the free gripper takes the lowest point, the pair is viewed,
