@@ -66,14 +66,13 @@ int main(int argc, char** argv) {
   auto robot = robot::load_robot_model("firmware-config/pr2.yaml");
   if (!robot) return fail(robot.error().message);
   const eval::WorldSequenceSettings settings;
-  auto camera =
-      eval::head_camera_looking_at(*robot, calibration->stereo.left, settings.view_target_m);
-  if (!camera) return fail(camera.error().message);
+  auto cameras = eval::sequence_cameras(*robot, calibration->stereo.left, settings);
+  if (!cameras) return fail(cameras.error().message);
 
   ThreadPool pool(2);
   auto candidates = estimate::build_candidates(*specs, pool);
   if (!candidates) return fail(candidates.error().message);
-  auto sequences = eval::run_world_sequences(std::span(&*truth, 1), 1, seed, *camera, settings, 1);
+  auto sequences = eval::run_world_sequences(std::span(&*truth, 1), 1, seed, *cameras, settings, 1);
   if (!sequences[0]) return fail("world: " + sequences[0].error().message);
 
   estimate::PairSimulationCache cache;

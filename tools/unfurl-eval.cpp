@@ -46,6 +46,7 @@ using namespace unfurl;
 struct Args {
   std::string candidates = "garments/test", garments = "garments/test", out = "out/eval";
   std::string calibration = "firmware-config/camera.yaml", robot = "firmware-config/pr2.yaml";
+  std::string hang = "unfurld", daemon_config = "firmware-config/unfurld.yaml";
   std::string tables, estimator, record;
   std::string settings = "correct,variants,all";
   std::string bin = "build/bin", firmware = "firmware-config";
@@ -81,10 +82,13 @@ Result<std::vector<garment::GarmentSpec>> with_variants(const garment::GarmentSp
 }
 
 int run_disambiguation(const Args& args) {
-  eval::WorldSequenceSettings world_settings;
+  auto loaded_settings =
+      eval::load_world_sequence_settings(args.hang, args.daemon_config, args.robot);
+  if (!loaded_settings) return fail(loaded_settings.error().message);
+  eval::WorldSequenceSettings world_settings = *loaded_settings;
   world_settings.lowest_point_regrasps = args.regrasps;
-  auto camera = eval::load_head_camera(args.calibration, args.robot, world_settings.view_target_m);
-  if (!camera) return fail(camera.error().message);
+  auto cameras = eval::load_sequence_cameras(args.calibration, args.robot, world_settings);
+  if (!cameras) return fail(cameras.error().message);
   auto truth_specs = garment::load_garment_dir(args.garments);
   if (!truth_specs) return fail(truth_specs.error().message);
   auto candidate_specs = garment::load_garment_dir(args.candidates);
@@ -122,7 +126,7 @@ int run_disambiguation(const Args& args) {
   std::fprintf(stderr, "estimator parameters: %s\n", parameters_note.c_str());
   const estimate::FrameOptions frame_options;
   const auto sequences = eval::run_world_sequences(
-      *truth_specs, args.runs, args.seed, *camera, world_settings, args.jobs,
+      *truth_specs, args.runs, args.seed, *cameras, world_settings, args.jobs,
       [](int done, int total, const std::string& line) {
         std::fprintf(stderr, "world [%d/%d] %s\n", done, total, line.c_str());
       });
@@ -252,6 +256,12 @@ int main(int argc, char** argv) {
   dis->add_option("--estimator", args.estimator,
                   "fitted parameters (firmware-config/estimator.yaml); without: placeholders");
   dis->add_option("--calibration", args.calibration, "camera calibration (YAML)");
+  dis->add_option("--hang", args.hang,
+                  "where the world hangs the garment and the head looks: unfurld (the daemon's "
+                  "hang, from --daemon-config) or beside-table")
+      ->capture_default_str();
+  dis->add_option("--daemon-config", args.daemon_config, "unfurld.yaml, for --hang unfurld")
+      ->capture_default_str();
   dis->add_option("--robot", args.robot, "robot model (YAML): the head that carries the cameras");
   auto* e2e = app.add_subcommand("end-to-end", "§VII-C, Table II: unfurld against fresh worlds");
   e2e->add_option("--garments", args.garments, "garments the world holds (directory)");

@@ -37,6 +37,7 @@ struct Args {
   std::string train = "garments/train", test = "garments/test";
   std::string out = "firmware-config/estimator.yaml";
   std::string calibration = "firmware-config/camera.yaml", robot = "firmware-config/pr2.yaml";
+  std::string hang = "unfurld", daemon_config = "firmware-config/unfurld.yaml";
   std::string tables, labels;
   int runs = 36, jobs = 2, regrasps = 2;
   bool paper_model = false;
@@ -97,10 +98,13 @@ int run(const Args& args) {
       }
     }
   }
-  eval::WorldSequenceSettings world_settings;
+  auto loaded_settings =
+      eval::load_world_sequence_settings(args.hang, args.daemon_config, args.robot);
+  if (!loaded_settings) return fail(loaded_settings.error().message);
+  eval::WorldSequenceSettings world_settings = *loaded_settings;
   world_settings.lowest_point_regrasps = args.regrasps;
-  auto camera = eval::load_head_camera(args.calibration, args.robot, world_settings.view_target_m);
-  if (!camera) return fail(camera.error().message);
+  auto cameras = eval::load_sequence_cameras(args.calibration, args.robot, world_settings);
+  if (!cameras) return fail(cameras.error().message);
 
   ThreadPool pool(2);
   estimate::CandidateOptions candidate_options;
@@ -112,7 +116,7 @@ int run(const Args& args) {
   if (!candidates) return fail(candidates.error().message);
 
   const auto sequences =
-      eval::run_world_sequences(*train, args.runs, args.seed, *camera, world_settings, args.jobs,
+      eval::run_world_sequences(*train, args.runs, args.seed, *cameras, world_settings, args.jobs,
                                 [](int done, int total, const std::string& line) {
                                   progress_bar("world ", done, total, line);
                                 });
@@ -227,6 +231,12 @@ int main(int argc, char** argv) {
   app.add_flag("--paper-model", args.paper_model,
                "fit the paper's transition and height models, without their outlier parts");
   app.add_option("--calibration", args.calibration, "camera calibration (YAML)");
+  app.add_option("--hang", args.hang,
+                 "where the world hangs the garment and the head looks: unfurld (the daemon's "
+                 "hang, from --daemon-config) or beside-table")
+      ->capture_default_str();
+  app.add_option("--daemon-config", args.daemon_config, "unfurld.yaml, for --hang unfurld")
+      ->capture_default_str();
   app.add_option("--robot", args.robot, "robot model (YAML)");
   try {
     app.parse(argc, argv);

@@ -60,28 +60,53 @@ Result<double> number(const nlohmann::json& object, const std::string& key,
   return object[key].get<double>();
 }
 
+nlohmann::json camera_json(const vision::PinholeCamera& c) {
+  return {{"width_px", c.width},
+          {"height_px", c.height},
+          {"fx_px", c.fx},
+          {"fy_px", c.fy},
+          {"cx_px", c.cx},
+          {"cy_px", c.cy},
+          {"world_from_camera", matrix_json(c.world_from_camera)}};
+}
+
+Result<vision::PinholeCamera> camera_from(const nlohmann::json& camera, const std::string& cw) {
+  if (!camera.is_object()) return Error{cat(cw, ": must be an object")};
+  auto width = number(camera, "width_px", cw), height = number(camera, "height_px", cw);
+  auto fx = number(camera, "fx_px", cw), fy = number(camera, "fy_px", cw);
+  auto cx = number(camera, "cx_px", cw), cy = number(camera, "cy_px", cw);
+  for (const auto* r : {&width, &height, &fx, &fy, &cx, &cy}) {
+    if (!*r) return r->error();
+  }
+  if (*width < 1 || *height < 1 || *fx <= 0 || *fy <= 0) {
+    return Error{cat(cw, ": image size and focal lengths must be positive")};
+  }
+  vision::PinholeCamera c;
+  c.width = int(*width), c.height = int(*height);
+  c.fx = *fx, c.fy = *fy, c.cx = *cx, c.cy = *cy;
+  auto pose = matrix_from(camera.value("world_from_camera", nlohmann::json()),
+                          cat(cw, ".world_from_camera"));
+  if (!pose) return pose.error();
+  c.world_from_camera = *pose;
+  return c;
+}
+
 }  // namespace
 
 ObservationSequence observable_part(const WorldSequence& sequence) {
-  return {sequence.garment_id, sequence.seed, sequence.camera, sequence.steps};
+  return {sequence.garment_id, sequence.seed, sequence.camera, sequence.view_camera,
+          sequence.steps};
 }
 
 Status write_observations(const std::string& dir, const ObservationSequence& sequence) {
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (error) return Error{cat(dir, ": ", error.message())};
-  const auto& c = sequence.camera;
   nlohmann::json doc{{"format", kFormat},
                      {"garment", sequence.garment_id},
                      {"seed", sequence.seed},
-                     {"camera",
-                      {{"width_px", c.width},
-                       {"height_px", c.height},
-                       {"fx_px", c.fx},
-                       {"fy_px", c.fy},
-                       {"cx_px", c.cx},
-                       {"cy_px", c.cy},
-                       {"world_from_camera", matrix_json(c.world_from_camera)}}}};
+                     {"camera", camera_json(sequence.camera)},
+                     {"view_camera", camera_json(sequence.view_camera)}};
   doc["steps"] = nlohmann::json::array();
   for (size_t k = 0; k < sequence.steps.size(); ++k) {
     const auto& step = sequence.steps[k];
@@ -113,24 +138,15 @@ Result<ObservationSequence> read_observations(const std::string& path) {
   if (doc.contains("seed") && doc["seed"].is_number_unsigned()) sequence.seed = doc["seed"];
   if (!doc.contains("camera") || !doc["camera"].is_object())
     return Error{cat(path, ": camera: missing")};
-  const auto& camera = doc["camera"];
-  const std::string cw = cat(path, ": camera");
-  auto width = number(camera, "width_px", cw), height = number(camera, "height_px", cw);
-  auto fx = number(camera, "fx_px", cw), fy = number(camera, "fy_px", cw);
-  auto cx = number(camera, "cx_px", cw), cy = number(camera, "cy_px", cw);
-  for (const auto* r : {&width, &height, &fx, &fy, &cx, &cy}) {
-    if (!*r) return r->error();
+  auto camera = camera_from(doc["camera"], cat(path, ": camera"));
+  if (!camera) return camera.error();
+  sequence.camera = *camera;
+  sequence.view_camera = *camera;
+  if (doc.contains("view_camera")) {
+    auto view = camera_from(doc["view_camera"], cat(path, ": view_camera"));
+    if (!view) return view.error();
+    sequence.view_camera = *view;
   }
-  if (*width < 1 || *height < 1 || *fx <= 0 || *fy <= 0) {
-    return Error{cat(cw, ": image size and focal lengths must be positive")};
-  }
-  sequence.camera.width = int(*width), sequence.camera.height = int(*height);
-  sequence.camera.fx = *fx, sequence.camera.fy = *fy, sequence.camera.cx = *cx,
-  sequence.camera.cy = *cy;
-  auto pose = matrix_from(camera.value("world_from_camera", nlohmann::json()),
-                          cat(cw, ".world_from_camera"));
-  if (!pose) return pose.error();
-  sequence.camera.world_from_camera = *pose;
   if (!doc.contains("steps") || !doc["steps"].is_array() || doc["steps"].empty()) {
     return Error{cat(path, ": steps: must be a non-empty list")};
   }
@@ -167,9 +183,11 @@ Result<ObservationSequence> read_observations(const std::string& path) {
     if (frame.empty() || step.frame.empty()) {
       return Error{cat(where, ".frame: '", frame, "' is not a readable image (", frame_path, ")")};
     }
-    if (step.frame.cols != sequence.camera.width || step.frame.rows != sequence.camera.height) {
+    const vision::PinholeCamera& seen_by =
+        step.kind == StepKind::second_grasp_and_spread ? sequence.view_camera : sequence.camera;
+    if (step.frame.cols != seen_by.width || step.frame.rows != seen_by.height) {
       return Error{cat(where, ".frame: ", step.frame.cols, "×", step.frame.rows, ", the camera is ",
-                       sequence.camera.width, "×", sequence.camera.height)};
+                       seen_by.width, "×", seen_by.height)};
     }
     sequence.steps.push_back(std::move(step));
   }
@@ -197,8 +215,8 @@ Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Esti
       return Error{cat("step ", k + 1, ": ", s.error().message)};
     }
     outcome.states_before_view = estimator.belief().live_state_count();
-    auto stats = estimator.observe_two_gripper_view(sequence.camera, step.frame, step.tool_poses[0],
-                                                    step.tool_poses[1]);
+    auto stats = estimator.observe_two_gripper_view(sequence.view_camera, step.frame,
+                                                    step.tool_poses[0], step.tool_poses[1]);
     if (!stats) return Error{cat("step ", k + 1, ": two-gripper view: ", stats.error().message)};
     outcome.contour = *stats;
   }

@@ -53,8 +53,9 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
       continue;
     }
     labels.transitions.push_back({article, *kept, *grasped, true});
-    auto view = estimate::observe_two_gripper_view(sequence.camera, step.frame, step.tool_poses[0],
-                                                   step.tool_poses[1], parameters, frame_options);
+    auto view =
+        estimate::observe_two_gripper_view(sequence.view_camera, step.frame, step.tool_poses[0],
+                                           step.tool_poses[1], parameters, frame_options);
     if (!view) {
       labels.skipped.push_back(cat("spread: ", view.error().message));
       continue;

@@ -41,20 +41,60 @@ Result<vision::PinholeCamera> head_camera_looking_at(const robot::RobotModel& ro
   return camera;
 }
 
-Result<vision::PinholeCamera> load_head_camera(const std::string& calibration_path,
-                                               const std::string& robot_path,
-                                               const Eigen::Vector3d& target_m) {
+WorldSequenceSettings settings_at_daemon_hang(const daemon::HangConfig& hang,
+                                              const robot::RobotModel& robot) {
+  const Eigen::Isometry3d base =
+      robot.with_base_at(hang.base_travel_m, 0.0).base_footprint_in_world();
+  WorldSequenceSettings settings;
+  const Eigen::Vector3d point = base * hang.point_m;
+  settings.scene.hang_x_m = point.x();
+  settings.scene.hang_y_m = point.y();
+  settings.scene.hang_z_m = point.z();
+  settings.view_target_m = base * hang.look_at_m;
+  settings.spread_z_m = hang.view_z_m;
+  settings.spread_view_target_m = base * hang.view_look_at_m;
+  settings.separation_step_m = 0;
+  settings.min_separation_m = settings.max_separation_m = hang.spread_sep_m;
+  settings.base_travel_m = hang.base_travel_m;
+  return settings;
+}
+
+Result<WorldSequenceSettings> load_world_sequence_settings(const std::string& hang,
+                                                           const std::string& daemon_config_path,
+                                                           const std::string& robot_path) {
+  if (hang == "beside-table") return WorldSequenceSettings{};
+  if (hang != "unfurld") return Error{cat("--hang: '", hang, "' (known: unfurld, beside-table)")};
+  auto config = daemon::load_daemon_config(daemon_config_path);
+  if (!config) return config.error();
+  auto robot = robot::load_robot_model(robot_path);
+  if (!robot) return robot.error();
+  return settings_at_daemon_hang(config->hang, *robot);
+}
+
+Result<SequenceCameras> sequence_cameras(const robot::RobotModel& robot,
+                                         const vision::PinholeCamera& calibration,
+                                         const WorldSequenceSettings& settings) {
+  const robot::RobotModel placed = robot.with_base_at(settings.base_travel_m, 0.0);
+  auto height = head_camera_looking_at(placed, calibration, settings.view_target_m);
+  if (!height) return Error{cat("head camera for the heights: ", height.error().message)};
+  if (!settings.spread_view_target_m.allFinite()) return SequenceCameras{*height, *height};
+  auto view = head_camera_looking_at(placed, calibration, settings.spread_view_target_m);
+  if (!view) return Error{cat("head camera for the two-gripper view: ", view.error().message)};
+  return SequenceCameras{*height, *view};
+}
+
+Result<SequenceCameras> load_sequence_cameras(const std::string& calibration_path,
+                                              const std::string& robot_path,
+                                              const WorldSequenceSettings& settings) {
   auto calibration = vision::load_camera_calibration(calibration_path);
   if (!calibration) return calibration.error();
   auto robot = robot::load_robot_model(robot_path);
   if (!robot) return robot.error();
-  auto camera = head_camera_looking_at(*robot, calibration->stereo.left, target_m);
-  if (!camera) return Error{cat("head camera: ", camera.error().message)};
-  return camera;
+  return sequence_cameras(*robot, calibration->stereo.left, settings);
 }
 
 Result<WorldSequence> run_world_sequence(
-    const garment::GarmentSpec& spec, std::uint64_t seed, const vision::PinholeCamera& camera,
+    const garment::GarmentSpec& spec, std::uint64_t seed, const SequenceCameras& cameras,
     const WorldSequenceSettings& settings,
     const std::function<Result<double>(const ObservedStep&)>& measure_height) {
   const auto started = std::chrono::steady_clock::now();
@@ -81,9 +121,12 @@ Result<WorldSequence> run_world_sequence(
   WorldSequence sequence;
   sequence.garment_id = spec.id;
   sequence.seed = seed;
-  sequence.camera = camera;
+  sequence.camera = cameras.height;
+  sequence.view_camera = cameras.view;
   uint64_t frame_seed = seed * 1000;
   const auto record = [&](StepKind kind, estimate::Gripper holding) {
+    const vision::PinholeCamera& camera =
+        kind == StepKind::second_grasp_and_spread ? cameras.view : cameras.height;
     ObservedStep step;
     step.kind = kind;
     step.holding = holding;
@@ -98,8 +141,8 @@ Result<WorldSequence> run_world_sequence(
 
   world::SceneSettings scene = settings.scene;
   // Spread across the line of sight, the left gripper on the image's left.
-  Eigen::Vector2d sight(scene.hang_x_m - camera.centre_m().x(),
-                        scene.hang_y_m - camera.centre_m().y());
+  Eigen::Vector2d sight(scene.hang_x_m - cameras.view.centre_m().x(),
+                        scene.hang_y_m - cameras.view.centre_m().y());
   if (sight.norm() > 1e-6) scene.spread_axis = Eigen::Vector2d(-sight.y(), sight.x()).normalized();
   if (auto s = world::run_step(world, world::SceneStep::pick_up, scene); !s) {
     return Error{cat("pick-up: ", s.error().message)};
@@ -122,6 +165,7 @@ Result<WorldSequence> run_world_sequence(
                            : wanted_m;
   sequence.separation_m = scene.spread_sep_m;
   const int holder = holder_of(world);
+  if (std::isfinite(settings.spread_z_m)) scene.hang_z_m = settings.spread_z_m;
   if (auto s = world::run_step(world, world::SceneStep::spread, scene); !s) {
     return Error{cat("spread: ", s.error().message)};
   }
@@ -134,7 +178,7 @@ Result<WorldSequence> run_world_sequence(
 
 std::vector<Result<WorldSequence>> run_world_sequences(
     std::span<const garment::GarmentSpec> specs, int runs, std::uint64_t base_seed,
-    const vision::PinholeCamera& camera, const WorldSequenceSettings& settings, int jobs,
+    const SequenceCameras& cameras, const WorldSequenceSettings& settings, int jobs,
     const std::function<void(int, int, const std::string&)>& progress) {
   std::vector<Result<WorldSequence>> sequences(size_t(std::max(runs, 0)), Error{"not run"});
   if (specs.empty()) return sequences;
@@ -144,7 +188,8 @@ std::vector<Result<WorldSequence>> run_world_sequences(
   const auto measure = [&](const ObservedStep& step) -> Result<double> {
     const int holder = step.holding == estimate::Gripper::left ? 0 : 1;
     const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
-    auto height = estimate::observe_height(camera, step.frame, step.tool_poses[holder], other);
+    auto height =
+        estimate::observe_height(cameras.height, step.frame, step.tool_poses[holder], other);
     if (!height) return height.error();
     return height->height_m;
   };
@@ -152,7 +197,7 @@ std::vector<Result<WorldSequence>> run_world_sequences(
     for (int run; (run = next++) < runs;) {
       const auto& spec = specs[size_t(run) % specs.size()];
       const std::uint64_t seed = base_seed * 100000 + std::uint64_t(run);
-      auto sequence = run_world_sequence(spec, seed, camera, settings, measure);
+      auto sequence = run_world_sequence(spec, seed, cameras, settings, measure);
       const std::string line = cat(spec.id, " seed ", seed, ": ",
                                    sequence ? cat("ok, ", std::lround(sequence->world_wall_s), " s")
                                             : sequence.error().message);

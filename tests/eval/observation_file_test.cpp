@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "../support/test_support.hpp"
@@ -27,6 +28,10 @@ ObservationSequence sample() {
   s.camera.cx = 31.5, s.camera.cy = 23.5;
   s.camera.world_from_camera =
       Eigen::Translation3d(0.1, 0.2, 1.5) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY());
+  s.view_camera = s.camera;
+  s.view_camera.fx = 52;
+  s.view_camera.world_from_camera =
+      Eigen::Translation3d(0.1, 0.2, 1.5) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY());
   cv::RNG rng(3);
   for (StepKind kind : {StepKind::pick_up, StepKind::second_grasp_and_spread}) {
     ObservedStep step;
@@ -51,6 +56,9 @@ TEST(ObservationFile, ReadsBackWhatItWrote) {
   EXPECT_EQ(read.seed, 42u);
   EXPECT_EQ(read.camera.fy, 51);
   EXPECT_TRUE(read.camera.world_from_camera.isApprox(written.camera.world_from_camera, 1e-12));
+  EXPECT_EQ(read.view_camera.fx, 52);
+  EXPECT_TRUE(
+      read.view_camera.world_from_camera.isApprox(written.view_camera.world_from_camera, 1e-12));
   ASSERT_EQ(read.steps.size(), 2u);
   for (size_t k = 0; k < 2; ++k) {
     EXPECT_EQ(read.steps[k].kind, written.steps[k].kind);
@@ -81,11 +89,28 @@ TEST(ObservationFile, BadFilesNameTheFieldAndTheProblem) {
   EXPECT_NE(with("\"right\"", "\"middle\"").find("steps[1].holding"), std::string::npos);
   EXPECT_NE(with("step-1.png", "step-9.png").find("steps[1].frame: 'step-9.png'"),
             std::string::npos);
-  EXPECT_NE(with("\"fx_px\": 50", "\"fx_px\": -50").find("focal"), std::string::npos);
+  EXPECT_NE(with("\"fx_px\": 50", "\"fx_px\": -50").find("camera: image size and focal"),
+            std::string::npos);
+  EXPECT_NE(with("\"fx_px\": 52", "\"fx_px\": -52").find("view_camera: image size and focal"),
+            std::string::npos);
   EXPECT_NE(with("unfurl-observations-1", "unfurl-observations-0").find("format"),
             std::string::npos);
   EXPECT_NE(with("{", "[").find("not valid JSON"), std::string::npos);
   EXPECT_FALSE(read_observations((dir / "missing.json").string()));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ObservationFile, AFileWithoutAViewCameraSawTheViewWithItsCamera) {
+  const auto dir = fresh_dir("unfurl-observations-one-camera");
+  ASSERT_TRUE(write_observations(dir.string(), sample()));
+  const std::string path = (dir / "observations.json").string();
+  auto doc = nlohmann::json::parse(require(read_file(path)));
+  ASSERT_TRUE(doc.contains("view_camera"));
+  doc.erase("view_camera");
+  ASSERT_TRUE(write_file_atomic(path, doc.dump()));
+  const auto read = require(read_observations(path));
+  EXPECT_EQ(read.view_camera.fx, 50);
+  EXPECT_TRUE(read.view_camera.world_from_camera.isApprox(read.camera.world_from_camera, 1e-12));
   std::filesystem::remove_all(dir);
 }
 

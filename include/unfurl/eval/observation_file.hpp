@@ -7,10 +7,13 @@
 //   {"format": "unfurl-observations-1", "garment": "tshirt_m", "seed": 7,
 //    "camera": {"width_px": 640, "height_px": 480, "fx_px": 340, "fy_px": 340, "cx_px": 319.5,
 //               "cy_px": 239.5, "world_from_camera": [16 numbers, row-major 4×4]},
+//    "view_camera": {the same fields},
 //    "steps": [{"kind": "pick_up" | "lowest_point_regrasp" | "second_grasp_and_spread",
 //               "holding": "left" | "right", "frame": "step-0.png",
 //               "left_tool": [16 numbers], "right_tool": [16 numbers]}, …]}
-// ("garment" and "seed" say where it came from; the estimator does not read them.)
+// ("garment" and "seed" say where it came from; the estimator does not read them. "camera" saw
+// the heights, "view_camera" the two-gripper view; a file without "view_camera" saw both with
+// "camera".)
 #pragma once
 
 #include <string>
@@ -23,9 +26,10 @@
 namespace unfurl::eval {
 
 struct ObservationSequence {
-  std::string garment_id;  // informational
-  std::uint64_t seed = 0;  // informational
-  vision::PinholeCamera camera;
+  std::string garment_id;             // informational
+  std::uint64_t seed = 0;             // informational
+  vision::PinholeCamera camera;       // the heights'
+  vision::PinholeCamera view_camera;  // the two-gripper view's
   std::vector<ObservedStep> steps;
 };
 

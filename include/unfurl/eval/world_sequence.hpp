@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <opencv2/core.hpp>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "unfurl/core/result.hpp"
+#include "unfurl/daemon/daemon_config.hpp"
 #include "unfurl/estimate/transition.hpp"
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/robot/robot_model.hpp"
@@ -53,13 +55,43 @@ struct WorldSequenceSettings {
   // head looks at `view_target_m`; the grippers spread across the camera's line of sight.
   world::SceneSettings scene{.hang_x_m = 0.55, .hang_y_m = 0.85, .hang_z_m = 1.35};
   Eigen::Vector3d view_target_m{0.55, 0.85, 0.9};
+  // The two-gripper view: the grippers spread at this height with the head looking at
+  // spread_view_target_m (unfurld's hang.view_z_m and hang.view_look_at_m); NaN: at the hang, the
+  // head as for the heights.
+  double spread_z_m = NAN;
+  Eigen::Vector3d spread_view_target_m = Eigen::Vector3d::Constant(NAN);
+  // The robot's base backed off along x by this much (unfurld's hang.base_travel_m): the head,
+  // and with it the cameras, move with it.
+  double base_travel_m = 0;
   world::CameraNoise noise;
+};
+
+// Where unfurld hangs a garment and looks at it (unfurld.yaml's hang: section, in the base frame
+// at hang.base_travel_m): the heights the estimator reads there, and its two-point view at
+// hang.spread_sep_m, the paper's second grasp of the lowest point (unfurld's lowest_pair_view).
+// The estimator must be fitted where it measures: the head looks down at this hang (~0.6 m in
+// front of it), and the single camera's height reads longer than beside the table
+// (bench/height_bench).
+WorldSequenceSettings settings_at_daemon_hang(const daemon::HangConfig& hang,
+                                              const robot::RobotModel& robot);
+
+// The tools' --hang: "unfurld" (settings_at_daemon_hang from the daemon's config file and the
+// robot model file) or "beside-table" (the defaults above, where the fits before 2026-12-22 were
+// made). Errors name the file or the unknown value.
+Result<WorldSequenceSettings> load_world_sequence_settings(const std::string& hang,
+                                                           const std::string& daemon_config_path,
+                                                           const std::string& robot_path);
+
+// The head's left camera for the heights and for the two-gripper view of `settings`.
+struct SequenceCameras {
+  vision::PinholeCamera height, view;
 };
 
 struct WorldSequence {
   std::string garment_id;  // the catalogue id of what the world holds
   std::uint64_t seed = 0;
-  vision::PinholeCamera camera;
+  vision::PinholeCamera camera;       // the heights' view
+  vision::PinholeCamera view_camera;  // the two-gripper view's (the same unless the head turned)
   std::vector<ObservedStep> steps;
   // Ground truth after each step (same order), for the scorer only.
   std::vector<world::GroundTruth> truth;
@@ -75,16 +107,21 @@ Result<vision::PinholeCamera> head_camera_looking_at(const robot::RobotModel& ro
                                                      const vision::PinholeCamera& calibration,
                                                      const Eigen::Vector3d& target_m);
 
+// Both of `settings`' cameras, the robot's base where the settings put it.
+Result<SequenceCameras> sequence_cameras(const robot::RobotModel& robot,
+                                         const vision::PinholeCamera& calibration,
+                                         const WorldSequenceSettings& settings);
+
 // The same from the calibration file (its left camera's intrinsics) and the robot model file;
 // errors name the file.
-Result<vision::PinholeCamera> load_head_camera(const std::string& calibration_path,
-                                               const std::string& robot_path,
-                                               const Eigen::Vector3d& target_m);
+Result<SequenceCameras> load_sequence_cameras(const std::string& calibration_path,
+                                              const std::string& robot_path,
+                                              const WorldSequenceSettings& settings);
 
 // The height the sequence needs for the separation comes from `measure_height` (the estimator's
 // own measurement of the last frame; the world does not hand out heights). Errors name the step.
 Result<WorldSequence> run_world_sequence(
-    const garment::GarmentSpec& spec, std::uint64_t seed, const vision::PinholeCamera& camera,
+    const garment::GarmentSpec& spec, std::uint64_t seed, const SequenceCameras& cameras,
     const WorldSequenceSettings& settings,
     const std::function<Result<double>(const ObservedStep&)>& measure_height);
 
@@ -94,7 +131,7 @@ Result<WorldSequence> run_world_sequence(
 // line)` after each, from the worker that finished it (serialised).
 std::vector<Result<WorldSequence>> run_world_sequences(
     std::span<const garment::GarmentSpec> specs, int runs, std::uint64_t base_seed,
-    const vision::PinholeCamera& camera, const WorldSequenceSettings& settings, int jobs,
+    const SequenceCameras& cameras, const WorldSequenceSettings& settings, int jobs,
     const std::function<void(int, int, const std::string&)>& progress = {});
 
 }  // namespace unfurl::eval
