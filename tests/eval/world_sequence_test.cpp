@@ -36,8 +36,9 @@ TEST(WorldSequence, AtTheDaemonsHangTheWorldHangsAndTheHeadLooksWhereUnfurldDoes
       robot.with_base_at(config.hang.base_travel_m, 0.0).base_footprint_in_world();
   const Eigen::Vector3d hang = base * config.hang.point_m;
   // The base backs off: the hang lies nearer the robot's start than the hang point's own x.
-  EXPECT_NEAR(hang.x(), robot.base_footprint_in_world().translation().x() +
-                            config.hang.base_travel_m + config.hang.point_m.x(),
+  EXPECT_NEAR(hang.x(),
+              robot.base_footprint_in_world().translation().x() + config.hang.base_travel_m +
+                  config.hang.point_m.x(),
               1e-9);
 
   const auto cameras = require(sequence_cameras(robot, calibration.stereo.left, settings));
@@ -76,9 +77,9 @@ TEST(WorldSequence, AtTheDaemonsHangTheWorldHangsAndTheHeadLooksWhereUnfurldDoes
 }
 
 TEST(WorldSequence, AnUnknownHangIsRefusedByName) {
-  const auto settings = load_world_sequence_settings(
-      "on-the-floor", source_dir() + "/firmware-config/unfurld.yaml",
-      source_dir() + "/firmware-config/pr2.yaml");
+  const auto settings =
+      load_world_sequence_settings("on-the-floor", source_dir() + "/firmware-config/unfurld.yaml",
+                                   source_dir() + "/firmware-config/pr2.yaml");
   ASSERT_FALSE(settings);
   EXPECT_NE(settings.error().message.find("'on-the-floor'"), std::string::npos);
   const auto missing = load_world_sequence_settings("unfurld", "/nonexistent/unfurld.yaml",
