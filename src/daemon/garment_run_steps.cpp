@@ -386,6 +386,19 @@ Status GarmentRunSteps::open_gripper(hw::Side side, StepContext& ctx) {
                    kGripperTimeout_ms, " ms")};
 }
 
+Status GarmentRunSteps::check_holding(std::initializer_list<hw::Side> sides,
+                                      const std::string& when) {
+  for (hw::Side side : sides) {
+    auto state = rig_.gripper(side).state();
+    if (!state) return state.error();
+    if (!state->holding) {
+      return Error{cat("the ", name_of(side), " gripper no longer holds the garment ", when,
+                       " (its jaws closed on nothing)")};
+    }
+  }
+  return {};
+}
+
 Eigen::Vector3d GarmentRunSteps::in_world(const Eigen::Vector3d& in_base_m) const {
   return robot_.base_footprint_in_world() * in_base_m;
 }
@@ -522,6 +535,7 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
   if (!holder_) return Error{"height: nothing is held"};
   auto frame = still_frame(ctx);
   if (!frame) return frame.error();
+  if (auto s = check_holding({*holder_}, "at the hang"); !s) return s.error();
   auto holding = measured_tool(*holder_);
   if (!holding) return holding.error();
   auto free_tool = measured_tool(other(*holder_));
@@ -932,6 +946,11 @@ Result<GarmentRunSteps::ViewDone> GarmentRunSteps::spread_and_view(double half_m
   }
   auto frame = still_frame(ctx);
   if (!frame) return frame.error();
+  if (auto s =
+          check_holding({hw::Side::left, hw::Side::right}, cat("after the ", name, "'s spread"));
+      !s) {
+    return s.error();
+  }
   auto left_tool = measured_tool(hw::Side::left);
   if (!left_tool) return left_tool.error();
   auto right_tool = measured_tool(hw::Side::right);

@@ -294,6 +294,9 @@ Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
 Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index) {
   if (!plan_ || !planning_) return Error{"reconfigure: no plan"};
   if (plan_->steps.empty()) {
+    if (auto s = check_holding({hw::Side::left, hw::Side::right}, "at the desired pair"); !s) {
+      return s.error();
+    }
     StepReport report;
     report.summary = "the garment is held at its desired pair: nothing to regrasp";
     report.goal_reached = true;
@@ -344,6 +347,9 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
   }
   auto frame = settled_frame(ctx, config_.settle_frames);
   if (!frame) return Error{cat(what, ": ", frame.error().message)};
+  if (auto s = check_holding({hw::Side::left, hw::Side::right}, "after the lift"); !s) {
+    return Error{cat(what, ": ", s.error().message)};
+  }
   const std::string held_picture =
       save_picture(ctx, cat("step-", index + 1, "-held"), to_mat(frame->frame.left));
 

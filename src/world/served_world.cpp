@@ -141,13 +141,14 @@ namespace {
 
 // A gripper command the drive accepted becomes jaws closing on (or opening from) the cloth, and
 // the drive then reports what the jaws hold.
-void apply_gripper_command(ClothWorld& cloth, hw::DriveEmulator& drives, int g,
+// Returns whether the jaws hold cloth afterwards.
+bool apply_gripper_command(ClothWorld& cloth, hw::DriveEmulator& drives, int g,
                            const hw::GripperCommand& command, const ServeOptions& options,
                            std::mt19937_64& rng) {
   if (command.action == hw::GripperAction::open) {
     cloth.open_gripper(g);
     drives.set_gripper_state(hw_side(g), kOpenOpening_m, 0.0, false);
-    return;
+    return false;
   }
   std::normal_distribution<double> offset(0.0, options.grasp_offset_sd_m);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -158,6 +159,7 @@ void apply_gripper_command(ClothWorld& cloth, hw::DriveEmulator& drives, int g,
   if (missed) cloth.open_gripper(g);
   drives.set_gripper_state(hw_side(g), holding ? kHoldingOpening_m : 0.0,
                            holding ? command.force_n : 0.0, holding);
+  return holding;
 }
 
 // The head cameras as the emulated head joints point them: the calibration's intrinsics, the
@@ -205,6 +207,7 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
   double next_frame_s = 0, next_truth_s = 0;
   std::uint64_t frame_sequence = 0;
   std::array<std::vector<int>, 2> last_held;
+  std::array<bool, 2> jaws_on_cloth{false, false};
 
   while (keep_running()) {
     const double elapsed_s = cloth.time_s() - start_s;
@@ -225,10 +228,20 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
       const auto command = drives.gripper_command(hw_side(g));
       if (command && command != s.applied[g]) {
         s.applied[g] = command;
-        apply_gripper_command(cloth, drives, g, *command, s.options, s.grasp_rng);
+        jaws_on_cloth[size_t(g)] =
+            apply_gripper_command(cloth, drives, g, *command, s.options, s.grasp_rng);
       }
     }
     if (auto advanced = cloth.advance(kSlice_s); !advanced) return advanced;
+    // Cloth pulled out of closed jaws (the world's slip force): they close the rest of the way,
+    // and the drive reports closed on nothing, as a real gripper's encoder would.
+    for (int g : {kLeftGripper, kRightGripper}) {
+      if (!jaws_on_cloth[size_t(g)] || !cloth.grasp(g).vertices.empty()) continue;
+      jaws_on_cloth[size_t(g)] = false;
+      drives.set_gripper_state(hw_side(g), 0.0, 0.0, false);
+      log::notice(cat("world: the cloth slipped out of the ", g == kLeftGripper ? "left" : "right",
+                      " gripper's jaws"));
+    }
 
     if (!camera) {
       if (auto client = s.camera_server->accept(0); client) camera.emplace(std::move(*client));

@@ -135,6 +135,8 @@ class GarmentRunSteps final : public RunSteps {
   Result<Frame> still_frame(StepContext& ctx);
   Status close_gripper(hw::Side side, bool& holding, StepContext& ctx);
   Status open_gripper(hw::Side side, StepContext& ctx);
+  // Every gripper in `sides` reports holding cloth; else which one lost it, `when`.
+  Status check_holding(std::initializer_list<hw::Side> sides, const std::string& when);
   // The hang's point `target` (the lowest point, or config.hang.second_grasp_depth_m below the
   // holder) in both images, triangulated; the gripper plane's guess where stereo fails.
   Result<Eigen::Vector3d> hang_point(const Frame& frame, HangPoint target);
