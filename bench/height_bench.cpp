@@ -1,9 +1,12 @@
 // How well the head camera measures a one-gripper hang's height (§IV-B) where unfurld hangs the
-// garment, against the world's truth, with the place the estimator was fitted in (eval's world
-// sequences, eval/world_sequence.hpp) as the reference in the same run. Two readings: the
-// estimator's single-camera one (vision::measure_hanging_height: the lowest mask pixels
-// back-projected onto the gripper's vertical plane facing the camera) and the two eyes' lowest
-// tips triangulated (vision::lowest_tip_point, vision::triangulate).
+// garment, against the world's truth, with the place beside the table the estimator was fitted
+// in before 2026-12-22 (eval's `--hang beside-table`) as the reference in the same run. Readings:
+// the estimator's single-camera one (vision::measure_hanging_height: the lowest mask pixels
+// back-projected onto the gripper's vertical plane facing the camera), the two eyes' lowest tips
+// triangulated (vision::lowest_tip_point, vision::triangulate), and the mean of the two. Looking
+// down at a hang, the first reads long (the lowest pixel lies in front of the plane), the second
+// short (the lowest point in space is hidden behind the cloth; the lowest of every lower-edge tip
+// triangulated was tried on 2026-12-22 and read no better). Mean error, spread and worst case.
 //
 //   build/bench/height_bench [--layouts 3]
 //
@@ -18,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "unfurl/core/strings.hpp"
 #include "unfurl/daemon/daemon_config.hpp"
 #include "unfurl/eval/world_sequence.hpp"
 #include "unfurl/garment/garment_spec.hpp"
@@ -152,9 +156,10 @@ int main(int argc, char** argv) {
       {"tshirt_m", "right_cuff"}, {"tshirt_m", "left_hem"}, {"hand_towel", "top_left"}};
   std::printf(
       "| geometry | garment | held by | layout yaw | truth (m) | single camera (m) | "
-      "stereo tips (m) |\n|---|---|---|---|---|---|---|\n");
+      "stereo, image's lowest tip (m) | mean of the two (m) |\n"
+      "|---|---|---|---|---|---|---|---|\n");
   for (const Geometry& g : geometries) {
-    std::vector<double> single_errors, stereo_errors;
+    std::vector<double> single_errors, stereo_errors, mean_errors;
     for (const Hold& hold : holds) {
       const auto spec = garment::load_garment(source + "/garments/test/" + hold.garment + ".yaml");
       if (!spec) {
@@ -164,28 +169,35 @@ int main(int argc, char** argv) {
       for (int k = 0; k < layouts; ++k) {
         const double yaw = 0.8 * k;
         const Reading r = hang_and_read(*spec, hold.landmark, yaw, g);
-        std::printf("| %s | %s | %s | %.1f | %.3f | %.3f | %.3f |\n", g.name.c_str(), hold.garment,
-                    hold.landmark, yaw, r.truth_m, r.single_m, r.stereo_m);
+        std::printf("| %s | %s | %s | %.1f | %.3f | %.3f | %.3f | %.3f |\n", g.name.c_str(),
+                    hold.garment, hold.landmark, yaw, r.truth_m, r.single_m, r.stereo_m,
+                    0.5 * (r.single_m + r.stereo_m));
         std::fflush(stdout);
         if (std::isfinite(r.single_m)) single_errors.push_back(r.single_m - r.truth_m);
         if (std::isfinite(r.stereo_m)) stereo_errors.push_back(r.stereo_m - r.truth_m);
+        if (std::isfinite(r.single_m + r.stereo_m)) {
+          mean_errors.push_back(0.5 * (r.single_m + r.stereo_m) - r.truth_m);
+        }
       }
     }
-    const auto summary = [](const std::vector<double>& e) {
-      double sum = 0, worst = 0;
+    // Mean error, its spread (what σ_h must cover once μ takes the mean) and the worst.
+    const auto summary = [](const char* what, const std::vector<double>& e) {
+      double sum = 0, sum_sq = 0, worst = 0;
       for (double x : e) {
         sum += x;
+        sum_sq += x * x;
         worst = std::max(worst, std::abs(x));
       }
-      return std::pair{e.empty() ? NAN : sum / double(e.size()), worst};
+      const double n = double(e.size()), mean = e.empty() ? NAN : sum / n;
+      const double sd = e.empty() ? NAN : std::sqrt(std::max(0.0, sum_sq / n - mean * mean));
+      return cat(what, " ", mean >= 0 ? "+" : "", std::lround(mean * 1000), " mm mean error, sd ",
+                 std::lround(sd * 1000), " mm, worst ", std::lround(worst * 1000), " mm (",
+                 e.size(), " read)");
     };
-    const auto [single_mean, single_worst] = summary(single_errors);
-    const auto [stereo_mean, stereo_worst] = summary(stereo_errors);
-    std::printf(
-        "\n%s: single camera %+.3f m mean error (worst %.3f, %zu read), stereo tips "
-        "%+.3f m (worst %.3f, %zu read)\n\n",
-        g.name.c_str(), single_mean, single_worst, single_errors.size(), stereo_mean, stereo_worst,
-        stereo_errors.size());
+    std::printf("\n%s: %s; %s; %s\n\n", g.name.c_str(),
+                summary("single camera", single_errors).c_str(),
+                summary("stereo, image's lowest tip", stereo_errors).c_str(),
+                summary("mean of the two", mean_errors).c_str());
   }
   return 0;
 }
