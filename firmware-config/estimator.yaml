@@ -1,22 +1,22 @@
 # Maximum-likelihood fit on the training garments in the world (never the test set).
-# Regenerate: unfurl-fit --train garments/train --runs 27 --seed 7 --regrasps 2
-# lambda and its outlier fraction from 81 lowest-point transitions (log-likelihood -138.4400597)
-# mu, sigma_h and the height outlier fraction from 81 heights (log-likelihood 59.3245704); f, d from 27 true-state DTW costs (log-likelihood -233.3891873)
+# Regenerate: unfurl-fit --train garments/train --runs 27 --seed 7 --regrasps 2 --hang unfurld --daemon-config firmware-config/unfurld.yaml
+# lambda and its outlier fraction from 81 lowest-point transitions (log-likelihood -163.5786892)
+# mu, sigma_h and the height outlier fraction from 81 heights (log-likelihood 25.76487264); f, d from 27 true-state DTW costs (log-likelihood -234.7830304)
 # Feature weights are not fitted (the defaults of align/contour_features.hpp).
 # 0 world runs failed, 0 observations skipped.
 format: unfurl-estimator-1
 training_set: [bodysuit_3m, chinos_30x30, infant_pants_12m, longsleeve_s, pencil_skirt, shorts_l, tea_towel, tshirt_child_8y, tshirt_xl]
-fitted_by: "unfurl-fit --train garments/train --runs 27 --seed 7 --regrasps 2"
-lambda_per_m: 104.58
-lowest_point_outlier_fraction: 0.124326
+fitted_by: "unfurl-fit --train garments/train --runs 27 --seed 7 --regrasps 2 --hang unfurld --daemon-config firmware-config/unfurld.yaml"
+lambda_per_m: 106.862
+lowest_point_outlier_fraction: 0.173766
 height:
-  mu_m: -0.00802194
-  sigma_h_m: 0.0673783
-  outlier_fraction: 0.135589
+  mu_m: -0.0272538
+  sigma_h_m: 0.153052
+  outlier_fraction: 0.0491351
   outlier_range_m: 2
 contour:
-  uniform_cost: 2883.76
-  decay_per_cost: 0.000777576
+  uniform_cost: 4023.12
+  decay_per_cost: 0.00107484
   points: 100
   dtw_band: -1
   weights:

@@ -147,6 +147,8 @@ int run(const Args& args) {
     nlohmann::json record{{"garment", sequences[r]->garment_id},
                           {"seed", sequences[r]->seed},
                           {"height_residuals_m", labels.height_residuals_m},
+                          {"height_observed_m", labels.height_observed_m},
+                          {"height_truths_m", labels.height_truths_m},
                           {"transitions", nlohmann::json::array()},
                           {"skipped", labels.skipped}};
     for (const auto& t : labels.transitions) {
@@ -173,7 +175,11 @@ int run(const Args& args) {
   const double height_range_m = estimate::EstimatorParameters{}.height_outlier_range_m;
   const auto height = args.paper_model
                           ? estimate::fit_gaussian(residuals, 0.005)
-                          : estimate::fit_gaussian_with_outliers(residuals, 0.005, height_range_m);
+                          : estimate::fit_height_mixture(residuals, 0.005, height_range_m);
+  // For the header: what the wide part adds over the core and the uniform part alone.
+  const auto height_without_wide =
+      args.paper_model ? height
+                       : estimate::fit_gaussian_with_outliers(residuals, 0.005, height_range_m);
   const auto contour = estimate::fit_contour_density(costs);
 
   estimate::EstimatorConfig config;
@@ -184,30 +190,36 @@ int run(const Args& args) {
   config.parameters.sigma_h_m = height.sigma;
   config.parameters.height_outlier_fraction = height.outlier_fraction;
   config.parameters.height_outlier_range_m = height_range_m;
+  config.parameters.height_wide_fraction = height.wide_fraction;
+  config.parameters.height_wide_sigma_m = args.paper_model ? 0.2 : height.wide_sigma;
   config.parameters.contour_uniform_cost = contour.uniform_cost;
   config.parameters.contour_decay_per_cost = contour.decay_per_cost;
   for (const auto& spec : *train) config.training_set.push_back(spec.id);
-  config.fitted_by =
-      cat("unfurl-fit --train ", args.train, " --runs ", args.runs, " --seed ", args.seed,
-          " --regrasps ", args.regrasps, args.paper_model ? " --paper-model" : "");
-  const std::string summary =
-      cat("Maximum-likelihood fit on the training garments in the world (never the test set).\n",
-          "Regenerate: ", config.fitted_by, "\n", "lambda",
-          args.paper_model ? "" : " and its outlier fraction", " from ", lambda.samples,
-          " lowest-point transitions (log-likelihood ", lambda.log_likelihood, ")\n", "mu, sigma_h",
-          args.paper_model ? "" : " and the height outlier fraction", " from ", height.samples,
-          " heights (log-likelihood ", height.log_likelihood, "); f, d from ", contour.samples,
-          " true-state DTW costs (log-likelihood ", contour.log_likelihood, ")\n",
-          "Feature weights are not fitted (the defaults of align/contour_features.hpp).\n",
-          world_failures, " world runs failed, ", skipped, " observations skipped.");
+  config.fitted_by = cat("unfurl-fit --train ", args.train, " --runs ", args.runs, " --seed ",
+                         args.seed, " --regrasps ", args.regrasps, " --hang ", args.hang,
+                         args.hang == "unfurld" ? cat(" --daemon-config ", args.daemon_config) : "",
+                         args.paper_model ? " --paper-model" : "");
+  const std::string summary = cat(
+      "Maximum-likelihood fit on the training garments in the world (never the test set).\n",
+      "Regenerate: ", config.fitted_by, "\n", "lambda",
+      args.paper_model ? "" : " and its outlier fraction", " from ", lambda.samples,
+      " lowest-point transitions (log-likelihood ", lambda.log_likelihood, ")\n", "mu, sigma_h",
+      args.paper_model ? "" : ", the wide part and the height outlier fraction", " from ",
+      height.samples, " heights (log-likelihood ", height.log_likelihood,
+      args.paper_model ? "" : cat("; without the wide part ", height_without_wide.log_likelihood),
+      "); f, d from ", contour.samples, " true-state DTW costs (log-likelihood ",
+      contour.log_likelihood, ")\n",
+      "Feature weights are not fitted (the defaults of align/contour_features.hpp).\n",
+      world_failures, " world runs failed, ", skipped, " observations skipped.");
   if (auto written = write_file_atomic(args.out, to_yaml(config, summary)); !written) {
     return fail(written.error().message);
   }
   std::printf(
-      "%s\nwrote %s: lambda %.1f /m (outliers %.3f), mu %.4f m, sigma_h %.4f m (outliers %.3f), "
-      "f %.1f, d %.5f\n",
+      "%s\nwrote %s: lambda %.1f /m (outliers %.3f), mu %.4f m, sigma_h %.4f m (wide %.3f, "
+      "sigma %.4f m; outliers %.3f), f %.1f, d %.5f\n",
       summary.c_str(), args.out.c_str(), lambda.lambda_per_m, lambda.outlier_fraction, height.mean,
-      height.sigma, height.outlier_fraction, contour.uniform_cost, contour.decay_per_cost);
+      height.sigma, height.wide_fraction, height.wide_sigma, height.outlier_fraction,
+      contour.uniform_cost, contour.decay_per_cost);
   return 0;
 }
 

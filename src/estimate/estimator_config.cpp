@@ -80,7 +80,8 @@ Result<EstimatorConfig> read(const YamlReader& reader, const YAML::Node& root) {
   auto height = reader.child(root, "", "height");
   if (!height) return height.error();
   if (auto s = reader.known_keys(*height, "height",
-                                 {"mu_m", "sigma_h_m", "outlier_fraction", "outlier_range_m"});
+                                 {"mu_m", "sigma_h_m", "outlier_fraction", "outlier_range_m",
+                                  "wide_fraction", "wide_sigma_m"});
       !s) {
     return s.error();
   }
@@ -102,6 +103,18 @@ Result<EstimatorConfig> read(const YamlReader& reader, const YAML::Node& root) {
     auto range = positive(reader, *height, "height", "outlier_range_m", false);
     if (!range) return range.error();
     p.height_outlier_range_m = *range;
+  }
+  auto wide = optional_fraction(reader, *height, "height", "wide_fraction", 0.0);
+  if (!wide) return wide.error();
+  p.height_wide_fraction = *wide;
+  if (p.height_wide_fraction + p.height_outlier_fraction >= 1) {
+    return reader.error((*height)["wide_fraction"], "height.wide_fraction",
+                        "with outlier_fraction must be below 1");
+  }
+  if ((*height)["wide_sigma_m"]) {
+    auto wide_sigma = positive(reader, *height, "height", "wide_sigma_m", false);
+    if (!wide_sigma) return wide_sigma.error();
+    p.height_wide_sigma_m = *wide_sigma;
   }
 
   auto contour = reader.child(root, "", "contour");
@@ -190,7 +203,9 @@ std::string to_yaml(const EstimatorConfig& config, const std::string& header_com
   out << "lowest_point_outlier_fraction: " << p.lowest_point_outlier_fraction << "\n";
   out << "height:\n  mu_m: " << p.mu_m << "\n  sigma_h_m: " << p.sigma_h_m
       << "\n  outlier_fraction: " << p.height_outlier_fraction
-      << "\n  outlier_range_m: " << p.height_outlier_range_m << "\n";
+      << "\n  outlier_range_m: " << p.height_outlier_range_m
+      << "\n  wide_fraction: " << p.height_wide_fraction
+      << "\n  wide_sigma_m: " << p.height_wide_sigma_m << "\n";
   out << "contour:\n  uniform_cost: " << p.contour_uniform_cost
       << "\n  decay_per_cost: " << p.contour_decay_per_cost << "\n  points: " << p.contour_points
       << "\n  dtw_band: " << p.dtw_band

@@ -184,6 +184,65 @@ GaussianFit fit_gaussian_with_outliers(std::span<const double> residuals, double
   return fit;
 }
 
+GaussianFit fit_height_mixture(std::span<const double> residuals, double min_sigma,
+                               double range_m) {
+  if (residuals.size() < 3) throw std::invalid_argument("fit_height_mixture: < 3 samples");
+  GaussianFit fit = fit_gaussian_with_outliers(residuals, min_sigma, range_m);
+  fit.wide_fraction = 1.0 / 3;
+  fit.wide_sigma = 4 * fit.sigma;
+  fit.outlier_fraction = std::clamp(fit.outlier_fraction, 1e-9, 0.5);
+  const double log_uniform = -std::log(range_m);
+  const size_t n = residuals.size();
+  std::vector<double> core(n), wide(n);
+  double previous = -std::numeric_limits<double>::infinity();
+  for (int iteration = 0; iteration < 5000; ++iteration) {
+    // E step: each part's responsibility for each residual, and the log-likelihood.
+    double log_likelihood = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const double c = std::log1p(-fit.outlier_fraction - fit.wide_fraction) +
+                       normal_log_density(residuals[k], fit.mean, fit.sigma);
+      const double w =
+          std::log(fit.wide_fraction) + normal_log_density(residuals[k], fit.mean, fit.wide_sigma);
+      const double u = std::log(fit.outlier_fraction) + log_uniform;
+      const double top = std::max({c, w, u});
+      const double total =
+          top + std::log(std::exp(c - top) + std::exp(w - top) + std::exp(u - top));
+      core[k] = std::exp(c - total);
+      wide[k] = std::exp(w - total);
+      log_likelihood += total;
+    }
+    fit.log_likelihood = log_likelihood;
+    if (log_likelihood - previous < 1e-10) break;
+    previous = log_likelihood;
+    // M step. The shared mean weighs each residual by its responsibilities over the variances.
+    double core_weight = 0, wide_weight = 0, mean_num = 0, mean_den = 0;
+    for (size_t k = 0; k < n; ++k) {
+      core_weight += core[k];
+      wide_weight += wide[k];
+      const double precision =
+          core[k] / (fit.sigma * fit.sigma) + wide[k] / (fit.wide_sigma * fit.wide_sigma);
+      mean_num += precision * residuals[k];
+      mean_den += precision;
+    }
+    fit.mean = mean_num / mean_den;
+    double core_var = 0, wide_var = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const double d2 = (residuals[k] - fit.mean) * (residuals[k] - fit.mean);
+      core_var += core[k] * d2;
+      wide_var += wide[k] * d2;
+    }
+    fit.sigma = std::max(min_sigma, std::sqrt(core_var / core_weight));
+    fit.wide_sigma = std::max(2 * fit.sigma, std::sqrt(wide_var / std::max(wide_weight, 1e-12)));
+    // Kept inside (0, 1): a fraction of exactly 0 would stop EM there for good.
+    fit.wide_fraction = std::clamp(wide_weight / double(n), 1e-9, 1 - 1e-6);
+    fit.outlier_fraction = std::clamp(1 - (core_weight + wide_weight) / double(n), 1e-9, 1 - 1e-6);
+    if (fit.wide_fraction + fit.outlier_fraction >= 1 - 1e-6) {
+      fit.wide_fraction = (1 - 1e-6) - fit.outlier_fraction;
+    }
+  }
+  return fit;
+}
+
 ContourDensityFit fit_contour_density(std::span<const double> true_state_costs) {
   std::vector<double> costs(true_state_costs.begin(), true_state_costs.end());
   std::sort(costs.begin(), costs.end());

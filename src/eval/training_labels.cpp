@@ -44,6 +44,10 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
         continue;
       }
       labels.height_residuals_m.push_back(height->height_m - candidate.hanging.height_m[*held]);
+      labels.height_observed_m.push_back(height->height_m);
+      const world::GroundTruth& truth = sequence.truth[k];
+      labels.height_truths_m.push_back(truth.gripper_position_m[size_t(holder)].z() -
+                                       truth.cloth_min_m.z());
       continue;
     }
     // The spread: the holder kept its vertex, the other gripper took the lowest point.

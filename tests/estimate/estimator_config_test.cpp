@@ -17,6 +17,8 @@ height:
   sigma_h_m: 0.018
   outlier_fraction: 0.12
   outlier_range_m: 1.5
+  wide_fraction: 0.3
+  wide_sigma_m: 0.21
 contour:
   uniform_cost: 610
   decay_per_cost: 0.004
@@ -46,6 +48,8 @@ TEST(EstimatorConfig, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(p.lowest_point_outlier_fraction, 0.08);
   EXPECT_DOUBLE_EQ(p.height_outlier_fraction, 0.12);
   EXPECT_DOUBLE_EQ(p.height_outlier_range_m, 1.5);
+  EXPECT_DOUBLE_EQ(p.height_wide_fraction, 0.3);
+  EXPECT_DOUBLE_EQ(p.height_wide_sigma_m, 0.21);
   EXPECT_DOUBLE_EQ(p.contour_uniform_cost, 610);
   EXPECT_DOUBLE_EQ(p.contour_decay_per_cost, 0.004);
   EXPECT_EQ(p.contour_points, 120);
@@ -57,10 +61,12 @@ TEST(EstimatorConfig, ParsesEveryField) {
 TEST(EstimatorConfig, WithoutOutlierFractionsItIsThePapersModel) {
   std::string text = replaced(kValid, "lowest_point_outlier_fraction: 0.08\n", "");
   text = replaced(text, "  outlier_fraction: 0.12\n  outlier_range_m: 1.5\n", "");
+  text = replaced(text, "  wide_fraction: 0.3\n  wide_sigma_m: 0.21\n", "");
   const auto config = parse_estimator_config(text, "estimator.yaml");
   ASSERT_TRUE(config) << config.error().message;
   EXPECT_EQ(config->parameters.lowest_point_outlier_fraction, 0.0);
   EXPECT_EQ(config->parameters.height_outlier_fraction, 0.0);
+  EXPECT_EQ(config->parameters.height_wide_fraction, 0.0);
 }
 
 TEST(EstimatorConfig, WritesWhatItReads) {
@@ -85,6 +91,10 @@ TEST(EstimatorConfig, BadFilesNameTheLineFieldAndProblem) {
                 "lowest_point_outlier_fraction: -0.1"),
        "lowest_point_outlier_fraction: must be in [0, 1)"},
       {replaced(kValid, "outlier_range_m: 1.5", "outlier_range_m: 0"), "height.outlier_range_m"},
+      {replaced(kValid, "wide_fraction: 0.3", "wide_fraction: 0.9"),
+       "estimator.yaml:11: height.wide_fraction: with outlier_fraction must be below 1"},
+      {replaced(kValid, "wide_sigma_m: 0.21", "wide_sigma_m: 0"),
+       "estimator.yaml:12: height.wide_sigma_m: must be positive"},
       {replaced(kValid, "lambda_per_m: 95.5", "lambda_per_m: fast"), "lambda_per_m"},
       {replaced(kValid, "points: 120", "points: 2"), "contour.points"},
       {replaced(kValid, "dtw_band: 12", "dtw_band: 1.5"), "contour.dtw_band"},

@@ -55,6 +55,37 @@ TEST(HeightLikelihood, WithOutliersIsTheMixtureWithAUniformFloor) {
   EXPECT_FALSE(apply_height_observation(belief, towels(), 0.5, parameters));
 }
 
+TEST(HeightLikelihood, WithAWidePartIsTheThreePartMixture) {
+  EstimatorParameters parameters;
+  parameters.mu_m = 0.02;
+  parameters.sigma_h_m = 0.05;
+  parameters.height_outlier_fraction = 0.1;
+  parameters.height_outlier_range_m = 2.0;
+  parameters.height_wide_fraction = 0.3;
+  parameters.height_wide_sigma_m = 0.2;
+  const auto normal = [](double x, double sigma) {
+    return std::exp(-0.5 * (x / sigma) * (x / sigma)) / (sigma * std::sqrt(2 * std::numbers::pi));
+  };
+  for (double observed : {0.72, 0.80, 1.00, 0.30}) {
+    const double residual = observed - 0.70 - 0.02;
+    EXPECT_NEAR(height_log_likelihood(observed, 0.70, parameters),
+                std::log(0.6 * normal(residual, 0.05) + 0.3 * normal(residual, 0.2) + 0.05), 1e-12)
+        << observed;
+  }
+  // A reading 0.3 m long (a long hang seen from above) costs far less than with the core alone.
+  EstimatorParameters core_only = parameters;
+  core_only.height_wide_fraction = 0;
+  EXPECT_GT(
+      height_log_likelihood(1.02, 0.70, parameters) - height_log_likelihood(1.02, 0.70, core_only),
+      1.0);
+  // The fractions must leave the core some mass.
+  parameters.height_wide_fraction = 0.9;
+  Belief belief = uniform_over(towels());
+  const auto status = apply_height_observation(belief, towels(), 0.5, parameters);
+  ASSERT_FALSE(status);
+  EXPECT_NE(status.error().message.find("wide height part"), std::string::npos);
+}
+
 TEST(HeightObservation, TheSmallTowelsHeightMakesItTheMapArticle) {
   const auto& candidates = towels();  // [0] hand towel, [1] small, [2] large
   const EstimatorParameters parameters;

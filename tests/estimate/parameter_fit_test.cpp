@@ -74,6 +74,30 @@ TEST(FitGaussian, WithOutliersFindsTheCoreAndTheFraction) {
                std::invalid_argument);
 }
 
+TEST(FitHeightMixture, FindsTheCoreTheWidePartAndTheUniformFraction) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> core(-0.01, 0.04), wide(-0.01, 0.22);
+  std::uniform_real_distribution<double> anywhere(-1.0, 1.0);
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::vector<double> residuals;
+  for (int k = 0; k < 6000; ++k) {
+    const double u = unit(rng);
+    residuals.push_back(u < 0.05 ? anywhere(rng) : u < 0.40 ? wide(rng) : core(rng));
+  }
+  const auto fit = fit_height_mixture(residuals, 0.005, 2.0);
+  EXPECT_NEAR(fit.mean, -0.01, 0.005);
+  EXPECT_NEAR(fit.sigma, 0.04, 0.005);
+  EXPECT_NEAR(fit.wide_sigma, 0.22, 0.03);
+  EXPECT_NEAR(fit.wide_fraction, 0.35, 0.05);
+  EXPECT_NEAR(fit.outlier_fraction, 0.05, 0.03);
+  // Better than the core and the uniform part alone, which widen the core or call the wide part
+  // outliers.
+  const auto without = fit_gaussian_with_outliers(residuals, 0.005, 2.0);
+  EXPECT_GT(fit.log_likelihood, without.log_likelihood + 50);
+  EXPECT_THROW(fit_height_mixture(std::vector<double>{0.1, 0.2}, 0.005, 2.0),
+               std::invalid_argument);
+}
+
 TEST(FitGaussian, IsTheSampleMeanAndMlSpreadWithAFloor) {
   const std::vector<double> residuals{0.01, 0.03, 0.02, 0.00};
   const auto fit = fit_gaussian(residuals, 0.001);

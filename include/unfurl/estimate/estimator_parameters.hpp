@@ -26,6 +26,14 @@ struct EstimatorParameters {
   // ε_h = 0 is the paper's model.
   double height_outlier_fraction = 0.0;
   double height_outlier_range_m = 2.0;  // H: longer than any hang below the grippers
+  // Beyond §IV-B: with probability w_h the height is N(h_sim + μ, s_h²), a wide Gaussian beside
+  // the core. Where unfurld hangs a garment the head looks down at it, and the reading of a long
+  // hang errs by up to +0.4 m (the lowest pixel lies in front of the gripper's plane); a garment
+  // that hung folded reads up to 0.8 m short (unfurl-fit --labels, 2026-12-22): a third of the
+  // heights, too many for the uniform part, while the rest lie within a few cm. w_h = 0: the
+  // core and the uniform part only.
+  double height_wide_fraction = 0.0;
+  double height_wide_sigma_m = 0.2;
 
   // §IV-C contour likelihood of a DTW cost c (DESIGN.md's normalised form): uniform below f,
   // exponential with rate d above it. Placeholders chosen from the costs the tests see with the

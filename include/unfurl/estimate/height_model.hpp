@@ -14,12 +14,14 @@
 namespace unfurl::estimate {
 
 // log N(observed; simulated + μ, σ_h²), the full normalised density (nats); with an outlier
-// fraction ε_h > 0, log((1 − ε_h) N(…) + ε_h / H) (EstimatorParameters).
+// fraction ε_h and a wide fraction w_h, log((1 − ε_h − w_h) N(…, σ_h²) + w_h N(…, s_h²) + ε_h / H)
+// (EstimatorParameters).
 double height_log_likelihood(double observed_height_m, double simulated_height_m,
                              const EstimatorParameters& parameters);
 
 // P(a, i) ∝ P(a, i) · N(h; h_sim(a, i) + μ, σ_h²). Fails, leaving the belief unchanged, when the
-// height is not finite and positive or σ_h is not positive. The belief must match the
+// height is not finite and positive, σ_h is not positive, or the mixture's fractions or s_h are out
+// of range. The belief must match the
 // candidates as for apply_lowest_point_transition (std::invalid_argument otherwise).
 Status apply_height_observation(Belief& belief, std::span<const CandidateArticle> candidates,
                                 double observed_height_m, const EstimatorParameters& parameters);

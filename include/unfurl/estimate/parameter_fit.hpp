@@ -35,8 +35,9 @@ LambdaFit fit_lambda(std::span<const LabelledTransition> samples,
 
 struct GaussianFit {
   double mean = 0, sigma = 0;
-  double outlier_fraction = 0;  // ε of the uniform part; 0 for fit_gaussian
-  double log_likelihood = 0;    // nats, at the fit
+  double outlier_fraction = 0;               // ε of the uniform part; 0 for fit_gaussian
+  double wide_fraction = 0, wide_sigma = 0;  // the wide Gaussian (fit_height_mixture only)
+  double log_likelihood = 0;                 // nats, at the fit
   size_t samples = 0;
 };
 // ML mean and standard deviation (the biased, ML one), σ floored at `min_sigma`.
@@ -46,6 +47,11 @@ GaussianFit fit_gaussian(std::span<const double> residuals, double min_sigma);
 // residuals (std::invalid_argument otherwise).
 GaussianFit fit_gaussian_with_outliers(std::span<const double> residuals, double min_sigma,
                                        double range_m);
+// ML (μ, σ, w, s, ε) of (1 − ε − w) N(μ, σ²) + w N(μ, s²) + ε / range_m (height_model.hpp; the two
+// Gaussians share the mean) by expectation-maximisation, started from fit_gaussian_with_outliers'
+// answer with w = 1/3 and s = 4σ; σ floored at `min_sigma`, s at 2σ (so the two do not swap or
+// merge). Needs ≥ 3 residuals (std::invalid_argument otherwise).
+GaussianFit fit_height_mixture(std::span<const double> residuals, double min_sigma, double range_m);
 
 struct ContourDensityFit {
   double uniform_cost = 0;    // f

@@ -21,8 +21,11 @@ namespace unfurl::eval {
 struct TrainingLabels {
   std::vector<estimate::LabelledTransition> transitions;
   std::vector<double> height_residuals_m;  // observed − h_sim(true held vertex)
-  std::optional<double> true_state_cost;   // DTW cost of the true (left, right) state
-  std::vector<std::string> skipped;        // observations that could not be labelled, and why
+  // Beside each residual, the height observed and the world's own height then (holding gripper −
+  // the cloth's lowest point): observed − truth is the camera's error, truth − h_sim the model's.
+  std::vector<double> height_observed_m, height_truths_m;
+  std::optional<double> true_state_cost;  // DTW cost of the true (left, right) state
+  std::vector<std::string> skipped;       // observations that could not be labelled, and why
 };
 
 // `article` is the index of the sequence's garment among `candidates`. The contour cost uses
