@@ -105,8 +105,8 @@ Status write_observations(const std::string& dir, const ObservationSequence& seq
   nlohmann::json doc{{"format", kFormat},
                      {"garment", sequence.garment_id},
                      {"seed", sequence.seed},
-                     {"camera", camera_json(sequence.camera)},
-                     {"view_camera", camera_json(sequence.view_camera)}};
+                     {"camera", camera_json(sequence.camera)}};
+  if (sequence.view_camera) doc["view_camera"] = camera_json(*sequence.view_camera);
   doc["steps"] = nlohmann::json::array();
   for (size_t k = 0; k < sequence.steps.size(); ++k) {
     const auto& step = sequence.steps[k];
@@ -141,7 +141,6 @@ Result<ObservationSequence> read_observations(const std::string& path) {
   auto camera = camera_from(doc["camera"], cat(path, ": camera"));
   if (!camera) return camera.error();
   sequence.camera = *camera;
-  sequence.view_camera = *camera;
   if (doc.contains("view_camera")) {
     auto view = camera_from(doc["view_camera"], cat(path, ": view_camera"));
     if (!view) return view.error();
@@ -183,8 +182,9 @@ Result<ObservationSequence> read_observations(const std::string& path) {
     if (frame.empty() || step.frame.empty()) {
       return Error{cat(where, ".frame: '", frame, "' is not a readable image (", frame_path, ")")};
     }
-    const vision::PinholeCamera& seen_by =
-        step.kind == StepKind::second_grasp_and_spread ? sequence.view_camera : sequence.camera;
+    const vision::PinholeCamera& seen_by = step.kind == StepKind::second_grasp_and_spread
+                                               ? sequence.two_gripper_camera()
+                                               : sequence.camera;
     if (step.frame.cols != seen_by.width || step.frame.rows != seen_by.height) {
       return Error{cat(where, ".frame: ", step.frame.cols, "×", step.frame.rows, ", the camera is ",
                        seen_by.width, "×", seen_by.height)};
@@ -215,7 +215,7 @@ Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Esti
       return Error{cat("step ", k + 1, ": ", s.error().message)};
     }
     outcome.states_before_view = estimator.belief().live_state_count();
-    auto stats = estimator.observe_two_gripper_view(sequence.view_camera, step.frame,
+    auto stats = estimator.observe_two_gripper_view(sequence.two_gripper_camera(), step.frame,
                                                     step.tool_poses[0], step.tool_poses[1]);
     if (!stats) return Error{cat("step ", k + 1, ": two-gripper view: ", stats.error().message)};
     outcome.contour = *stats;

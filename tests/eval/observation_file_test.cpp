@@ -29,8 +29,8 @@ ObservationSequence sample() {
   s.camera.world_from_camera =
       Eigen::Translation3d(0.1, 0.2, 1.5) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY());
   s.view_camera = s.camera;
-  s.view_camera.fx = 52;
-  s.view_camera.world_from_camera =
+  s.view_camera->fx = 52;
+  s.view_camera->world_from_camera =
       Eigen::Translation3d(0.1, 0.2, 1.5) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY());
   cv::RNG rng(3);
   for (StepKind kind : {StepKind::pick_up, StepKind::second_grasp_and_spread}) {
@@ -56,9 +56,10 @@ TEST(ObservationFile, ReadsBackWhatItWrote) {
   EXPECT_EQ(read.seed, 42u);
   EXPECT_EQ(read.camera.fy, 51);
   EXPECT_TRUE(read.camera.world_from_camera.isApprox(written.camera.world_from_camera, 1e-12));
-  EXPECT_EQ(read.view_camera.fx, 52);
+  ASSERT_TRUE(read.view_camera);
+  EXPECT_EQ(read.two_gripper_camera().fx, 52);
   EXPECT_TRUE(
-      read.view_camera.world_from_camera.isApprox(written.view_camera.world_from_camera, 1e-12));
+      read.view_camera->world_from_camera.isApprox(written.view_camera->world_from_camera, 1e-12));
   ASSERT_EQ(read.steps.size(), 2u);
   for (size_t k = 0; k < 2; ++k) {
     EXPECT_EQ(read.steps[k].kind, written.steps[k].kind);
@@ -109,8 +110,15 @@ TEST(ObservationFile, AFileWithoutAViewCameraSawTheViewWithItsCamera) {
   doc.erase("view_camera");
   ASSERT_TRUE(write_file_atomic(path, doc.dump()));
   const auto read = require(read_observations(path));
-  EXPECT_EQ(read.view_camera.fx, 50);
-  EXPECT_TRUE(read.view_camera.world_from_camera.isApprox(read.camera.world_from_camera, 1e-12));
+  EXPECT_FALSE(read.view_camera);
+  EXPECT_EQ(read.two_gripper_camera().fx, 50);
+  EXPECT_TRUE(
+      read.two_gripper_camera().world_from_camera.isApprox(read.camera.world_from_camera, 1e-12));
+  // A sequence without a second camera writes none: one camera saw everything.
+  ObservationSequence one_camera = sample();
+  one_camera.view_camera.reset();
+  ASSERT_TRUE(write_observations(dir.string(), one_camera));
+  EXPECT_FALSE(nlohmann::json::parse(require(read_file(path))).contains("view_camera"));
   std::filesystem::remove_all(dir);
 }
 

@@ -16,6 +16,7 @@
 // "camera".)
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,11 +27,15 @@
 namespace unfurl::eval {
 
 struct ObservationSequence {
-  std::string garment_id;             // informational
-  std::uint64_t seed = 0;             // informational
-  vision::PinholeCamera camera;       // the heights'
-  vision::PinholeCamera view_camera;  // the two-gripper view's
+  std::string garment_id;                            // informational
+  std::uint64_t seed = 0;                            // informational
+  vision::PinholeCamera camera;                      // the heights'
+  std::optional<vision::PinholeCamera> view_camera;  // the two-gripper view's, when another
   std::vector<ObservedStep> steps;
+
+  const vision::PinholeCamera& two_gripper_camera() const {
+    return view_camera ? *view_camera : camera;
+  }
 };
 
 ObservationSequence observable_part(const WorldSequence& sequence);
