@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
     const eval::WorldSequenceSettings eval_settings;
     const Eigen::Vector3d hang(eval_settings.scene.hang_x_m, eval_settings.scene.hang_y_m,
                                eval_settings.scene.hang_z_m);
-    geometries.push_back({"eval sequences (reference)",
+    geometries.push_back({"beside the table (reference)",
                           looking_at(*robot, calibration->stereo, eval_settings.view_target_m),
                           hang, table});
   }
