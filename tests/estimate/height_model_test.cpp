@@ -35,12 +35,18 @@ TEST(HeightLikelihood, IsTheNormalDensityAroundTheSimulatedHeightPlusMu) {
   EXPECT_NEAR(height_log_likelihood(0.67, 0.70, parameters), peak - 0.5, 1e-12);
 }
 
-TEST(HeightLikelihood, WithOutliersIsTheMixtureWithAUniformFloor) {
+// μ 2 cm, σ_h 5 cm, ε_h 0.1 over H = 2 m.
+EstimatorParameters with_outliers() {
   EstimatorParameters parameters;
   parameters.mu_m = 0.02;
   parameters.sigma_h_m = 0.05;
   parameters.height_outlier_fraction = 0.1;
   parameters.height_outlier_range_m = 2.0;
+  return parameters;
+}
+
+TEST(HeightLikelihood, WithOutliersIsTheMixtureWithAUniformFloor) {
+  EstimatorParameters parameters = with_outliers();
   const auto gaussian = [](double z) {
     return std::exp(-0.5 * z * z) / (0.05 * std::sqrt(2 * std::numbers::pi));
   };
@@ -56,11 +62,7 @@ TEST(HeightLikelihood, WithOutliersIsTheMixtureWithAUniformFloor) {
 }
 
 TEST(HeightLikelihood, WithAWidePartIsTheThreePartMixture) {
-  EstimatorParameters parameters;
-  parameters.mu_m = 0.02;
-  parameters.sigma_h_m = 0.05;
-  parameters.height_outlier_fraction = 0.1;
-  parameters.height_outlier_range_m = 2.0;
+  EstimatorParameters parameters = with_outliers();
   parameters.height_wide_fraction = 0.3;
   parameters.height_wide_sigma_m = 0.2;
   const auto normal = [](double x, double sigma) {
