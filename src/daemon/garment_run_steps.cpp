@@ -548,11 +548,11 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
   // The single-camera reading back-projects the garment's lowest pixels onto the vertical plane
   // through the gripper facing the camera. From 0.43 m in front of the hang, looking down ~60°,
   // any cloth nearer the camera than that plane projects onto it too low: here the reading errs
-  // +17 cm on average against the world's truth, +7 cm where the height model was fitted (eval's
-  // sequences hang garments ~1 m from the head; build/bench/height_bench), and tshirt_m was
-  // taken for the hand towel. The stereo lowest point (hang_point) is recorded beside it, not
-  // used: the two eyes' lowest tips err −8 cm on average in the same benchmark, and the height
-  // model was fitted on this reading.
+  // +17 cm on average against the world's truth (build/bench/height_bench). The height model is
+  // fitted on this reading where unfurld takes it (unfurl-fit --hang unfurld), its wide part
+  // carrying those errors. The stereo lowest point (hang_point) is recorded beside it, not used:
+  // the two eyes' lowest tips err −8 cm on average in the same benchmark (the mean of the two
+  // errs least, but the fit has no stereo readings yet).
   const double height_m = plane->height_m;
   std::optional<double> stereo_m;
   if (auto low = hang_point(*frame, HangPoint::lowest_point);
