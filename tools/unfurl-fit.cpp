@@ -191,7 +191,8 @@ int run(const Args& args) {
   config.parameters.height_outlier_fraction = height.outlier_fraction;
   config.parameters.height_outlier_range_m = height_range_m;
   config.parameters.height_wide_fraction = height.wide_fraction;
-  config.parameters.height_wide_sigma_m = args.paper_model ? 0.2 : height.wide_sigma;
+  config.parameters.height_wide_sigma_m =
+      args.paper_model ? start.height_wide_sigma_m : height.wide_sigma;
   config.parameters.contour_uniform_cost = contour.uniform_cost;
   config.parameters.contour_decay_per_cost = contour.decay_per_cost;
   for (const auto& spec : *train) config.training_set.push_back(spec.id);
