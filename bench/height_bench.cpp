@@ -130,24 +130,18 @@ int main(int argc, char** argv) {
   world::TableBox table;
   table.centre_m = robot->table.pose.translation();
   table.half_size_m = robot->table.half_extents_m;
-  std::vector<Geometry> geometries;
-  {
-    // unfurld: the base backed off by hang.base_travel_m, the garment at hang.point_m, the head
-    // at hang.look_at_m, as GarmentRunSteps measures a height.
-    const robot::RobotModel backed = robot->with_base_at(config->hang.base_travel_m, 0.0);
-    const Eigen::Isometry3d base = backed.base_footprint_in_world();
-    geometries.push_back({"unfurld (hang.point_m)",
-                          looking_at(backed, calibration->stereo, base * config->hang.look_at_m),
-                          base * config->hang.point_m, table});
-  }
-  {
-    const eval::WorldSequenceSettings eval_settings;
-    const Eigen::Vector3d hang(eval_settings.scene.hang_x_m, eval_settings.scene.hang_y_m,
-                               eval_settings.scene.hang_z_m);
-    geometries.push_back({"beside the table (reference)",
-                          looking_at(*robot, calibration->stereo, eval_settings.view_target_m),
-                          hang, table});
-  }
+  // Both places as eval's world sequences set them up (unfurld's from its hang: section, the
+  // base backed off), each with both eyes looking at the heights' target.
+  const auto geometry = [&](const char* name, const eval::WorldSequenceSettings& settings) {
+    const robot::RobotModel placed = robot->with_base_at(settings.base_travel_m, 0.0);
+    return Geometry{
+        name, looking_at(placed, calibration->stereo, settings.view_target_m),
+        Eigen::Vector3d(settings.scene.hang_x_m, settings.scene.hang_y_m, settings.scene.hang_z_m),
+        table};
+  };
+  const std::vector<Geometry> geometries = {
+      geometry("unfurld (hang.point_m)", eval::settings_at_daemon_hang(config->hang, *robot)),
+      geometry("beside the table (reference)", eval::WorldSequenceSettings{})};
   struct Hold {
     const char* garment;
     const char* landmark;
