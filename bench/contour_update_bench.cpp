@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
   auto robot = robot::load_robot_model("firmware-config/pr2.yaml");
   if (!robot) return fail(robot.error().message);
   const eval::WorldSequenceSettings settings;
-  auto cameras = eval::sequence_cameras(*robot, calibration->stereo.left, settings);
+  auto cameras = eval::sequence_cameras(*robot, calibration->stereo, settings);
   if (!cameras) return fail(cameras.error().message);
 
   ThreadPool pool(2);

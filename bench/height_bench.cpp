@@ -1,18 +1,20 @@
 // How well the head camera measures a one-gripper hang's height (§IV-B) where unfurld hangs the
 // garment, against the world's truth, with the place beside the table the estimator was fitted
 // in before 2026-12-22 (eval's `--hang beside-table`) as the reference in the same run. Readings:
-// the estimator's single-camera one (vision::measure_hanging_height: the lowest mask pixels
-// back-projected onto the gripper's vertical plane facing the camera), the two eyes' lowest tips
-// triangulated (vision::lowest_tip_point, vision::triangulate), and the mean of the two. Looking
-// down at a hang, the first reads long (the lowest pixel lies in front of the plane), the second
-// short (the lowest point in space is hidden behind the cloth; the lowest of every lower-edge tip
-// triangulated was tried on 2026-12-22 and read no better). Mean error, spread and worst case.
+// estimate::observe_height_reading's two — the single camera's (vision::measure_hanging_height:
+// the lowest mask pixels back-projected onto the gripper's vertical plane facing the camera) and
+// the two eyes' lowest tip triangulated (vision::locate_lowest_point) — and the estimator's
+// reading, their mean (estimate::HeightReading::height_m). Looking down at a hang, the first
+// reads long (the lowest pixel lies in front of the plane), the second short (the lowest point in
+// space is hidden behind the cloth; the lowest of every lower-edge tip triangulated was tried on
+// 2026-12-22 and read no better). Mean error, spread and worst case.
 //
 //   build/bench/height_bench [--layouts 3]
 //
 // Each hang: the world garment (seed 3) laid flat at one of `layouts` yaws, picked up by a
 // landmark, carried to the hang point and settled; truth = gripper height − lowest vertex.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -23,13 +25,11 @@
 
 #include "unfurl/core/strings.hpp"
 #include "unfurl/daemon/daemon_config.hpp"
+#include "unfurl/estimate/observation.hpp"
 #include "unfurl/eval/world_sequence.hpp"
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
-#include "unfurl/vision/contour.hpp"
-#include "unfurl/vision/measure.hpp"
-#include "unfurl/vision/segmentation.hpp"
 #include "unfurl/world/camera_render.hpp"
 #include "unfurl/world/cloth_world.hpp"
 #include "unfurl/world/motion.hpp"
@@ -47,7 +47,7 @@ struct Geometry {
 };
 
 struct Reading {
-  double truth_m = 0, single_m = NAN, stereo_m = NAN;
+  double truth_m = 0, single_m = NAN, stereo_m = NAN, estimator_m = NAN;
 };
 
 Reading hang_and_read(const garment::GarmentSpec& spec, const std::string& landmark, double yaw,
@@ -84,31 +84,17 @@ Reading hang_and_read(const garment::GarmentSpec& spec, const std::string& landm
   Reading r;
   r.truth_m = grip.z() - x.row(2).minCoeff();
   const auto scene = world::scene_of(c, x);
-  const cv::Mat1b left =
-      vision::segment_garment(world::render_camera_frame(g.cameras.left, scene, {}, 7), {}, {});
-  const cv::Mat1b right =
-      vision::segment_garment(world::render_camera_frame(g.cameras.right, scene, {}, 8), {}, {});
-  if (auto h = vision::measure_hanging_height(g.cameras.left, left, grip)) r.single_m = h->height_m;
-  const auto lp = vision::lowest_tip_point(left, left), rp = vision::lowest_tip_point(right, right);
-  if (lp && rp) {
-    if (auto t = vision::triangulate(g.cameras, *lp, Eigen::Vector2d(rp->x(), lp->y())))
-      r.stereo_m = grip.z() - t->point_m.z();
+  const std::array<Eigen::Isometry3d, 1> others{c.gripper_pose(1)};
+  const auto reading = estimate::observe_height_reading(
+      {g.cameras.left, world::render_camera_frame(g.cameras.left, scene, {}, 7), g.cameras.right,
+       world::render_camera_frame(g.cameras.right, scene, {}, 8)},
+      c.gripper_pose(0), others);
+  if (reading) {
+    r.single_m = reading->single.height_m;
+    if (reading->stereo_height_m) r.stereo_m = *reading->stereo_height_m;
+    r.estimator_m = reading->height_m();
   }
   return r;
-}
-
-vision::StereoRig looking_at(const robot::RobotModel& robot, vision::StereoRig rig,
-                             const Eigen::Vector3d& target) {
-  const auto angles = robot.head_angles_to_look_at(target, robot::StereoEye::left);
-  if (!angles) {
-    std::fprintf(stderr, "head: %s\n", angles.error().message.c_str());
-    std::exit(1);
-  }
-  rig.left.world_from_camera =
-      robot.head_camera_pose(angles->pan_rad, angles->tilt_rad, robot::StereoEye::left);
-  rig.right.world_from_camera =
-      robot.head_camera_pose(angles->pan_rad, angles->tilt_rad, robot::StereoEye::right);
-  return rig;
 }
 
 }  // namespace
@@ -134,8 +120,14 @@ int main(int argc, char** argv) {
   // base backed off), each with both eyes looking at the heights' target.
   const auto geometry = [&](const char* name, const eval::WorldSequenceSettings& settings) {
     const robot::RobotModel placed = robot->with_base_at(settings.base_travel_m, 0.0);
+    auto cameras =
+        eval::head_cameras_looking_at(placed, calibration->stereo, settings.view_target_m);
+    if (!cameras) {
+      std::fprintf(stderr, "head: %s\n", cameras.error().message.c_str());
+      std::exit(1);
+    }
     return Geometry{
-        name, looking_at(placed, calibration->stereo, settings.view_target_m),
+        name, *cameras,
         Eigen::Vector3d(settings.scene.hang_x_m, settings.scene.hang_y_m, settings.scene.hang_z_m),
         table};
   };
@@ -150,7 +142,7 @@ int main(int argc, char** argv) {
       {"tshirt_m", "right_cuff"}, {"tshirt_m", "left_hem"}, {"hand_towel", "top_left"}};
   std::printf(
       "| geometry | garment | held by | layout yaw | truth (m) | single camera (m) | "
-      "stereo, image's lowest tip (m) | mean of the two (m) |\n"
+      "stereo lowest tip (m) | the estimator's, their mean (m) |\n"
       "|---|---|---|---|---|---|---|---|\n");
   for (const Geometry& g : geometries) {
     std::vector<double> single_errors, stereo_errors, mean_errors;
@@ -165,13 +157,11 @@ int main(int argc, char** argv) {
         const Reading r = hang_and_read(*spec, hold.landmark, yaw, g);
         std::printf("| %s | %s | %s | %.1f | %.3f | %.3f | %.3f | %.3f |\n", g.name.c_str(),
                     hold.garment, hold.landmark, yaw, r.truth_m, r.single_m, r.stereo_m,
-                    0.5 * (r.single_m + r.stereo_m));
+                    r.estimator_m);
         std::fflush(stdout);
         if (std::isfinite(r.single_m)) single_errors.push_back(r.single_m - r.truth_m);
         if (std::isfinite(r.stereo_m)) stereo_errors.push_back(r.stereo_m - r.truth_m);
-        if (std::isfinite(r.single_m + r.stereo_m)) {
-          mean_errors.push_back(0.5 * (r.single_m + r.stereo_m) - r.truth_m);
-        }
+        if (std::isfinite(r.estimator_m)) mean_errors.push_back(r.estimator_m - r.truth_m);
       }
     }
     // Mean error, its spread (what σ_h must cover once μ takes the mean) and the worst.
@@ -190,8 +180,8 @@ int main(int argc, char** argv) {
     };
     std::printf("\n%s: %s; %s; %s\n\n", g.name.c_str(),
                 summary("single camera", single_errors).c_str(),
-                summary("stereo, image's lowest tip", stereo_errors).c_str(),
-                summary("mean of the two", mean_errors).c_str());
+                summary("stereo lowest tip", stereo_errors).c_str(),
+                summary("the estimator's reading", mean_errors).c_str());
   }
   return 0;
 }

@@ -1,7 +1,7 @@
 # Maximum-likelihood fit on the training garments in the world (never the test set).
 # Regenerate: unfurl-fit --train garments/train --runs 27 --seed 7 --regrasps 2 --hang unfurld --daemon-config firmware-config/unfurld.yaml
 # lambda and its outlier fraction from 81 lowest-point transitions (log-likelihood -163.5786892)
-# mu, sigma_h, the wide part and the height outlier fraction from 81 heights (log-likelihood 36.12529875; without the wide part 25.76487264); f, d from 27 true-state DTW costs (log-likelihood -234.7830304)
+# mu, sigma_h, the wide part and the height outlier fraction from 81 heights (log-likelihood 47.13517794; without the wide part 41.27598872); f, d from 27 true-state DTW costs (log-likelihood -234.7829496)
 # Feature weights are not fitted (the defaults of align/contour_features.hpp).
 # 0 world runs failed, 0 observations skipped.
 format: unfurl-estimator-1
@@ -10,15 +10,15 @@ fitted_by: "unfurl-fit --train garments/train --runs 27 --seed 7 --regrasps 2 --
 lambda_per_m: 106.862
 lowest_point_outlier_fraction: 0.173766
 height:
-  mu_m: -0.0074975
-  sigma_h_m: 0.0426067
-  outlier_fraction: 0.0271118
+  mu_m: -0.0301247
+  sigma_h_m: 0.0310611
+  outlier_fraction: 0.0457831
   outlier_range_m: 2
-  wide_fraction: 0.546097
-  wide_sigma_m: 0.215858
+  wide_fraction: 0.568449
+  wide_sigma_m: 0.169133
 contour:
-  uniform_cost: 4023.12
-  decay_per_cost: 0.00107484
+  uniform_cost: 4023.72
+  decay_per_cost: 0.00107517
   points: 100
   dtw_band: -1
   weights:

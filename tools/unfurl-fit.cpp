@@ -149,6 +149,8 @@ int run(const Args& args) {
                           {"height_residuals_m", labels.height_residuals_m},
                           {"height_observed_m", labels.height_observed_m},
                           {"height_truths_m", labels.height_truths_m},
+                          {"height_single_m", labels.height_single_m},
+                          {"height_stereo_m", labels.height_stereo_m},
                           {"transitions", nlohmann::json::array()},
                           {"skipped", labels.skipped}};
     for (const auto& t : labels.transitions) {

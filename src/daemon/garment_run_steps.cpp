@@ -21,6 +21,7 @@
 #include "unfurl/robot/reach.hpp"
 #include "unfurl/sim/ipm_solver.hpp"
 #include "unfurl/vision/contour.hpp"
+#include "unfurl/vision/hang_point.hpp"
 #include "unfurl/vision/measure.hpp"
 #include "unfurl/vision/render.hpp"
 #include "unfurl/vision/segmentation.hpp"
@@ -420,29 +421,15 @@ Result<Eigen::Vector3d> GarmentRunSteps::hang_point(const Frame& frame, HangPoin
   if (!holder_) return Error{cat(what, ": nothing is held")};
   const vision::PinholeCamera& left_camera = frame.cameras.left;
   const vision::PinholeCamera& right_camera = frame.cameras.right;
-  // The tip is looked for in the segmentation without its blur and opening, which shave ~1 cm
-  // off a sharp tip at the hang's distance (vision::lowest_tip_point): the jaws' half-width.
-  vision::SegmentationOptions unshaved;
-  unshaved.blur_px = 1;
-  unshaved.open_px = 1;
   const auto masks = [&](const hw::RawImage& image, const vision::PinholeCamera& camera) {
-    const cv::Mat3b bgr = to_mat(image);
-    const auto exclude = estimate::gripper_regions(camera, *tools);
-    return std::pair{vision::segment_garment(bgr, {}, exclude),
-                     vision::segment_garment(bgr, unshaved, exclude)};
+    return estimate::hang_point_masks(camera, to_mat(image), *tools);
   };
-  const auto [left_opened, left] = masks(frame.frame.left, left_camera);
-  const auto [right_opened, right] = masks(frame.frame.right, right_camera);
+  const vision::EyeMasks left = masks(frame.frame.left, left_camera);
+  const vision::EyeMasks right = masks(frame.frame.right, right_camera);
   const Eigen::Vector3d gripper = (*tools)[static_cast<size_t>(*holder_)].translation();
-  std::optional<Eigen::Vector2d> left_px;
-  // Where across its run the point lies (0 its left end, 1 its right end), for the right image.
-  double across_run = 0.5;
+  Result<vision::HangPointReading> reading = Error{""};
   if (target == HangPoint::lowest_point) {
-    left_px = vision::lowest_tip_point(left_opened, left);
-    if (!left_px) return Error{"lowest point: no garment in the left image"};
-    if (left_px->y() >= left.rows - 2) {
-      return Error{"lowest point: the garment reaches the bottom of the left image (out of view)"};
-    }
+    reading = vision::locate_lowest_point(frame.cameras, left, right, gripper);
   } else {
     // On the image row of the point second_grasp_depth_m below the holder, the garment pixel
     // nearest to it, 6 px (~1 cm at the hang's distance) inside the cloth's edge.
@@ -450,85 +437,43 @@ Result<Eigen::Vector3d> GarmentRunSteps::hang_point(const Frame& frame, HangPoin
         gripper - Eigen::Vector3d(0, 0, config_.hang.second_grasp_depth_m);
     const auto projected = left_camera.project(below);
     if (!projected) return Error{"below-holder point: the point below the holder is out of view"};
-    const auto on_row = vision::nearest_on_row(left, *projected, 6);
+    const auto on_row = vision::nearest_on_row(left.unshaved, *projected, 6);
     if (!on_row) {
       return Error{cat("below-holder point: no garment on the left image's row ",
                        std::lround(projected->y()), " (", config_.hang.second_grasp_depth_m,
                        " m below the holder)")};
     }
-    left_px = on_row->px;
-    if (on_row->run.width() > 1)
-      across_run = (on_row->px.x() - on_row->run.first) / (on_row->run.last - on_row->run.first);
+    // Where across its run the point lies (0 its left end, 1 its right end), for the right image.
+    const double across_run = on_row->run.width() > 1 ? (on_row->px.x() - on_row->run.first) /
+                                                            (on_row->run.last - on_row->run.first)
+                                                      : 0.5;
+    reading = vision::locate_hang_point(frame.cameras, right.unshaved, on_row->px, across_run,
+                                        std::nullopt, gripper);
   }
-  // A first guess from the left image alone: the pixel's ray meets the vertical plane through
-  // the holding gripper that faces the camera (where a hanging garment mostly lies).
-  Eigen::Vector3d facing = left_camera.centre_m() - gripper;
-  facing.z() = 0;
-  if (facing.norm() < 1e-6) return Error{cat(what, ": the camera is above the gripper")};
-  const auto guess =
-      vision::intersect(left_camera.ray(*left_px), vision::Plane{gripper, facing.normalized()});
-  if (!guess) return Error{cat(what, ": the pixel's ray misses the garment's plane")};
-  // The same point in the right image: on the same row (a rectified pair), in the garment run
-  // nearest to where the guess's disparity puts it, as far across it as in the left image. A
-  // garment with two tips at about the same height has a different lowest pixel in each image,
-  // so the right image's own lowest pixel is not used.
-  Eigen::Vector2d right_px = Eigen::Vector2d::Constant(-1);
-  // When both images' own lowest pixels lie on one row (a single lowest tip), they are the point.
-  const auto right_lowest = target == HangPoint::lowest_point
-                                ? vision::lowest_tip_point(right_opened, right)
-                                : std::nullopt;
-  const bool same_tip = right_lowest && std::abs(right_lowest->y() - left_px->y()) <= 2.0 &&
-                        right_lowest->x() < left_px->x();
-  const double depth_m = (left_camera.world_from_camera.inverse() * *guess).z();
-  const double expected_u =
-      left_px->x() -
-      (depth_m > 0.05 ? left_camera.fx * (frame.cameras.baseline_m() / depth_m) : 0.0);
-  double best_distance = std::numeric_limits<double>::infinity();
-  if (same_tip) {
-    right_px = *right_lowest;
-    best_distance = 0;
-  }
-  for (int dv = 0; dv <= 3 && !std::isfinite(best_distance); ++dv) {
-    for (int v : {static_cast<int>(left_px->y()) - dv, static_cast<int>(left_px->y()) + dv}) {
-      for (const vision::RowRun& run : vision::row_runs(right, v)) {
-        const double u = run.first + across_run * (run.last - run.first);
-        if (std::abs(u - expected_u) < best_distance) {
-          best_distance = std::abs(u - expected_u);
-          right_px = Eigen::Vector2d(u, v);
-        }
-      }
-    }
-  }
+  if (!reading) return Error{cat(what, ": ", reading.error().message)};
   // Both eyes side by side, the pixels read marked: the run's picture of this reading, saved
   // when the point is caught.
   {
     cv::Mat3b eyes[2];
     for (int eye = 0; eye < 2; ++eye) {
       eyes[eye] = to_mat(eye == 0 ? frame.frame.left : frame.frame.right);
-      const Eigen::Vector2d& px = eye == 0 ? *left_px : right_px;
+      const Eigen::Vector2d& px = eye == 0 ? reading->left_px : reading->right_px;
       if (px.x() >= 0)
         cv::circle(eyes[eye], cv::Point(int(px.x()), int(px.y())), 6, {0, 0, 255}, 2);
     }
     cv::hconcat(eyes[0], eyes[1], last_lowest_view_);
   }
-  if (right_px.x() >= 0) {
-    // A wrong run on the row still triangulates exactly: the point must also hang below the
-    // gripper, near it horizontally, and at about the guess's depth.
-    if (auto point = vision::triangulate(frame.cameras, *left_px, right_px);
-        point && point->reprojection_error_px < 3.0 && point->point_m.z() < gripper.z() - 0.1 &&
-        (point->point_m - gripper).head<2>().norm() < 0.6 &&
-        (same_tip || std::abs((left_camera.world_from_camera.inverse() * point->point_m).z() -
-                              depth_m) < 0.3 * depth_m)) {
-      last_lowest_ = cat("stereo, left px (", left_px->x(), ", ", left_px->y(), "), right px (",
-                         right_px.x(), ", ", right_px.y(), ")");
-      return point->point_m;
-    }
+  const Eigen::Vector2d& left_px = reading->left_px;
+  if (reading->triangulated) {
+    last_lowest_ = cat("stereo, left px (", left_px.x(), ", ", left_px.y(), "), right px (",
+                       reading->right_px.x(), ", ", reading->right_px.y(), ")");
+  } else {
+    last_lowest_ = cat("gripper plane, left px (", left_px.x(), ", ", left_px.y(), "), camera at (",
+                       left_camera.centre_m().x(), ", ", left_camera.centre_m().y(), ", ",
+                       left_camera.centre_m().z(), "), gripper (", gripper.x(), ", ", gripper.y(),
+                       ", ", gripper.z(), ")");
   }
-  last_lowest_ = cat("gripper plane, left px (", left_px->x(), ", ", left_px->y(), "), camera at (",
-                     left_camera.centre_m().x(), ", ", left_camera.centre_m().y(), ", ",
-                     left_camera.centre_m().z(), "), gripper (", gripper.x(), ", ", gripper.y(),
-                     ", ", gripper.z(), ")");
-  return *guess;
+  return reading->point_m;
 }
 
 Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx) {
@@ -542,23 +487,13 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
   if (!free_tool) return free_tool.error();
   const std::vector<Eigen::Isometry3d> others = {*free_tool};
   height_pending_ = false;
-  auto plane =
-      estimator_->measure_height(frame->cameras.left, to_mat(frame->frame.left), *holding, others);
-  if (!plane) return Error{cat("height: ", plane.error().message)};
-  // The single-camera reading back-projects the garment's lowest pixels onto the vertical plane
-  // through the gripper facing the camera. From 0.43 m in front of the hang, looking down ~60°,
-  // any cloth nearer the camera than that plane projects onto it too low: here the reading errs
-  // +17 cm on average against the world's truth (build/bench/height_bench). The height model is
-  // fitted on this reading where unfurld takes it (unfurl-fit --hang unfurld), its wide part
-  // carrying those errors. The stereo lowest point (hang_point) is recorded beside it, not used:
-  // the two eyes' lowest tips err −8 cm on average in the same benchmark (the mean of the two
-  // errs least, but the fit has no stereo readings yet).
-  const double height_m = plane->height_m;
-  std::optional<double> stereo_m;
-  if (auto low = hang_point(*frame, HangPoint::lowest_point);
-      low && last_lowest_.starts_with("stereo")) {
-    stereo_m = holding->translation().z() - low->z();
-  }
+  const estimate::HeadFrames frames{frame->cameras.left, to_mat(frame->frame.left),
+                                    frame->cameras.right, to_mat(frame->frame.right)};
+  auto reading = estimator_->measure_height(frames, *holding, others);
+  if (!reading) return Error{cat("height: ", reading.error().message)};
+  // The mean of the single-camera and the stereo readings (estimate::HeightReading), the one
+  // the height model is fitted on (unfurl-fit --hang unfurld).
+  const double height_m = reading->height_m();
   const Status applied = estimator_->observe_height_m(height_m);
   snapshot_belief();
   if (!applied) return Error{cat("height: ", applied.error().message)};
@@ -566,8 +501,11 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
       {"kind", "height"},
       {"holding", name_of(*holder_)},
       {"height_m", std::round(height_m * 1e4) / 1e4},
-      {"stereo_height_m", stereo_m ? nlohmann::json(std::round(*stereo_m * 1e4) / 1e4) : nullptr},
-      {"lowest_point_m", vec(plane->lowest_point_m)},
+      {"single_height_m", std::round(reading->single.height_m * 1e4) / 1e4},
+      {"stereo_height_m", reading->stereo_height_m
+                              ? nlohmann::json(std::round(*reading->stereo_height_m * 1e4) / 1e4)
+                              : nullptr},
+      {"lowest_point_m", vec(reading->single.lowest_point_m)},
       {"frame", frame->frame.sequence}};
 }
 

@@ -28,22 +28,22 @@ Estimator::Estimator(std::span<const CandidateArticle> candidates,
       frame_options_(frame_options),
       belief_(initial_belief(candidates)) {}
 
-Result<vision::HeightMeasurement> Estimator::observe_height(
-    const vision::PinholeCamera& camera, const cv::Mat3b& frame, const Eigen::Isometry3d& holding,
-    std::span<const Eigen::Isometry3d> others) {
+Result<HeightReading> Estimator::observe_height(const HeadFrames& frames,
+                                                const Eigen::Isometry3d& holding,
+                                                std::span<const Eigen::Isometry3d> others) {
   if (belief_.phase() != GraspPhase::one_gripper) {
     return Error{"estimator: a height is observed while one gripper holds, but both hold"};
   }
-  auto height = measure_height(camera, frame, holding, others);
-  if (!height) return height.error();
-  if (auto applied = observe_height_m(height->height_m); !applied) return applied.error();
-  return height;
+  auto reading = measure_height(frames, holding, others);
+  if (!reading) return reading.error();
+  if (auto applied = observe_height_m(reading->height_m()); !applied) return applied.error();
+  return reading;
 }
 
-Result<vision::HeightMeasurement> Estimator::measure_height(
-    const vision::PinholeCamera& camera, const cv::Mat3b& frame, const Eigen::Isometry3d& holding,
-    std::span<const Eigen::Isometry3d> others) const {
-  return estimate::observe_height(camera, frame, holding, others, frame_options_);
+Result<HeightReading> Estimator::measure_height(const HeadFrames& frames,
+                                                const Eigen::Isometry3d& holding,
+                                                std::span<const Eigen::Isometry3d> others) const {
+  return observe_height_reading(frames, holding, others, frame_options_);
 }
 
 Status Estimator::observe_height_m(double height_m) {

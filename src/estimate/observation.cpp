@@ -34,6 +34,37 @@ Result<vision::HeightMeasurement> observe_height(const vision::PinholeCamera& ca
   return height;
 }
 
+vision::EyeMasks hang_point_masks(const vision::PinholeCamera& camera, const cv::Mat3b& frame,
+                                  std::span<const Eigen::Isometry3d> tool_poses,
+                                  const FrameOptions& options) {
+  const auto regions = gripper_regions(camera, tool_poses, options.gripper);
+  vision::SegmentationOptions unshaved = options.segmentation;
+  unshaved.blur_px = 1;
+  unshaved.open_px = 1;
+  return {vision::segment_garment(frame, options.segmentation, regions),
+          vision::segment_garment(frame, unshaved, regions)};
+}
+
+Result<HeightReading> observe_height_reading(const HeadFrames& frames,
+                                             const Eigen::Isometry3d& holding,
+                                             std::span<const Eigen::Isometry3d> others,
+                                             const FrameOptions& options) {
+  auto single = observe_height(frames.left_camera, frames.left, holding, others, options);
+  if (!single) return single.error();
+  HeightReading reading{*single, std::nullopt};
+  if (!frames.right_camera || frames.right.empty()) return reading;
+  std::vector<Eigen::Isometry3d> poses{holding};
+  poses.insert(poses.end(), others.begin(), others.end());
+  const vision::StereoRig rig{frames.left_camera, *frames.right_camera};
+  auto lowest = vision::locate_lowest_point(
+      rig, hang_point_masks(rig.left, frames.left, poses, options),
+      hang_point_masks(rig.right, frames.right, poses, options), holding.translation());
+  if (lowest && lowest->triangulated) {
+    reading.stereo_height_m = holding.translation().z() - lowest->point_m.z();
+  }
+  return reading;
+}
+
 Result<TwoGripperView> observe_two_gripper_view(const vision::PinholeCamera& camera,
                                                 const cv::Mat3b& frame,
                                                 const Eigen::Isometry3d& left_tool,

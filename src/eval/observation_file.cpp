@@ -94,8 +94,8 @@ Result<vision::PinholeCamera> camera_from(const nlohmann::json& camera, const st
 }  // namespace
 
 ObservationSequence observable_part(const WorldSequence& sequence) {
-  return {sequence.garment_id, sequence.seed, sequence.camera, sequence.view_camera,
-          sequence.steps};
+  return {sequence.garment_id,  sequence.seed,         sequence.camera,
+          sequence.view_camera, sequence.right_camera, sequence.steps};
 }
 
 Status write_observations(const std::string& dir, const ObservationSequence& sequence) {
@@ -107,16 +107,23 @@ Status write_observations(const std::string& dir, const ObservationSequence& seq
                      {"seed", sequence.seed},
                      {"camera", camera_json(sequence.camera)}};
   if (sequence.view_camera) doc["view_camera"] = camera_json(*sequence.view_camera);
+  if (sequence.right_camera) doc["right_camera"] = camera_json(*sequence.right_camera);
   doc["steps"] = nlohmann::json::array();
   for (size_t k = 0; k < sequence.steps.size(); ++k) {
     const auto& step = sequence.steps[k];
     const std::string frame = cat("step-", k, ".png");
     if (auto s = vision::write_png(cat(dir, "/", frame), step.frame); !s) return s;
-    doc["steps"].push_back({{"kind", to_string(step.kind)},
-                            {"holding", step.holding == estimate::Gripper::left ? "left" : "right"},
-                            {"frame", frame},
-                            {"left_tool", matrix_json(step.tool_poses[0])},
-                            {"right_tool", matrix_json(step.tool_poses[1])}});
+    nlohmann::json entry{{"kind", to_string(step.kind)},
+                         {"holding", step.holding == estimate::Gripper::left ? "left" : "right"},
+                         {"frame", frame},
+                         {"left_tool", matrix_json(step.tool_poses[0])},
+                         {"right_tool", matrix_json(step.tool_poses[1])}};
+    if (sequence.right_camera && !step.right_frame.empty()) {
+      const std::string right_frame = cat("step-", k, "-right.png");
+      if (auto s = vision::write_png(cat(dir, "/", right_frame), step.right_frame); !s) return s;
+      entry["right_frame"] = right_frame;
+    }
+    doc["steps"].push_back(std::move(entry));
   }
   return write_file_atomic(cat(dir, "/observations.json"), doc.dump(1) + "\n");
 }
@@ -145,6 +152,11 @@ Result<ObservationSequence> read_observations(const std::string& path) {
     auto view = camera_from(doc["view_camera"], cat(path, ": view_camera"));
     if (!view) return view.error();
     sequence.view_camera = *view;
+  }
+  if (doc.contains("right_camera")) {
+    auto right = camera_from(doc["right_camera"], cat(path, ": right_camera"));
+    if (!right) return right.error();
+    sequence.right_camera = *right;
   }
   if (!doc.contains("steps") || !doc["steps"].is_array() || doc["steps"].empty()) {
     return Error{cat(path, ": steps: must be a non-empty list")};
@@ -189,6 +201,27 @@ Result<ObservationSequence> read_observations(const std::string& path) {
       return Error{cat(where, ".frame: ", step.frame.cols, "×", step.frame.rows, ", the camera is ",
                        seen_by.width, "×", seen_by.height)};
     }
+    if (s.contains("right_frame")) {
+      const auto& name = s["right_frame"];
+      if (!sequence.right_camera) {
+        return Error{cat(where, ".right_frame: given, but the file has no right_camera")};
+      }
+      if (step.kind == StepKind::second_grasp_and_spread) {
+        return Error{cat(where, ".right_frame: the two-gripper view has no right frame")};
+      }
+      const std::string right_name = name.is_string() ? name.get<std::string>() : "";
+      const std::string right_path = (base / right_name).string();
+      if (!right_name.empty()) step.right_frame = cv::imread(right_path, cv::IMREAD_COLOR);
+      if (step.right_frame.empty()) {
+        return Error{cat(where, ".right_frame: ", name.dump(), " is not a readable image (",
+                         right_path, ")")};
+      }
+      const vision::PinholeCamera& right = *sequence.right_camera;
+      if (step.right_frame.cols != right.width || step.right_frame.rows != right.height) {
+        return Error{cat(where, ".right_frame: ", step.right_frame.cols, "×", step.right_frame.rows,
+                         ", the right camera is ", right.width, "×", right.height)};
+      }
+    }
     sequence.steps.push_back(std::move(step));
   }
   return sequence;
@@ -207,7 +240,7 @@ Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Esti
     if (step.kind != StepKind::second_grasp_and_spread) {
       const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
       auto height =
-          estimator.observe_height(sequence.camera, step.frame, step.tool_poses[holder], other);
+          estimator.observe_height(sequence.height_frames(step), step.tool_poses[holder], other);
       if (!height) return Error{cat("step ", k + 1, ": ", height.error().message)};
       continue;
     }

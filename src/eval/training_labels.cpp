@@ -1,5 +1,7 @@
 #include "unfurl/eval/training_labels.hpp"
 
+#include <cmath>
+
 #include "unfurl/align/contour_features.hpp"
 #include "unfurl/align/dtw.hpp"
 #include "unfurl/core/strings.hpp"
@@ -37,14 +39,17 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
         }
       }
       const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
-      auto height = estimate::observe_height(sequence.camera, step.frame, step.tool_poses[holder],
-                                             other, frame_options);
+      auto height = estimate::observe_height_reading(
+          {sequence.camera, step.frame, sequence.right_camera, step.right_frame},
+          step.tool_poses[holder], other, frame_options);
       if (!height) {
         labels.skipped.push_back(cat("step ", k + 1, ": ", height.error().message));
         continue;
       }
-      labels.height_residuals_m.push_back(height->height_m - candidate.hanging.height_m[*held]);
-      labels.height_observed_m.push_back(height->height_m);
+      labels.height_residuals_m.push_back(height->height_m() - candidate.hanging.height_m[*held]);
+      labels.height_observed_m.push_back(height->height_m());
+      labels.height_single_m.push_back(height->single.height_m);
+      labels.height_stereo_m.push_back(height->stereo_height_m.value_or(NAN));
       const world::GroundTruth& truth = sequence.truth[k];
       labels.height_truths_m.push_back(truth.gripper_position_m[size_t(holder)].z() -
                                        truth.cloth_min_m.z());

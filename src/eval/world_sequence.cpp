@@ -30,15 +30,17 @@ estimate::Gripper side_of(int gripper) {
 
 }  // namespace
 
-Result<vision::PinholeCamera> head_camera_looking_at(const robot::RobotModel& robot,
-                                                     const vision::PinholeCamera& calibration,
-                                                     const Eigen::Vector3d& target_m) {
+Result<vision::StereoRig> head_cameras_looking_at(const robot::RobotModel& robot,
+                                                  const vision::StereoRig& calibration,
+                                                  const Eigen::Vector3d& target_m) {
   auto angles = robot.head_angles_to_look_at(target_m, robot::StereoEye::left);
   if (!angles) return angles.error();
-  vision::PinholeCamera camera = calibration;
-  camera.world_from_camera =
+  vision::StereoRig cameras = calibration;
+  cameras.left.world_from_camera =
       robot.head_camera_pose(angles->pan_rad, angles->tilt_rad, robot::StereoEye::left);
-  return camera;
+  cameras.right.world_from_camera =
+      robot.head_camera_pose(angles->pan_rad, angles->tilt_rad, robot::StereoEye::right);
+  return cameras;
 }
 
 WorldSequenceSettings settings_at_daemon_hang(const daemon::HangConfig& hang,
@@ -72,15 +74,16 @@ Result<WorldSequenceSettings> load_world_sequence_settings(const std::string& ha
 }
 
 Result<SequenceCameras> sequence_cameras(const robot::RobotModel& robot,
-                                         const vision::PinholeCamera& calibration,
+                                         const vision::StereoRig& calibration,
                                          const WorldSequenceSettings& settings) {
   const robot::RobotModel placed = robot.with_base_at(settings.base_travel_m, 0.0);
-  auto height = head_camera_looking_at(placed, calibration, settings.view_target_m);
+  auto height = head_cameras_looking_at(placed, calibration, settings.view_target_m);
   if (!height) return Error{cat("head camera for the heights: ", height.error().message)};
-  if (!settings.spread_view_target_m.allFinite()) return SequenceCameras{*height, *height};
-  auto view = head_camera_looking_at(placed, calibration, settings.spread_view_target_m);
+  if (!settings.spread_view_target_m.allFinite())
+    return SequenceCameras{height->left, height->left, height->right};
+  auto view = head_cameras_looking_at(placed, calibration, settings.spread_view_target_m);
   if (!view) return Error{cat("head camera for the two-gripper view: ", view.error().message)};
-  return SequenceCameras{*height, *view};
+  return SequenceCameras{height->left, view->left, height->right};
 }
 
 Result<SequenceCameras> load_sequence_cameras(const std::string& calibration_path,
@@ -90,7 +93,7 @@ Result<SequenceCameras> load_sequence_cameras(const std::string& calibration_pat
   if (!calibration) return calibration.error();
   auto robot = robot::load_robot_model(robot_path);
   if (!robot) return robot.error();
-  return sequence_cameras(*robot, calibration->stereo.left, settings);
+  return sequence_cameras(*robot, calibration->stereo, settings);
 }
 
 Result<WorldSequence> run_world_sequence(
@@ -122,6 +125,7 @@ Result<WorldSequence> run_world_sequence(
   sequence.garment_id = spec.id;
   sequence.seed = seed;
   sequence.camera = cameras.height;
+  sequence.right_camera = cameras.height_right;
   sequence.view_camera = cameras.view;
   uint64_t frame_seed = seed * 1000;
   const auto record = [&](StepKind kind, estimate::Gripper holding) {
@@ -133,8 +137,12 @@ Result<WorldSequence> run_world_sequence(
     step.tool_poses = {world.gripper_pose(world::kLeftGripper),
                        world.gripper_pose(world::kRightGripper)};
     const Eigen::Matrix3Xd x = world.positions_m();
-    step.frame =
-        world::render_camera_frame(camera, world::scene_of(world, x), settings.noise, ++frame_seed);
+    const world::RenderScene scene = world::scene_of(world, x);
+    step.frame = world::render_camera_frame(camera, scene, settings.noise, ++frame_seed);
+    if (kind != StepKind::second_grasp_and_spread) {
+      step.right_frame =
+          world::render_camera_frame(cameras.height_right, scene, settings.noise, ++frame_seed);
+    }
     sequence.steps.push_back(std::move(step));
     sequence.truth.push_back(world::ground_truth(world, *garment));
   };
@@ -188,10 +196,11 @@ std::vector<Result<WorldSequence>> run_world_sequences(
   const auto measure = [&](const ObservedStep& step) -> Result<double> {
     const int holder = step.holding == estimate::Gripper::left ? 0 : 1;
     const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
-    auto height =
-        estimate::observe_height(cameras.height, step.frame, step.tool_poses[holder], other);
+    auto height = estimate::observe_height_reading(
+        {cameras.height, step.frame, cameras.height_right, step.right_frame},
+        step.tool_poses[holder], other);
     if (!height) return height.error();
-    return height->height_m;
+    return height->height_m();
   };
   const auto worker = [&] {
     for (int run; (run = next++) < runs;) {

@@ -68,7 +68,7 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
   const auto robot = require(robot::load_robot_model(source_dir() + "/firmware-config/pr2.yaml"));
   WorldSequenceSettings settings;
   settings.lowest_point_regrasps = 1;
-  const auto cameras = require(sequence_cameras(robot, calibration.stereo.left, settings));
+  const auto cameras = require(sequence_cameras(robot, calibration.stereo, settings));
   const auto sequences = run_world_sequences(std::span(&towel, 1), 1, 3, cameras, settings, 1);
   ASSERT_EQ(sequences.size(), 1u);
   ASSERT_TRUE(sequences[0]) << sequences[0].error().message;

@@ -32,6 +32,8 @@ ObservationSequence sample() {
   s.view_camera->fx = 52;
   s.view_camera->world_from_camera =
       Eigen::Translation3d(0.1, 0.2, 1.5) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY());
+  s.right_camera = s.camera;
+  s.right_camera->world_from_camera.translation().y() -= 0.09;
   cv::RNG rng(3);
   for (StepKind kind : {StepKind::pick_up, StepKind::second_grasp_and_spread}) {
     ObservedStep step;
@@ -39,6 +41,10 @@ ObservationSequence sample() {
     step.holding = kind == StepKind::pick_up ? estimate::Gripper::left : estimate::Gripper::right;
     step.frame = cv::Mat3b(48, 64);
     rng.fill(step.frame, cv::RNG::UNIFORM, 0, 256);
+    if (kind == StepKind::pick_up) {
+      step.right_frame = cv::Mat3b(48, 64);
+      rng.fill(step.right_frame, cv::RNG::UNIFORM, 0, 256);
+    }
     step.tool_poses = {Eigen::Isometry3d(Eigen::Translation3d(0.5, 0.3, 1.3)),
                        Eigen::Isometry3d(Eigen::Translation3d(0.5, -0.3, 1.3) *
                                          Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitX()))};
@@ -67,6 +73,16 @@ TEST(ObservationFile, ReadsBackWhatItWrote) {
     EXPECT_TRUE(read.steps[k].tool_poses[1].isApprox(written.steps[k].tool_poses[1], 1e-12));
     EXPECT_EQ(cv::norm(read.steps[k].frame, written.steps[k].frame, cv::NORM_INF), 0);  // PNG
   }
+  // The heights' right eye: its camera, and the height step's frame (the view has none).
+  ASSERT_TRUE(read.right_camera);
+  EXPECT_TRUE(read.right_camera->world_from_camera.isApprox(written.right_camera->world_from_camera,
+                                                            1e-12));
+  ASSERT_FALSE(read.steps[0].right_frame.empty());
+  EXPECT_EQ(cv::norm(read.steps[0].right_frame, written.steps[0].right_frame, cv::NORM_INF), 0);
+  EXPECT_TRUE(read.steps[1].right_frame.empty());
+  const auto frames = read.height_frames(read.steps[0]);
+  ASSERT_TRUE(frames.right_camera);
+  EXPECT_EQ(frames.right.size(), frames.left.size());
   std::filesystem::remove_all(dir);
 }
 
@@ -94,10 +110,33 @@ TEST(ObservationFile, BadFilesNameTheFieldAndTheProblem) {
             std::string::npos);
   EXPECT_NE(with("\"fx_px\": 52", "\"fx_px\": -52").find("view_camera: image size and focal"),
             std::string::npos);
+  EXPECT_NE(with("step-0-right.png", "step-7-right.png")
+                .find("steps[0].right_frame: \"step-7-right.png\" is not a readable image"),
+            std::string::npos);
+  EXPECT_NE(with("\"frame\": \"step-1.png\"",
+                 "\"frame\": \"step-1.png\", \"right_frame\": \"step-0-right.png\"")
+                .find("steps[1].right_frame: the two-gripper view has no right frame"),
+            std::string::npos);
   EXPECT_NE(with("unfurl-observations-1", "unfurl-observations-0").find("format"),
             std::string::npos);
   EXPECT_NE(with("{", "[").find("not valid JSON"), std::string::npos);
   EXPECT_FALSE(read_observations((dir / "missing.json").string()));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ObservationFile, ARightFrameWithoutARightCameraIsRefused) {
+  const auto dir = fresh_dir("unfurl-observations-no-right-camera");
+  ASSERT_TRUE(write_observations(dir.string(), sample()));
+  const std::string path = (dir / "observations.json").string();
+  auto doc = nlohmann::json::parse(require(read_file(path)));
+  doc.erase("right_camera");
+  ASSERT_TRUE(write_file_atomic(path, doc.dump()));
+  auto read = read_observations(path);
+  ASSERT_FALSE(read);
+  EXPECT_NE(read.error().message.find("steps[0].right_frame: given, but the file has no "
+                                      "right_camera"),
+            std::string::npos)
+      << read.error().message;
   std::filesystem::remove_all(dir);
 }
 
@@ -117,8 +156,15 @@ TEST(ObservationFile, AFileWithoutAViewCameraSawTheViewWithItsCamera) {
   // A sequence without a second camera writes none: one camera saw everything.
   ObservationSequence one_camera = sample();
   one_camera.view_camera.reset();
+  one_camera.right_camera.reset();
   ASSERT_TRUE(write_observations(dir.string(), one_camera));
-  EXPECT_FALSE(nlohmann::json::parse(require(read_file(path))).contains("view_camera"));
+  const auto written = nlohmann::json::parse(require(read_file(path)));
+  EXPECT_FALSE(written.contains("view_camera"));
+  // Nor a right eye: its heights replay from the left camera alone.
+  EXPECT_FALSE(written.contains("right_camera"));
+  EXPECT_FALSE(written["steps"][0].contains("right_frame"));
+  const auto left_only = require(read_observations(path));
+  EXPECT_FALSE(left_only.height_frames(left_only.steps[0]).right_camera);
   std::filesystem::remove_all(dir);
 }
 

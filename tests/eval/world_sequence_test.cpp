@@ -4,6 +4,7 @@
 
 #include "../support/test_support.hpp"
 #include "unfurl/daemon/daemon_config.hpp"
+#include "unfurl/estimate/observation.hpp"
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
 
@@ -41,7 +42,7 @@ TEST(WorldSequence, AtTheDaemonsHangTheWorldHangsAndTheHeadLooksWhereUnfurldDoes
                   config.hang.point_m.x(),
               1e-9);
 
-  const auto cameras = require(sequence_cameras(robot, calibration.stereo.left, settings));
+  const auto cameras = require(sequence_cameras(robot, calibration.stereo, settings));
   EXPECT_LT(off_axis_m(cameras.height, base * config.hang.look_at_m), 0.01);
   EXPECT_LT(off_axis_m(cameras.view, base * config.hang.view_look_at_m), 0.01);
   EXPECT_GT(off_axis_m(cameras.height, base * config.hang.view_look_at_m), 0.05);
@@ -74,6 +75,33 @@ TEST(WorldSequence, AtTheDaemonsHangTheWorldHangsAndTheHeadLooksWhereUnfurldDoes
   EXPECT_TRUE(sequence.view_camera.world_from_camera.isApprox(cameras.view.world_from_camera));
   EXPECT_FALSE(sequence.truth[2].held[0].empty());
   EXPECT_FALSE(sequence.truth[2].held[1].empty());
+
+  // The heights are read by both eyes: the right camera 9 cm to the left camera's right, a right
+  // frame for every height step and none for the view. The estimator's reading of the regrasp's
+  // hang is the mean of the single-camera and the triangulated one, and within 0.15 m of the
+  // world's truth (height_bench: sd 50 mm).
+  const Eigen::Vector3d eyes = cameras.height_right.centre_m() - cameras.height.centre_m();
+  EXPECT_NEAR(eyes.norm(), 0.09, 0.01);
+  EXPECT_GT(eyes.dot(cameras.height.world_from_camera.linear().col(0)), 0.08);
+  EXPECT_FALSE(sequence.steps[0].right_frame.empty());
+  EXPECT_FALSE(regrasp.right_frame.empty());
+  EXPECT_TRUE(view.right_frame.empty());
+  const std::array<Eigen::Isometry3d, 1> other{regrasp.tool_poses[size_t(1 - holder)]};
+  const auto reading = require(estimate::observe_height_reading(
+      {sequence.camera, regrasp.frame, sequence.right_camera, regrasp.right_frame},
+      regrasp.tool_poses[size_t(holder)], other));
+  ASSERT_TRUE(reading.stereo_height_m);
+  EXPECT_NEAR(reading.height_m(), 0.5 * (reading.single.height_m + *reading.stereo_height_m),
+              1e-12);
+  const world::GroundTruth& truth = sequence.truth[1];
+  const double true_height_m = truth.gripper_position_m[size_t(holder)].z() - truth.cloth_min_m.z();
+  EXPECT_NEAR(reading.height_m(), true_height_m, 0.15);
+  // Without the right eye, the single camera's reading alone.
+  const auto left_only =
+      require(estimate::observe_height_reading({sequence.camera, regrasp.frame, std::nullopt, {}},
+                                               regrasp.tool_poses[size_t(holder)], other));
+  EXPECT_FALSE(left_only.stereo_height_m);
+  EXPECT_NEAR(left_only.height_m(), reading.single.height_m, 1e-9);
 }
 
 TEST(WorldSequence, AnUnknownHangIsRefusedByName) {

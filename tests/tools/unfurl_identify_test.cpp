@@ -67,11 +67,13 @@ eval::ObservationSequence towel_observations() {
   sequence.steps.push_back({eval::StepKind::pick_up,
                             estimate::Gripper::left,
                             frame(spread.positions_m, left_pose, parked),
-                            {left_pose, parked}});
+                            {left_pose, parked},
+                            {}});  // no right eye: the height from the left camera alone
   sequence.steps.push_back({eval::StepKind::second_grasp_and_spread,
                             estimate::Gripper::left,
                             frame(spread.positions_m, left_pose, right_pose),
-                            {left_pose, right_pose}});
+                            {left_pose, right_pose},
+                            {}});
   return sequence;
 }
 

@@ -34,16 +34,14 @@ class Estimator {
             PairSimulationCache& cache, ThreadPool& pool, const FrameOptions& frame_options = {});
 
   // §IV-B: one gripper holds; `holding` is its tool pose, `others` any other gripper in view.
-  Result<vision::HeightMeasurement> observe_height(const vision::PinholeCamera& camera,
-                                                   const cv::Mat3b& frame,
-                                                   const Eigen::Isometry3d& holding,
-                                                   std::span<const Eigen::Isometry3d> others = {});
-  // §IV-B with a height measured by the caller (unfurld's stereo lowest point).
+  // Applies the reading's height_m().
+  Result<HeightReading> observe_height(const HeadFrames& frames, const Eigen::Isometry3d& holding,
+                                       std::span<const Eigen::Isometry3d> others = {});
+  // §IV-B with a height measured by the caller.
   Status observe_height_m(double height_m);
-  // The frame's measurement (estimate::observe_height) without applying it.
-  Result<vision::HeightMeasurement> measure_height(
-      const vision::PinholeCamera& camera, const cv::Mat3b& frame, const Eigen::Isometry3d& holding,
-      std::span<const Eigen::Isometry3d> others = {}) const;
+  // The frames' reading (estimate::observe_height_reading) without applying it.
+  Result<HeightReading> measure_height(const HeadFrames& frames, const Eigen::Isometry3d& holding,
+                                       std::span<const Eigen::Isometry3d> others = {}) const;
   // §IV-A: the free gripper took the lowest point, the other let go.
   Status lowest_point_regrasp();
   // §IV-C: the free gripper took the lowest point, `holding` kept its grasp.

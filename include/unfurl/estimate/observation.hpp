@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "unfurl/estimate/contour_update.hpp"
 #include "unfurl/estimate/estimator_parameters.hpp"
 #include "unfurl/vision/camera_model.hpp"
+#include "unfurl/vision/hang_point.hpp"
 #include "unfurl/vision/mask_region.hpp"
 #include "unfurl/vision/measure.hpp"
 #include "unfurl/vision/segmentation.hpp"
@@ -44,6 +46,42 @@ Result<vision::HeightMeasurement> observe_height(const vision::PinholeCamera& ca
                                                  const Eigen::Isometry3d& holding,
                                                  std::span<const Eigen::Isometry3d> others = {},
                                                  const FrameOptions& options = {});
+
+// One eye's masks for the hang points (vision::locate_lowest_point), the grippers at
+// `tool_poses` masked out: the segmentation of `options`, and the same with a 1-px blur and
+// opening, since the full ones shave ~1 cm off a sharp tip at the hang's distance
+// (vision::lowest_tip_point), the jaws' half-width.
+vision::EyeMasks hang_point_masks(const vision::PinholeCamera& camera, const cv::Mat3b& frame,
+                                  std::span<const Eigen::Isometry3d> tool_poses,
+                                  const FrameOptions& options = {});
+
+// The head's frames of one moment: the left eye's always, the right eye's where it was kept
+// (observation files before 2026-12-22 have the left eye only).
+struct HeadFrames {
+  vision::PinholeCamera left_camera;
+  cv::Mat3b left;
+  std::optional<vision::PinholeCamera> right_camera;
+  cv::Mat3b right;  // empty without right_camera
+};
+
+// A one-gripper hang's height read two ways. Where unfurld hangs a garment the head looks down
+// at it, and the single camera (observe_height) reads long: cloth nearer the camera than the
+// gripper's plane projects onto it too low. The two eyes' lowest tip, triangulated, reads short:
+// the lowest point in space is hidden behind the cloth. Their mean errs least (build/bench/
+// height_bench: sd 50 mm against 88 and 69 mm), and is what the estimator is fitted on and
+// reads; the single camera's alone where no stereo point was found or triangulated.
+struct HeightReading {
+  vision::HeightMeasurement single;
+  std::optional<double> stereo_height_m;  // the holding gripper's z − the triangulated tip's z
+  double height_m() const {
+    return stereo_height_m ? 0.5 * (single.height_m + *stereo_height_m) : single.height_m;
+  }
+};
+
+Result<HeightReading> observe_height_reading(const HeadFrames& frames,
+                                             const Eigen::Isometry3d& holding,
+                                             std::span<const Eigen::Isometry3d> others = {},
+                                             const FrameOptions& options = {});
 
 // The two-gripper view: the garment's contour from the left gripper to the right one,
 // parameters.contour_points points, with the regions masked out that predicted silhouettes must

@@ -7,13 +7,16 @@
 //   {"format": "unfurl-observations-1", "garment": "tshirt_m", "seed": 7,
 //    "camera": {"width_px": 640, "height_px": 480, "fx_px": 340, "fy_px": 340, "cx_px": 319.5,
 //               "cy_px": 239.5, "world_from_camera": [16 numbers, row-major 4×4]},
-//    "view_camera": {the same fields},
+//    "view_camera": {the same fields}, "right_camera": {the same fields},
 //    "steps": [{"kind": "pick_up" | "lowest_point_regrasp" | "second_grasp_and_spread",
 //               "holding": "left" | "right", "frame": "step-0.png",
+//               "right_frame": "step-0-right.png",
 //               "left_tool": [16 numbers], "right_tool": [16 numbers]}, …]}
 // ("garment" and "seed" say where it came from; the estimator does not read them. "camera" saw
 // the heights, "view_camera" the two-gripper view; a file without "view_camera" saw both with
-// "camera".)
+// "camera". "right_camera" is the heights' right eye, and a height step's "right_frame" its
+// image, for the stereo reading; files written before 2026-12-22 have neither and replay with
+// the single-camera heights.)
 #pragma once
 
 #include <optional>
@@ -27,14 +30,19 @@
 namespace unfurl::eval {
 
 struct ObservationSequence {
-  std::string garment_id;                            // informational
-  std::uint64_t seed = 0;                            // informational
-  vision::PinholeCamera camera;                      // the heights'
-  std::optional<vision::PinholeCamera> view_camera;  // the two-gripper view's, when another
+  std::string garment_id;                             // informational
+  std::uint64_t seed = 0;                             // informational
+  vision::PinholeCamera camera;                       // the heights'
+  std::optional<vision::PinholeCamera> view_camera;   // the two-gripper view's, when another
+  std::optional<vision::PinholeCamera> right_camera;  // the heights' right eye, when recorded
   std::vector<ObservedStep> steps;
 
   const vision::PinholeCamera& two_gripper_camera() const {
     return view_camera ? *view_camera : camera;
+  }
+  // A height step's frames (the right eye's where recorded).
+  estimate::HeadFrames height_frames(const ObservedStep& step) const {
+    return {camera, step.frame, right_camera, right_camera ? step.right_frame : cv::Mat3b()};
   }
 };
 

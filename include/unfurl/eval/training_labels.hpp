@@ -24,6 +24,9 @@ struct TrainingLabels {
   // Beside each residual, the height observed and the world's own height then (holding gripper −
   // the cloth's lowest point): observed − truth is the camera's error, truth − h_sim the model's.
   std::vector<double> height_observed_m, height_truths_m;
+  // The observed height's two readings (estimate::HeightReading): single camera, and stereo
+  // (NaN where none was triangulated).
+  std::vector<double> height_single_m, height_stereo_m;
   std::optional<double> true_state_cost;  // DTW cost of the true (left, right) state
   std::vector<std::string> skipped;       // observations that could not be labelled, and why
 };

@@ -36,6 +36,7 @@ struct ObservedStep {
   estimate::Gripper holding = estimate::Gripper::left;
   cv::Mat3b frame;                              // the left head camera, after the step settled
   std::array<Eigen::Isometry3d, 2> tool_poses;  // [left, right], as forward kinematics gives them
+  cv::Mat3b right_frame;  // the right head camera, for the heights (none for the two-gripper view)
 };
 
 struct WorldSequenceSettings {
@@ -82,16 +83,19 @@ Result<WorldSequenceSettings> load_world_sequence_settings(const std::string& ha
                                                            const std::string& daemon_config_path,
                                                            const std::string& robot_path);
 
-// The head's left camera for the heights and for the two-gripper view of `settings`.
+// The head's left camera for the heights and for the two-gripper view of `settings`, and the
+// right camera for the heights' stereo reading (estimate::HeightReading).
 struct SequenceCameras {
   vision::PinholeCamera height, view;
+  vision::PinholeCamera height_right;
 };
 
 struct WorldSequence {
   std::string garment_id;  // the catalogue id of what the world holds
   std::uint64_t seed = 0;
-  vision::PinholeCamera camera;       // the heights' view
-  vision::PinholeCamera view_camera;  // the two-gripper view's (the same unless the head turned)
+  vision::PinholeCamera camera;        // the heights' view
+  vision::PinholeCamera right_camera;  // the heights' right eye
+  vision::PinholeCamera view_camera;   // the two-gripper view's (the same unless the head turned)
   std::vector<ObservedStep> steps;
   // Ground truth after each step (same order), for the scorer only.
   std::vector<world::GroundTruth> truth;
@@ -100,19 +104,19 @@ struct WorldSequence {
   double separation_m = 0;  // what the spread used
 };
 
-// The head's left camera (intrinsics from `calibration`) with the head turned so that `target_m`
-// lies on its optical axis: the hanging garment fills the view, rather than the table the
-// calibration's default head pose looks at.
-Result<vision::PinholeCamera> head_camera_looking_at(const robot::RobotModel& robot,
-                                                     const vision::PinholeCamera& calibration,
-                                                     const Eigen::Vector3d& target_m);
+// The head's cameras (intrinsics from `calibration`) with the head turned so that `target_m`
+// lies on the left camera's optical axis: the hanging garment fills the view, rather than the
+// table the calibration's default head pose looks at.
+Result<vision::StereoRig> head_cameras_looking_at(const robot::RobotModel& robot,
+                                                  const vision::StereoRig& calibration,
+                                                  const Eigen::Vector3d& target_m);
 
 // Both of `settings`' cameras, the robot's base where the settings put it.
 Result<SequenceCameras> sequence_cameras(const robot::RobotModel& robot,
-                                         const vision::PinholeCamera& calibration,
+                                         const vision::StereoRig& calibration,
                                          const WorldSequenceSettings& settings);
 
-// The same from the calibration file (its left camera's intrinsics) and the robot model file;
+// The same from the calibration file (its cameras' intrinsics) and the robot model file;
 // errors name the file.
 Result<SequenceCameras> load_sequence_cameras(const std::string& calibration_path,
                                               const std::string& robot_path,
