@@ -33,10 +33,14 @@ cv::Mat1b largest_component(const cv::Mat1b& mask) {
 cv::Mat1b segment_garment(const cv::Mat3b& bgr, const SegmentationOptions& options,
                           std::span<const MaskRegion> exclude) {
   if (bgr.empty()) return {};
-  cv::Mat3b smooth = bgr;
+  // Blurred into a buffer of its own: a header sharing `bgr`'s pixels would be blurred in place,
+  // the caller's frame with it (each segmentation of a kept frame then blurred it once more).
+  cv::Mat3b smooth;
   if (options.blur_px > 1) {
     const int size = odd(options.blur_px);
     cv::GaussianBlur(bgr, smooth, cv::Size(size, size), 0);
+  } else {
+    smooth = bgr;
   }
   cv::Mat3b hsv;
   cv::cvtColor(smooth, hsv, cv::COLOR_BGR2HSV);

@@ -124,6 +124,17 @@ TEST(Segmentation, WithoutExclusionTheGripperJoinsTheGarment) {
   EXPECT_LT(iou(mask, scene.truth), 0.95);
 }
 
+TEST(Segmentation, LeavesTheFrameAsItWasAndGivesTheSameMaskEveryTime) {
+  // A kept frame is segmented many times (each height, the replay, the fit): blurring it in place
+  // made every segmentation of it differ from the one before.
+  const Scene scene = make_scene(cv::Scalar(40, 60, 170), Perturbation{"noisy", 6.0});
+  const cv::Mat3b original = scene.frame.clone();
+  const cv::Mat1b first = segment_garment(scene.frame, SegmentationOptions{}, scene.exclude);
+  EXPECT_EQ(cv::norm(scene.frame, original, cv::NORM_INF), 0);
+  const cv::Mat1b second = segment_garment(scene.frame, SegmentationOptions{}, scene.exclude);
+  EXPECT_EQ(cv::countNonZero(first != second), 0);
+}
+
 TEST(Segmentation, PlainBackgroundGivesAnEmptyMask) {
   const cv::Mat3b green(480, 640, cv::Vec3b(kGreen[0], kGreen[1], kGreen[2]));
   const cv::Mat1b mask = segment_garment(green, SegmentationOptions{}, {});
