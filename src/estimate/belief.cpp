@@ -195,12 +195,20 @@ size_t Belief::prune_by_mass(double pruned_mass_bound) {
   });
   double dropped_mass = 0;
   size_t dropped = 0;
-  for (const auto& state : small) {
-    if (dropped_mass + state.probability > pruned_mass_bound) break;
-    dropped_mass += state.probability;
-    log_p_[state.article][state.state] = kNoMass;
+  while (dropped < small.size() && dropped_mass + small[dropped].probability <= pruned_mass_bound) {
+    dropped_mass += small[dropped].probability;
     ++dropped;
   }
+  // States of equal probability are dropped all together or not at all: the cut does not fall
+  // inside a block of ties (the uniform outlier parts make many), where rounding noise (1e-14
+  // from one replay to the next) would pick which of them survive and change the belief.
+  if (dropped < small.size()) {
+    const double first_kept = small[dropped].probability;
+    while (dropped > 0 && small[dropped - 1].probability >= first_kept * (1 - kTieTolerance)) {
+      --dropped;
+    }
+  }
+  for (size_t k = 0; k < dropped; ++k) log_p_[small[k].article][small[k].state] = kNoMass;
   if (phase_ == GraspPhase::two_grippers && dropped > 0) {
     for (size_t a = 0; a < log_p_.size(); ++a) {
       size_t kept = 0;

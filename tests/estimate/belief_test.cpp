@@ -196,6 +196,24 @@ TEST(Belief, PruningDropsOnlyTheSmallestStatesAndKeepsAllButOneBillionthOfTheMas
   }
 }
 
+TEST(Belief, PruningKeepsOrDropsTiedStatesTogether) {
+  // One likely state and 20 tied ones of 1e-10 each, their last digits jittered as rounding from
+  // one replay to the next would: all 20 together exceed the bound (2e-9), so none is dropped,
+  // whichever order the jitter puts them in; 5 of them (5e-10) fit and go together.
+  for (int tied : {20, 5}) {
+    for (unsigned seed : {1u, 2u, 3u}) {
+      std::mt19937 rng(seed);
+      std::uniform_real_distribution<double> jitter(-1e-14, 1e-14);
+      std::vector<double> weights{1.0};
+      for (int k = 0; k < tied; ++k) weights.push_back(1e-10 * (1 + jitter(rng)));
+      Belief belief = from_weights({weights});
+      const size_t dropped = belief.prune_by_mass();
+      EXPECT_EQ(dropped, tied == 20 ? 0u : 5u) << tied << " tied, seed " << seed;
+      EXPECT_EQ(belief.live_state_count(), tied == 20 ? 21u : 1u);
+    }
+  }
+}
+
 TEST(Belief, PruningIsByMassNeverByCount) {
   // 20 000 equal states, each 5e-5: dropping any one would lose more than 1e-9.
   Belief belief = Belief::uniform_one_gripper(std::vector<int>{10000, 10000});

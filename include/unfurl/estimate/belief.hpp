@@ -103,9 +103,12 @@ class Belief {
 
   // Drops the least probable states, smallest first, while the dropped total stays ≤
   // `pruned_mass_bound` (so ≥ 1 − bound of the mass is kept), then renormalises. Never by count.
+  // States equal in probability to within kTieTolerance (relative) go together or stay together,
+  // so the same observations give the same belief whatever their rounding.
   // Returns the number of states dropped. In the two-gripper phase the dropped pairs are removed
   // from the lists (state indices change); in the one-gripper phase they stay, without mass.
   size_t prune_by_mass(double pruned_mass_bound = kPrunedMassBound);
+  static constexpr double kTieTolerance = 1e-9;
 
  private:
   GraspPhase phase_ = GraspPhase::one_gripper;
