@@ -1,7 +1,8 @@
 # Maximum-likelihood fit on the training garments in the world (never the test set).
 # Regenerate: unfurl-fit --train garments/train --runs 27 --seed 7 --regrasps 2 --hang unfurld --daemon-config firmware-config/unfurld.yaml
 # lambda and its outlier fraction from 81 lowest-point transitions (log-likelihood -163.5786892)
-# mu, sigma_h, the wide part and the height outlier fraction from 81 heights (log-likelihood 47.13517794; without the wide part 41.27598872); f, d from 27 true-state DTW costs (log-likelihood -234.7829496)
+# mu, sigma_h, the wide part and the height outlier fraction from 81 heights (log-likelihood 46.52121506; without the wide part 41.68445882)
+# f, d for decisions from 27 views among the training articles: log P(right | view) summed -115.0565871, the likeliest state right in 9 (with the true-state fit's f 4023.721924, d 0.001075165495: -119.8068986, 4)
 # Feature weights are not fitted (the defaults of align/contour_features.hpp).
 # 0 world runs failed, 0 observations skipped.
 format: unfurl-estimator-1
@@ -10,15 +11,15 @@ fitted_by: "unfurl-fit --train garments/train --runs 27 --seed 7 --regrasps 2 --
 lambda_per_m: 106.862
 lowest_point_outlier_fraction: 0.173766
 height:
-  mu_m: -0.0301247
-  sigma_h_m: 0.0310611
-  outlier_fraction: 0.0457831
+  mu_m: -0.0339654
+  sigma_h_m: 0.0304431
+  outlier_fraction: 0.0438536
   outlier_range_m: 2
-  wide_fraction: 0.568449
-  wide_sigma_m: 0.169133
+  wide_fraction: 0.60662
+  wide_sigma_m: 0.161591
 contour:
-  uniform_cost: 4023.72
-  decay_per_cost: 0.00107517
+  uniform_cost: 18.0478
+  decay_per_cost: 0.000582942
   points: 100
   dtw_band: -1
   weights:

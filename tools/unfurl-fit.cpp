@@ -3,12 +3,15 @@
 //
 //   unfurl-fit --train garments/train --runs 36 --out firmware-config/estimator.yaml
 //       [--test garments/test] [--seed 7] [--jobs 2] [--tables DIR] [--regrasps 2]
-//       [--labels LABELS.json] [--paper-model]
+//       [--labels LABELS.json] [--paper-model] [--contour-fit decisions|true-states]
 //
 // Refuses a training set that shares a garment with the test set (same id, or same type and
 // measurements within 5 mm): parameters fitted on test garments would make the evaluation
-// meaningless. Fits λ (lowest-point transitions), μ and σ_h (height residuals), f and d (DTW
-// costs of the true grasp state); the feature weights are kept as given (not fitted yet). The
+// meaningless. Fits λ (lowest-point transitions), μ and σ_h (height residuals), f and d (by
+// default for decisions: each run's two-gripper view among all the training articles, after its
+// heights and transitions, the density that best tells the right states from the rest —
+// estimate::fit_contour_density_for_decisions; with --contour-fit true-states the paper's fit to
+// the true state's DTW costs alone); the feature weights are kept as given (not fitted yet). The
 // transition and height models have an outlier part beyond the paper (a uniform row, a uniform
 // height: EstimatorParameters), fitted with them; --paper-model fits §IV's models alone.
 #include <CLI/CLI.hpp>
@@ -16,6 +19,7 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"
@@ -39,6 +43,7 @@ struct Args {
   std::string calibration = "firmware-config/camera.yaml", robot = "firmware-config/pr2.yaml";
   std::string hang = "unfurld", daemon_config = "firmware-config/unfurld.yaml";
   std::string tables, labels;
+  std::string contour_fit = "decisions";
   int runs = 36, jobs = 2, regrasps = 2;
   bool paper_model = false;
   std::uint64_t seed = 7;
@@ -197,11 +202,42 @@ int run(const Args& args) {
       args.paper_model ? start.height_wide_sigma_m : height.wide_sigma;
   config.parameters.contour_uniform_cost = contour.uniform_cost;
   config.parameters.contour_decay_per_cost = contour.decay_per_cost;
+  std::optional<estimate::DecisionContourFit> decisions;
+  if (args.contour_fit == "decisions") {
+    // Each run's view as the estimator meets it: over all the training articles, after the heights
+    // and transitions under the parameters just fitted.
+    std::vector<estimate::LabelledView> views;
+    bool any_right = false;
+    for (size_t r = 0; r < sequences.size(); ++r) {
+      if (!sequences[r]) continue;
+      progress_bar("views ", int(r + 1), int(sequences.size()), sequences[r]->garment_id);
+      auto view =
+          eval::label_view_decision(*sequences[r], *candidates, config.parameters, cache, pool);
+      if (!view) {
+        std::fprintf(stderr, "  %s seed %llu: view skipped: %s\n", sequences[r]->garment_id.c_str(),
+                     static_cast<unsigned long long>(sequences[r]->seed),
+                     view.error().message.c_str());
+        ++skipped;
+        continue;
+      }
+      for (char right : view->correct) any_right = any_right || right;
+      views.push_back(std::move(view).value());
+    }
+    if (!any_right) {
+      return fail(cat("no view has a right state among its live ones (", views.size(),
+                      " views): nothing to fit f and d for decisions on"));
+    }
+    decisions = estimate::fit_contour_density_for_decisions(views, contour.uniform_cost,
+                                                            contour.decay_per_cost);
+    config.parameters.contour_uniform_cost = decisions->uniform_cost;
+    config.parameters.contour_decay_per_cost = decisions->decay_per_cost;
+  }
   for (const auto& spec : *train) config.training_set.push_back(spec.id);
   config.fitted_by = cat("unfurl-fit --train ", args.train, " --runs ", args.runs, " --seed ",
                          args.seed, " --regrasps ", args.regrasps, " --hang ", args.hang,
                          args.hang == "unfurld" ? cat(" --daemon-config ", args.daemon_config) : "",
-                         args.paper_model ? " --paper-model" : "");
+                         args.paper_model ? " --paper-model" : "",
+                         args.contour_fit == "decisions" ? "" : " --contour-fit true-states");
   const std::string summary = cat(
       "Maximum-likelihood fit on the training garments in the world (never the test set).\n",
       "Regenerate: ", config.fitted_by, "\n", "lambda",
@@ -210,8 +246,16 @@ int run(const Args& args) {
       args.paper_model ? "" : ", the wide part and the height outlier fraction", " from ",
       height.samples, " heights (log-likelihood ", height.log_likelihood,
       args.paper_model ? "" : cat("; without the wide part ", height_without_wide.log_likelihood),
-      "); f, d from ", contour.samples, " true-state DTW costs (log-likelihood ",
-      contour.log_likelihood, ")\n",
+      ")\n",
+      decisions
+          ? cat("f, d for decisions from ", decisions->views,
+                " views among the training articles: log P(right | view) summed ",
+                decisions->log_likelihood, ", the likeliest state right in ",
+                decisions->right_decisions, " (with the true-state fit's f ", contour.uniform_cost,
+                ", d ", contour.decay_per_cost, ": ", decisions->start_log_likelihood, ", ",
+                decisions->start_right_decisions, ")\n")
+          : cat("f, d from ", contour.samples, " true-state DTW costs (log-likelihood ",
+                contour.log_likelihood, ")\n"),
       "Feature weights are not fitted (the defaults of align/contour_features.hpp).\n",
       world_failures, " world runs failed, ", skipped, " observations skipped.");
   if (auto written = write_file_atomic(args.out, to_yaml(config, summary)); !written) {
@@ -222,7 +266,7 @@ int run(const Args& args) {
       "sigma %.4f m; outliers %.3f), f %.1f, d %.5f\n",
       summary.c_str(), args.out.c_str(), lambda.lambda_per_m, lambda.outlier_fraction, height.mean,
       height.sigma, height.wide_fraction, height.wide_sigma, height.outlier_fraction,
-      contour.uniform_cost, contour.decay_per_cost);
+      config.parameters.contour_uniform_cost, config.parameters.contour_decay_per_cost);
   return 0;
 }
 
@@ -245,6 +289,11 @@ int main(int argc, char** argv) {
                  "also write every labelled observation (JSON), for a person to look at");
   app.add_flag("--paper-model", args.paper_model,
                "fit the paper's transition and height models, without their outlier parts");
+  app.add_option("--contour-fit", args.contour_fit,
+                 "f and d for decisions (each view among all the training articles) or from the "
+                 "true states' DTW costs alone (the paper's)")
+      ->check(CLI::IsMember({"decisions", "true-states"}))
+      ->capture_default_str();
   app.add_option("--calibration", args.calibration, "camera calibration (YAML)");
   app.add_option("--hang", args.hang,
                  "where the world hangs the garment and the head looks: unfurld (the daemon's "

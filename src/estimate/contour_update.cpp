@@ -20,22 +20,18 @@ namespace {
 
 constexpr double kNoMass = -std::numeric_limits<double>::infinity();
 
-enum class Outcome : uint8_t { scored, infeasible, solver_failure, contour_failure };
-
 void check_two_gripper_belief(const Belief& belief, std::span<const CandidateArticle> candidates) {
   if (belief.phase() != GraspPhase::two_grippers) {
-    throw std::invalid_argument(
-        "apply_contour_observation: the belief is not in the two-gripper phase");
+    throw std::invalid_argument("score_contour_states: the belief is not in the two-gripper phase");
   }
   if (belief.article_count() != int(candidates.size())) {
-    throw std::invalid_argument(cat("apply_contour_observation: belief over ",
-                                    belief.article_count(), " articles, ", candidates.size(),
-                                    " candidates"));
+    throw std::invalid_argument(cat("score_contour_states: belief over ", belief.article_count(),
+                                    " articles, ", candidates.size(), " candidates"));
   }
   for (const auto& candidate : candidates) {
     if (!candidate.model) {
       throw std::invalid_argument(
-          cat("apply_contour_observation: candidate ", candidate.id, " has no model"));
+          cat("score_contour_states: candidate ", candidate.id, " has no model"));
     }
   }
 }
@@ -82,8 +78,8 @@ Result<vision::Contour> predict_state_contour(const CandidateArticle& article,
                                  view.exclude);
 }
 
-Result<ContourUpdateStats> apply_contour_observation(
-    Belief& belief, std::span<const CandidateArticle> candidates, const TwoGripperView& view,
+Result<ScoredStates> score_contour_states(
+    const Belief& belief, std::span<const CandidateArticle> candidates, const TwoGripperView& view,
     const EstimatorParameters& parameters, PairSimulationCache& cache, ThreadPool& pool,
     const sim::SolverFactory& make_solver, const ContourProgress& progress) {
   const auto started = std::chrono::steady_clock::now();
@@ -103,7 +99,8 @@ Result<ContourUpdateStats> apply_contour_observation(
     progress(now_done, total);
   };
   check_two_gripper_belief(belief, candidates);
-  ContourUpdateStats stats;
+  ScoredStates scored_states;
+  ContourUpdateStats& stats = scored_states.stats;
   stats.separation_m = view.separation_m();
   if (!(stats.separation_m >= 0.01)) {
     return Error{cat("two-gripper view: the grippers are ", stats.separation_m,
@@ -156,24 +153,24 @@ Result<ContourUpdateStats> apply_contour_observation(
   align::DtwOptions dtw_options;
   dtw_options.band = parameters.dtw_band;
   std::vector<double> costs(jobs.size(), std::numeric_limits<double>::infinity());
-  std::vector<Outcome> outcomes(jobs.size(), Outcome::scored);
+  std::vector<ContourOutcome> outcomes(jobs.size(), ContourOutcome::scored);
   std::vector<align::DtwWorkspace> workspaces(pool.size());
   pool.parallel_for(jobs.size(), [&](size_t k, size_t worker) {
     const Job& job = jobs[k];
     const PairSimulation& simulation = *job.simulation;
     if (simulation.status == sim::SolveStatus::infeasible) {
-      outcomes[k] = Outcome::infeasible;
+      outcomes[k] = ContourOutcome::infeasible;
       return;
     }
     if (simulation.status != sim::SolveStatus::optimal) {
-      outcomes[k] = Outcome::solver_failure;
+      outcomes[k] = ContourOutcome::solver_failure;
       return;
     }
     const auto predicted =
         predict_state_contour(candidates[job.article], belief.grasp_state(job.article, job.state),
                               simulation, view, *options);
     if (!predicted) {
-      outcomes[k] = Outcome::contour_failure;
+      outcomes[k] = ContourOutcome::contour_failure;
       return;
     }
     const auto features = align::compute_features(*predicted, parameters.feature_weights);
@@ -185,17 +182,17 @@ Result<ContourUpdateStats> apply_contour_observation(
   double worst_scored = -1, best_scored = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k < jobs.size(); ++k) {
     switch (outcomes[k]) {
-      case Outcome::scored:
+      case ContourOutcome::scored:
         worst_scored = std::max(worst_scored, costs[k]);
         best_scored = std::min(best_scored, costs[k]);
         break;
-      case Outcome::infeasible:
+      case ContourOutcome::infeasible:
         ++stats.infeasible;
         break;
-      case Outcome::solver_failure:
+      case ContourOutcome::solver_failure:
         ++stats.solver_failures;
         break;
-      case Outcome::contour_failure:
+      case ContourOutcome::contour_failure:
         ++stats.contour_failures;
         break;
     }
@@ -207,20 +204,37 @@ Result<ContourUpdateStats> apply_contour_observation(
                      " solver failures, ", stats.contour_failures, " contour failures)")};
   }
   stats.best_cost = best_scored;
-  const double no_evidence = contour_log_likelihood(worst_scored, parameters);
-
-  Belief updated = belief;
+  scored_states.states.reserve(jobs.size());
   for (size_t k = 0; k < jobs.size(); ++k) {
-    double& log_p = updated.log_probabilities(jobs[k].article)[jobs[k].state];
-    switch (outcomes[k]) {
-      case Outcome::scored:
-        log_p += contour_log_likelihood(costs[k], parameters);
+    scored_states.states.push_back({jobs[k].article, jobs[k].state, costs[k], outcomes[k]});
+  }
+  scored_states.worst_cost = worst_scored;
+  stats.wall_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  return scored_states;
+}
+
+Result<ContourUpdateStats> apply_contour_observation(
+    Belief& belief, std::span<const CandidateArticle> candidates, const TwoGripperView& view,
+    const EstimatorParameters& parameters, PairSimulationCache& cache, ThreadPool& pool,
+    const sim::SolverFactory& make_solver, const ContourProgress& progress) {
+  const auto started = std::chrono::steady_clock::now();
+  auto scored = score_contour_states(belief, candidates, view, parameters, cache, pool, make_solver,
+                                     progress);
+  if (!scored) return scored.error();
+  const double no_evidence = contour_log_likelihood(scored->worst_cost, parameters);
+  Belief updated = belief;
+  for (const ScoredState& state : scored->states) {
+    double& log_p = updated.log_probabilities(state.article)[state.state];
+    switch (state.outcome) {
+      case ContourOutcome::scored:
+        log_p += contour_log_likelihood(state.cost, parameters);
         break;
-      case Outcome::infeasible:
+      case ContourOutcome::infeasible:
         log_p = kNoMass;
         break;
-      case Outcome::solver_failure:
-      case Outcome::contour_failure:
+      case ContourOutcome::solver_failure:
+      case ContourOutcome::contour_failure:
         log_p += no_evidence;
         break;
     }
@@ -229,6 +243,7 @@ Result<ContourUpdateStats> apply_contour_observation(
     return Error{cat("contour update: ", normalised.error().message)};
   }
   belief = std::move(updated);
+  ContourUpdateStats stats = scored->stats;
   stats.wall_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   return stats;

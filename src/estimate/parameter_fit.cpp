@@ -184,13 +184,11 @@ GaussianFit fit_gaussian_with_outliers(std::span<const double> residuals, double
   return fit;
 }
 
-GaussianFit fit_height_mixture(std::span<const double> residuals, double min_sigma,
-                               double range_m) {
-  if (residuals.size() < 3) throw std::invalid_argument("fit_height_mixture: < 3 samples");
-  GaussianFit fit = fit_gaussian_with_outliers(residuals, min_sigma, range_m);
-  fit.wide_fraction = 1.0 / 3;
-  fit.wide_sigma = 4 * fit.sigma;
-  fit.outlier_fraction = std::clamp(fit.outlier_fraction, 1e-9, 0.5);
+namespace {
+
+// EM for the three-part height mixture from `fit` (fit_height_mixture).
+GaussianFit height_mixture_em(std::span<const double> residuals, GaussianFit fit, double min_sigma,
+                              double range_m) {
   const double log_uniform = -std::log(range_m);
   const size_t n = residuals.size();
   std::vector<double> core(n), wide(n);
@@ -243,6 +241,32 @@ GaussianFit fit_height_mixture(std::span<const double> residuals, double min_sig
   return fit;
 }
 
+}  // namespace
+
+GaussianFit fit_height_mixture(std::span<const double> residuals, double min_sigma,
+                               double range_m) {
+  if (residuals.size() < 3) throw std::invalid_argument("fit_height_mixture: < 3 samples");
+  const GaussianFit single = fit_gaussian_with_outliers(residuals, min_sigma, range_m);
+  // EM finds a local optimum: on 81 world heights one start (core σ, w 1/3) stopped at a wide core
+  // 5 nats below a sharp core with a wide part. Several starts, the core from the one-Gaussian σ
+  // down to a quarter of it, the wide part 4 core σ and a third or two thirds of the mass; the
+  // best is kept.
+  GaussianFit best;
+  best.log_likelihood = -std::numeric_limits<double>::infinity();
+  for (double core_scale : {1.0, 0.5, 0.25}) {
+    for (double wide_fraction : {1.0 / 3, 2.0 / 3}) {
+      GaussianFit start = single;
+      start.sigma = std::max(min_sigma, core_scale * single.sigma);
+      start.wide_sigma = 4 * start.sigma;
+      start.wide_fraction = wide_fraction;
+      start.outlier_fraction = std::clamp(single.outlier_fraction, 1e-9, 0.25);
+      const GaussianFit fit = height_mixture_em(residuals, start, min_sigma, range_m);
+      if (fit.log_likelihood > best.log_likelihood) best = fit;
+    }
+  }
+  return best;
+}
+
 ContourDensityFit fit_contour_density(std::span<const double> true_state_costs) {
   std::vector<double> costs(true_state_costs.begin(), true_state_costs.end());
   std::sort(costs.begin(), costs.end());
@@ -272,6 +296,113 @@ ContourDensityFit fit_contour_density(std::span<const double> true_state_costs) 
     }
   }
   return best;
+}
+
+namespace {
+
+struct DecisionScore {
+  double log_likelihood = 0;
+  size_t right_decisions = 0;
+};
+
+DecisionScore score_decisions(std::span<const LabelledView> views, double f, double d) {
+  DecisionScore score;
+  std::vector<double> log_posterior;
+  for (const LabelledView& view : views) {
+    log_posterior.resize(view.cost.size());
+    double top = -std::numeric_limits<double>::infinity();
+    // A tie between a right and a wrong state is not a right decision.
+    double best_right = top, best_wrong = top;
+    for (size_t k = 0; k < view.cost.size(); ++k) {
+      log_posterior[k] = view.log_prior[k] - d * std::max(0.0, view.cost[k] - f);
+      top = std::max(top, log_posterior[k]);
+      double& best = view.correct[k] ? best_right : best_wrong;
+      best = std::max(best, log_posterior[k]);
+    }
+    double all = 0, right = 0;
+    for (size_t k = 0; k < view.cost.size(); ++k) {
+      const double p = std::exp(log_posterior[k] - top);
+      all += p;
+      if (view.correct[k]) right += p;
+    }
+    score.log_likelihood += std::log(right) - std::log(all);
+    if (best_right > best_wrong) ++score.right_decisions;
+  }
+  return score;
+}
+
+}  // namespace
+
+DecisionContourFit fit_contour_density_for_decisions(std::span<const LabelledView> views,
+                                                     double start_uniform_cost,
+                                                     double start_decay_per_cost) {
+  // Views without a right state say nothing about f and d (log 0 whatever they are).
+  std::vector<LabelledView> usable;
+  bool any_wrong = false;
+  std::vector<double> right_costs;
+  for (const LabelledView& view : views) {
+    if (view.cost.size() != view.log_prior.size() || view.cost.size() != view.correct.size()) {
+      throw std::invalid_argument(
+          "fit_contour_density_for_decisions: a view's lists differ in size");
+    }
+    bool right = false;
+    for (size_t k = 0; k < view.cost.size(); ++k) {
+      if (!std::isfinite(view.cost[k]) || view.cost[k] < 0) {
+        throw std::invalid_argument("fit_contour_density_for_decisions: costs must be finite, ≥ 0");
+      }
+      if (view.correct[k]) {
+        right = true;
+        right_costs.push_back(view.cost[k]);
+      } else {
+        any_wrong = true;
+      }
+    }
+    if (right) usable.push_back(view);
+  }
+  if (usable.empty() || !any_wrong) {
+    throw std::invalid_argument(
+        "fit_contour_density_for_decisions: needs a view with a right state, and a wrong state");
+  }
+  std::sort(right_costs.begin(), right_costs.end());
+  std::vector<double> grid_f{0.0};
+  for (int decile = 1; decile < 10; ++decile) {
+    grid_f.push_back(right_costs[right_costs.size() * size_t(decile) / 10]);
+  }
+  DecisionContourFit fit;
+  fit.views = usable.size();
+  const DecisionScore start = score_decisions(usable, start_uniform_cost, start_decay_per_cost);
+  fit.start_log_likelihood = start.log_likelihood;
+  fit.start_right_decisions = start.right_decisions;
+  fit.uniform_cost = start_uniform_cost;
+  fit.decay_per_cost = start_decay_per_cost;
+  fit.log_likelihood = start.log_likelihood;
+  fit.right_decisions = start.right_decisions;
+  const auto consider = [&](double f, double d) {
+    if (f < 0 || !(d > 0)) return false;
+    const DecisionScore score = score_decisions(usable, f, d);
+    if (!(score.log_likelihood > fit.log_likelihood)) return false;
+    fit.uniform_cost = f;
+    fit.decay_per_cost = d;
+    fit.log_likelihood = score.log_likelihood;
+    fit.right_decisions = score.right_decisions;
+    return true;
+  };
+  for (double f : grid_f) {
+    for (int step = 0; step <= 16; ++step) consider(f, 1e-5 * std::pow(10.0, step / 4.0));
+  }
+  // Coordinate steps from the grid's best: f by a shrinking fraction of the costs' spread, d by a
+  // shrinking factor.
+  double f_step = 0.1 * (right_costs.back() - right_costs.front()), d_factor = std::pow(10.0, 0.25);
+  for (int round = 0; round < 12; ++round) {
+    const double f = fit.uniform_cost, d = fit.decay_per_cost;
+    const bool moved = consider(f + f_step, d) || consider(f - f_step, d) ||
+                       consider(f, d * d_factor) || consider(f, d / d_factor);
+    if (!moved) {
+      f_step /= 2;
+      d_factor = std::sqrt(d_factor);
+    }
+  }
+  return fit;
 }
 
 }  // namespace unfurl::estimate

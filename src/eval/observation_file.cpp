@@ -227,7 +227,8 @@ Result<ObservationSequence> read_observations(const std::string& path) {
   return sequence;
 }
 
-Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Estimator& estimator) {
+Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Estimator& estimator,
+                             bool stop_before_view) {
   ReplayOutcome outcome;
   for (size_t k = 0; k < sequence.steps.size(); ++k) {
     const ObservedStep& step = sequence.steps[k];
@@ -248,6 +249,7 @@ Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Esti
       return Error{cat("step ", k + 1, ": ", s.error().message)};
     }
     outcome.states_before_view = estimator.belief().live_state_count();
+    if (stop_before_view) return outcome;
     auto stats = estimator.observe_two_gripper_view(sequence.two_gripper_camera(), step.frame,
                                                     step.tool_poses[0], step.tool_poses[1]);
     if (!stats) return Error{cat("step ", k + 1, ": two-gripper view: ", stats.error().message)};

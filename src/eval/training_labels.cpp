@@ -6,6 +6,9 @@
 #include "unfurl/align/dtw.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/estimate/contour_update.hpp"
+#include "unfurl/estimate/estimator.hpp"
+#include "unfurl/eval/disambiguation.hpp"
+#include "unfurl/eval/observation_file.hpp"
 
 namespace unfurl::eval {
 
@@ -94,6 +97,55 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
         align::compute_features(view->observed_px, parameters.feature_weights), dtw);
   }
   return labels;
+}
+
+Result<estimate::LabelledView> label_view_decision(
+    const WorldSequence& sequence, std::span<const estimate::CandidateArticle> candidates,
+    const estimate::EstimatorParameters& parameters, estimate::PairSimulationCache& cache,
+    ThreadPool& pool, const estimate::FrameOptions& frame_options) {
+  int article = -1;
+  for (size_t a = 0; a < candidates.size(); ++a) {
+    if (candidates[a].id == sequence.garment_id) article = int(a);
+  }
+  if (article < 0) return Error{cat(sequence.garment_id, " is not among the candidates")};
+  if (sequence.steps.empty() || sequence.steps.back().kind != StepKind::second_grasp_and_spread) {
+    return Error{"the sequence does not end in a two-gripper view"};
+  }
+  const world::GroundTruth& truth = sequence.truth.back();
+  if (truth.held[0].empty() || truth.held[1].empty()) {
+    return Error{"the world says a gripper holds nothing at the view"};
+  }
+  estimate::Estimator estimator(candidates, parameters, cache, pool, frame_options);
+  if (auto replayed = replay(observable_part(sequence), estimator, true); !replayed) {
+    return replayed.error();
+  }
+  const ObservedStep& step = sequence.steps.back();
+  auto view =
+      estimate::observe_two_gripper_view(sequence.view_camera, step.frame, step.tool_poses[0],
+                                         step.tool_poses[1], parameters, frame_options);
+  if (!view) return view.error();
+  auto scored = estimate::score_contour_states(estimator.belief(), candidates, *view, parameters,
+                                               cache, pool);
+  if (!scored) return scored.error();
+  const estimate::Belief& belief = estimator.belief();
+  const garment::GarmentMesh& mesh = *candidates[size_t(article)].garment;
+  estimate::LabelledView labelled;
+  for (const estimate::ScoredState& state : scored->states) {
+    if (state.outcome == estimate::ContourOutcome::infeasible) continue;
+    labelled.log_prior.push_back(belief.log_probability(state.article, state.state));
+    labelled.cost.push_back(state.outcome == estimate::ContourOutcome::scored ? state.cost
+                                                                              : scored->worst_cost);
+    bool right = false;
+    if (state.article == article) {
+      const estimate::GraspState g = belief.grasp_state(state.article, state.state);
+      right =
+          grasp_error(mesh, g.first_vertex, g.second_vertex, truth.held[0].front().catalogue_uv_m,
+                      truth.held[1].front().catalogue_uv_m)
+              .best_m <= kGraspToleranceM;
+    }
+    labelled.correct.push_back(right);
+  }
+  return labelled;
 }
 
 }  // namespace unfurl::eval

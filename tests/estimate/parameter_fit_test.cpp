@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -98,6 +99,26 @@ TEST(FitHeightMixture, FindsTheCoreTheWidePartAndTheUniformFraction) {
                std::invalid_argument);
 }
 
+TEST(FitHeightMixture, OnAFewDrawsIsNoWorseThanWithoutTheWidePart) {
+  // 81 residuals as the world gives them: a sharp core, a wide part of half the mass, a few
+  // outliers. The mixture nests the core-and-outliers model (w = 0), so its fit can only be as
+  // likely or more; one EM start stopped below it.
+  for (unsigned seed : {1u, 2u, 3u, 4u, 5u}) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> part(0, 1), anywhere(-1, 1);
+    std::normal_distribution<double> core(-0.01, 0.03), wide(-0.01, 0.17);
+    std::vector<double> residuals;
+    for (int k = 0; k < 81; ++k) {
+      const double u = part(rng);
+      residuals.push_back(u < 0.03 ? anywhere(rng) : u < 0.58 ? wide(rng) : core(rng));
+    }
+    const auto mixture = fit_height_mixture(residuals, 0.005, 2.0);
+    const auto without = fit_gaussian_with_outliers(residuals, 0.005, 2.0);
+    EXPECT_GE(mixture.log_likelihood, without.log_likelihood - 1e-6) << "seed " << seed;
+    EXPECT_LT(mixture.sigma, mixture.wide_sigma);
+  }
+}
+
 TEST(FitGaussian, IsTheSampleMeanAndMlSpreadWithAFloor) {
   const std::vector<double> residuals{0.01, 0.03, 0.02, 0.00};
   const auto fit = fit_gaussian(residuals, 0.001);
@@ -131,6 +152,96 @@ TEST(FitContourDensity, RecoversFAndDFromDrawnCosts) {
   for (double c : costs) truth_ll += contour_log_likelihood(c, truth);
   EXPECT_GE(fit.log_likelihood, truth_ll - 1e-6);
   EXPECT_THROW(fit_contour_density(std::vector<double>{5.0, 5.0}), std::invalid_argument);
+}
+
+// Views of 200 states, one of them right: its cost drawn around `right_mean`, the wrong ones'
+// uniformly in 3000 above `wrong_from`; `right_prior` nats more prior for the right state.
+std::vector<LabelledView> drawn_views(std::mt19937& rng, double right_mean, double wrong_from,
+                                      double right_prior) {
+  std::normal_distribution<double> right_cost(right_mean, 300);
+  std::uniform_real_distribution<double> wrong_cost(wrong_from, wrong_from + 3000);
+  std::vector<LabelledView> views(30);
+  for (LabelledView& view : views) {
+    for (int k = 0; k < 200; ++k) {
+      const bool right = k == 0;
+      view.correct.push_back(right);
+      view.cost.push_back(right ? std::max(0.0, right_cost(rng)) : wrong_cost(rng));
+      view.log_prior.push_back(right ? right_prior : 0.0);
+    }
+  }
+  return views;
+}
+
+// log P(right | view) under the estimator's own contour update: contour_log_likelihood with its
+// normaliser, a log-sum-exp over the states.
+double posterior_log_likelihood(const std::vector<LabelledView>& views, double f, double d) {
+  EstimatorParameters parameters;
+  parameters.contour_uniform_cost = f;
+  parameters.contour_decay_per_cost = d;
+  double total = 0;
+  for (const LabelledView& view : views) {
+    std::vector<double> log_p;
+    for (size_t k = 0; k < view.cost.size(); ++k) {
+      log_p.push_back(view.log_prior[k] + contour_log_likelihood(view.cost[k], parameters));
+    }
+    const double top = *std::max_element(log_p.begin(), log_p.end());
+    double all = 0, right = 0;
+    for (size_t k = 0; k < log_p.size(); ++k) {
+      all += std::exp(log_p[k] - top);
+      if (view.correct[k]) right += std::exp(log_p[k] - top);
+    }
+    total += std::log(right / all);
+  }
+  return total;
+}
+
+TEST(FitContourDensityForDecisions, SharpensTheDensityWhereTheRightStateCostsLess) {
+  // Right states cost ~1000 ± 300, wrong ones 1100–4100: mostly, not always, more. The fit on
+  // the right states' costs alone (the paper's) is flat up to most of them and so ties the right
+  // state with every wrong one below its f.
+  std::mt19937 rng(5);
+  const auto views = drawn_views(rng, 1000, 1100, 0.0);
+  std::vector<double> right_costs;
+  for (const auto& view : views) right_costs.push_back(view.cost[0]);
+  const auto density = fit_contour_density(right_costs);
+  const auto fit =
+      fit_contour_density_for_decisions(views, density.uniform_cost, density.decay_per_cost);
+  EXPECT_EQ(fit.views, 30u);
+  EXPECT_NEAR(fit.start_log_likelihood,
+              posterior_log_likelihood(views, density.uniform_cost, density.decay_per_cost), 1e-6);
+  EXPECT_GT(fit.log_likelihood, fit.start_log_likelihood + 10);
+  EXPECT_GE(fit.right_decisions, fit.start_right_decisions);
+  EXPECT_GE(fit.right_decisions, 15u);
+  // What it reports is what the estimator's update gives (the normaliser cancels).
+  EXPECT_NEAR(fit.log_likelihood,
+              posterior_log_likelihood(views, fit.uniform_cost, fit.decay_per_cost), 1e-6);
+  // Sharper than the flat start: a state 300 above the best loses more than a factor e.
+  EXPECT_GT(fit.decay_per_cost * 300, 1.0);
+}
+
+TEST(FitContourDensityForDecisions, WhereTheCostsSayNothingTheContourCountsForLittle) {
+  // Right and wrong states drawn from the same costs; the prior knows the right one (+3 nats):
+  // a sharp density would only add noise, so the fit flattens it.
+  std::mt19937 rng(6);
+  auto views = drawn_views(rng, 0, 0, 3.0);
+  std::uniform_real_distribution<double> cost(0, 3000);
+  for (auto& view : views) view.cost[0] = cost(rng);
+  const auto fit = fit_contour_density_for_decisions(views, 1500, 1e-3);
+  const double prior_only = posterior_log_likelihood(views, 0, 1e-9);
+  EXPECT_GT(fit.log_likelihood, prior_only - 1.0);
+  EXPECT_LT(fit.decay_per_cost * 3000, 1.0);
+}
+
+TEST(FitContourDensityForDecisions, NeedsARightAndAWrongState) {
+  LabelledView all_wrong{{0, 0}, {10, 20}, {0, 0}};
+  EXPECT_THROW(fit_contour_density_for_decisions(std::vector{all_wrong}, 10, 1e-3),
+               std::invalid_argument);
+  LabelledView all_right{{0, 0}, {10, 20}, {1, 1}};
+  EXPECT_THROW(fit_contour_density_for_decisions(std::vector{all_right}, 10, 1e-3),
+               std::invalid_argument);
+  LabelledView ragged{{0}, {10, 20}, {1, 0}};
+  EXPECT_THROW(fit_contour_density_for_decisions(std::vector{ragged}, 10, 1e-3),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -4,12 +4,18 @@
 
 #include "../support/test_support.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
+#include "unfurl/estimate/contour_likelihood.hpp"
+#include "unfurl/estimate/estimator.hpp"
 #include "unfurl/eval/disambiguation_report.hpp"
+#include "unfurl/eval/observation_file.hpp"
+#include "unfurl/eval/training_labels.hpp"
 #include "unfurl/eval/world_sequence.hpp"
 #include "unfurl/garment/garment_mesh.hpp"
 #include "unfurl/garment/garment_spec.hpp"
@@ -93,6 +99,49 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
   EXPECT_TRUE(result.view.has_value());
   EXPECT_FALSE(result.map_predicted_px.empty());
   EXPECT_GE(result.truth_vertices[0], 0);
+
+  // The view as a decision (unfurl-fit's contour fit): the states the estimator held before the
+  // view, each with its cost and whether it is right. Under the parameters' own f and d its
+  // posterior mass on the right states is the estimator's after the whole sequence.
+  const auto decision = require(label_view_decision(sequence, candidates, parameters, cache, pool));
+  ASSERT_FALSE(decision.cost.empty());
+  // The same run labelled again is the same decision, state for state (a replay's rounding must
+  // not move which states are live: Belief::prune_by_mass keeps ties together).
+  const auto again = require(label_view_decision(sequence, candidates, parameters, cache, pool));
+  ASSERT_EQ(again.cost.size(), decision.cost.size());
+  for (size_t k = 0; k < again.cost.size(); ++k) {
+    EXPECT_NEAR(again.cost[k], decision.cost[k], 1e-6 * (1 + decision.cost[k]));
+    EXPECT_NEAR(again.log_prior[k], decision.log_prior[k], 1e-6);
+  }
+  EXPECT_EQ(decision.cost.size(), decision.log_prior.size());
+  const auto right_states = std::count(decision.correct.begin(), decision.correct.end(), 1);
+  EXPECT_GT(right_states, 0);
+  EXPECT_LT(size_t(right_states), decision.cost.size());
+  std::vector<double> log_posterior;
+  for (size_t k = 0; k < decision.cost.size(); ++k) {
+    log_posterior.push_back(decision.log_prior[k] +
+                            estimate::contour_log_likelihood(decision.cost[k], parameters));
+  }
+  const double top = *std::max_element(log_posterior.begin(), log_posterior.end());
+  double all = 0, right = 0;
+  for (size_t k = 0; k < log_posterior.size(); ++k) {
+    all += std::exp(log_posterior[k] - top);
+    if (decision.correct[k]) right += std::exp(log_posterior[k] - top);
+  }
+  estimate::Estimator estimator(candidates, parameters, cache, pool);
+  ASSERT_TRUE(replay(observable_part(sequence), estimator));
+  const estimate::Belief& after = estimator.belief();
+  const world::GroundTruth& held = sequence.truth.back();
+  double right_after = 0;
+  for (int s = 0; s < after.state_count(0); ++s) {
+    const estimate::GraspState g = after.grasp_state(0, s);
+    if (grasp_error(*candidates[0].garment, g.first_vertex, g.second_vertex,
+                    held.held[0].front().catalogue_uv_m, held.held[1].front().catalogue_uv_m)
+            .best_m <= kGraspToleranceM) {
+      right_after += std::exp(after.log_probability(0, s));
+    }
+  }
+  EXPECT_NEAR(right / all, right_after, 1e-6);
 
   RunRecord record{
       result, {"hand_towel", "small_towel"}, alignment_picture(sequence, result, parameters)};

@@ -72,6 +72,29 @@ Result<vision::Contour> predict_state_contour(const CandidateArticle& article,
 // daemon checks its run thread in with the watchdog from here).
 using ContourProgress = std::function<void(size_t done, size_t total)>;
 
+enum class ContourOutcome : uint8_t { scored, infeasible, solver_failure, contour_failure };
+
+struct ScoredState {
+  int article = 0, state = 0;  // the belief's indices
+  double cost = 0;             // DTW cost; +inf unless scored
+  ContourOutcome outcome = ContourOutcome::scored;
+};
+
+struct ScoredStates {
+  std::vector<ScoredState> states;  // every live state
+  double worst_cost = 0;            // the highest cost scored: what an unscored state gets
+  ContourUpdateStats stats;
+};
+
+// The work of the update without applying it: every live state simulated, predicted and scored
+// (unfurl-fit's contour fit weighs the costs under other densities). Same requirements and
+// errors as apply_contour_observation.
+Result<ScoredStates> score_contour_states(
+    const Belief& belief, std::span<const CandidateArticle> candidates, const TwoGripperView& view,
+    const EstimatorParameters& parameters, PairSimulationCache& cache, ThreadPool& pool,
+    const sim::SolverFactory& make_solver = sim::ipm_solver_factory(),
+    const ContourProgress& progress = {});
+
 // Applies the observation. The belief must be in the two-gripper phase with one article per
 // candidate, in order (std::invalid_argument otherwise), and every candidate must have a model.
 // Fails, leaving the belief unchanged, when the view is unusable (grippers not apart, a gripper

@@ -48,9 +48,10 @@ GaussianFit fit_gaussian(std::span<const double> residuals, double min_sigma);
 GaussianFit fit_gaussian_with_outliers(std::span<const double> residuals, double min_sigma,
                                        double range_m);
 // ML (μ, σ, w, s, ε) of (1 − ε − w) N(μ, σ²) + w N(μ, s²) + ε / range_m (height_model.hpp; the two
-// Gaussians share the mean) by expectation-maximisation, started from fit_gaussian_with_outliers'
-// answer with w = 1/3 and s = 4σ; σ floored at `min_sigma`, s at 2σ (so the two do not swap or
-// merge). Needs ≥ 3 residuals (std::invalid_argument otherwise).
+// Gaussians share the mean) by expectation-maximisation, the best of six starts from
+// fit_gaussian_with_outliers' answer (core σ at 1, 1/2 and 1/4 of its σ, w = 1/3 or 2/3, s = 4σ);
+// σ floored at `min_sigma`, s at 2σ (so the two do not swap or merge). Needs ≥ 3 residuals
+// (std::invalid_argument otherwise).
 GaussianFit fit_height_mixture(std::span<const double> residuals, double min_sigma, double range_m);
 
 struct ContourDensityFit {
@@ -64,5 +65,39 @@ struct ContourDensityFit {
 // the likelihood is then searched over f among 0 and the sample values. Needs ≥ 2 samples not
 // all equal (std::invalid_argument otherwise).
 ContourDensityFit fit_contour_density(std::span<const double> true_state_costs);
+
+// One labelled two-gripper view as a decision (unfurl-fit's contour fit): every live state's log
+// probability just before the view, its DTW cost (an unscored state — no usable simulation or
+// contour — carries the view's worst cost, as apply_contour_observation gives it; impossible
+// states are left out), and whether it is a right answer (the true article, both grasp points
+// within 5 cm of those held).
+struct LabelledView {
+  std::vector<double> log_prior;
+  std::vector<double> cost;
+  std::vector<char> correct;
+};
+
+struct DecisionContourFit {
+  double uniform_cost = 0;    // f
+  double decay_per_cost = 0;  // d
+  // Σ over the views of log P(a right state | the view), the contour update applied to the prior.
+  double log_likelihood = 0;
+  double start_log_likelihood = 0;  // the same at the (f, d) the search started from
+  size_t views = 0;                 // views with at least one right state (the others are left out)
+  size_t right_decisions = 0;  // views whose likeliest state afterwards is right (a tie is not)
+  size_t start_right_decisions = 0;
+};
+
+// f and d by maximum conditional likelihood: the contour density that best tells the right
+// states from the rest after the view, given what the estimator already believed.
+// fit_contour_density sees the true states' costs alone, so it cannot tell whether a wrong state's
+// lower cost is likely; here every competitor's cost counts. The density's normaliser cancels in
+// the posterior, so only its shape matters: flat below f, decaying e^(−d (c − f)) above. Searched
+// on a grid (f at 0 and the right states' cost deciles, d from 1e-5 to 1e-1, four per decade) and
+// refined by coordinate steps, from `start` (reported beside). Needs a view with a right state and
+// a wrong one (std::invalid_argument otherwise).
+DecisionContourFit fit_contour_density_for_decisions(std::span<const LabelledView> views,
+                                                     double start_uniform_cost,
+                                                     double start_decay_per_cost);
 
 }  // namespace unfurl::estimate

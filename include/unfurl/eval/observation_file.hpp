@@ -55,11 +55,13 @@ Status write_observations(const std::string& dir, const ObservationSequence& seq
 Result<ObservationSequence> read_observations(const std::string& path);
 
 // Feeds the steps to `estimator` in order (height after the pick-up and each regrasp, the second
-// grasp and the contour before the view). Errors name the step.
+// grasp and the contour before the view); with `stop_before_view`, all but the view's contour
+// (the belief the view would update). Errors name the step.
 struct ReplayOutcome {
   size_t states_before_view = 0;
   std::optional<estimate::ContourUpdateStats> contour;
 };
-Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Estimator& estimator);
+Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Estimator& estimator,
+                             bool stop_before_view = false);
 
 }  // namespace unfurl::eval

@@ -39,4 +39,15 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
                               estimate::PairSimulationCache& cache, ThreadPool& pool,
                               const estimate::FrameOptions& frame_options = {});
 
+// The sequence's two-gripper view as a decision among `candidates` (unfurl-fit's contour fit):
+// the sequence replayed through an estimator with `parameters` up to the view, every live state
+// scored against it (estimate::score_contour_states), and marked right where it is the
+// sequence's article with both grasp points within kGraspToleranceM of the held ones, over the
+// garment's symmetries (as score_sequence counts a success). Errors name the step, or say the
+// sequence's garment is not among the candidates.
+Result<estimate::LabelledView> label_view_decision(
+    const WorldSequence& sequence, std::span<const estimate::CandidateArticle> candidates,
+    const estimate::EstimatorParameters& parameters, estimate::PairSimulationCache& cache,
+    ThreadPool& pool, const estimate::FrameOptions& frame_options = {});
+
 }  // namespace unfurl::eval
