@@ -51,11 +51,15 @@ EyeMasks masks_of(const PinholeCamera& camera, const HangingTriangle& t) {
 const Eigen::Vector3d kGripper(0.6, 0.0, 1.5);
 const StereoRig kRig = rig_looking_at({0.15, 0.0, 1.6}, {0.6, 0.0, 1.15});
 
+// The lowest point of the triangle hanging from kGripper down to `tip_m`, seen by both eyes.
+Result<HangPointReading> lowest_of_triangle_to(const Eigen::Vector3d& tip_m) {
+  const auto t = triangle_to(kGripper, tip_m);
+  return locate_lowest_point(kRig, masks_of(kRig.left, t), masks_of(kRig.right, t), kGripper);
+}
+
 TEST(LocateLowestPoint, ATipInTheGrippersPlaneIsTriangulatedWhereItIs) {
   const Eigen::Vector3d tip(0.6, 0.05, 0.9);
-  const auto t = triangle_to(kGripper, tip);
-  auto reading =
-      locate_lowest_point(kRig, masks_of(kRig.left, t), masks_of(kRig.right, t), kGripper);
+  auto reading = lowest_of_triangle_to(tip);
   ASSERT_TRUE(reading) << reading.error().message;
   EXPECT_TRUE(reading->triangulated);
   // A pixel's rounding at ~0.9 m is ~3 mm across and ~1.5 cm along the ray (f b / z² per px).
@@ -67,9 +71,7 @@ TEST(LocateLowestPoint, ATipInFrontOfThePlaneIsFoundWhereThePlaneGuessMissesIt) 
   // The tip swung 0.15 m towards the camera: its ray meets the gripper's plane ~0.2 m too low,
   // the single camera's error (vision::measure_hanging_height); the stereo point does not have it.
   const Eigen::Vector3d tip(0.45, 0.0, 0.95);
-  const auto t = triangle_to(kGripper, tip);
-  auto reading =
-      locate_lowest_point(kRig, masks_of(kRig.left, t), masks_of(kRig.right, t), kGripper);
+  auto reading = lowest_of_triangle_to(tip);
   ASSERT_TRUE(reading) << reading.error().message;
   ASSERT_TRUE(reading->triangulated);
   EXPECT_LT(std::abs(reading->point_m.z() - tip.z()), 0.02) << reading->point_m.transpose();
@@ -112,8 +114,7 @@ TEST(LocateLowestPoint, NoGarmentOrOneOutOfViewIsAnError) {
   ASSERT_FALSE(empty);
   EXPECT_NE(empty.error().message.find("no garment in the left image"), std::string::npos);
   // A tip below the image's bottom edge.
-  const auto t = triangle_to(kGripper, {0.6, 0.0, -2.0});
-  auto cut = locate_lowest_point(kRig, masks_of(kRig.left, t), masks_of(kRig.right, t), kGripper);
+  auto cut = lowest_of_triangle_to({0.6, 0.0, -2.0});
   ASSERT_FALSE(cut);
   EXPECT_NE(cut.error().message.find("out of view"), std::string::npos) << cut.error().message;
 }
