@@ -49,16 +49,21 @@ Result<HeightReading> observe_height_reading(const HeadFrames& frames,
                                              const Eigen::Isometry3d& holding,
                                              std::span<const Eigen::Isometry3d> others,
                                              const FrameOptions& options) {
-  auto single = observe_height(frames.left_camera, frames.left, holding, others, options);
-  if (!single) return single.error();
-  HeightReading reading{*single, std::nullopt};
-  if (!frames.right_camera || frames.right.empty()) return reading;
+  if (!frames.right_camera || frames.right.empty()) {
+    auto single = observe_height(frames.left_camera, frames.left, holding, others, options);
+    if (!single) return single.error();
+    return HeightReading{*single, std::nullopt};
+  }
   std::vector<Eigen::Isometry3d> poses{holding};
   poses.insert(poses.end(), others.begin(), others.end());
   const vision::StereoRig rig{frames.left_camera, *frames.right_camera};
+  // The left eye's opened mask is observe_height's own segmentation: segmented once for both.
+  const vision::EyeMasks left = hang_point_masks(rig.left, frames.left, poses, options);
+  auto single = vision::measure_hanging_height(rig.left, left.opened, holding.translation());
+  if (!single) return Error{cat("height observation: ", single.error().message)};
+  HeightReading reading{*single, std::nullopt};
   auto lowest = vision::locate_lowest_point(
-      rig, hang_point_masks(rig.left, frames.left, poses, options),
-      hang_point_masks(rig.right, frames.right, poses, options), holding.translation());
+      rig, left, hang_point_masks(rig.right, frames.right, poses, options), holding.translation());
   if (lowest && lowest->triangulated) {
     reading.stereo_height_m = holding.translation().z() - lowest->point_m.z();
   }

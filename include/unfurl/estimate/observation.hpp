@@ -67,9 +67,10 @@ struct HeadFrames {
 // A one-gripper hang's height read two ways. Where unfurld hangs a garment the head looks down
 // at it, and the single camera (observe_height) reads long: cloth nearer the camera than the
 // gripper's plane projects onto it too low. The two eyes' lowest tip, triangulated, reads short:
-// the lowest point in space is hidden behind the cloth. Their mean errs least (build/bench/
-// height_bench: sd 50 mm against 88 and 69 mm), and is what the estimator is fitted on and
-// reads; the single camera's alone where no stereo point was found or triangulated.
+// the lowest point in space is hidden behind the cloth. Their mean errs least (unfurl-fit
+// --labels, 81 training heights at unfurld's hang: sd 70 mm against 110 and 93 mm), and is what
+// the estimator is fitted on and reads; the single camera's alone where no stereo point was
+// found or triangulated.
 struct HeightReading {
   vision::HeightMeasurement single;
   std::optional<double> stereo_height_m;  // the holding gripper's z − the triangulated tip's z
