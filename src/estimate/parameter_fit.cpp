@@ -305,10 +305,11 @@ struct DecisionScore {
   size_t right_decisions = 0;
 };
 
-DecisionScore score_decisions(std::span<const LabelledView> views, double f, double d) {
+DecisionScore score_decisions(std::span<const LabelledView* const> views, double f, double d) {
   DecisionScore score;
   std::vector<double> log_posterior;
-  for (const LabelledView& view : views) {
+  for (const LabelledView* view_pointer : views) {
+    const LabelledView& view = *view_pointer;
     log_posterior.resize(view.cost.size());
     double top = -std::numeric_limits<double>::infinity();
     // A tie between a right and a wrong state is not a right decision.
@@ -337,7 +338,8 @@ DecisionContourFit fit_contour_density_for_decisions(std::span<const LabelledVie
                                                      double start_uniform_cost,
                                                      double start_decay_per_cost) {
   // Views without a right state say nothing about f and d (log 0 whatever they are).
-  std::vector<LabelledView> usable;
+  // Pointers, not copies: a world view has ~190 000 states.
+  std::vector<const LabelledView*> usable;
   bool any_wrong = false;
   std::vector<double> right_costs;
   for (const LabelledView& view : views) {
@@ -357,7 +359,7 @@ DecisionContourFit fit_contour_density_for_decisions(std::span<const LabelledVie
         any_wrong = true;
       }
     }
-    if (right) usable.push_back(view);
+    if (right) usable.push_back(&view);
   }
   if (usable.empty() || !any_wrong) {
     throw std::invalid_argument(
