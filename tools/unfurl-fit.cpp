@@ -4,6 +4,7 @@
 //   unfurl-fit --train garments/train --runs 36 --out firmware-config/estimator.yaml
 //       [--test garments/test] [--seed 7] [--jobs 2] [--tables DIR] [--regrasps 2]
 //       [--labels LABELS.json] [--paper-model] [--contour-fit decisions|true-states]
+//       [--weights fit|defaults]
 //
 // Refuses a training set that shares a garment with the test set (same id, or same type and
 // measurements within 5 mm): parameters fitted on test garments would make the evaluation
@@ -11,7 +12,9 @@
 // default for decisions: each run's two-gripper view among all the training articles, after its
 // heights and transitions, the density that best tells the right states from the rest —
 // estimate::fit_contour_density_for_decisions; with --contour-fit true-states the paper's fit to
-// the true state's DTW costs alone); the feature weights are kept as given (not fitted yet). The
+// the true state's DTW costs alone); with the decisions fit, the contour's feature weights too
+// (estimate::fit_feature_weights on each view's likeliest states, then f and d again on all
+// states at the fitted weights; --weights defaults keeps align's defaults). The
 // transition and height models have an outlier part beyond the paper (a uniform row, a uniform
 // height: EstimatorParameters), fitted with them; --paper-model fits §IV's models alone.
 #include <CLI/CLI.hpp>
@@ -26,6 +29,7 @@
 #include "unfurl/core/thread_pool.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/estimator_config.hpp"
+#include "unfurl/estimate/feature_weight_fit.hpp"
 #include "unfurl/estimate/parameter_fit.hpp"
 #include "unfurl/eval/training_labels.hpp"
 #include "unfurl/eval/world_sequence.hpp"
@@ -44,6 +48,7 @@ struct Args {
   std::string hang = "unfurld", daemon_config = "firmware-config/unfurld.yaml";
   std::string tables, labels;
   std::string contour_fit = "decisions";
+  std::string weights = "fit";
   int runs = 36, jobs = 2, regrasps = 2;
   bool paper_model = false;
   std::uint64_t seed = 7;
@@ -202,26 +207,36 @@ int run(const Args& args) {
       args.paper_model ? start.height_wide_sigma_m : height.wide_sigma;
   config.parameters.contour_uniform_cost = contour.uniform_cost;
   config.parameters.contour_decay_per_cost = contour.decay_per_cost;
-  std::optional<estimate::DecisionContourFit> decisions;
+  std::optional<estimate::DecisionContourFit> decisions, decisions_at_defaults;
+  std::optional<estimate::FeatureWeightFit> weight_fit;
   if (args.contour_fit == "decisions") {
     // Each run's view as the estimator meets it: over all the training articles, after the heights
     // and transitions under the parameters just fitted.
-    std::vector<estimate::LabelledView> views;
-    bool any_right = false;
-    for (size_t r = 0; r < sequences.size(); ++r) {
-      if (!sequences[r]) continue;
-      progress_bar("views ", int(r + 1), int(sequences.size()), sequences[r]->garment_id);
-      auto view =
-          eval::label_view_decision(*sequences[r], *candidates, config.parameters, cache, pool);
-      if (!view) {
-        std::fprintf(stderr, "  %s seed %llu: view skipped: %s\n", sequences[r]->garment_id.c_str(),
-                     static_cast<unsigned long long>(sequences[r]->seed),
-                     view.error().message.c_str());
-        ++skipped;
-        continue;
+    const auto label_views = [&](const char* what,
+                                 const std::optional<eval::WeightFitSampling>& sampling) {
+      std::vector<estimate::LabelledView> views;
+      for (size_t r = 0; r < sequences.size(); ++r) {
+        if (!sequences[r]) continue;
+        progress_bar(what, int(r + 1), int(sequences.size()), sequences[r]->garment_id);
+        auto view = eval::label_view_decision(*sequences[r], *candidates, config.parameters, cache,
+                                              pool, {}, sampling);
+        if (!view) {
+          std::fprintf(
+              stderr, "  %s seed %llu: view skipped: %s\n", sequences[r]->garment_id.c_str(),
+              static_cast<unsigned long long>(sequences[r]->seed), view.error().message.c_str());
+          ++skipped;
+          continue;
+        }
+        views.push_back(std::move(view).value());
       }
-      for (char right : view->correct) any_right = any_right || right;
-      views.push_back(std::move(view).value());
+      return views;
+    };
+    const bool fit_weights = args.weights == "fit";
+    auto views = label_views("views ",
+                             fit_weights ? std::optional(eval::WeightFitSampling{}) : std::nullopt);
+    bool any_right = false;
+    for (const auto& view : views) {
+      for (char right : view.correct) any_right = any_right || right;
     }
     if (!any_right) {
       return fail(cat("no view has a right state among its live ones (", views.size(),
@@ -229,15 +244,31 @@ int run(const Args& args) {
     }
     decisions = estimate::fit_contour_density_for_decisions(views, contour.uniform_cost,
                                                             contour.decay_per_cost);
+    if (fit_weights) {
+      weight_fit = estimate::fit_feature_weights(
+          views, config.parameters.feature_weights, decisions->uniform_cost,
+          decisions->decay_per_cost, config.parameters.dtw_band, pool,
+          [](size_t done, size_t total) { progress_bar("weights", int(done), int(total), ""); });
+      config.parameters.feature_weights = weight_fit->weights;
+      // The fit saw the kept states alone: every state rescored at the fitted weights, and f and
+      // d fitted again on them all.
+      views.clear();
+      views = label_views("rescore", std::nullopt);
+      decisions_at_defaults = decisions;
+      decisions = estimate::fit_contour_density_for_decisions(
+          views, weight_fit->density.uniform_cost, weight_fit->density.decay_per_cost);
+    }
     config.parameters.contour_uniform_cost = decisions->uniform_cost;
     config.parameters.contour_decay_per_cost = decisions->decay_per_cost;
   }
   for (const auto& spec : *train) config.training_set.push_back(spec.id);
-  config.fitted_by = cat("unfurl-fit --train ", args.train, " --runs ", args.runs, " --seed ",
-                         args.seed, " --regrasps ", args.regrasps, " --hang ", args.hang,
-                         args.hang == "unfurld" ? cat(" --daemon-config ", args.daemon_config) : "",
-                         args.paper_model ? " --paper-model" : "",
-                         args.contour_fit == "decisions" ? "" : " --contour-fit true-states");
+  config.fitted_by = cat(
+      "unfurl-fit --train ", args.train, " --runs ", args.runs, " --seed ", args.seed,
+      " --regrasps ", args.regrasps, " --hang ", args.hang,
+      args.hang == "unfurld" ? cat(" --daemon-config ", args.daemon_config) : "",
+      args.paper_model ? " --paper-model" : "",
+      args.contour_fit == "decisions" ? "" : " --contour-fit true-states",
+      args.contour_fit == "decisions" && args.weights == "defaults" ? " --weights defaults" : "");
   const std::string summary = cat(
       "Maximum-likelihood fit on the training garments in the world (never the test set).\n",
       "Regenerate: ", config.fitted_by, "\n", "lambda",
@@ -256,7 +287,18 @@ int run(const Args& args) {
                 decisions->start_right_decisions, ")\n")
           : cat("f, d from ", contour.samples, " true-state DTW costs (log-likelihood ",
                 contour.log_likelihood, ")\n"),
-      "Feature weights are not fitted (the defaults of align/contour_features.hpp).\n",
+      weight_fit
+          ? cat("feature weights for decisions (position ", weight_fit->weights.position,
+                ", first derivative ", weight_fit->weights.first_derivative, ", second derivative ",
+                weight_fit->weights.second_derivative, ") from ", weight_fit->settings,
+                " settings on the views' likeliest states: log P(right | view) summed ",
+                weight_fit->density.log_likelihood, ", right in ",
+                weight_fit->density.right_decisions, " (the defaults: ",
+                weight_fit->start.log_likelihood, ", ", weight_fit->start.right_decisions,
+                "); over all states at the defaults ", decisions_at_defaults->log_likelihood, ", ",
+                decisions_at_defaults->right_decisions, "\n")
+          : std::string(
+                "Feature weights are not fitted (the defaults of align/contour_features.hpp).\n"),
       world_failures, " world runs failed, ", skipped, " observations skipped.");
   if (auto written = write_file_atomic(args.out, to_yaml(config, summary)); !written) {
     return fail(written.error().message);
@@ -293,6 +335,11 @@ int main(int argc, char** argv) {
                  "f and d for decisions (each view among all the training articles) or from the "
                  "true states' DTW costs alone (the paper's)")
       ->check(CLI::IsMember({"decisions", "true-states"}))
+      ->capture_default_str();
+  app.add_option("--weights", args.weights,
+                 "the contour's feature weights fitted for decisions with f and d, or the "
+                 "defaults kept (align/contour_features.hpp)")
+      ->check(CLI::IsMember({"fit", "defaults"}))
       ->capture_default_str();
   app.add_option("--calibration", args.calibration, "camera calibration (YAML)");
   app.add_option("--hang", args.hang,

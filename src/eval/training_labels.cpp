@@ -7,6 +7,7 @@
 #include "unfurl/core/strings.hpp"
 #include "unfurl/estimate/contour_update.hpp"
 #include "unfurl/estimate/estimator.hpp"
+#include "unfurl/estimate/feature_weight_fit.hpp"
 #include "unfurl/eval/disambiguation.hpp"
 #include "unfurl/eval/observation_file.hpp"
 
@@ -102,7 +103,8 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
 Result<estimate::LabelledView> label_view_decision(
     const WorldSequence& sequence, std::span<const estimate::CandidateArticle> candidates,
     const estimate::EstimatorParameters& parameters, estimate::PairSimulationCache& cache,
-    ThreadPool& pool, const estimate::FrameOptions& frame_options) {
+    ThreadPool& pool, const estimate::FrameOptions& frame_options,
+    const std::optional<WeightFitSampling>& weight_fit) {
   int article = -1;
   for (size_t a = 0; a < candidates.size(); ++a) {
     if (candidates[a].id == sequence.garment_id) article = int(a);
@@ -130,8 +132,10 @@ Result<estimate::LabelledView> label_view_decision(
   const estimate::Belief& belief = estimator.belief();
   const garment::GarmentMesh& mesh = *candidates[size_t(article)].garment;
   estimate::LabelledView labelled;
+  std::vector<const estimate::ScoredState*> live;
   for (const estimate::ScoredState& state : scored->states) {
     if (state.outcome == estimate::ContourOutcome::infeasible) continue;
+    live.push_back(&state);
     labelled.log_prior.push_back(belief.log_probability(state.article, state.state));
     labelled.cost.push_back(state.outcome == estimate::ContourOutcome::scored ? state.cost
                                                                               : scored->worst_cost);
@@ -145,6 +149,25 @@ Result<estimate::LabelledView> label_view_decision(
     }
     labelled.correct.push_back(right);
   }
+  if (!weight_fit) return labelled;
+  auto options = estimate::contour_options_for(*view, parameters);
+  if (!options) return options.error();
+  labelled.observed_px = view->observed_px;
+  labelled.kept = estimate::choose_states_to_keep(
+      labelled.log_prior, labelled.correct, weight_fit->mass_fraction, weight_fit->max_states);
+  labelled.kept_predicted_px.resize(labelled.kept.size());
+  const int bucket = cache.bucket_of(view->separation_m());
+  pool.parallel_for(labelled.kept.size(), [&](size_t i, size_t) {
+    const estimate::ScoredState& state = *live[size_t(labelled.kept[i])];
+    if (state.outcome != estimate::ContourOutcome::scored) return;  // stays unscored
+    const estimate::GraspState g = belief.grasp_state(state.article, state.state);
+    const auto simulation =
+        cache.find(candidates[size_t(state.article)], g.first_vertex, g.second_vertex, bucket);
+    if (!simulation) return;
+    auto predicted = estimate::predict_state_contour(candidates[size_t(state.article)], g,
+                                                     *simulation, *view, *options);
+    if (predicted) labelled.kept_predicted_px[i] = std::move(predicted).value();
+  });
   return labelled;
 }
 

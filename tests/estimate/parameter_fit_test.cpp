@@ -232,14 +232,23 @@ TEST(FitContourDensityForDecisions, WhereTheCostsSayNothingTheContourCountsForLi
   EXPECT_LT(fit.decay_per_cost * 3000, 1.0);
 }
 
+LabelledView view_of(std::vector<double> log_prior, std::vector<double> cost,
+                     std::vector<char> correct) {
+  LabelledView view;
+  view.log_prior = std::move(log_prior);
+  view.cost = std::move(cost);
+  view.correct = std::move(correct);
+  return view;
+}
+
 TEST(FitContourDensityForDecisions, NeedsARightAndAWrongState) {
-  LabelledView all_wrong{{0, 0}, {10, 20}, {0, 0}};
+  const LabelledView all_wrong = view_of({0, 0}, {10, 20}, {0, 0});
   EXPECT_THROW(fit_contour_density_for_decisions(std::vector{all_wrong}, 10, 1e-3),
                std::invalid_argument);
-  LabelledView all_right{{0, 0}, {10, 20}, {1, 1}};
+  const LabelledView all_right = view_of({0, 0}, {10, 20}, {1, 1});
   EXPECT_THROW(fit_contour_density_for_decisions(std::vector{all_right}, 10, 1e-3),
                std::invalid_argument);
-  LabelledView ragged{{0}, {10, 20}, {1, 0}};
+  const LabelledView ragged = view_of({0}, {10, 20}, {1, 0});
   EXPECT_THROW(fit_contour_density_for_decisions(std::vector{ragged}, 10, 1e-3),
                std::invalid_argument);
 }

@@ -13,6 +13,7 @@
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/contour_likelihood.hpp"
 #include "unfurl/estimate/estimator.hpp"
+#include "unfurl/estimate/feature_weight_fit.hpp"
 #include "unfurl/eval/disambiguation_report.hpp"
 #include "unfurl/eval/observation_file.hpp"
 #include "unfurl/eval/training_labels.hpp"
@@ -107,11 +108,28 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
   ASSERT_FALSE(decision.cost.empty());
   // The same run labelled again is the same decision, state for state (a replay's rounding must
   // not move which states are live: Belief::prune_by_mass keeps ties together).
-  const auto again = require(label_view_decision(sequence, candidates, parameters, cache, pool));
+  // Labelled again for the feature-weight fit, it also brings the predicted contours of the right
+  // states and of the likeliest others: at the parameters' weights they cost what was scored.
+  const auto again = require(label_view_decision(sequence, candidates, parameters, cache, pool, {},
+                                                 WeightFitSampling{0.99, 200}));
   ASSERT_EQ(again.cost.size(), decision.cost.size());
   for (size_t k = 0; k < again.cost.size(); ++k) {
     EXPECT_NEAR(again.cost[k], decision.cost[k], 1e-6 * (1 + decision.cost[k]));
     EXPECT_NEAR(again.log_prior[k], decision.log_prior[k], 1e-6);
+  }
+  ASSERT_FALSE(again.observed_px.empty());
+  ASSERT_EQ(again.kept.size(), again.kept_predicted_px.size());
+  const auto kept_right = std::count_if(again.kept.begin(), again.kept.end(),
+                                        [&](int k) { return again.correct[size_t(k)] != 0; });
+  EXPECT_EQ(kept_right, std::count(again.correct.begin(), again.correct.end(), 1));
+  EXPECT_LE(again.kept.size(), 200u + size_t(kept_right));
+  EXPECT_GT(again.kept.size(), size_t(kept_right));
+  const estimate::LabelledView rescored =
+      estimate::rescore_kept_states(again, parameters.feature_weights, parameters.dtw_band, pool);
+  for (size_t i = 0; i < again.kept.size(); ++i) {
+    if (again.kept_predicted_px[i].empty()) continue;
+    const double scored = decision.cost[size_t(again.kept[i])];
+    EXPECT_NEAR(rescored.cost[i], scored, 1e-6 * (1 + scored)) << "kept state " << i;
   }
   EXPECT_EQ(decision.cost.size(), decision.log_prior.size());
   const auto right_states = std::count(decision.correct.begin(), decision.correct.end(), 1);

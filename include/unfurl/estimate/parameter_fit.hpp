@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "unfurl/estimate/candidate.hpp"
+#include "unfurl/vision/contour.hpp"
 
 namespace unfurl::estimate {
 
@@ -75,6 +76,12 @@ struct LabelledView {
   std::vector<double> log_prior;
   std::vector<double> cost;
   std::vector<char> correct;
+  // For the feature-weight fit (feature_weight_fit.hpp), optional: the observed contour, and the
+  // predicted contours of the states `kept` (indices into the lists above; an empty contour is an
+  // unscored state). The states not kept carry little of the prior mass and are lumped there.
+  vision::Contour observed_px;
+  std::vector<int> kept;
+  std::vector<vision::Contour> kept_predicted_px;
 };
 
 struct DecisionContourFit {

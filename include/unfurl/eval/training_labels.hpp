@@ -45,9 +45,18 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
 // sequence's article with both grasp points within kGraspToleranceM of the held ones, over the
 // garment's symmetries (as score_sequence counts a success). Errors name the step, or say the
 // sequence's garment is not among the candidates.
+//
+// With `weight_fit` (the feature-weight fit, estimate/feature_weight_fit.hpp), the view also
+// brings the observed contour and the predicted contours of the states
+// estimate::choose_states_to_keep picks with its two numbers.
+struct WeightFitSampling {
+  double mass_fraction = 0.999;
+  size_t max_states = 3000;
+};
 Result<estimate::LabelledView> label_view_decision(
     const WorldSequence& sequence, std::span<const estimate::CandidateArticle> candidates,
     const estimate::EstimatorParameters& parameters, estimate::PairSimulationCache& cache,
-    ThreadPool& pool, const estimate::FrameOptions& frame_options = {});
+    ThreadPool& pool, const estimate::FrameOptions& frame_options = {},
+    const std::optional<WeightFitSampling>& weight_fit = std::nullopt);
 
 }  // namespace unfurl::eval
