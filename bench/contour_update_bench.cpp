@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <string>
 
+#include "unfurl/core/allocator.hpp"
 #include "unfurl/core/thread_pool.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/estimator_config.hpp"
@@ -32,6 +33,7 @@ int fail(const std::string& message) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  unfurl::keep_freed_heap_memory();  // many predicted contours: core/allocator.hpp
   std::string dir = "garments/test", garment_id = "tshirt_m",
               estimator_path = "firmware-config/estimator.yaml";
   std::uint64_t seed = 1;

@@ -7,12 +7,14 @@
 //   build/bench/vision_bench [--benchmark_repetitions=5 --benchmark_report_aggregates_only]
 #include <benchmark/benchmark.h>
 
+#include <malloc.h>
 #include <Eigen/Core>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
+#include "unfurl/core/allocator.hpp"
 #include "unfurl/vision/camera_model.hpp"
 #include "unfurl/vision/segmentation.hpp"
 #include "unfurl/vision/silhouette.hpp"
@@ -76,6 +78,15 @@ void BM_PredictContour(benchmark::State& state) {
 }
 BENCHMARK(BM_PredictContour)->Unit(benchmark::kMicrosecond);
 
+// The same with glibc's default trimming (128 KB: freed heap memory handed back at once), as
+// before unfurl::keep_freed_heap_memory(): the reference for what it saves.
+void BM_PredictContourGlibcDefaultTrim(benchmark::State& state) {
+  mallopt(M_TRIM_THRESHOLD, 128 * 1024);
+  BM_PredictContour(state);
+  unfurl::keep_freed_heap_memory();
+}
+BENCHMARK(BM_PredictContourGlibcDefaultTrim)->Unit(benchmark::kMicrosecond);
+
 void BM_FullFrameSilhouetteAndContour(benchmark::State& state) {
   const Hanging& scene = hanging();
   const PinholeCamera& camera = calibration().stereo.left;
@@ -113,11 +124,18 @@ void print_ratio(const unfurl::bench::MedianTimeReporter& reporter) {
   if (fast == times.end() || full == times.end()) return;
   std::printf("\npredict_contour (bounding box) vs full frame: %.1f us vs %.1f us, %.2fx\n",
               fast->second, full->second, full->second / fast->second);
+  if (const auto trimmed = times.find("BM_PredictContourGlibcDefaultTrim");
+      trimmed != times.end()) {
+    std::printf(
+        "predict_contour, freed memory kept vs glibc's default trim: %.1f us vs %.1f us, %.2fx\n",
+        fast->second, trimmed->second, trimmed->second / fast->second);
+  }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  unfurl::keep_freed_heap_memory();
   unfurl::bench::MedianTimeReporter reporter;
   return unfurl::bench::run_benchmarks(argc, argv, reporter, print_ratio);
 }

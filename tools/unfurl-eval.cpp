@@ -27,6 +27,7 @@
 #include <mutex>
 #include <thread>
 
+#include "unfurl/core/allocator.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/core/thread_pool.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
@@ -235,6 +236,7 @@ int run_end_to_end(const Args& args, const std::string& command) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  unfurl::keep_freed_heap_memory();  // many predicted contours: core/allocator.hpp
   CLI::App app{"unfurl-eval: the paper's experiments in the simulated world"};
   app.require_subcommand(1);
   Args args;

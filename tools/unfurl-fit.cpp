@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "unfurl/core/allocator.hpp"
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/core/thread_pool.hpp"
@@ -315,6 +316,7 @@ int run(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  unfurl::keep_freed_heap_memory();  // many predicted contours: core/allocator.hpp
   CLI::App app{"unfurl-fit: maximum-likelihood estimator parameters from training garments"};
   Args args;
   app.add_option("--train", args.train, "training garments (directory)");

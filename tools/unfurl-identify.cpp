@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "unfurl/core/allocator.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/core/thread_pool.hpp"
 #include "unfurl/estimate/belief_picture.hpp"
@@ -51,6 +52,7 @@ std::string nearest_landmark(const garment::GarmentMesh& mesh, int v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  unfurl::keep_freed_heap_memory();  // many predicted contours: core/allocator.hpp
   CLI::App app{"unfurl-identify: the posterior over (article, grasp state) of a recorded run"};
   std::vector<std::string> candidate_paths{"garments/test"};
   std::string observations, png, estimator_path, tables;

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "unfurl/core/allocator.hpp"
 #include "unfurl/core/log.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/core/thread_pool.hpp"
@@ -188,6 +189,7 @@ int run(const std::string& config_path) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  unfurl::keep_freed_heap_memory();  // many predicted contours: core/allocator.hpp
   // Blocked in every thread (they inherit the mask), received by sigwait() in main only.
   sigset_t stop_signals;
   sigemptyset(&stop_signals);

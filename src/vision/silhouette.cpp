@@ -55,17 +55,26 @@ void rasterise(const PinholeCamera& camera, const Eigen::Matrix3Xd& in_camera,
     }
     // A non-finite vertex (a failed simulation) draws nothing rather than an arbitrary polygon.
     if (!(polygon[0].allFinite() && polygon[1].allFinite() && polygon[2].allFinite())) continue;
-    clip(polygon, [&](const Eigen::Vector3d& p) { return p.z() - near_m; });
+    // Clipping is for the rare triangle near the camera or far outside the image: the usual one
+    // is drawn as it is (clip() allocates, and the contour update rasterises ~10⁸ triangles).
+    const bool in_front =
+        polygon[0].z() > near_m && polygon[1].z() > near_m && polygon[2].z() > near_m;
+    if (!in_front) clip(polygon, [&](const Eigen::Vector3d& p) { return p.z() - near_m; });
     if (polygon.size() < 3) continue;
     pixels.clear();
+    bool inside_band = true;
     for (const auto& p : polygon) {
-      pixels.emplace_back(camera.cx + camera.fx * p.x() / p.z(),
-                          camera.cy + camera.fy * p.y() / p.z());
+      const Eigen::Vector2d& px = pixels.emplace_back(camera.cx + camera.fx * p.x() / p.z(),
+                                                      camera.cy + camera.fy * p.y() / p.z());
+      inside_band =
+          inside_band && px.x() >= left && px.x() <= right && px.y() >= top && px.y() <= bottom;
     }
-    clip(pixels, [&](const Eigen::Vector2d& p) { return p.x() - left; });
-    clip(pixels, [&](const Eigen::Vector2d& p) { return right - p.x(); });
-    clip(pixels, [&](const Eigen::Vector2d& p) { return p.y() - top; });
-    clip(pixels, [&](const Eigen::Vector2d& p) { return bottom - p.y(); });
+    if (!inside_band) {
+      clip(pixels, [&](const Eigen::Vector2d& p) { return p.x() - left; });
+      clip(pixels, [&](const Eigen::Vector2d& p) { return right - p.x(); });
+      clip(pixels, [&](const Eigen::Vector2d& p) { return p.y() - top; });
+      clip(pixels, [&](const Eigen::Vector2d& p) { return bottom - p.y(); });
+    }
     if (pixels.size() < 3) continue;
     fixed.clear();
     for (const auto& p : pixels) {

@@ -126,6 +126,26 @@ TEST(Silhouette, TrianglesReachingBehindTheCameraAreClipped) {
   EXPECT_GT(iou(mask, truth), 0.99);
 }
 
+TEST(Silhouette, TrianglesInFrontButFarBeyondTheFrameAreClippedToIt) {
+  // The table plane 0.3–30 m out and 40 m wide, in front of the camera but projecting far past
+  // the image's guard band on three sides: covered exactly where the rays meet it.
+  const CameraCalibration& calibration = head_calibration();
+  const PinholeCamera& camera = calibration.stereo.left;
+  const Grid grid = rectangle(Eigen::Vector3d(0.3, -20, 0.72), Eigen::Vector3d(29.7, 0, 0),
+                              Eigen::Vector3d(0, 40, 0), 1);
+  const cv::Mat1b mask = render_silhouette(camera, grid.positions_m, grid.triangles);
+  cv::Mat1b truth = cv::Mat1b::zeros(mask.size());
+  for (int row = 0; row < mask.rows; ++row) {
+    for (int col = 0; col < mask.cols; ++col) {
+      const auto point = intersect(camera.ray(Eigen::Vector2d(col, row)), calibration.table);
+      if (point && point->x() > 0.3 && point->x() < 30 && std::abs(point->y()) < 20)
+        truth(row, col) = 255;
+    }
+  }
+  ASSERT_GT(cv::countNonZero(truth), 10000);
+  EXPECT_GT(iou(mask, truth), 0.99);
+}
+
 TEST(Silhouette, NonFiniteVertexDrawsNothing) {
   const PinholeCamera& camera = head_calibration().stereo.left;
   Grid grid = rectangle(Eigen::Vector3d(0.6, 0.2, 1.4), Eigen::Vector3d(0, -0.4, 0),
