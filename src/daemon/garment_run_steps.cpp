@@ -14,6 +14,7 @@
 #include "unfurl/core/strings.hpp"
 #include "unfurl/daemon/candidate_catalogue.hpp"
 #include "unfurl/daemon/hang_assist.hpp"
+#include "unfurl/daemon/table_region.hpp"
 #include "unfurl/estimate/belief_picture.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/observation.hpp"
@@ -524,13 +525,23 @@ Result<GarmentRunSteps::HeapSighting> GarmentRunSteps::heap_point(StepContext& c
   // seed 1: six closings on nothing). They are masked out, as in every other view.
   auto tools = measured_tools();
   if (!tools) return tools.error();
-  const cv::Mat1b left = vision::segment_garment(
+  const cv::Mat1b left_seen = vision::segment_garment(
       to_mat(frame->frame.left), {}, estimate::gripper_regions(frame->cameras.left, *tools));
-  const cv::Mat1b right = vision::segment_garment(
+  const cv::Mat1b right_seen = vision::segment_garment(
       to_mat(frame->frame.right), {}, estimate::gripper_regions(frame->cameras.right, *tools));
+  // Only cloth over the table top is on it: the demo's restart after a lay-down had left the
+  // t-shirt off the near edge grasped for the cloth seen below that edge, at x = 0.17 m, out of
+  // both arms' reach.
+  const cv::Mat1b left = left_seen & table_top_mask(frame->cameras.left, robot_.table);
+  const cv::Mat1b right = right_seen & table_top_mask(frame->cameras.right, robot_.table);
   const auto left_centre = centroid(left), right_centre = centroid(right);
   if (!left_centre || !right_centre) {
-    return Error{"no garment on the table in the head camera"};
+    const int off_table_px = cv::countNonZero(left_seen);
+    return Error{off_table_px > 0
+                     ? cat("no garment on the table in the head camera (", off_table_px,
+                           " px of cloth seen, none over the table top: fallen off or hanging "
+                           "over an edge)")
+                     : std::string("no garment on the table in the head camera")};
   }
   // The grasp goes where the heap is deepest in the image (farthest from its outline: a
   // crumpled heap's centroid may lie on the table between folds); the right image's point is on
