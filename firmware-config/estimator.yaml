@@ -2,7 +2,7 @@
 # Regenerate: unfurl-fit --train garments/train --runs 27 --seed 7 --regrasps 2 --hang unfurld --daemon-config firmware-config/unfurld.yaml
 # lambda and its outlier fraction from 81 lowest-point transitions (log-likelihood -163.5786892)
 # mu, sigma_h, the wide part and the height outlier fraction from 81 heights (log-likelihood 46.52121506; without the wide part 41.68445882)
-# f, d for decisions from 27 views among the training articles: log P(right | view) summed -106.8672304, the likeliest state right in 8 (with the true-state fit's f 4023.721924, d 0.001075165495: -106.8687337, 8)
+# f, d for decisions from 27 views among the training articles: log P(right | view) summed -106.8672304, the likeliest state right in 8 at the fitted weights (from the weight fit's f, d on the kept states: -106.8687337, 8)
 # feature weights for decisions (position 1, first derivative 0, second derivative 6979.249489) from 72 settings on the views' likeliest states: log P(right | view) summed -105.9814541, right in 8 (the defaults: -114.0006135, 9); over all states at the defaults -115.0565871, 9
 # 0 world runs failed, 0 observations skipped.
 format: unfurl-estimator-1

@@ -213,8 +213,10 @@ int run(const Args& args) {
   if (args.contour_fit == "decisions") {
     // Each run's view as the estimator meets it: over all the training articles, after the heights
     // and transitions under the parameters just fitted.
+    // A view that cannot be labelled fails the same way each time: counted on the first pass.
     const auto label_views = [&](const char* what,
-                                 const std::optional<eval::WeightFitSampling>& sampling) {
+                                 const std::optional<eval::WeightFitSampling>& sampling,
+                                 bool count_skipped) {
       std::vector<estimate::LabelledView> views;
       for (size_t r = 0; r < sequences.size(); ++r) {
         if (!sequences[r]) continue;
@@ -225,7 +227,7 @@ int run(const Args& args) {
           std::fprintf(
               stderr, "  %s seed %llu: view skipped: %s\n", sequences[r]->garment_id.c_str(),
               static_cast<unsigned long long>(sequences[r]->seed), view.error().message.c_str());
-          ++skipped;
+          if (count_skipped) ++skipped;
           continue;
         }
         views.push_back(std::move(view).value());
@@ -233,8 +235,8 @@ int run(const Args& args) {
       return views;
     };
     const bool fit_weights = args.weights == "fit";
-    auto views = label_views("views ",
-                             fit_weights ? std::optional(eval::WeightFitSampling{}) : std::nullopt);
+    auto views = label_views(
+        "views ", fit_weights ? std::optional(eval::WeightFitSampling{}) : std::nullopt, true);
     bool any_right = false;
     for (const auto& view : views) {
       for (char right : view.correct) any_right = any_right || right;
@@ -254,7 +256,7 @@ int run(const Args& args) {
       // The fit saw the kept states alone: every state rescored at the fitted weights, and f and
       // d fitted again on them all.
       views.clear();
-      views = label_views("rescore", std::nullopt);
+      views = label_views("rescore", std::nullopt, false);
       decisions_at_defaults = decisions;
       decisions = estimate::fit_contour_density_for_decisions(
           views, weight_fit->density.uniform_cost, weight_fit->density.decay_per_cost);
@@ -283,9 +285,13 @@ int run(const Args& args) {
           ? cat("f, d for decisions from ", decisions->views,
                 " views among the training articles: log P(right | view) summed ",
                 decisions->log_likelihood, ", the likeliest state right in ",
-                decisions->right_decisions, " (with the true-state fit's f ", contour.uniform_cost,
-                ", d ", contour.decay_per_cost, ": ", decisions->start_log_likelihood, ", ",
-                decisions->start_right_decisions, ")\n")
+                decisions->right_decisions,
+                weight_fit ? cat(" at the fitted weights (with the weight fit's f ",
+                                 weight_fit->density.uniform_cost, ", d ",
+                                 weight_fit->density.decay_per_cost, ": ")
+                           : cat(" (with the true-state fit's f ", contour.uniform_cost, ", d ",
+                                 contour.decay_per_cost, ": "),
+                decisions->start_log_likelihood, ", ", decisions->start_right_decisions, ")\n")
           : cat("f, d from ", contour.samples, " true-state DTW costs (log-likelihood ",
                 contour.log_likelihood, ")\n"),
       weight_fit
