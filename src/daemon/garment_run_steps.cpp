@@ -49,7 +49,6 @@ constexpr double kBackOff_m = 0.12;                // behind an air grasp, along
 constexpr double kLiftZ_m[] = {1.15, 1.05, 0.95};  // above the heap, before the back-off
 constexpr double kGraspForce_n = 30.0;
 constexpr int kLowestPointAttempts = 3;
-constexpr double kPickUpYaws_rad[] = {0.0, 0.5, -0.5, 1.0, -1.0};
 constexpr double kLowestPointPitches_rad[] = {0.0, 0.4, 0.8};
 constexpr int kMotionTimeout_ms = 20'000;
 constexpr int kGripperTimeout_ms = 3'000;
@@ -611,10 +610,8 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
     Eigen::Isometry3d at = robot::grasp_pose_from_above(grasp, 0.0);
     std::optional<hw::Side> chosen;
     std::optional<Error> why_not;
-    // The jaws closed along the table's depth first; a heap near the far corners is reached
-    // only with the wrist turned (the demo's restart at (0.77, 0.28): the left arm's IK ended
-    // 3 mm from the pose at yaw 0).
-    for (const double yaw_rad : kPickUpYaws_rad) {
+    // The jaws closed along the table's depth first, then the wrist turned (kTableGraspYaws_rad).
+    for (const double yaw_rad : kTableGraspYaws_rad) {
       for (const hw::Side candidate : {nearer, other(nearer)}) {
         const Eigen::Isometry3d turned_above =
             robot::grasp_pose_from_above(grasp + Eigen::Vector3d(0, 0, kPreGraspHeight_m), yaw_rad);

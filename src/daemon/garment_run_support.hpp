@@ -19,6 +19,11 @@ namespace unfurl::daemon::run_support {
 inline constexpr double kCarrySpeed_rad_s = 1.5;
 inline constexpr double kApproachSpeed_rad_s = 0.5;
 inline constexpr double kPreGraspHeight_m = 0.12;  // above a table grasp
+// Wrist turns about the vertical for a grasp from above, in the order tried: jaws along the
+// table's depth first; a point near the far corners or across the centre line is reached only
+// turned (the demo's restart heap at (0.77, 0.28): 3 mm off at yaw 0; a t-shirt regrasp at
+// (0.74, 0.36) by the right arm: 5 mm off at 0 and ±0.5).
+inline constexpr double kTableGraspYaws_rad[] = {0.0, 0.5, -0.5, 1.0, -1.0};
 // How much further out than its park pose an arm swings to clear the other's way (shoulder pan).
 inline constexpr double kSwingOut_rad = 0.6;
 

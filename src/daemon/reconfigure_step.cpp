@@ -153,7 +153,7 @@ Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, Ste
   // A point the plan found reachable may lie where the real cloth puts it a few centimetres out
   // of it at the planned yaw (the demo's t-shirt: both arms' IK ended 7 and 13 mm from their
   // grasps at (0.75, 0.32) and (0.73, 0.43)): the wrist then turns about the vertical.
-  for (const double yaw_rad : {0.0, 0.5, -0.5}) {
+  for (const double yaw_rad : kTableGraspYaws_rad) {
     if (!sequence.empty()) break;
     for (const double tilt_rad : {0.0, 0.3, 0.5}) {
       for (const hw::Side first : {hw::Side::left, hw::Side::right}) {
