@@ -106,6 +106,22 @@ TEST(Silhouette, HangingRectangleProjectsToTheQuadOfItsCorners) {
   EXPECT_GT(iou(mask, analytic), 0.99);
 }
 
+// The left camera's pixels whose ray meets the table plane within x ∈ (x_min, x_max),
+// |y| < half_y_m: the exact silhouette of that rectangle.
+cv::Mat1b table_rectangle_pixels(const CameraCalibration& calibration, double x_min_m,
+                                 double x_max_m, double half_y_m) {
+  const PinholeCamera& camera = calibration.stereo.left;
+  cv::Mat1b truth = cv::Mat1b::zeros(camera.height, camera.width);
+  for (int row = 0; row < truth.rows; ++row) {
+    for (int col = 0; col < truth.cols; ++col) {
+      const auto point = intersect(camera.ray(Eigen::Vector2d(col, row)), calibration.table);
+      if (point && point->x() > x_min_m && point->x() < x_max_m && std::abs(point->y()) < half_y_m)
+        truth(row, col) = 255;
+    }
+  }
+  return truth;
+}
+
 TEST(Silhouette, TrianglesReachingBehindTheCameraAreClipped) {
   // The table plane from x = −2 m (behind the head) to 1.2 m, as two big triangles. Every pixel
   // whose ray meets that rectangle is covered, and no other.
@@ -114,14 +130,7 @@ TEST(Silhouette, TrianglesReachingBehindTheCameraAreClipped) {
   const Grid grid = rectangle(Eigen::Vector3d(-2, -0.4, 0.72), Eigen::Vector3d(3.2, 0, 0),
                               Eigen::Vector3d(0, 0.8, 0), 1);
   const cv::Mat1b mask = render_silhouette(camera, grid.positions_m, grid.triangles);
-  cv::Mat1b truth = cv::Mat1b::zeros(mask.size());
-  for (int row = 0; row < mask.rows; ++row) {
-    for (int col = 0; col < mask.cols; ++col) {
-      const auto point = intersect(camera.ray(Eigen::Vector2d(col, row)), calibration.table);
-      if (point && point->x() > -2 && point->x() < 1.2 && std::abs(point->y()) < 0.4)
-        truth(row, col) = 255;
-    }
-  }
+  const cv::Mat1b truth = table_rectangle_pixels(calibration, -2, 1.2, 0.4);
   ASSERT_GT(cv::countNonZero(truth), 10000);
   EXPECT_GT(iou(mask, truth), 0.99);
 }
@@ -134,14 +143,7 @@ TEST(Silhouette, TrianglesInFrontButFarBeyondTheFrameAreClippedToIt) {
   const Grid grid = rectangle(Eigen::Vector3d(0.3, -20, 0.72), Eigen::Vector3d(29.7, 0, 0),
                               Eigen::Vector3d(0, 40, 0), 1);
   const cv::Mat1b mask = render_silhouette(camera, grid.positions_m, grid.triangles);
-  cv::Mat1b truth = cv::Mat1b::zeros(mask.size());
-  for (int row = 0; row < mask.rows; ++row) {
-    for (int col = 0; col < mask.cols; ++col) {
-      const auto point = intersect(camera.ray(Eigen::Vector2d(col, row)), calibration.table);
-      if (point && point->x() > 0.3 && point->x() < 30 && std::abs(point->y()) < 20)
-        truth(row, col) = 255;
-    }
-  }
+  const cv::Mat1b truth = table_rectangle_pixels(calibration, 0.3, 30, 20);
   ASSERT_GT(cv::countNonZero(truth), 10000);
   EXPECT_GT(iou(mask, truth), 0.99);
 }
