@@ -78,8 +78,9 @@ void BM_PredictContour(benchmark::State& state) {
 }
 BENCHMARK(BM_PredictContour)->Unit(benchmark::kMicrosecond);
 
-// The same with glibc's default trimming (128 KB: freed heap memory handed back at once), as
-// before unfurl::keep_freed_heap_memory(): the reference for what it saves.
+// The same with the trim threshold back at glibc's default (128 KB: freed heap memory handed back
+// at once), the part of unfurl::keep_freed_heap_memory() that saves the time (its raised mmap
+// threshold stays: the freed buffers are brk memory either way): the reference for what it saves.
 void BM_PredictContourGlibcDefaultTrim(benchmark::State& state) {
   mallopt(M_TRIM_THRESHOLD, 128 * 1024);
   BM_PredictContour(state);
