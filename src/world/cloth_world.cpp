@@ -216,7 +216,11 @@ Result<std::unique_ptr<ClothWorld>> ClothWorld::create(const garment::Mesh& mesh
          "0.001\"/></default>\n"
       << "<worldbody>\n"
       << "<geom name=\"table\" type=\"box\" pos=\"" << vec3(table.centre_m) << "\" size=\""
-      << vec3(table.half_size_m) << "\" rgba=\"0.6 0.5 0.4 1\"/>\n";
+      << vec3(table.half_size_m)
+      << "\" rgba=\"0.6 0.5 0.4 1\"/>\n"
+      // The room's floor: cloth dropped off the table lies there, where a crumple can pick it up
+      // again, instead of falling for ever.
+      << "<geom name=\"floor\" type=\"plane\" pos=\"0 0 0\" size=\"10 10 0.1\"/>\n";
   for (int v = 0; v < n; ++v) {
     xml << "<body name=\"v" << v << "\" pos=\"" << vec3(initial_positions_m.col(v)) << "\">"
         << "<joint axis=\"1 0 0\"/><joint axis=\"0 1 0\"/><joint axis=\"0 0 1\"/>"

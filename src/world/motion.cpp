@@ -12,6 +12,9 @@ namespace {
 constexpr double kStep_s = 0.01;
 // A crumple whose heap keeps less of the cloth on the table than this is made again.
 constexpr double kHeapOnTableFraction = 0.98;
+// How high over the table top a crumple lifts cloth picked up from the floor, at most (longer
+// than any garment hangs).
+constexpr double kMaxCrumpleLift_m = 2.0;
 // Crumples made at most (the towel at seed 4 in the sanitizer build kept 97% on after four).
 constexpr int kMaxCrumples = 6;
 
@@ -95,29 +98,46 @@ Eigen::Isometry3d park_pose(int gripper) {
 
 namespace {
 
+// The vertex a crumple picks the cloth up by: a random one over the table top, else (the heap
+// slid off and lies on the floor or hangs over an edge) the highest beside the table, which is
+// on top of the cloth there. Not one under the table top: the world's default table is a slab
+// (the tests', the evaluation's), and a gripper lifting cloth from under it pulls the cloth up
+// against its underside (the jeans at seed 100010, four crumples from the floor).
+std::optional<int> vertex_to_pick(const ClothWorld& world, std::mt19937_64& rng) {
+  const Eigen::Matrix3Xd x = world.positions_m();
+  const TableBox& table = world.table();
+  std::vector<int> on_top;
+  std::optional<int> highest_beside, highest;
+  for (int v = 0; v < x.cols(); ++v) {
+    if (on_table_top(table, x.col(v))) on_top.push_back(v);
+    const Eigen::Vector3d offset = x.col(v) - table.centre_m;
+    const bool under = std::abs(offset.x()) <= table.half_size_m.x() &&
+                       std::abs(offset.y()) <= table.half_size_m.y();
+    if (!highest || x(2, v) > x(2, *highest)) highest = v;
+    if (!under && (!highest_beside || x(2, v) > x(2, *highest_beside))) highest_beside = v;
+  }
+  if (on_top.empty()) return highest_beside ? highest_beside : highest;
+  return on_top[size_t(std::uniform_int_distribution<int>(0, int(on_top.size()) - 1)(rng))];
+}
+
 // One crumple from wherever the cloth lies: a vertex lifted, swirled down over the heap centre,
 // let go, settled.
 Status crumple_once(ClothWorld& world, std::uint64_t seed, std::mt19937_64& rng,
                     std::optional<Eigen::Vector2d> heap_centre_m) {
-  const Eigen::Matrix3Xd x = world.positions_m();
   const TableBox& table = world.table();
-  // Only cloth on the table top is picked: a vertex hanging over an edge (a heap that slid
-  // part-way off) gives the jaws nothing to close on from above, and each miss pushed the towel
-  // at seed 4 (in the sanitizer build) further off until it fell (there is no floor).
-  std::vector<int> on_top;
-  for (int v = 0; v < x.cols(); ++v) {
-    if (on_table_top(table, x.col(v))) on_top.push_back(v);
-  }
-  if (on_top.empty()) return Error{cat("crumple (seed ", seed, "): no cloth left on the table")};
-  std::uniform_int_distribution<int> pick(0, static_cast<int>(on_top.size()) - 1);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const int hand = kLeftGripper;
   world.open_gripper(kLeftGripper);
   world.open_gripper(kRightGripper);
   // A closing on a single flat layer can miss (the t-shirt at seed 3 lay uncrumpled): another
-  // vertex, up to five times, so every seed starts from a heap.
+  // vertex, up to five times, so every seed starts from a heap. Each miss can push the cloth, and
+  // a heap part-way over an edge slides on while the gripper moves (the jeans at seeds 100010 and
+  // 100017 slid off the table whole between two attempts): the positions are read afresh for
+  // each attempt.
   for (int attempt = 0; attempt < 5 && world.grasp(hand).vertices.empty(); ++attempt) {
-    const Eigen::Vector3d p = x.col(on_top[pick(rng)]);
+    const std::optional<int> vertex = vertex_to_pick(world, rng);
+    if (!vertex) return Error{cat("crumple (seed ", seed, "): the cloth has no vertices")};
+    const Eigen::Vector3d p = world.positions_m().col(*vertex);
     if (auto s = move_gripper(world, hand, pose_from_above(p + Eigen::Vector3d(0, 0, 0.15)), 2.0);
         !s) {
       return s;
@@ -139,6 +159,21 @@ Status crumple_once(ClothWorld& world, std::uint64_t seed, std::mt19937_64& rng,
   const Eigen::Vector3d centre(around.x() - jitter_x_m + 2 * jitter_x_m * unit(rng),
                                around.y() - jitter_y_m + 2 * jitter_y_m * unit(rng),
                                table.top_z_m());
+  // Picked below the table top (off it), up first until the cloth hangs clear of the top, then
+  // across: drawn over the edge instead, a pair of jeans wrapped over it, hung down the table's
+  // side and pulled the rest off again when let go (seed 100010, all six crumples).
+  if (Eigen::Vector3d up = world.gripper_pose(hand).translation(); up.z() < table.top_z_m()) {
+    up.z() = std::max(up.z(), table.top_z_m() + lift_m + 0.3) - 0.1;
+    do {
+      up.z() += 0.1;
+      if (auto s = move_gripper(world, hand, pose_from_above(up), 0.8); !s) return s;
+    } while (world.positions_m().row(2).minCoeff() < table.top_z_m() + 0.05 &&
+             up.z() < table.top_z_m() + kMaxCrumpleLift_m);
+    if (auto s = move_gripper(world, hand, pose_from_above({centre.x(), centre.y(), up.z()}), 0.8);
+        !s) {
+      return s;
+    }
+  }
   if (auto s = move_gripper(world, hand,
                             pose_from_above(centre + Eigen::Vector3d(0, 0, lift_m + 0.3)), 0.8);
       !s) {

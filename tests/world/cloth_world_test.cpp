@@ -161,6 +161,22 @@ TEST(ClothWorld, CrumpledClothLiesOnTheTableInAHeap) {
       << "no folds: the cloth lies flat";
 }
 
+TEST(ClothWorld, ClothDroppedOffTheTableLiesOnTheFloorAndACrumplePutsItBack) {
+  auto scene = make_scene("hand_towel", 6);
+  ClothWorld& cloth = *scene.cloth;
+  pick_up_and_hang(cloth, 0, 1.2);
+  cloth.open_gripper(kLeftGripper);
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, park_pose(kLeftGripper), 2.0));
+  ASSERT_TRUE(cloth.settle(3.0));
+  const Eigen::Matrix3Xd dropped = cloth.positions_m();
+  EXPECT_EQ(fraction_on_table(cloth), 0.0);
+  // On the floor (z = 0), not falling through it or for ever.
+  EXPECT_GT(dropped.row(2).minCoeff(), 0.0);
+  EXPECT_LT(dropped.row(2).maxCoeff(), 0.2);
+  ASSERT_TRUE(crumple(cloth, 6));
+  EXPECT_GE(fraction_on_table(cloth), 0.98);
+  EXPECT_GT(cloth.min_clearance_above_table_m(), -0.002);
+}
 TEST(ClothWorld, ClosingTheGripperOnAFoldPinsDistantPoints) {
   auto scene = make_scene("hand_towel", 4);
   auto& cloth = *scene.cloth;

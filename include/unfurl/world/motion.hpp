@@ -33,7 +33,8 @@ Eigen::Isometry3d pose_sideways(const Eigen::Vector3d& point_m);
 // ±0.1 m (x) / ±0.15 m (y) plus a swirl of up to 0.15 m; around a given `heap_centre_m`, within
 // ±0.03 / ±0.05 m plus up to 0.1 m, where the arms reach it. Both grippers end open and parked.
 // A heap with less than 98% of the cloth on the table (fraction_on_table; draped over its edge)
-// is crumpled again from where it lies, up to four times in all, else an Error.
+// is crumpled again from where it lies, up to six times in all, else an Error; cloth wholly off
+// the table (on the floor) is picked up by its highest vertex.
 Status crumple(ClothWorld& world, std::uint64_t seed,
                std::optional<Eigen::Vector2d> heap_centre_m = std::nullopt);
 
