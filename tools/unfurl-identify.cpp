@@ -4,17 +4,24 @@
 //   unfurl-identify --candidates garments/test [more dirs or .yaml files]
 //       --observations DIR/observations.json [--top 5] [--json] [--png OUT.png]
 //       [--estimator firmware-config/estimator.yaml] [--tables DIR] [--triangles 300]
+//       [--state ARTICLE:LEFT,RIGHT]
 //
 // --png draws the two-gripper view with the observed contour, the MAP state's predicted contour
 // and the DTW correspondences (the paper's Figs. 5–6) beside the belief over the MAP article's
 // outline: per vertex, the probability that a gripper holds it.
+// --state asks about one grasp state (an evaluation report's truth, say): its probability, its
+// rank, and its contour's DTW cost beside the MAP's; --png then draws that state instead.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
+#include "unfurl/align/dtw.hpp"
 #include "unfurl/core/allocator.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/core/thread_pool.hpp"
@@ -49,13 +56,32 @@ std::string nearest_landmark(const garment::GarmentMesh& mesh, int v) {
   return text;
 }
 
+// --state ARTICLE:LEFT,RIGHT (vertex ids of the candidate's mesh; RIGHT -1 for one gripper).
+struct AskedState {
+  std::string article;
+  estimate::GraspState grasp;
+};
+
+Result<AskedState> parse_state(const std::string& text) {
+  const auto colon = text.rfind(':');
+  const auto comma = text.find(',', colon == std::string::npos ? 0 : colon);
+  int left = 0, right = 0;
+  if (colon == std::string::npos || colon == 0 || comma == std::string::npos ||
+      std::sscanf(text.c_str() + colon + 1, "%d", &left) != 1 ||
+      std::sscanf(text.c_str() + comma + 1, "%d", &right) != 1 || left < 0 || right < -1) {
+    return Error{cat("--state: '", text,
+                     "' is not ARTICLE:LEFT,RIGHT (vertex ids, RIGHT -1 for one gripper)")};
+  }
+  return AskedState{text.substr(0, colon), {left, right}};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   unfurl::keep_freed_heap_memory();  // many predicted contours: core/allocator.hpp
   CLI::App app{"unfurl-identify: the posterior over (article, grasp state) of a recorded run"};
   std::vector<std::string> candidate_paths{"garments/test"};
-  std::string observations, png, estimator_path, tables;
+  std::string observations, png, estimator_path, tables, state_text;
   int top = 5, triangles = 300;
   bool json = false;
   app.add_option("--candidates", candidate_paths, "garment directories or .yaml files");
@@ -66,6 +92,9 @@ int main(int argc, char** argv) {
   app.add_option("--estimator", estimator_path, "fitted parameters (estimator.yaml)");
   app.add_option("--tables", tables,
                  "cache directory of the hanging tables and the views' pair simulations");
+  app.add_option("--state", state_text,
+                 "ARTICLE:LEFT,RIGHT: that grasp state's probability, rank and contour cost; --png "
+                 "draws it");
   app.add_option("--triangles", triangles, "candidate meshes' size (the paper's: ~300)")
       ->check(CLI::Range(20, 5000));
   try {
@@ -74,6 +103,15 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;  // 2: usage (README's exit statuses)
   }
 
+  std::optional<AskedState> asked;
+  if (!state_text.empty()) {
+    auto parsed = parse_state(state_text);
+    if (!parsed) {
+      std::cerr << "unfurl-identify: " << parsed.error().message << "\n";
+      return 2;
+    }
+    asked = *parsed;
+  }
   std::vector<garment::GarmentSpec> specs;
   for (const auto& path : candidate_paths) {
     if (std::filesystem::is_directory(path)) {
@@ -87,6 +125,11 @@ int main(int argc, char** argv) {
     }
   }
   if (specs.empty()) return fail("--candidates: no garments");
+  if (asked && std::none_of(specs.begin(), specs.end(), [&](const garment::GarmentSpec& spec) {
+        return spec.id == asked->article;
+      })) {
+    return fail(cat("--state: ", asked->article, " is not among the candidates"));
+  }
   estimate::EstimatorParameters parameters;
   if (!estimator_path.empty()) {
     auto config = estimate::load_estimator_config(estimator_path);
@@ -123,7 +166,50 @@ int main(int argc, char** argv) {
     }
     return state;
   };
+  // A state's contour cost in the view (as the contour update scored it), when it was scored.
+  const auto& view = estimator.last_view();
+  const auto contour_cost = [&](int article, const estimate::GraspState& grasp) -> nlohmann::json {
+    if (!view || grasp.second_vertex < 0) return nullptr;
+    auto predicted = estimate::cached_state_contour((*candidates)[size_t(article)], grasp, *view,
+                                                    cache, parameters);
+    if (!predicted) return predicted.error().message;
+    align::DtwOptions dtw;
+    dtw.band = parameters.dtw_band;
+    return align::dtw_cost(align::compute_features(*predicted, parameters.feature_weights),
+                           align::compute_features(view->observed_px, parameters.feature_weights),
+                           dtw);
+  };
   nlohmann::json out{{"map", describe(best)}, {"entropy_nats", belief.entropy_nats()}};
+  out["map"]["contour_cost"] = contour_cost(best.article, best.grasp);
+  std::optional<estimate::StateProbability> asked_state;
+  if (asked) {
+    int article = -1;
+    for (size_t a = 0; a < candidates->size(); ++a) {
+      if ((*candidates)[a].id == asked->article) article = int(a);
+    }
+    estimate::StateProbability found{article, -1, asked->grasp, 0.0};
+    for (int k = 0; k < belief.state_count(article); ++k) {
+      const estimate::GraspState g = belief.grasp_state(article, k);
+      if (g.first_vertex == asked->grasp.first_vertex &&
+          g.second_vertex == asked->grasp.second_vertex) {
+        found.state = k;
+        found.probability = belief.probability(article, k);
+      }
+    }
+    // Rank 1 is the likeliest; states with equal probability share the better rank.
+    size_t above = 0;
+    for (int a = 0; a < belief.article_count(); ++a) {
+      for (const double lp : belief.log_probabilities(a)) {
+        above += std::exp(lp) > found.probability ? 1 : 0;
+      }
+    }
+    nlohmann::json state = describe(found);
+    state["rank"] = above + 1;
+    state["in_belief"] = found.state >= 0;
+    state["contour_cost"] = contour_cost(article, asked->grasp);
+    out["state"] = state;
+    asked_state = found;
+  }
   out["articles"] = nlohmann::json::object();
   for (size_t a = 0; a < candidates->size(); ++a)
     out["articles"][(*candidates)[a].id] = marginal[a];
@@ -154,15 +240,28 @@ int main(int argc, char** argv) {
                   s["left_near"].get<std::string>().c_str(),
                   s.value("right_near", std::string("-")).c_str());
     }
+    const auto cost_text = [](const nlohmann::json& cost) {
+      return cost.is_number()   ? cat(cost.get<double>())
+             : cost.is_string() ? cost.get<std::string>()
+                                : std::string("-");
+    };
+    std::printf("MAP contour cost: %s\n", cost_text(out["map"]["contour_cost"]).c_str());
+    if (out.contains("state")) {
+      const auto& st = out["state"];
+      std::printf("state %s: P = %.3g, rank %zu%s, contour cost %s\n", state_text.c_str(),
+                  st["probability"].get<double>(), st["rank"].get<size_t>(),
+                  st["in_belief"].get<bool>() ? "" : " (not in the belief)",
+                  cost_text(st["contour_cost"]).c_str());
+    }
   }
 
   if (!png.empty()) {
-    const auto& article = (*candidates)[best.article];
+    const estimate::StateProbability& drawn = asked_state ? *asked_state : best;
+    const auto& article = (*candidates)[size_t(drawn.article)];
     cv::Mat3b left;
-    const auto& view = estimator.last_view();
     if (view) {
       auto predicted =
-          estimate::cached_state_contour(article, best.grasp, *view, cache, parameters);
+          estimate::cached_state_contour(article, drawn.grasp, *view, cache, parameters);
       left = estimate::draw_view_alignment(sequence->steps.back().frame, view->observed_px,
                                            predicted ? *predicted : vision::Contour{},
                                            parameters.feature_weights);
@@ -170,7 +269,7 @@ int main(int argc, char** argv) {
       left = sequence->steps.back().frame.clone();
     }
     const cv::Mat3b right = estimate::draw_held_probability(
-        belief, article, best.article, cat("P(held) over ", article.id), left.cols, left.rows);
+        belief, article, drawn.article, cat("P(held) over ", article.id), left.cols, left.rows);
     cv::Mat3b both;
     cv::hconcat(left, right, both);
     if (auto s = vision::write_png(png, both); !s) return fail(s.error().message);

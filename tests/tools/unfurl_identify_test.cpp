@@ -101,6 +101,28 @@ TEST(UnfurlIdentify, ReplaysARecordedSequenceAndPrintsThePosterior) {
   EXPECT_EQ(json["heights_m"].size(), 1u);
   EXPECT_GT(json["contour"]["states"].get<int>(), 0);
   EXPECT_TRUE(std::filesystem::exists(dir / "identify.png"));
+  ASSERT_TRUE(json["map"]["contour_cost"].is_number()) << json["map"];
+
+  // --state: the MAP state asked about is rank 1 with the MAP's probability and contour cost.
+  const std::string map_state =
+      "hand_towel:" + std::to_string(json["map"]["left_vertex"].get<int>()) + "," +
+      std::to_string(json["map"]["right_vertex"].get<int>());
+  const auto asked = run_identify("--candidates " + (dir / "garments").string() +
+                                  " --observations " + (dir / "run/observations.json").string() +
+                                  " --triangles 120 --json --state " + map_state);
+  ASSERT_EQ(asked.exit_code, 0) << asked.out;
+  const auto state = nlohmann::json::parse(asked.out)["state"];
+  EXPECT_EQ(state["rank"], 1);
+  EXPECT_TRUE(state["in_belief"].get<bool>());
+  EXPECT_DOUBLE_EQ(state["probability"].get<double>(), json["map"]["probability"].get<double>());
+  EXPECT_DOUBLE_EQ(state["contour_cost"].get<double>(), json["map"]["contour_cost"].get<double>());
+  EXPECT_EQ(run_identify("--observations x --state hand_towel:3").exit_code, 2);
+  const auto unknown = run_identify("--candidates " + (dir / "garments").string() +
+                                    " --observations " + (dir / "run/observations.json").string() +
+                                    " --triangles 120 --state sweater:1,2");
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_NE(unknown.out.find("sweater is not among the candidates"), std::string::npos)
+      << unknown.out;
 
   // Refusals name what is wrong.
   const auto missing = run_identify("--candidates " + (dir / "garments").string() +
