@@ -1,5 +1,6 @@
 #include "unfurl/world/motion.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -120,6 +121,46 @@ std::optional<int> vertex_to_pick(const ClothWorld& world, std::mt19937_64& rng)
   return on_top[size_t(std::uniform_int_distribution<int>(0, int(on_top.size()) - 1)(rng))];
 }
 
+// Before a crumple lets go: cloth hanging over an edge of the table (a long garment swirled down
+// near it) is drawn back across the top by the gripper still holding the heap, so that its
+// weight does not pull the rest off after the release (the hand towel at seed 100001 slid off
+// the far edge, was crumpled again from the floor, and slid off the near one). Per axis the heap
+// moves away from the edge it hangs over by what hangs there (how far beyond the edge plus how
+// far down), at most to 0.1 m inside the opposite edge; cloth over both opposite edges is left.
+Status draw_heap_onto_table(ClothWorld& world, int hand) {
+  const TableBox& table = world.table();
+  for (int pass = 0; pass < 3; ++pass) {
+    if (fraction_on_table(world) >= kHeapOnTableFraction) return {};
+    const Eigen::Matrix3Xd x = world.positions_m();
+    // hanging[axis][side]: the most cloth hanging over that edge (side 0: the − edge).
+    double hanging[2][2] = {{0, 0}, {0, 0}};
+    for (int v = 0; v < x.cols(); ++v) {
+      if (on_table_top(table, x.col(v))) continue;
+      const double below_m = std::max(0.0, table.top_z_m() - x(2, v));
+      for (int axis = 0; axis < 2; ++axis) {
+        const double offset = x(axis, v) - table.centre_m[axis];
+        const double beyond = std::abs(offset) - table.half_size_m[axis];
+        if (beyond > -0.02) {
+          double& most = hanging[axis][offset > 0 ? 1 : 0];
+          most = std::max(most, std::max(beyond, 0.0) + below_m);
+        }
+      }
+    }
+    Eigen::Vector3d target = world.gripper_pose(hand).translation();
+    for (int axis = 0; axis < 2; ++axis) {
+      const double toward_plus = hanging[axis][0], toward_minus = hanging[axis][1];
+      if ((toward_plus > 0) == (toward_minus > 0)) continue;  // neither edge, or both
+      const double limit = table.half_size_m[axis] - 0.1;
+      const double shift = toward_plus > 0 ? toward_plus + 0.03 : -(toward_minus + 0.03);
+      target[axis] = table.centre_m[axis] +
+                     std::clamp(target[axis] - table.centre_m[axis] + shift, -limit, limit);
+    }
+    if ((target - world.gripper_pose(hand).translation()).norm() < 0.01) return {};
+    if (auto s = move_gripper(world, hand, pose_from_above(target), 0.2); !s) return s;
+  }
+  return {};
+}
+
 // One crumple from wherever the cloth lies: a vertex lifted, swirled down over the heap centre,
 // let go, settled.
 Status crumple_once(ClothWorld& world, std::uint64_t seed, std::mt19937_64& rng,
@@ -192,6 +233,7 @@ Status crumple_once(ClothWorld& world, std::uint64_t seed, std::mt19937_64& rng,
                                  (1 - s) * (lift_m + 0.3) + 0.03);
     if (auto st = move_gripper(world, hand, pose_from_above(point), 0.5); !st) return st;
   }
+  if (auto s = draw_heap_onto_table(world, hand); !s) return s;
   world.open_gripper(hand);
   if (auto s = move_gripper(world, hand, park_pose(hand), 2.0); !s) return s;
   if (auto settled = world.settle(3.0); !settled) return settled.error();

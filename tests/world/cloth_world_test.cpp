@@ -177,6 +177,31 @@ TEST(ClothWorld, ClothDroppedOffTheTableLiesOnTheFloorAndACrumplePutsItBack) {
   EXPECT_GE(fraction_on_table(cloth), 0.98);
   EXPECT_GT(cloth.min_clearance_above_table_m(), -0.002);
 }
+TEST(ClothWorld, CrumplesOfATowelLongerThanTheTableIsDeepEndOnTheTable) {
+  // The evaluation's world at hand_towel seed 100001 (its layout's yaw): the first swirl hung the
+  // towel over the far edge and, before the heap was drawn back before the release, every
+  // crumple after it lost the towel over one edge or the other.
+  // Built as eval::run_world_sequence builds it: laid out and crumpled at once.
+  constexpr std::uint64_t kSeed = 100001;
+  auto spec = garment::load_garment(garment_path("hand_towel"));
+  ASSERT_TRUE(spec.ok()) << spec.error().message;
+  auto garment = make_world_garment(*spec, kSeed);
+  ASSERT_TRUE(garment.ok()) << garment.error().message;
+  const TableBox table;
+  const ClothParameters parameters;
+  const double radius_m =
+      parameters.sphere_radius_per_edge * mean_edge_length_m(garment->mesh.mesh);
+  auto cloth = ClothWorld::create(garment->mesh.mesh,
+                                  layout_flat(garment->mesh, table, radius_m,
+                                              table.centre_m.head<2>(), 1.6 + double(kSeed % 7)),
+                                  parameters, table);
+  ASSERT_TRUE(cloth.ok()) << cloth.error().message;
+  for (int g : {kLeftGripper, kRightGripper}) (*cloth)->set_gripper_pose(g, park_pose(g));
+  const Status crumpled = crumple(**cloth, kSeed);
+  ASSERT_TRUE(crumpled) << crumpled.error().message;
+  EXPECT_GE(fraction_on_table(**cloth), 0.98);
+}
+
 TEST(ClothWorld, ClosingTheGripperOnAFoldPinsDistantPoints) {
   auto scene = make_scene("hand_towel", 4);
   auto& cloth = *scene.cloth;
