@@ -49,7 +49,9 @@ run:
   lowest_point_regrasps: 2  # k of §IV-A, always done
   max_extra_regrasps: 3     # more while the belief is not confident
   max_reconfigure_steps: 8
-  max_attempts: 2           # a failed attempt whose garment lies on the table starts over
+  max_attempts: 2           # a failed attempt starts over: from the pick-up where the garment
+                            # lies on the table, from the lowest-point regrasps where a gripper
+                            # still holds it
 
 # Where a held garment hangs while the head camera looks at it (docs/ARCHITECTURE.md, "The hang
 # geometry"): after the pick-up the base backs off the table by base_travel_m (within pr2.yaml's

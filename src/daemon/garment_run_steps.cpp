@@ -124,20 +124,52 @@ void GarmentRunSteps::reset_belief(StepContext& ctx) {
   snapshot_belief();
 }
 
-Status GarmentRunSteps::start_over(StepContext& ctx) {
+Result<StartFrom> GarmentRunSteps::start_over(StepContext& ctx) {
   if (!estimator_) return Error{"start over: begin() did not run"};
-  if (!garment_on_table_) {
-    return Error{
-        "the garment is held away from the table, where letting it go would drop it on "
-        "the floor"};
+  if (garment_on_table_) {
+    for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+      if (auto s = open_gripper(side, ctx); !s)
+        return Error{cat("start over: ", s.error().message)};
+    }
+    if (auto s = rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); }); !s)
+      return Error{cat("start over: ", s.error().message)};
+    reset_belief(ctx);
+    return StartFrom::pick_up;
   }
+  // Held away from the table, where letting go would drop it on the floor: hung from a gripper
+  // that still holds it (the left where both do), as after a pick-up. The demo's t-shirt, laid
+  // down as the hand towel it was taken for, slipped out of the right gripper and was lost.
+  std::optional<hw::Side> holder;
   for (hw::Side side : {hw::Side::left, hw::Side::right}) {
-    if (auto s = open_gripper(side, ctx); !s) return Error{cat("start over: ", s.error().message)};
+    auto state = rig_.gripper(side).state();
+    if (!state) return Error{cat("start over: ", state.error().message)};
+    if (state->holding && !holder) holder = side;
   }
-  if (auto s = rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); }); !s)
+  if (!holder) {
+    return Error{
+        "the garment is neither on the table nor in a gripper (dropped: on the floor, or over "
+        "the table's edge)"};
+  }
+  const hw::Side free = other(*holder);
+  if (auto s = open_gripper(free, ctx); !s) return Error{cat("start over: ", s.error().message)};
+  if (auto s = move_arm(free, park_q(free), kCarrySpeed_rad_s, ctx); !s)
+    return Error{cat("start over: parking the ", name_of(free), " arm: ", s.error().message)};
+  if (auto s = drive_base(config_.hang.base_travel_m, robot_.base_lateral_m, ctx); !s)
+    return Error{cat("start over (backing off the table): ", s.error().message)};
+  if (auto s = point_head(in_world(config_.hang.look_at_m), ctx); !s)
     return Error{cat("start over: ", s.error().message)};
+  if (auto s =
+          move_to(*holder, hang_pose(*holder), kCarrySpeed_rad_s, "start over (to the hang)", ctx);
+      !s)
+    return s.error();
+  if (auto s = check_holding({*holder}, "at the hang"); !s) return s.error();
   reset_belief(ctx);
-  return {};
+  holder_ = holder;
+  garment_on_table_ = false;
+  height_pending_ = true;
+  ctx.progress(
+      cat("start over: the ", name_of(*holder), " gripper still holds the garment; hung from it"));
+  return StartFrom::lowest_point_regrasp;
 }
 
 // --- robot state and motion -------------------------------------------------------------------

@@ -85,6 +85,16 @@ Status GarmentRunSteps::lay_down_held(const plan::PlanStep& step, StepContext& c
         !s) {
       return Error{cat(plan::to_string(w.kind), ": ", s.error().message)};
     }
+    // Cloth pulled out of a gripper (a hang spread wider than the garment held: a wrong
+    // identification) is said at once, the other gripper still holding it (start_over hangs it
+    // from there), not found on the table after the release.
+    if (carrying && holder_) {
+      if (auto s = check_holding({hw::Side::left, hw::Side::right},
+                                 cat("during the lay-down's ", plan::to_string(w.kind)));
+          !s) {
+        return s;
+      }
+    }
   }
   return rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); });
 }

@@ -374,13 +374,16 @@ void RunStateMachine::run_one(const RunRequest& request) {
     return;
   }
   // One attempt: PickUp … Reconfigure; true when the goal was reached. The first attempt's
-  // PickUp was entered before begin() (loading the candidates is part of it).
-  auto attempt = [&](int number) -> bool {
+  // PickUp was entered before begin() (loading the candidates is part of it). An attempt after
+  // one that left the garment in a gripper starts at the regrasps (RunSteps::start_over).
+  auto attempt = [&](int number, StartFrom from) -> bool {
     StepReport report;
-    if (number > 1) enter(RunState::pick_up);
-    if (!step(
-            RunState::pick_up, [&] { return steps_.pick_up(ctx); }, &report))
-      return false;
+    if (from == StartFrom::pick_up) {
+      if (number > 1) enter(RunState::pick_up);
+      if (!step(
+              RunState::pick_up, [&] { return steps_.pick_up(ctx); }, &report))
+        return false;
+    }
 
     enter(RunState::lowest_point_regrasp);
     const int most = policy_.lowest_point_regrasps + policy_.max_extra_regrasps;
@@ -446,6 +449,7 @@ void RunStateMachine::run_one(const RunRequest& request) {
     }
   };
 
+  StartFrom from = StartFrom::pick_up;
   for (int k = 1;; ++k) {
     {
       std::lock_guard lock(mutex_);
@@ -454,7 +458,7 @@ void RunStateMachine::run_one(const RunRequest& request) {
       status_.reconfigure_steps = 0;
     }
     failure.clear();
-    if (attempt(k)) break;
+    if (attempt(k, from)) break;
     if (stopped) return;  // end_stopped recorded it
     if (k >= policy_.max_attempts) {
       fail(policy_.max_attempts > 1
@@ -462,18 +466,23 @@ void RunStateMachine::run_one(const RunRequest& request) {
                : failure);
       return;
     }
-    // A garment let go where it lies on the table can be picked up again from the start.
-    if (Status s = steps_.start_over(ctx); !s) {
-      fail(cat(failure, "; not started over: ", s.error().message));
+    // A garment let go where it lies on the table can be picked up again from the start; one
+    // still in a gripper is hung from it and identified afresh.
+    auto next = steps_.start_over(ctx);
+    if (!next) {
+      fail(cat(failure, "; not started over: ", next.error().message));
       return;
     }
+    from = *next;
     if (stop_kind()) {
       end_stopped();
       return;
     }
-    (void)record->append("retry", {{"attempt", k + 1}, {"after", failure}});
-    log::notice(cat(status().run_id, ": ", failure, "; starting over from the pick-up (attempt ",
-                    k + 1, " of ", policy_.max_attempts, ")"));
+    (void)record->append("retry",
+                         {{"attempt", k + 1}, {"after", failure}, {"from", to_string(from)}});
+    log::notice(cat(status().run_id, ": ", failure, "; starting over from ",
+                    from == StartFrom::pick_up ? "the pick-up" : "the lowest-point regrasps",
+                    " (attempt ", k + 1, " of ", policy_.max_attempts, ")"));
   }
   enter(RunState::done);
   finish(&*record, "done", "");

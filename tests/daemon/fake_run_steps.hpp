@@ -19,11 +19,12 @@ class FakeRunSteps : public RunSteps {
   int step_ms = 2;
   int confident_after_regrasps = 2;  // the regrasp with this index + 1 reports confident
   int goal_after_steps = 2;
-  std::string fail_in;               // name of the call that fails ("plan", ...)
-  int fail_times = -1;               // fail_in fails this many times (-1: every time)
-  std::string start_over_refusal;    // start_over's error; empty: it starts over
-  std::atomic<bool> block{false};    // a step blocks (ignoring cancel) while this is set
-  std::atomic<bool> in_step{false};  // a step is running right now
+  std::string fail_in;                        // name of the call that fails ("plan", ...)
+  int fail_times = -1;                        // fail_in fails this many times (-1: every time)
+  std::string start_over_refusal;             // start_over's error; empty: it starts over
+  StartFrom start_from = StartFrom::pick_up;  // where start_over says the next attempt starts
+  std::atomic<bool> block{false};             // a step blocks (ignoring cancel) while this is set
+  std::atomic<bool> in_step{false};           // a step is running right now
 
   std::vector<std::string> calls() const {
     std::lock_guard lock(mutex_);
@@ -70,10 +71,10 @@ class FakeRunSteps : public RunSteps {
     if (r) r->goal_reached = index + 1 >= goal_after_steps;
     return r;
   }
-  Status start_over(StepContext&) override {
+  Result<StartFrom> start_over(StepContext&) override {
     note("start_over");
     if (!start_over_refusal.empty()) return Error{start_over_refusal};
-    return {};
+    return start_from;
   }
   Status park(StepContext&) override {
     note("park");

@@ -139,6 +139,26 @@ TEST_F(RunStateMachineTest, AFailedAttemptStartsOverFromThePickUpAndCanReachTheG
   EXPECT_NE(text->find("Reconfigure: reconfigure_step went wrong"), std::string::npos);
 }
 
+TEST_F(RunStateMachineTest, AnAttemptAfterOneThatLeftTheGarmentInAGripperStartsAtTheRegrasps) {
+  steps_.fail_in = "reconfigure_step";
+  steps_.fail_times = 1;
+  steps_.start_from = StartFrom::lowest_point_regrasp;
+  ASSERT_TRUE(machine_->request_start({"g", {}, "uid 0"}));
+  ASSERT_TRUE(wait_until([&] { return !machine_->busy(); }, 5000));
+  const RunStatus status = machine_->status();
+  EXPECT_EQ(status.result, "done") << status.reason;
+  EXPECT_EQ(status.attempt, 2);
+  const auto calls = steps_.calls();
+  const auto over = std::find(calls.begin(), calls.end(), "start_over");
+  ASSERT_NE(over, calls.end());
+  EXPECT_EQ(*std::next(over), "lowest_point_regrasp") << "no pick-up: a gripper holds it";
+  EXPECT_EQ(steps_.count("pick_up"), 1);
+  EXPECT_EQ(steps_.count("identify"), 2) << "identified afresh";
+  auto text = read_file(dir_ + "/runs/" + runs().runs.at(0).id + ".jsonl");
+  ASSERT_TRUE(text.ok());
+  EXPECT_NE(text->find("\"from\":\"lowest_point_regrasp\""), std::string::npos);
+}
+
 TEST_F(RunStateMachineTest, AnAttemptThatCannotStartOverFailsTheRunSayingWhy) {
   steps_.fail_in = "two_point_view";
   steps_.start_over_refusal = "the garment hangs in front of the table";

@@ -83,7 +83,7 @@ class GarmentRunSteps final : public RunSteps {
   Result<StepReport> identify(StepContext& ctx) override;
   Result<StepReport> plan(StepContext& ctx) override;
   Result<StepReport> reconfigure_step(StepContext& ctx, int index) override;
-  Status start_over(StepContext& ctx) override;
+  Result<StartFrom> start_over(StepContext& ctx) override;
   Status park(StepContext& ctx) override;
   nlohmann::json belief(int top) const override;
   nlohmann::json plan_summary() const override;

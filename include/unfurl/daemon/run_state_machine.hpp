@@ -50,8 +50,9 @@ struct RunPolicy {
   int lowest_point_regrasps = 2;  // k, always done
   int max_extra_regrasps = 3;     // more while not confident, at most this many
   int max_reconfigure_steps = 8;  // a plan longer than this is refused
-  // A run whose attempt fails where the garment can be let go on the table (RunSteps::start_over)
-  // starts over from the pick-up, up to this many attempts in all.
+  // A run whose attempt fails starts over (RunSteps::start_over: from the pick-up where the
+  // garment lies on the table, from the lowest-point regrasps where a gripper still holds it), up
+  // to this many attempts in all.
   int max_attempts = 2;
   int idle_check_in_interval_ms = 500;  // the run thread's heartbeat while idle
 };

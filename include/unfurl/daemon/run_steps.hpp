@@ -40,6 +40,12 @@ struct StepReport {
   bool goal_reached = false;   // reconfigure_step: the garment is in its desired configuration
 };
 
+// Where an attempt after a failed one starts (RunSteps::start_over).
+enum class StartFrom { pick_up, lowest_point_regrasp };
+inline const char* to_string(StartFrom from) {
+  return from == StartFrom::pick_up ? "pick_up" : "lowest_point_regrasp";
+}
+
 class StepContext {
  public:
   virtual ~StepContext() = default;
@@ -79,11 +85,14 @@ class RunSteps {
   // One reconfiguration step of the plan (lay down, regrasp, re-observe); `index` from 0.
   // report.goal_reached ends the run as Done.
   virtual Result<StepReport> reconfigure_step(StepContext& ctx, int index) = 0;
-  // After an attempt failed: lets the garment go where a pick-up can find it again (on the
-  // table), parks, and resets the belief, so that the run can start over from pick_up. An error
-  // when the garment cannot be let go so (it hangs in front of the table: opening would drop it
-  // on the floor) — the run then fails.
-  virtual Status start_over(StepContext& ctx) = 0;
+  // After an attempt failed, readies the next one and resets the belief; says where it starts.
+  // A garment on the table is let go there and the arms park: the next attempt starts at
+  // pick_up. A garment held away from the table (a gripper lost it during a lay-down, or a step
+  // failed with the garment in hand) is hung from one gripper at the hang pose, the other
+  // letting go: the next attempt starts at the lowest-point regrasps, as after a pick-up. An
+  // error when neither is so (no gripper holds it and it is not on the table: dropped) — the
+  // run then fails.
+  virtual Result<StartFrom> start_over(StepContext& ctx) = 0;
   // Both arms to their park pose, grippers as they are. Called after a cancel or a failure, and
   // at daemon start after an interrupted run (ctx then belongs to no run).
   virtual Status park(StepContext& ctx) = 0;
