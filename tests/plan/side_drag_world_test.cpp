@@ -174,8 +174,11 @@ TEST(SideDragInWorld, ASlackTowelClearOfTheNearEdgeLandsWithinCentimetresOfTheMo
   ASSERT_FALSE(towel.off_m.empty());
   const std::vector<double>& off_m = towel.off_m;
   EXPECT_GT(off_m[off_m.size() / 2], 0.02);  // farther than the taut shirt's
-  EXPECT_LT(off_m[off_m.size() / 2], 0.07);
-  EXPECT_LT(off_m[off_m.size() * 9 / 10], 0.10);
+  // The towel hangs 0.9 m, deeper than the table is high: since the world has a floor (fifteenth
+  // session) its bottom drags there while the base drives up, and it lands 8.0 cm from the model
+  // at the median, 10.1 cm at the 90th percentile (within 7 and 10 cm without the floor).
+  EXPECT_LT(off_m[off_m.size() / 2], 0.09);
+  EXPECT_LT(off_m[off_m.size() * 9 / 10], 0.12);
 }
 
 }  // namespace
