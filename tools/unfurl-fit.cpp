@@ -132,7 +132,13 @@ int run(const Args& args) {
                                   progress_bar("world ", done, total, line);
                                 });
 
-  const estimate::EstimatorParameters start;
+  // The world renders both eyes: a height without the stereo tip is neither fitted nor applied
+  // (EstimatorParameters::height_requires_stereo).
+  const estimate::EstimatorParameters start = [] {
+    estimate::EstimatorParameters p;
+    p.height_requires_stereo = true;
+    return p;
+  }();
   estimate::PairSimulationCache cache(0.01, args.tables);
   std::vector<estimate::LabelledTransition> transitions;
   std::vector<double> residuals, costs;

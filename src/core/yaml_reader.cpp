@@ -71,6 +71,14 @@ Result<double> YamlReader::number(const YAML::Node& node, const std::string& fie
   return value;
 }
 
+Result<bool> YamlReader::boolean(const YAML::Node& node, const std::string& field) const {
+  bool value = false;
+  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) {
+    return error(node, field, cat("expected true or false, got ", shown(node)));
+  }
+  return value;
+}
+
 Result<std::vector<double>> YamlReader::numbers(const YAML::Node& node, const std::string& field,
                                                 std::size_t count) const {
   if (!node.IsSequence() || node.size() != count) {

@@ -524,13 +524,21 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
   auto reading = estimator_->measure_height(frames, *holding, others);
   if (!reading) return Error{cat("height: ", reading.error().message)};
   // The mean of the single-camera and the stereo readings (estimate::HeightReading), the one
-  // the height model is fitted on (unfurl-fit --hang unfurld).
+  // the height model is fitted on (unfurl-fit --hang unfurld); without the stereo tip not at all
+  // (EstimatorParameters::height_requires_stereo).
   const double height_m = reading->height_m();
-  const Status applied = estimator_->observe_height_m(height_m);
-  snapshot_belief();
-  if (!applied) return Error{cat("height: ", applied.error().message)};
+  const bool applies = estimate::height_reading_applies(*reading, parameters_);
+  if (applies) {
+    const Status applied = estimator_->observe_height_m(height_m);
+    snapshot_belief();
+    if (!applied) return Error{cat("height: ", applied.error().message)};
+  } else {
+    ctx.progress(
+        cat("height ", height_m, " m from the single camera alone (no stereo tip): not applied"));
+  }
   return nlohmann::json{
       {"kind", "height"},
+      {"applied", applies},
       {"holding", name_of(*holder_)},
       {"height_m", std::round(height_m * 1e4) / 1e4},
       {"single_height_m", std::round(reading->single.height_m * 1e4) / 1e4},

@@ -36,6 +36,7 @@ Result<HeightReading> Estimator::observe_height(const HeadFrames& frames,
   }
   auto reading = measure_height(frames, holding, others);
   if (!reading) return reading.error();
+  if (!height_reading_applies(*reading, parameters_)) return reading;
   if (auto applied = observe_height_m(reading->height_m()); !applied) return applied.error();
   return reading;
 }

@@ -81,7 +81,7 @@ Result<EstimatorConfig> read(const YamlReader& reader, const YAML::Node& root) {
   if (!height) return height.error();
   if (auto s = reader.known_keys(*height, "height",
                                  {"mu_m", "sigma_h_m", "outlier_fraction", "outlier_range_m",
-                                  "wide_fraction", "wide_sigma_m"});
+                                  "wide_fraction", "wide_sigma_m", "requires_stereo"});
       !s) {
     return s.error();
   }
@@ -115,6 +115,11 @@ Result<EstimatorConfig> read(const YamlReader& reader, const YAML::Node& root) {
     auto wide_sigma = positive(reader, *height, "height", "wide_sigma_m", false);
     if (!wide_sigma) return wide_sigma.error();
     p.height_wide_sigma_m = *wide_sigma;
+  }
+  if (const YAML::Node stereo = (*height)["requires_stereo"]) {
+    auto requires_stereo = reader.boolean(stereo, "height.requires_stereo");
+    if (!requires_stereo) return requires_stereo.error();
+    p.height_requires_stereo = *requires_stereo;
   }
 
   auto contour = reader.child(root, "", "contour");
@@ -205,7 +210,8 @@ std::string to_yaml(const EstimatorConfig& config, const std::string& header_com
       << "\n  outlier_fraction: " << p.height_outlier_fraction
       << "\n  outlier_range_m: " << p.height_outlier_range_m
       << "\n  wide_fraction: " << p.height_wide_fraction
-      << "\n  wide_sigma_m: " << p.height_wide_sigma_m << "\n";
+      << "\n  wide_sigma_m: " << p.height_wide_sigma_m
+      << "\n  requires_stereo: " << (p.height_requires_stereo ? "true" : "false") << "\n";
   out << "contour:\n  uniform_cost: " << p.contour_uniform_cost
       << "\n  decay_per_cost: " << p.contour_decay_per_cost << "\n  points: " << p.contour_points
       << "\n  dtw_band: " << p.dtw_band

@@ -50,6 +50,11 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
         labels.skipped.push_back(cat("step ", k + 1, ": ", height.error().message));
         continue;
       }
+      if (!estimate::height_reading_applies(*height, parameters)) {
+        labels.skipped.push_back(
+            cat("step ", k + 1, ": height from the single camera alone (no stereo tip)"));
+        continue;
+      }
       labels.height_residuals_m.push_back(height->height_m() - candidate.hanging.height_m[*held]);
       labels.height_observed_m.push_back(height->height_m());
       labels.height_single_m.push_back(height->single.height_m);

@@ -34,10 +34,9 @@ class Reader : public YamlReader {
                    bool& out) const {
     auto value_node = child(node, section, key);
     if (!value_node) return value_node.error();
-    if (!value_node->IsScalar() || !YAML::convert<bool>::decode(*value_node, out)) {
-      return error(*value_node, section + "." + key,
-                   cat("expected true or false, got ", shown(*value_node)));
-    }
+    auto value = boolean(*value_node, section + "." + key);
+    if (!value) return value.error();
+    out = *value;
     return {};
   }
 

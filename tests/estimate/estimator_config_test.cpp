@@ -1,5 +1,7 @@
 #include "unfurl/estimate/estimator_config.hpp"
 
+#include "unfurl/estimate/observation.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
@@ -19,6 +21,7 @@ height:
   outlier_range_m: 1.5
   wide_fraction: 0.3
   wide_sigma_m: 0.21
+  requires_stereo: true
 contour:
   uniform_cost: 610
   decay_per_cost: 0.004
@@ -50,6 +53,7 @@ TEST(EstimatorConfig, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(p.height_outlier_range_m, 1.5);
   EXPECT_DOUBLE_EQ(p.height_wide_fraction, 0.3);
   EXPECT_DOUBLE_EQ(p.height_wide_sigma_m, 0.21);
+  EXPECT_TRUE(p.height_requires_stereo);
   EXPECT_DOUBLE_EQ(p.contour_uniform_cost, 610);
   EXPECT_DOUBLE_EQ(p.contour_decay_per_cost, 0.004);
   EXPECT_EQ(p.contour_points, 120);
@@ -62,11 +66,26 @@ TEST(EstimatorConfig, WithoutOutlierFractionsItIsThePapersModel) {
   std::string text = replaced(kValid, "lowest_point_outlier_fraction: 0.08\n", "");
   text = replaced(text, "  outlier_fraction: 0.12\n  outlier_range_m: 1.5\n", "");
   text = replaced(text, "  wide_fraction: 0.3\n  wide_sigma_m: 0.21\n", "");
+  text = replaced(text, "  requires_stereo: true\n", "");
   const auto config = parse_estimator_config(text, "estimator.yaml");
   ASSERT_TRUE(config) << config.error().message;
   EXPECT_EQ(config->parameters.lowest_point_outlier_fraction, 0.0);
   EXPECT_EQ(config->parameters.height_outlier_fraction, 0.0);
   EXPECT_EQ(config->parameters.height_wide_fraction, 0.0);
+  EXPECT_FALSE(config->parameters.height_requires_stereo) << "every reading applied";
+}
+
+TEST(EstimatorConfig, AHeightWithoutTheStereoTipAppliesOnlyWhereStereoIsNotRequired) {
+  EstimatorParameters parameters;
+  HeightReading single_only;
+  single_only.single.height_m = 1.16;
+  HeightReading both = single_only;
+  both.stereo_height_m = 0.78;
+  EXPECT_TRUE(height_reading_applies(single_only, parameters));
+  parameters.height_requires_stereo = true;
+  EXPECT_FALSE(height_reading_applies(single_only, parameters));
+  EXPECT_TRUE(height_reading_applies(both, parameters));
+  EXPECT_DOUBLE_EQ(both.height_m(), 0.97);
 }
 
 TEST(EstimatorConfig, WritesWhatItReads) {
@@ -95,6 +114,8 @@ TEST(EstimatorConfig, BadFilesNameTheLineFieldAndProblem) {
        "estimator.yaml:11: height.wide_fraction: with outlier_fraction must be below 1"},
       {replaced(kValid, "wide_sigma_m: 0.21", "wide_sigma_m: 0"),
        "estimator.yaml:12: height.wide_sigma_m: must be positive"},
+      {replaced(kValid, "requires_stereo: true", "requires_stereo: maybe"),
+       "estimator.yaml:13: height.requires_stereo: expected true or false, got 'maybe'"},
       {replaced(kValid, "lambda_per_m: 95.5", "lambda_per_m: fast"), "lambda_per_m"},
       {replaced(kValid, "points: 120", "points: 2"), "contour.points"},
       {replaced(kValid, "dtw_band: 12", "dtw_band: 1.5"), "contour.dtw_band"},

@@ -43,6 +43,7 @@ class YamlReader {
   Status known_keys(const YAML::Node& node, const std::string& field,
                     std::initializer_list<std::string_view> keys) const;
   Result<double> number(const YAML::Node& node, const std::string& field) const;
+  Result<bool> boolean(const YAML::Node& node, const std::string& field) const;
   Result<std::vector<double>> numbers(const YAML::Node& node, const std::string& field,
                                       std::size_t count) const;
   Result<Eigen::Vector3d> vector3(const YAML::Node& node, const std::string& field) const;

@@ -34,7 +34,8 @@ class Estimator {
             PairSimulationCache& cache, ThreadPool& pool, const FrameOptions& frame_options = {});
 
   // §IV-B: one gripper holds; `holding` is its tool pose, `others` any other gripper in view.
-  // Applies the reading's height_m().
+  // Applies the reading's height_m() where height_reading_applies (else the belief is unchanged
+  // and the reading returned all the same).
   Result<HeightReading> observe_height(const HeadFrames& frames, const Eigen::Isometry3d& holding,
                                        std::span<const Eigen::Isometry3d> others = {});
   // §IV-B with a height measured by the caller.

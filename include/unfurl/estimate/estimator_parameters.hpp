@@ -34,6 +34,12 @@ struct EstimatorParameters {
   // core and the uniform part only.
   double height_wide_fraction = 0.0;
   double height_wide_sigma_m = 0.2;
+  // A reading without the stereo tip (the single camera's alone, HeightReading) is not applied.
+  // The model is fitted on the mean of both readings; where unfurld hangs a garment the single
+  // camera alone reads +173 mm long on average (bench/height_bench), so such a reading takes a
+  // garment for a longer one (the demo's t-shirt, 1.16 and 1.17 m, no longer than 0.9 m in the
+  // model: the hand towel). false: every reading is applied (frames with the left eye only).
+  bool height_requires_stereo = false;
 
   // §IV-C contour likelihood of a DTW cost c (DESIGN.md's normalised form): uniform below f,
   // exponential with rate d above it. Placeholders chosen from the costs the tests see with the

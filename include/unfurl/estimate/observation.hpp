@@ -79,6 +79,12 @@ struct HeightReading {
   }
 };
 
+// Whether the estimator applies `reading` (EstimatorParameters::height_requires_stereo).
+inline bool height_reading_applies(const HeightReading& reading,
+                                   const EstimatorParameters& parameters) {
+  return reading.stereo_height_m.has_value() || !parameters.height_requires_stereo;
+}
+
 Result<HeightReading> observe_height_reading(const HeadFrames& frames,
                                              const Eigen::Isometry3d& holding,
                                              std::span<const Eigen::Isometry3d> others = {},
