@@ -19,11 +19,16 @@ constexpr double kMaxCrumpleLift_m = 2.0;
 // Crumples made at most (the towel at seed 4 in the sanitizer build kept 97% on after four).
 constexpr int kMaxCrumples = 6;
 
-// Over the table top (within its x/y extent, at most 1 cm below its surface).
-bool on_table_top(const TableBox& table, const Eigen::Vector3d& point_m) {
+// Within the table's x/y extent, at any height.
+bool over_table_footprint(const TableBox& table, const Eigen::Vector3d& point_m) {
   const Eigen::Vector3d offset = point_m - table.centre_m;
   return std::abs(offset.x()) <= table.half_size_m.x() &&
-         std::abs(offset.y()) <= table.half_size_m.y() && point_m.z() >= table.top_z_m() - 0.01;
+         std::abs(offset.y()) <= table.half_size_m.y();
+}
+
+// Over the table top (within its x/y extent, at most 1 cm below its surface).
+bool on_table_top(const TableBox& table, const Eigen::Vector3d& point_m) {
+  return over_table_footprint(table, point_m) && point_m.z() >= table.top_z_m() - 0.01;
 }
 
 // Straight-line path between two poses, orientation slerped.
@@ -111,11 +116,10 @@ std::optional<int> vertex_to_pick(const ClothWorld& world, std::mt19937_64& rng)
   std::optional<int> highest_beside, highest;
   for (int v = 0; v < x.cols(); ++v) {
     if (on_table_top(table, x.col(v))) on_top.push_back(v);
-    const Eigen::Vector3d offset = x.col(v) - table.centre_m;
-    const bool under = std::abs(offset.x()) <= table.half_size_m.x() &&
-                       std::abs(offset.y()) <= table.half_size_m.y();
     if (!highest || x(2, v) > x(2, *highest)) highest = v;
-    if (!under && (!highest_beside || x(2, v) > x(2, *highest_beside))) highest_beside = v;
+    if (!over_table_footprint(table, x.col(v)) &&
+        (!highest_beside || x(2, v) > x(2, *highest_beside)))
+      highest_beside = v;
   }
   if (on_top.empty()) return highest_beside ? highest_beside : highest;
   return on_top[size_t(std::uniform_int_distribution<int>(0, int(on_top.size()) - 1)(rng))];
