@@ -10,29 +10,60 @@
 
 namespace unfurl::eval {
 
+std::vector<Eigen::Vector2d> symmetric_images(const garment::GarmentMesh& mesh,
+                                              const Eigen::Vector2d& uv_m) {
+  const double top_m = mesh.rest_uv_m.row(1).maxCoeff();
+  std::vector<Eigen::Vector2d> images{uv_m, Eigen::Vector2d(-uv_m.x(), uv_m.y())};
+  if (mesh.type == garment::GarmentType::towel) {
+    images.emplace_back(uv_m.x(), top_m - uv_m.y());
+    images.emplace_back(-uv_m.x(), top_m - uv_m.y());
+  }
+  return images;
+}
+
 GraspError grasp_error(const garment::GarmentMesh& mesh, int left_vertex, int right_vertex,
                        const Eigen::Vector2d& left_truth_uv,
                        const Eigen::Vector2d& right_truth_uv) {
   const Eigen::Vector2d left = mesh.rest_uv_m.col(left_vertex);
   const Eigen::Vector2d right = mesh.rest_uv_m.col(right_vertex);
-  const double top_m = mesh.rest_uv_m.row(1).maxCoeff();
-  const bool towel = mesh.type == garment::GarmentType::towel;
+  const auto left_images = symmetric_images(mesh, left_truth_uv);
+  const auto right_images = symmetric_images(mesh, right_truth_uv);
   GraspError error;
   error.best_m = std::numeric_limits<double>::infinity();
-  for (int mirror_x = 0; mirror_x < 2; ++mirror_x) {
-    for (int mirror_y = 0; mirror_y < (towel ? 2 : 1); ++mirror_y) {
-      const auto image = [&](Eigen::Vector2d p) {
-        if (mirror_x) p.x() = -p.x();
-        if (mirror_y) p.y() = top_m - p.y();
-        return p;
-      };
-      const double e =
-          std::max((left - image(left_truth_uv)).norm(), (right - image(right_truth_uv)).norm());
-      if (!mirror_x && !mirror_y) error.direct_m = e;
-      error.best_m = std::min(error.best_m, e);
-    }
+  for (size_t k = 0; k < left_images.size(); ++k) {
+    const double e = std::max((left - left_images[k]).norm(), (right - right_images[k]).norm());
+    if (k == 0) error.direct_m = e;
+    error.best_m = std::min(error.best_m, e);
   }
   return error;
+}
+
+double mass_near_truth(const estimate::Belief& belief, int article,
+                       const garment::GarmentMesh& mesh, const world::GroundTruth& truth,
+                       estimate::Gripper holding) {
+  const int holder = holding == estimate::Gripper::left ? 0 : 1;
+  double mass = 0;
+  for (int s = 0; s < belief.state_count(article); ++s) {
+    const double p = belief.probability(article, s);
+    if (p <= 0) continue;
+    const estimate::GraspState grasp = belief.grasp_state(article, s);
+    if (belief.phase() == estimate::GraspPhase::one_gripper) {
+      if (truth.held[holder].empty()) continue;
+      const Eigen::Vector2d held = mesh.rest_uv_m.col(grasp.first_vertex);
+      for (const auto& image : symmetric_images(mesh, truth.held[holder].front().catalogue_uv_m)) {
+        if ((held - image).norm() <= kGraspToleranceM) {
+          mass += p;
+          break;
+        }
+      }
+    } else if (!truth.held[0].empty() && !truth.held[1].empty()) {
+      const GraspError error =
+          grasp_error(mesh, grasp.first_vertex, grasp.second_vertex,
+                      truth.held[0].front().catalogue_uv_m, truth.held[1].front().catalogue_uv_m);
+      if (error.best_m <= kGraspToleranceM) mass += p;
+    }
+  }
+  return mass;
 }
 
 Disambiguation score_sequence(const WorldSequence& sequence,
@@ -58,7 +89,26 @@ Disambiguation score_sequence(const WorldSequence& sequence,
 
   estimate::Estimator estimator(candidates, parameters, cache, pool, frame_options);
   estimator.set_progress(progress);
-  auto replayed = replay(observable_part(sequence), estimator);
+  const auto trace = [&](size_t k, BeliefUpdate update, const estimate::Estimator& e) {
+    if (result.true_article < 0 || k >= sequence.truth.size()) return;
+    TruthMass step;
+    step.step = k;
+    step.update = update;
+    const garment::GarmentMesh& mesh = *candidates[size_t(result.true_article)].garment;
+    const world::GroundTruth& truth = sequence.truth[k];
+    step.article = e.belief().article_marginal()[size_t(result.true_article)];
+    step.near_truth =
+        mass_near_truth(e.belief(), result.true_article, mesh, truth, sequence.steps[k].holding);
+    for (int g = 0; g < 2; ++g) {
+      step.pinned_count[size_t(g)] = int(truth.held[size_t(g)].size());
+      if (!truth.held[size_t(g)].empty()) {
+        step.held_vertex[size_t(g)] =
+            world::nearest_model_vertex(mesh, truth.held[size_t(g)].front());
+      }
+    }
+    result.truth_trace.push_back(step);
+  };
+  auto replayed = replay(observable_part(sequence), estimator, false, trace);
   if (!replayed) return finish(replayed.error().message);
   result.states_before_view = replayed->states_before_view;
   if (replayed->contour) result.contour = *replayed->contour;

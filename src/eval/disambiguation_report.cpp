@@ -1,5 +1,6 @@
 #include "unfurl/eval/disambiguation_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
@@ -49,6 +50,90 @@ std::string verdict(const Disambiguation& r, std::span<const std::string> ids) {
                 r.map_grasp.second_vertex, r.garment_id.c_str(), r.truth_vertices[0],
                 r.truth_vertices[1], r.grasp_error_m);
   return text;
+}
+
+std::string probability_text(double p) {
+  char text[32];
+  std::snprintf(text, sizeof text, p >= 0.01 || p == 0 ? "%.2f" : "%.0e", p);
+  return text;
+}
+
+// Column titles for the updates of a truth trace: "height 1", "regrasp 1", ….
+std::vector<std::string> update_titles(std::span<const TruthMass> trace) {
+  std::vector<std::string> titles;
+  int heights = 0, regrasps = 0;
+  for (const auto& t : trace) {
+    switch (t.update) {
+      case BeliefUpdate::height:
+        titles.push_back(cat("height ", ++heights));
+        break;
+      case BeliefUpdate::lowest_point_regrasp:
+        titles.push_back(cat("regrasp ", ++regrasps));
+        break;
+      default:
+        titles.push_back(to_string(t.update));
+    }
+  }
+  return titles;
+}
+
+// The table of where the truth's mass went, one row per run and the median row.
+void write_truth_trace(std::ostringstream& md, std::span<const RunRecord> runs) {
+  std::span<const TruthMass> longest;
+  for (const auto& run : runs) {
+    if (run.result.truth_trace.size() > longest.size()) longest = run.result.truth_trace;
+  }
+  if (longest.empty()) return;
+  const std::vector<std::string> titles = update_titles(longest);
+  md << "\nWhere the truth's mass went: after each update, the mass of the true article's states "
+        "within 5 cm of the points really held, (in brackets) the true article's marginal, and the "
+        "true article's vertex each gripper holds (×n: the gripper pins n world vertices, several "
+        "layers). The largest drop names the update that divided the first figure most.\n\n| run |";
+  for (const auto& t : titles) md << " " << t << " |";
+  md << " largest drop |\n|---|";
+  for (size_t k = 0; k <= titles.size(); ++k) md << "---|";
+  md << "\n";
+  std::vector<std::vector<double>> columns(titles.size());
+  for (size_t r = 0; r < runs.size(); ++r) {
+    const auto& trace = runs[r].result.truth_trace;
+    if (trace.empty()) continue;
+    md << "| " << r << " |";
+    double worst_ratio = 1;
+    std::string worst = "–";
+    for (size_t k = 0; k < titles.size(); ++k) {
+      if (k >= trace.size()) {
+        md << " |";
+        continue;
+      }
+      columns[k].push_back(trace[k].near_truth);
+      md << " " << probability_text(trace[k].near_truth) << " ("
+         << probability_text(trace[k].article) << ")";
+      for (int g = 0; g < 2; ++g) {
+        if (trace[k].held_vertex[size_t(g)] < 0) continue;
+        md << (g == 0 ? " L" : " R") << trace[k].held_vertex[size_t(g)];
+        if (trace[k].pinned_count[size_t(g)] > 1) md << "×" << trace[k].pinned_count[size_t(g)];
+      }
+      md << " |";
+      if (k == 0) continue;
+      const double before = trace[k - 1].near_truth, after = trace[k].near_truth;
+      const double ratio = before > 0 ? after / before : 1;
+      if (ratio < worst_ratio) {
+        worst_ratio = ratio;
+        worst = cat(titles[k], " (×", probability_text(ratio), ")");
+      }
+    }
+    md << " " << worst << " |\n";
+  }
+  md << "| median |";
+  for (auto& column : columns) {
+    if (column.empty()) {
+      md << " |";
+      continue;
+    }
+    std::nth_element(column.begin(), column.begin() + long(column.size() / 2), column.end());
+    md << " " << probability_text(column[column.size() / 2]) << " |";
+  }
+  md << " |\n";
 }
 
 }  // namespace
@@ -115,6 +200,7 @@ Status write_disambiguation_report(const std::string& dir, std::span<const Setti
          << " | " << r.contour.simulated << " | " << r.estimator_wall_s << " | "
          << (run.picture.empty() ? "" : cat("![](", png, ")")) << " |\n";
     }
+    write_truth_trace(md, s.runs);
   }
   return write_file_atomic(cat(dir, "/report.md"), md.str());
 }

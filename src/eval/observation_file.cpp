@@ -227,9 +227,26 @@ Result<ObservationSequence> read_observations(const std::string& path) {
   return sequence;
 }
 
+const char* to_string(BeliefUpdate update) {
+  switch (update) {
+    case BeliefUpdate::lowest_point_regrasp:
+      return "lowest-point regrasp";
+    case BeliefUpdate::height:
+      return "height";
+    case BeliefUpdate::second_grasp:
+      return "second grasp";
+    case BeliefUpdate::two_gripper_view:
+      return "two-gripper view";
+  }
+  return "?";
+}
+
 Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Estimator& estimator,
-                             bool stop_before_view) {
+                             bool stop_before_view, const AfterUpdate& after_update) {
   ReplayOutcome outcome;
+  const auto updated = [&](size_t k, BeliefUpdate update) {
+    if (after_update) after_update(k, update, estimator);
+  };
   for (size_t k = 0; k < sequence.steps.size(); ++k) {
     const ObservedStep& step = sequence.steps[k];
     const int holder = step.holding == estimate::Gripper::left ? 0 : 1;
@@ -237,22 +254,26 @@ Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Esti
       if (auto s = estimator.lowest_point_regrasp(); !s) {
         return Error{cat("step ", k + 1, ": ", s.error().message)};
       }
+      updated(k, BeliefUpdate::lowest_point_regrasp);
     }
     if (step.kind != StepKind::second_grasp_and_spread) {
       const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
       auto height =
           estimator.observe_height(sequence.height_frames(step), step.tool_poses[holder], other);
       if (!height) return Error{cat("step ", k + 1, ": ", height.error().message)};
+      updated(k, BeliefUpdate::height);
       continue;
     }
     if (auto s = estimator.second_grasp(step.holding); !s) {
       return Error{cat("step ", k + 1, ": ", s.error().message)};
     }
+    updated(k, BeliefUpdate::second_grasp);
     outcome.states_before_view = estimator.belief().live_state_count();
     if (stop_before_view) return outcome;
     auto stats = estimator.observe_two_gripper_view(sequence.two_gripper_camera(), step.frame,
                                                     step.tool_poses[0], step.tool_poses[1]);
     if (!stats) return Error{cat("step ", k + 1, ": two-gripper view: ", stats.error().message)};
+    updated(k, BeliefUpdate::two_gripper_view);
     outcome.contour = *stats;
   }
   return outcome;

@@ -56,6 +56,40 @@ TEST(GraspError, CountsTheGarmentsSymmetriesAndNothingElse) {
   EXPECT_GT(grasp_error(shirt, hem, rs, suv(ls), suv(rs)).best_m, 0.3);
 }
 
+TEST(MassNearTruth, SumsTheStatesWithinFiveCentimetresOfThePointsHeldUpToTheMirror) {
+  const auto spec = require(garment::load_garment(source_dir() + "/garments/test/tshirt_m.yaml"));
+  const auto shirt = require(garment::build_garment_mesh_near(spec, 200));
+  const int ls = shirt.landmarks.at("left_shoulder"), rs = shirt.landmarks.at("right_shoulder");
+  const int hem = shirt.landmarks.at("left_hem");
+  world::GroundTruth truth;
+  truth.held[0].push_back({0, garment::Sheet::outline, shirt.rest_uv_m.col(ls)});
+  truth.held[1].push_back({0, garment::Sheet::outline, shirt.rest_uv_m.col(rs)});
+  // Held by the shoulders: (ls, rs) and its mirror (rs, ls) are right, (hem, rs) is not.
+  auto pairs = require(estimate::Belief::two_grippers(
+      {{{ls, rs}, {rs, ls}, {hem, rs}}}, {{std::log(0.2), std::log(0.3), std::log(0.5)}}));
+  EXPECT_NEAR(mass_near_truth(pairs, 0, shirt, truth, estimate::Gripper::left), 0.5, 1e-12);
+
+  // One gripper: the right one holds the right shoulder. Of a uniform belief, the vertices
+  // within 5 cm of it or of its mirror image, the left shoulder, and no others.
+  const int n = int(shirt.rest_uv_m.cols());
+  const std::vector<int> counts{n};
+  const auto uniform = estimate::Belief::uniform_one_gripper(counts);
+  int near = 0;
+  for (int v = 0; v < n; ++v) {
+    const Eigen::Vector2d p = shirt.rest_uv_m.col(v);
+    near += (p - shirt.rest_uv_m.col(rs)).norm() <= 0.05 ||
+            (p - shirt.rest_uv_m.col(ls)).norm() <= 0.05;
+  }
+  EXPECT_GE(near, 2);  // at least both shoulders
+  EXPECT_NEAR(mass_near_truth(uniform, 0, shirt, truth, estimate::Gripper::right), double(near) / n,
+              1e-12);
+  // The holder's point counts, not the other gripper's: held 1 m off the garment, nothing is near.
+  world::GroundTruth off = truth;
+  off.held[1][0].catalogue_uv_m = Eigen::Vector2d(0, 2.0);
+  EXPECT_EQ(mass_near_truth(uniform, 0, shirt, off, estimate::Gripper::right), 0.0);
+  EXPECT_EQ(mass_near_truth(pairs, 0, shirt, off, estimate::Gripper::left), 0.0);
+}
+
 // One whole run in the world: the hand towel among itself and a much smaller towel. Slow (the
 // MuJoCo cloth runs ~20 s); the full evaluation is `unfurl-eval disambiguation`.
 TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) {
@@ -162,6 +196,14 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
     }
   }
   EXPECT_NEAR(right / all, right_after, 1e-6);
+  // The truth trace ends on the same mass, after an entry for every update of the belief: height,
+  // regrasp, height, second grasp, view.
+  ASSERT_EQ(result.truth_trace.size(), 5u);
+  EXPECT_EQ(result.truth_trace[1].update, BeliefUpdate::lowest_point_regrasp);
+  EXPECT_EQ(result.truth_trace[4].update, BeliefUpdate::two_gripper_view);
+  EXPECT_NEAR(result.truth_trace.back().near_truth, right_after, 1e-9);
+  EXPECT_NEAR(result.truth_trace.back().article, after.article_marginal()[0], 1e-9);
+  EXPECT_EQ(result.truth_trace.back().held_vertex, result.truth_vertices);
   std::vector<double> posterior;
   for (const double lp : log_posterior) posterior.push_back(std::exp(lp - top) / all);
   std::sort(posterior.rbegin(), posterior.rend());

@@ -22,11 +22,27 @@
 #include "unfurl/estimate/candidate.hpp"
 #include "unfurl/estimate/contour_update.hpp"
 #include "unfurl/estimate/estimator.hpp"
+#include "unfurl/eval/observation_file.hpp"
 #include "unfurl/eval/world_sequence.hpp"
+#include "unfurl/world/ground_truth.hpp"
 
 namespace unfurl::eval {
 
 inline constexpr double kGraspToleranceM = 0.05;
+
+// Where the truth's mass goes: after each update of the belief, the true article's marginal and
+// the mass of its states within kGraspToleranceM of the points really held then (up to the
+// garment's symmetries), so a report can say which observation lost the truth.
+struct TruthMass {
+  size_t step = 0;  // index of the observed step
+  BeliefUpdate update = BeliefUpdate::height;
+  double article = 0;
+  double near_truth = 0;
+  // Per gripper (left, right): the true article's vertex nearest the point held (−1: none) and
+  // how many world vertices the gripper pins (more than one: it closed on several layers).
+  std::array<int, 2> held_vertex{-1, -1};
+  std::array<int, 2> pinned_count{0, 0};
+};
 
 struct Disambiguation {
   std::string garment_id;
@@ -48,7 +64,8 @@ struct Disambiguation {
   estimate::ContourUpdateStats contour;
   double estimator_wall_s = 0;
   std::optional<estimate::TwoGripperView> view;
-  vision::Contour map_predicted_px;  // the MAP state's predicted contour in the view
+  vision::Contour map_predicted_px;    // the MAP state's predicted contour in the view
+  std::vector<TruthMass> truth_trace;  // empty when the true article is not a candidate
 };
 
 Disambiguation score_sequence(const WorldSequence& sequence,
@@ -62,6 +79,18 @@ struct GraspError {
   double direct_m = 0;  // the larger of the two rest-shape distances
   double best_m = 0;    // the same, smallest over the garment's symmetries
 };
+
+// `uv_m` and its images under the garment's symmetries (the mirror x → −x; a towel's y → top − y
+// too), the identity first.
+std::vector<Eigen::Vector2d> symmetric_images(const garment::GarmentMesh& mesh,
+                                              const Eigen::Vector2d& uv_m);
+
+// The mass of `belief`'s states of `article` whose grasp points lie within kGraspToleranceM
+// (rest shape, up to the symmetries) of those `truth` holds: in the one-gripper phase the vertex
+// `holding` holds, in the two-gripper phase both.
+double mass_near_truth(const estimate::Belief& belief, int article,
+                       const garment::GarmentMesh& mesh, const world::GroundTruth& truth,
+                       estimate::Gripper holding);
 
 // Rest-shape distances between (left, right) vertices of `mesh` and the two catalogue points
 // really held.

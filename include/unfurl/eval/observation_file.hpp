@@ -19,6 +19,7 @@
 // the single-camera heights.)
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,12 +57,17 @@ Result<ObservationSequence> read_observations(const std::string& path);
 
 // Feeds the steps to `estimator` in order (height after the pick-up and each regrasp, the second
 // grasp and the contour before the view); with `stop_before_view`, all but the view's contour
-// (the belief the view would update). Errors name the step.
+// (the belief the view would update). Errors name the step. `after_update`, where given, is called
+// after every update of the belief with the step's index and which update it was.
 struct ReplayOutcome {
   size_t states_before_view = 0;
   std::optional<estimate::ContourUpdateStats> contour;
 };
+enum class BeliefUpdate { lowest_point_regrasp, height, second_grasp, two_gripper_view };
+const char* to_string(BeliefUpdate update);
+using AfterUpdate =
+    std::function<void(size_t step, BeliefUpdate update, const estimate::Estimator& estimator)>;
 Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Estimator& estimator,
-                             bool stop_before_view = false);
+                             bool stop_before_view = false, const AfterUpdate& after_update = {});
 
 }  // namespace unfurl::eval
