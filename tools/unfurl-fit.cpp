@@ -16,7 +16,9 @@
 // (estimate::fit_feature_weights on each view's likeliest states, then f and d again on all
 // states at the fitted weights; --weights defaults keeps align's defaults). The
 // transition and height models have an outlier part beyond the paper (a uniform row, a uniform
-// height: EstimatorParameters), fitted with them; --paper-model fits §IV's models alone.
+// height: EstimatorParameters), fitted with them, and the transition a fold part that reads the
+// hold's height (fitted after the heights: estimate::fit_lambda_with_fold); --paper-model fits
+// §IV's models alone.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -72,11 +74,15 @@ nlohmann::json transition_json(const estimate::LabelledTransition& t,
     deepest = std::max(deepest, hanging.depth(t.held, j));
     if (hanging.depth(t.held, j) > hanging.depth(t.held, t.grasped)) ++deeper;
   }
-  return {{"held", t.held},
-          {"grasped", t.grasped},
-          {"second_grasp", t.held_kept},
-          {"below_deepest_m", deepest - hanging.depth(t.held, t.grasped)},
-          {"vertices_deeper", deeper}};
+  nlohmann::json json = {{"held", t.held},
+                         {"grasped", t.grasped},
+                         {"second_grasp", t.held_kept},
+                         {"below_deepest_m", deepest - hanging.depth(t.held, t.grasped)},
+                         {"vertices_deeper", deeper},
+                         {"hold_simulated_height_m", hanging.height_m[size_t(t.held)]}};
+  json["hold_height_m"] =
+      std::isfinite(t.hold_height_m) ? nlohmann::json(t.hold_height_m) : nlohmann::json(nullptr);
+  return json;
 }
 
 bool same_garment(const garment::GarmentSpec& a, const garment::GarmentSpec& b) {
@@ -190,11 +196,21 @@ int run(const Args& args) {
       return fail(written.error().message);
     }
   }
-  const auto lambda = estimate::fit_lambda(transitions, *candidates, !args.paper_model);
   const double height_range_m = estimate::EstimatorParameters{}.height_outlier_range_m;
   const auto height = args.paper_model
                           ? estimate::fit_gaussian(residuals, 0.005)
                           : estimate::fit_height_mixture(residuals, 0.005, height_range_m);
+  // The fold part of the transition reads the heights through μ and σ_h: fitted after them.
+  estimate::EstimatorParameters height_model = start;
+  height_model.mu_m = height.mean;
+  height_model.sigma_h_m = height.sigma;
+  estimate::FoldFit fold;
+  if (args.paper_model) {
+    fold.lambda = fold.without_fold = estimate::fit_lambda(transitions, *candidates, false);
+  } else {
+    fold = estimate::fit_lambda_with_fold(transitions, *candidates, height_model);
+  }
+  const estimate::LambdaFit& lambda = fold.lambda;
   // For the header: what the wide part adds over the core and the uniform part alone.
   const auto height_without_wide =
       args.paper_model ? height
@@ -205,6 +221,8 @@ int run(const Args& args) {
   config.parameters = start;
   config.parameters.lambda_per_m = lambda.lambda_per_m;
   config.parameters.lowest_point_outlier_fraction = lambda.outlier_fraction;
+  config.parameters.fold_shortfall_m = fold.shortfall_m;
+  config.parameters.fold_softness_m = fold.softness_m;
   config.parameters.mu_m = height.mean;
   config.parameters.sigma_h_m = height.sigma;
   config.parameters.height_outlier_fraction = height.outlier_fraction;
@@ -281,8 +299,13 @@ int run(const Args& args) {
   const std::string summary = cat(
       "Maximum-likelihood fit on the training garments in the world (never the test set).\n",
       "Regenerate: ", config.fitted_by, "\n", "lambda",
-      args.paper_model ? "" : " and its outlier fraction", " from ", lambda.samples,
-      " lowest-point transitions (log-likelihood ", lambda.log_likelihood, ")\n", "mu, sigma_h",
+      args.paper_model ? "" : ", its outlier fraction and the fold part", " from ", lambda.samples,
+      " lowest-point transitions (log-likelihood ", lambda.log_likelihood,
+      args.paper_model
+          ? ""
+          : cat("; without the fold part ", fold.without_fold.log_likelihood, " at lambda ",
+                fold.without_fold.lambda_per_m, ", outliers ", fold.without_fold.outlier_fraction),
+      ")\n", "mu, sigma_h",
       args.paper_model ? "" : ", the wide part and the height outlier fraction", " from ",
       height.samples, " heights (log-likelihood ", height.log_likelihood,
       args.paper_model ? "" : cat("; without the wide part ", height_without_wide.log_likelihood),

@@ -57,6 +57,7 @@ Status Estimator::observe_height_m(double height_m) {
   }
   belief_.prune_by_mass();
   heights_m_.push_back(height_m);
+  hold_height_m_ = height_m;
   return {};
 }
 
@@ -64,8 +65,9 @@ Status Estimator::lowest_point_regrasp() {
   if (belief_.phase() != GraspPhase::one_gripper) {
     return Error{"estimator: a lowest-point regrasp needs one gripper holding, both hold"};
   }
-  apply_lowest_point_transition(belief_, candidates_, parameters_);
+  apply_lowest_point_transition(belief_, candidates_, parameters_, hold_height_m_);
   belief_.prune_by_mass();
+  hold_height_m_.reset();
   return {};
 }
 
@@ -73,7 +75,8 @@ Status Estimator::second_grasp(Gripper holding) {
   if (belief_.phase() != GraspPhase::one_gripper) {
     return Error{"estimator: the second grasp needs one gripper holding, both hold already"};
   }
-  belief_ = second_grasp_transition(belief_, candidates_, parameters_, holding);
+  belief_ = second_grasp_transition(belief_, candidates_, parameters_, holding, hold_height_m_);
+  hold_height_m_.reset();
   return {};
 }
 
@@ -82,6 +85,7 @@ Status Estimator::second_grasp_below(Gripper holding, const BelowHolderGrasp& gr
     return Error{"estimator: the second grasp needs one gripper holding, both hold already"};
   }
   belief_ = below_holder_transition(belief_, candidates_, parameters_, holding, grasp);
+  hold_height_m_.reset();
   return {};
 }
 
@@ -91,6 +95,7 @@ Status Estimator::release(Gripper released) {
   }
   belief_ = release_transition(belief_, candidates_, released);
   belief_.prune_by_mass();
+  hold_height_m_.reset();
   return {};
 }
 

@@ -42,9 +42,10 @@ Result<double> optional_fraction(const YamlReader& reader, const YAML::Node& par
 }
 
 Result<EstimatorConfig> read(const YamlReader& reader, const YAML::Node& root) {
-  if (auto s = reader.known_keys(root, "",
-                                 {"format", "training_set", "fitted_by", "lambda_per_m",
-                                  "lowest_point_outlier_fraction", "height", "contour"});
+  if (auto s = reader.known_keys(
+          root, "",
+          {"format", "training_set", "fitted_by", "lambda_per_m", "lowest_point_outlier_fraction",
+           "lowest_point_fold", "height", "contour"});
       !s) {
     return s.error();
   }
@@ -76,6 +77,17 @@ Result<EstimatorConfig> read(const YamlReader& reader, const YAML::Node& root) {
       optional_fraction(reader, root, "", "lowest_point_outlier_fraction", 0.0);
   if (!transition_outliers) return transition_outliers.error();
   p.lowest_point_outlier_fraction = *transition_outliers;
+  if (const YAML::Node fold = root["lowest_point_fold"]) {
+    if (auto s = reader.known_keys(fold, "lowest_point_fold", {"shortfall_m", "softness_m"}); !s) {
+      return s.error();
+    }
+    auto shortfall = positive(reader, fold, "lowest_point_fold", "shortfall_m", true);
+    if (!shortfall) return shortfall.error();
+    auto softness = positive(reader, fold, "lowest_point_fold", "softness_m", false);
+    if (!softness) return softness.error();
+    p.fold_shortfall_m = *shortfall;
+    p.fold_softness_m = *softness;
+  }
 
   auto height = reader.child(root, "", "height");
   if (!height) return height.error();
@@ -206,6 +218,10 @@ std::string to_yaml(const EstimatorConfig& config, const std::string& header_com
   out << "fitted_by: \"" << config.fitted_by << "\"\n";
   out << "lambda_per_m: " << p.lambda_per_m << "\n";
   out << "lowest_point_outlier_fraction: " << p.lowest_point_outlier_fraction << "\n";
+  if (std::isfinite(p.fold_shortfall_m)) {
+    out << "lowest_point_fold:\n  shortfall_m: " << p.fold_shortfall_m
+        << "\n  softness_m: " << p.fold_softness_m << "\n";
+  }
   out << "height:\n  mu_m: " << p.mu_m << "\n  sigma_h_m: " << p.sigma_h_m
       << "\n  outlier_fraction: " << p.height_outlier_fraction
       << "\n  outlier_range_m: " << p.height_outlier_range_m

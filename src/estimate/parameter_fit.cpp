@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "unfurl/core/strings.hpp"
+#include "unfurl/estimate/transition.hpp"
 
 namespace unfurl::estimate {
 
@@ -77,25 +78,40 @@ double normal_log_density(double x, double mean, double sigma) {
 
 }  // namespace
 
-LambdaFit fit_lambda(std::span<const LabelledTransition> samples,
-                     std::span<const CandidateArticle> candidates, bool fit_outlier_fraction) {
+namespace {
+
+void check_transitions(std::span<const LabelledTransition> samples,
+                       std::span<const CandidateArticle> candidates, const char* caller) {
   for (const auto& s : samples) {
     if (s.article < 0 || s.article >= int(candidates.size()) || s.held < 0 ||
         s.held >= candidates[s.article].vertex_count() || s.grasped < 0 ||
         s.grasped >= candidates[s.article].vertex_count() || (s.held_kept && s.held == s.grasped)) {
-      throw std::invalid_argument(cat("fit_lambda: bad sample (article ", s.article, ", held ",
+      throw std::invalid_argument(cat(caller, ": bad sample (article ", s.article, ", held ",
                                       s.held, ", grasped ", s.grasped, ")"));
     }
   }
-  LambdaFit fit;
-  fit.samples = samples.size();
+}
+
+// 1/N' per sample, N' the vertices the gripper may take.
+std::vector<double> uniform_probabilities(std::span<const LabelledTransition> samples,
+                                          std::span<const CandidateArticle> candidates) {
   std::vector<double> uniform;
   for (const auto& s : samples) {
     uniform.push_back(1.0 / double(candidates[s.article].vertex_count() - (s.held_kept ? 1 : 0)));
   }
+  return uniform;
+}
+
+// fit_lambda's search over (λ, ε_t) for the per-sample log-probabilities without the outlier part
+// that `log_q_of(λ)` returns.
+template <typename LogQ>
+LambdaFit fit_lambda_profile(size_t samples, std::span<const double> uniform,
+                             bool fit_outlier_fraction, LogQ log_q_of) {
+  LambdaFit fit;
+  fit.samples = samples;
   // The best ε_t for one λ, and the log-likelihood there.
   const auto profile = [&](double log_lambda) {
-    const auto log_q = softmax_log_probabilities(samples, candidates, std::exp(log_lambda));
+    const auto log_q = log_q_of(std::exp(log_lambda));
     if (!fit_outlier_fraction) return std::pair{0.0, mixture_log_likelihood(log_q, uniform, 0)};
     return golden_maximum(
         [&](double outlier) { return mixture_log_likelihood(log_q, uniform, outlier); }, 0.0, 0.5,
@@ -121,6 +137,80 @@ LambdaFit fit_lambda(std::span<const LabelledTransition> samples,
   fit.outlier_fraction = profile(log_lambda).first;
   fit.log_likelihood = log_likelihood;
   return fit;
+}
+
+}  // namespace
+
+LambdaFit fit_lambda(std::span<const LabelledTransition> samples,
+                     std::span<const CandidateArticle> candidates, bool fit_outlier_fraction) {
+  check_transitions(samples, candidates, "fit_lambda");
+  const auto uniform = uniform_probabilities(samples, candidates);
+  return fit_lambda_profile(samples.size(), uniform, fit_outlier_fraction, [&](double lambda) {
+    return softmax_log_probabilities(samples, candidates, lambda);
+  });
+}
+
+FoldFit fit_lambda_with_fold(std::span<const LabelledTransition> samples,
+                             std::span<const CandidateArticle> candidates,
+                             const EstimatorParameters& height_model) {
+  check_transitions(samples, candidates, "fit_lambda_with_fold");
+  FoldFit best;
+  best.without_fold = best.lambda = fit_lambda(samples, candidates, true);
+  const auto uniform = uniform_probabilities(samples, candidates);
+  // Per sample, the fold row's probabilities of the vertex grasped and of the one held (the
+  // second grasp renormalises without it, as second_grasp_row does); φ per grid point.
+  std::vector<double> fold_grasped(samples.size(), 0.0), fold_held(samples.size(), 0.0);
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const auto& s = samples[k];
+    if (!std::isfinite(s.hold_height_m)) continue;
+    const auto row = fold_row(candidates[s.article].hanging, s.held, s.hold_height_m, height_model);
+    fold_grasped[k] = row[size_t(s.grasped)];
+    fold_held[k] = row[size_t(s.held)];
+  }
+  std::vector<double> phi(samples.size());
+  std::vector<double> row;
+  for (int shortfall_cm = 0; shortfall_cm <= 40; shortfall_cm += 2) {
+    for (const double softness_m : {0.01, 0.02, 0.04, 0.08}) {
+      EstimatorParameters p = height_model;
+      p.fold_shortfall_m = shortfall_cm / 100.0;
+      p.fold_softness_m = softness_m;
+      for (size_t k = 0; k < samples.size(); ++k) {
+        const auto& s = samples[k];
+        phi[k] = std::isfinite(s.hold_height_m)
+                     ? fold_probability(candidates[s.article].hanging.height_m[size_t(s.held)],
+                                        s.hold_height_m, p)
+                     : 0.0;
+      }
+      const auto log_q_of = [&](double lambda) {
+        std::vector<double> out;
+        out.reserve(samples.size());
+        for (size_t k = 0; k < samples.size(); ++k) {
+          const auto& s = samples[k];
+          const auto& hanging = candidates[s.article].hanging;
+          const float* depth = &hanging.depth_m[size_t(s.held) * size_t(hanging.vertex_count)];
+          const double deepest = *std::max_element(depth, depth + hanging.vertex_count);
+          double sum = 0;
+          for (int j = 0; j < hanging.vertex_count; ++j) {
+            sum += std::exp(lambda * (double(depth[j]) - deepest));
+          }
+          const auto softmax = [&](int j) {
+            return std::exp(lambda * (double(depth[j]) - deepest)) / sum;
+          };
+          double q = (1 - phi[k]) * softmax(s.grasped) + phi[k] * fold_grasped[k];
+          if (s.held_kept) q /= 1 - ((1 - phi[k]) * softmax(s.held) + phi[k] * fold_held[k]);
+          out.push_back(std::log(q));
+        }
+        return out;
+      };
+      const LambdaFit fit = fit_lambda_profile(samples.size(), uniform, true, log_q_of);
+      if (fit.log_likelihood > best.lambda.log_likelihood) {
+        best.lambda = fit;
+        best.shortfall_m = p.fold_shortfall_m;
+        best.softness_m = softness_m;
+      }
+    }
+  }
+  return best;
 }
 
 GaussianFit fit_gaussian(std::span<const double> residuals, double min_sigma) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <stdexcept>
 
@@ -29,14 +30,76 @@ double exponentiated_row(const sim::HangingTable& hanging, int held, double lamb
   return sum;
 }
 
+void check_held(const sim::HangingTable& hanging, int held, const char* caller) {
+  if (held < 0 || held >= hanging.vertex_count) {
+    throw std::out_of_range(cat(caller, ": held vertex ", held, " of ", hanging.vertex_count));
+  }
+}
+
+// Writes the fold part's row for `held` into `row` (sums to 1).
+void fill_fold_row(const sim::HangingTable& hanging, int held, double observed_height_m,
+                   const EstimatorParameters& parameters, std::vector<double>& row) {
+  const int n = hanging.vertex_count;
+  const double lifted_to_m = observed_height_m - parameters.mu_m;
+  row.resize(size_t(n));
+  double sum = 0;
+  for (int j = 0; j < n; ++j) {
+    // Φ(z) = erfc(−z/√2)/2.
+    const double z = (hanging.depth(held, j) - lifted_to_m) / parameters.sigma_h_m;
+    row[size_t(j)] = 0.5 * std::erfc(-z / std::numbers::sqrt2);
+    sum += row[size_t(j)];
+  }
+  for (double& p : row) p = sum > 0 ? p / sum : 1.0 / n;
+}
+
+// Writes row i of the model without the outlier part, (1 − φ_i) softmax + φ_i fold (sums to 1);
+// `fold` is scratch.
+void fill_row_without_outliers(const sim::HangingTable& hanging, int held,
+                               const EstimatorParameters& parameters,
+                               std::optional<double> hold_height_m, std::vector<double>& row,
+                               std::vector<double>& fold) {
+  const double sum = exponentiated_row(hanging, held, parameters.lambda_per_m, row);
+  const double phi =
+      hold_height_m ? fold_probability(hanging.height_m[size_t(held)], *hold_height_m, parameters)
+                    : 0.0;
+  if (phi > 0) fill_fold_row(hanging, held, *hold_height_m, parameters, fold);
+  for (size_t j = 0; j < row.size(); ++j) {
+    row[j] = (1 - phi) * row[j] / sum + (phi > 0 ? phi * fold[j] : 0.0);
+  }
+}
+
 }  // namespace
+
+double fold_probability(double simulated_height_m, double observed_height_m,
+                        const EstimatorParameters& parameters) {
+  if (!std::isfinite(parameters.fold_shortfall_m)) return 0;
+  const double shortfall_m = simulated_height_m + parameters.mu_m - observed_height_m;
+  return 1 /
+         (1 + std::exp(-(shortfall_m - parameters.fold_shortfall_m) / parameters.fold_softness_m));
+}
+
+std::vector<double> fold_row(const sim::HangingTable& hanging, int held, double observed_height_m,
+                             const EstimatorParameters& parameters) {
+  check_held(hanging, held, "fold_row");
+  std::vector<double> row;
+  fill_fold_row(hanging, held, observed_height_m, parameters, row);
+  return row;
+}
+
+std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
+                                     const EstimatorParameters& parameters,
+                                     std::optional<double> hold_height_m) {
+  check_held(hanging, held, "lowest_point_row");
+  std::vector<double> row, fold;
+  fill_row_without_outliers(hanging, held, parameters, hold_height_m, row, fold);
+  const double outlier = parameters.lowest_point_outlier_fraction;
+  for (double& p : row) p = (1 - outlier) * p + outlier / double(row.size());
+  return row;
+}
 
 std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
                                      double lambda_per_m, double outlier_fraction) {
-  if (held < 0 || held >= hanging.vertex_count) {
-    throw std::out_of_range(
-        cat("lowest_point_row: held vertex ", held, " of ", hanging.vertex_count));
-  }
+  check_held(hanging, held, "lowest_point_row");
   std::vector<double> row;
   const double sum = exponentiated_row(hanging, held, lambda_per_m, row);
   const double uniform = outlier_fraction / double(row.size());
@@ -45,9 +108,10 @@ std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
 }
 
 void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArticle> candidates,
-                                   const EstimatorParameters& parameters) {
+                                   const EstimatorParameters& parameters,
+                                   std::optional<double> hold_height_m) {
   detail::check_one_gripper_belief(belief, candidates, "apply_lowest_point_transition");
-  std::vector<double> row, next;
+  std::vector<double> row, fold, next;
   for (int a = 0; a < belief.article_count(); ++a) {
     const auto& hanging = candidates[a].hanging;
     std::span<double> log_p = belief.log_probabilities(a);
@@ -63,8 +127,8 @@ void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArti
       const double weight = std::exp(log_p[i] - largest);
       if (weight == 0) continue;
       total_weight += weight;
-      const double scale =
-          (1 - outlier) * weight / exponentiated_row(hanging, int(i), parameters.lambda_per_m, row);
+      fill_row_without_outliers(hanging, int(i), parameters, hold_height_m, row, fold);
+      const double scale = (1 - outlier) * weight;
       for (size_t j = 0; j < next.size(); ++j) next[j] += scale * row[j];
     }
     // The outlier part of every row is the same uniform row: Σ_i w_i · ε_t / N.
@@ -150,20 +214,33 @@ void fill_below_holder_row(const sim::HangingTable& hanging, int held,
 }  // namespace
 
 Belief second_grasp_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
-                               const EstimatorParameters& parameters, Gripper holding) {
+                               const EstimatorParameters& parameters, Gripper holding,
+                               std::optional<double> hold_height_m) {
+  std::vector<double> fold;
   return second_grasp_from_rows(
       belief, candidates, parameters, holding, "second_grasp_transition",
       [&](const sim::HangingTable& hanging, int i, std::vector<double>& row) {
-        exponentiated_row(hanging, i, parameters.lambda_per_m, row);
+        fill_row_without_outliers(hanging, i, parameters, hold_height_m, row, fold);
       });
+}
+
+std::vector<double> second_grasp_row(const sim::HangingTable& hanging, int held,
+                                     const EstimatorParameters& parameters,
+                                     std::optional<double> hold_height_m) {
+  check_held(hanging, held, "second_grasp_row");
+  std::vector<double> row, fold;
+  fill_row_without_outliers(hanging, held, parameters, hold_height_m, row, fold);
+  if (row.size() < 2) {
+    row[size_t(held)] = 0;
+    return row;
+  }
+  to_second_grasp_probabilities(row, held, parameters.lowest_point_outlier_fraction);
+  return row;
 }
 
 std::vector<double> below_holder_row(const sim::HangingTable& hanging, int held,
                                      const BelowHolderGrasp& grasp, double outlier_fraction) {
-  if (held < 0 || held >= hanging.vertex_count) {
-    throw std::out_of_range(
-        cat("below_holder_row: held vertex ", held, " of ", hanging.vertex_count));
-  }
+  check_held(hanging, held, "below_holder_row");
   check_grasp(grasp);
   std::vector<double> row;
   fill_below_holder_row(hanging, held, grasp, row);

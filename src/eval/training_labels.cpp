@@ -1,6 +1,7 @@
 #include "unfurl/eval/training_labels.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include "unfurl/align/contour_features.hpp"
 #include "unfurl/align/dtw.hpp"
@@ -27,10 +28,14 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
     return world::nearest_model_vertex(mesh, held.front());
   };
   const auto index = [](estimate::Gripper g) { return g == estimate::Gripper::left ? 0 : 1; };
+  // The height applied for the present hold, as the estimator keeps it (the fold part of the
+  // next transition).
+  double hold_height_m = NAN;
   for (size_t k = 0; k < sequence.steps.size(); ++k) {
     const ObservedStep& step = sequence.steps[k];
     const int holder = index(step.holding);
     if (step.kind != StepKind::second_grasp_and_spread) {
+      const double previous_hold_height_m = std::exchange(hold_height_m, NAN);
       const auto held = held_vertex(k, holder);
       if (!held) {
         labels.skipped.push_back(cat("step ", k + 1, ": the world says nothing is held"));
@@ -39,7 +44,7 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
       if (step.kind == StepKind::lowest_point_regrasp && k > 0) {
         const int before = index(sequence.steps[k - 1].holding);
         if (const auto previous = held_vertex(k - 1, before)) {
-          labels.transitions.push_back({article, *previous, *held, false});
+          labels.transitions.push_back({article, *previous, *held, false, previous_hold_height_m});
         }
       }
       const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
@@ -55,6 +60,7 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
             cat("step ", k + 1, ": height from the single camera alone (no stereo tip)"));
         continue;
       }
+      hold_height_m = height->height_m();
       labels.height_residuals_m.push_back(height->height_m() - candidate.hanging.height_m[*held]);
       labels.height_observed_m.push_back(height->height_m());
       labels.height_single_m.push_back(height->single.height_m);
@@ -70,7 +76,7 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
       labels.skipped.push_back(cat("spread: the grasps do not map to two distinct vertices"));
       continue;
     }
-    labels.transitions.push_back({article, *kept, *grasped, true});
+    labels.transitions.push_back({article, *kept, *grasped, true, hold_height_m});
     auto view =
         estimate::observe_two_gripper_view(sequence.view_camera, step.frame, step.tool_poses[0],
                                            step.tool_poses[1], parameters, frame_options);

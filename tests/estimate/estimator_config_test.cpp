@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 
 namespace unfurl::estimate {
@@ -31,6 +32,9 @@ contour:
     position: 1
     first_derivative: 8
     second_derivative: 40
+lowest_point_fold:
+  shortfall_m: 0.12
+  softness_m: 0.02
 )";
 
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
@@ -60,6 +64,8 @@ TEST(EstimatorConfig, ParsesEveryField) {
   EXPECT_EQ(p.dtw_band, 12);
   EXPECT_DOUBLE_EQ(p.feature_weights.first_derivative, 8);
   EXPECT_DOUBLE_EQ(p.feature_weights.second_derivative, 40);
+  EXPECT_DOUBLE_EQ(p.fold_shortfall_m, 0.12);
+  EXPECT_DOUBLE_EQ(p.fold_softness_m, 0.02);
 }
 
 TEST(EstimatorConfig, WithoutOutlierFractionsItIsThePapersModel) {
@@ -67,12 +73,15 @@ TEST(EstimatorConfig, WithoutOutlierFractionsItIsThePapersModel) {
   text = replaced(text, "  outlier_fraction: 0.12\n  outlier_range_m: 1.5\n", "");
   text = replaced(text, "  wide_fraction: 0.3\n  wide_sigma_m: 0.21\n", "");
   text = replaced(text, "  requires_stereo: true\n", "");
+  text = replaced(text, "lowest_point_fold:\n  shortfall_m: 0.12\n  softness_m: 0.02\n", "");
   const auto config = parse_estimator_config(text, "estimator.yaml");
   ASSERT_TRUE(config) << config.error().message;
   EXPECT_EQ(config->parameters.lowest_point_outlier_fraction, 0.0);
   EXPECT_EQ(config->parameters.height_outlier_fraction, 0.0);
   EXPECT_EQ(config->parameters.height_wide_fraction, 0.0);
   EXPECT_FALSE(config->parameters.height_requires_stereo) << "every reading applied";
+  EXPECT_EQ(config->parameters.fold_shortfall_m, std::numeric_limits<double>::infinity())
+      << "no fold part";
 }
 
 TEST(EstimatorConfig, AHeightWithoutTheStereoTipAppliesOnlyWhereStereoIsNotRequired) {
@@ -124,6 +133,11 @@ TEST(EstimatorConfig, BadFilesNameTheLineFieldAndProblem) {
       {replaced(kValid, "    position: 1\n", "    position: 1\n    curvature: 3\n"), "curvature"},
       {replaced(kValid, "training_set: [tshirt_xl, tea_towel]", "training_set: []"),
        "training_set"},
+      {replaced(kValid, "shortfall_m: 0.12", "shortfall_m: -0.1"),
+       "estimator.yaml:24: lowest_point_fold.shortfall_m: must be zero or positive"},
+      {replaced(kValid, "softness_m: 0.02", "softness_m: 0"),
+       "estimator.yaml:25: lowest_point_fold.softness_m: must be positive"},
+      {replaced(kValid, "  softness_m: 0.02\n", "  softness_m: 0.02\n  depth_m: 1\n"), "depth_m"},
       {"format: [unclosed", "not valid YAML"},
       {"- a list", "expected a mapping"},
   };

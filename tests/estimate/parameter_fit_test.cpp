@@ -58,6 +58,59 @@ TEST(FitLambda, WithOutliersRecoversTheSharpnessAndTheUniformFraction) {
   EXPECT_GT(fit.log_likelihood, fit_lambda(samples, towels).log_likelihood);
 }
 
+TEST(FitLambdaWithFold, RecoversTheShortfallFromHoldsThatReadShort) {
+  const auto& towels = testing::towels();
+  std::mt19937 rng(13);
+  EstimatorParameters truth;
+  truth.lambda_per_m = 150;
+  truth.lowest_point_outlier_fraction = 0.05;
+  truth.mu_m = -0.02;
+  truth.sigma_h_m = 0.01;
+  truth.fold_shortfall_m = 0.1;
+  truth.fold_softness_m = 0.02;
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::normal_distribution<double> noise(0, truth.sigma_h_m);
+  std::vector<LabelledTransition> samples;
+  for (int k = 0; k < 1500; ++k) {
+    const int article = k % 3;
+    const auto& hanging = towels[article].hanging;
+    const int held = std::uniform_int_distribution<int>(0, towels[article].vertex_count() - 1)(rng);
+    // Half the holds read as simulated, half up to 60% short; some have no height.
+    const double simulated_m = hanging.height_m[size_t(held)];
+    double height_m = simulated_m + truth.mu_m + noise(rng);
+    if (k % 2) height_m -= 0.6 * simulated_m * unit(rng);
+    const std::optional<double> hold =
+        k % 7 == 0 ? std::nullopt : std::optional(std::max(0.01, height_m));
+    const bool kept = k % 3 == 1;
+    const auto row = kept ? second_grasp_row(hanging, held, truth, hold)
+                          : lowest_point_row(hanging, held, truth, hold);
+    const int grasped = std::discrete_distribution<int>(row.begin(), row.end())(rng);
+    if (kept && grasped == held) continue;
+    samples.push_back({article, held, grasped, kept, hold.value_or(NAN)});
+  }
+  const auto fit = fit_lambda_with_fold(samples, towels, truth);
+  EXPECT_NEAR(fit.shortfall_m, truth.fold_shortfall_m, 0.04);
+  EXPECT_NEAR(fit.lambda.lambda_per_m, truth.lambda_per_m, 0.25 * truth.lambda_per_m);
+  EXPECT_NEAR(fit.lambda.outlier_fraction, truth.lowest_point_outlier_fraction, 0.04);
+  EXPECT_GT(fit.lambda.log_likelihood, fit.without_fold.log_likelihood + 10);
+  // The likelihood maximised is the estimator's: Σ log of its rows at the fitted parameters.
+  EstimatorParameters fitted = truth;
+  fitted.lambda_per_m = fit.lambda.lambda_per_m;
+  fitted.lowest_point_outlier_fraction = fit.lambda.outlier_fraction;
+  fitted.fold_shortfall_m = fit.shortfall_m;
+  fitted.fold_softness_m = fit.softness_m;
+  double log_likelihood = 0;
+  for (const auto& s : samples) {
+    const auto& hanging = towels[s.article].hanging;
+    const auto hold =
+        std::isfinite(s.hold_height_m) ? std::optional(s.hold_height_m) : std::nullopt;
+    const auto row = s.held_kept ? second_grasp_row(hanging, s.held, fitted, hold)
+                                 : lowest_point_row(hanging, s.held, fitted, hold);
+    log_likelihood += std::log(row[size_t(s.grasped)]);
+  }
+  EXPECT_NEAR(fit.lambda.log_likelihood, log_likelihood, 1e-6 * std::abs(log_likelihood));
+}
+
 TEST(FitGaussian, WithOutliersFindsTheCoreAndTheFraction) {
   std::mt19937 rng(3);
   std::normal_distribution<double> core(-0.02, 0.04);

@@ -8,10 +8,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <vector>
 
 #include "test_articles.hpp"
+#include "unfurl/estimate/estimator.hpp"
 #include "unfurl/estimate/height_model.hpp"
 #include "unfurl/estimate/transition.hpp"
 
@@ -71,6 +73,52 @@ TEST(SelfConsistentSequence, RegraspsResolveTwoTowelsTenCentimetresApart) {
   const auto three_regrasps = run_sequences(testing::close_towels(), 3, 60, 7);
   EXPECT_GE(three_regrasps.article_right, 51);
   EXPECT_GT(three_regrasps.article_right, first_height_only.article_right + 10);
+}
+
+// The fold part of a transition reads the height of the hold it starts from: the estimator hands
+// the last height applied for the present hold to the next transition, and none after a grasp.
+TEST(Estimator, HandsTheHoldsHeightToTheNextTransitionAndForgetsItAfterTheGrasp) {
+  const auto& candidates = testing::towels();
+  EstimatorParameters parameters;
+  parameters.lambda_per_m = 40;
+  parameters.lowest_point_outlier_fraction = 0.05;
+  parameters.fold_shortfall_m = 0.05;
+  parameters.fold_softness_m = 0.02;
+  ThreadPool pool(1);
+  PairSimulationCache cache;
+  Estimator estimator(candidates, parameters, cache, pool);
+  const double short_m = 0.5 * candidates[0].hanging.height_m[0];
+  ASSERT_TRUE(estimator.observe_height_m(short_m));
+  ASSERT_TRUE(estimator.lowest_point_regrasp());
+
+  std::vector<int> counts;
+  for (const auto& c : candidates) counts.push_back(c.vertex_count());
+  Belief with = Belief::uniform_one_gripper(counts);
+  ASSERT_TRUE(apply_height_observation(with, candidates, short_m, parameters));
+  with.prune_by_mass();
+  Belief without = with;
+  apply_lowest_point_transition(with, candidates, parameters, short_m);
+  with.prune_by_mass();
+  apply_lowest_point_transition(without, candidates, parameters);
+  without.prune_by_mass();
+  double differs = 0;
+  for (int a = 0; a < with.article_count(); ++a) {
+    for (int i = 0; i < with.state_count(a); ++i) {
+      EXPECT_NEAR(estimator.belief().probability(a, i), with.probability(a, i), 1e-12);
+      differs = std::max(differs, std::abs(with.probability(a, i) - without.probability(a, i)));
+    }
+  }
+  EXPECT_GT(differs, 1e-3) << "the height must matter for this test to mean anything";
+
+  // No height for the new hold: the next transition has no fold part.
+  ASSERT_TRUE(estimator.lowest_point_regrasp());
+  apply_lowest_point_transition(with, candidates, parameters);
+  with.prune_by_mass();
+  for (int a = 0; a < with.article_count(); ++a) {
+    for (int i = 0; i < with.state_count(a); ++i) {
+      EXPECT_NEAR(estimator.belief().probability(a, i), with.probability(a, i), 1e-12);
+    }
+  }
 }
 
 }  // namespace

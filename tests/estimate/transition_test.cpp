@@ -141,6 +141,85 @@ TEST(LowestPointTransition, RejectsABeliefThatDoesNotMatchTheCandidates) {
   EXPECT_THROW(apply_lowest_point_transition(belief, towels(), parameters), std::invalid_argument);
 }
 
+TEST(FoldedHang, AHoldThatReadShortSpreadsTheLowestPointOverTheVerticesHangingThatDeep) {
+  const auto& candidates = towels();
+  const auto& hanging = candidates[0].hanging;
+  const int n = candidates[0].vertex_count();
+  const int held = 0;
+  const double simulated_m = hanging.height_m[held];
+  EstimatorParameters p;
+  p.lambda_per_m = 40;
+  p.lowest_point_outlier_fraction = 0.1;
+  p.mu_m = -0.02;
+  p.sigma_h_m = 0.01;
+  // Without the fold part a height changes nothing: the paper's row with the outliers.
+  const auto plain = lowest_point_row(hanging, held, p.lambda_per_m, 0.1);
+  EXPECT_EQ(fold_probability(simulated_m, 0.1, p), 0.0);
+  const auto unfolded = lowest_point_row(hanging, held, p, 0.5 * simulated_m);
+  for (int j = 0; j < n; ++j) EXPECT_NEAR(unfolded[j], plain[j], 1e-15) << j;
+
+  p.fold_shortfall_m = 0.1;
+  p.fold_softness_m = 0.02;
+  EXPECT_NEAR(fold_probability(simulated_m, simulated_m + p.mu_m - 0.1, p), 0.5, 1e-12);
+  EXPECT_LT(fold_probability(simulated_m, simulated_m + p.mu_m, p), 0.01);
+  EXPECT_GT(fold_probability(simulated_m, simulated_m + p.mu_m - 0.3, p), 0.99);
+
+  // The hold read half its simulated line: folded, its lowest point one of the vertices that
+  // hang at least that deep in the simulation.
+  const double lifted_to_m = 0.5 * simulated_m;
+  const double observed_m = lifted_to_m + p.mu_m;
+  const auto fold = fold_row(hanging, held, observed_m, p);
+  EXPECT_NEAR(std::accumulate(fold.begin(), fold.end(), 0.0), 1.0, 1e-12);
+  const double largest = *std::max_element(fold.begin(), fold.end());
+  int shallow = 0;
+  for (int j = 0; j < n; ++j) {
+    if (hanging.depth(held, j) < lifted_to_m - 3 * p.sigma_h_m) {
+      ++shallow;
+      EXPECT_LT(fold[j], 2e-3 * largest) << j;
+    }
+    if (hanging.depth(held, j) > lifted_to_m + 3 * p.sigma_h_m) {
+      EXPECT_GT(fold[j], 0.99 * largest) << j;
+    }
+  }
+  EXPECT_GT(shallow, 0);
+  const double phi = fold_probability(simulated_m, observed_m, p);
+  EXPECT_GT(phi, 0.5);
+  const auto softmax = lowest_point_row(hanging, held, p.lambda_per_m, 0.0);
+  const auto row = lowest_point_row(hanging, held, p, observed_m);
+  for (int j = 0; j < n; ++j) {
+    EXPECT_NEAR(row[j], 0.9 * ((1 - phi) * softmax[j] + phi * fold[j]) + 0.1 / n, 1e-12) << j;
+  }
+  const auto deepest = std::max_element(plain.begin(), plain.end()) - plain.begin();
+  EXPECT_LT(row[size_t(deepest)], 0.6 * plain[size_t(deepest)]);
+
+  // The transitions use those rows: a point mass on `held` becomes the row, and the second
+  // grasp's pairs the row without `held`.
+  std::vector<int> counts;
+  for (const auto& c : candidates) counts.push_back(c.vertex_count());
+  Belief belief = Belief::uniform_one_gripper(counts);
+  for (int a = 0; a < belief.article_count(); ++a) {
+    for (double& v : belief.log_probabilities(a)) v = -std::numeric_limits<double>::infinity();
+  }
+  belief.log_probabilities(0)[held] = 0;
+  const Belief one = belief;
+  apply_lowest_point_transition(belief, candidates, p, observed_m);
+  for (int j = 0; j < n; ++j) EXPECT_NEAR(belief.probability(0, j), row[j], 1e-12) << j;
+  const Belief two = second_grasp_transition(one, candidates, p, Gripper::left, observed_m);
+  const auto second = second_grasp_row(hanging, held, p, observed_m);
+  EXPECT_EQ(second[held], 0.0);
+  EXPECT_NEAR(std::accumulate(second.begin(), second.end(), 0.0), 1.0, 1e-12);
+  for (int s = 0; s < two.state_count(0); ++s) {
+    const GraspState g = two.grasp_state(0, s);
+    EXPECT_EQ(g.first_vertex, held);
+    EXPECT_NEAR(two.probability(0, s), second[size_t(g.second_vertex)], 1e-8) << s;
+  }
+  const auto mixed = [&](int j) { return (1 - phi) * softmax[j] + phi * fold[j]; };
+  for (int j = 0; j < n; ++j) {
+    if (j == held) continue;
+    EXPECT_NEAR(second[j], 0.9 * mixed(j) / (1 - mixed(held)) + 0.1 / (n - 1), 1e-12) << j;
+  }
+}
+
 // Letting one gripper go after a second grasp gives back what the kept gripper held (nothing is
 // learnt by letting go); letting the holder go leaves the second grasp's distribution.
 TEST(ReleaseTransition, KeepsTheKeptGrippersMarginal) {

@@ -77,6 +77,9 @@ class Estimator {
   FrameOptions frame_options_;
   Belief belief_;
   std::vector<double> heights_m_;
+  // The height applied for the present hold (the fold part of the next transition); reset by every
+  // grasp or release.
+  std::optional<double> hold_height_m_;
   std::optional<TwoGripperView> last_view_;
   ContourProgress progress_;
 };

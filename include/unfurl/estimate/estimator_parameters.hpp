@@ -3,6 +3,8 @@
 // firmware-config/estimator.yaml) replaces them; nothing here is a measured value.
 #pragma once
 
+#include <limits>
+
 #include "unfurl/align/contour_features.hpp"
 
 namespace unfurl::estimate {
@@ -17,6 +19,17 @@ struct EstimatorParameters {
   // (unfurl-fit --labels); with ε_t = 0 one such grasp flattens the fitted λ for every state.
   // 0 is the paper's model.
   double lowest_point_outlier_fraction = 0.0;
+  // Beyond §IV-A: a garment that hangs well short of its simulated line is folded or caught on
+  // itself, and its lowest point is then not the simulation's. In the world's training runs every
+  // hold read 15 cm or more short took a vertex up to 0.63 m above the simulated lowest one, and
+  // nearly every hold within a few cm took the lowest (unfurl-fit --labels, 2026-12-22). With the
+  // hold's height h observed, state i hangs folded with probability
+  //   φ_i = logistic((s_i − fold_shortfall_m) / fold_softness_m),  s_i = h_sim(i) + μ − h,
+  // and then its lowest point is any vertex the simulation hangs at least h − μ below i (no
+  // vertex hangs deeper than its strain-limited line, so the fold lifted it to h; softened by
+  // σ_h). +∞: no fold part, the transition ignores heights (the paper's).
+  double fold_shortfall_m = std::numeric_limits<double>::infinity();
+  double fold_softness_m = 0.03;
   // §IV-B: observed height ~ N(h_sim + μ, σ_h²). Placeholders: no bias, 3 cm spread (the world's
   // measurement noise is ±1.5 cm per garment measurement, the height reading ~1 cm).
   double mu_m = 0.0;

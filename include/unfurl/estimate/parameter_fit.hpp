@@ -3,10 +3,12 @@
 // the fits here know only the model's densities.
 #pragma once
 
+#include <limits>
 #include <span>
 #include <vector>
 
 #include "unfurl/estimate/candidate.hpp"
+#include "unfurl/estimate/estimator_parameters.hpp"
 #include "unfurl/vision/contour.hpp"
 
 namespace unfurl::estimate {
@@ -16,6 +18,8 @@ struct LabelledTransition {
   int held = 0;            // vertex held before (alone)
   int grasped = 0;         // the vertex the free gripper took as the lowest point
   bool held_kept = false;  // the second grasp: `held` stays held, so it cannot be grasped (T')
+  // The height the hold read before the grasp (applied to the belief); NaN where none was.
+  double hold_height_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct LambdaFit {
@@ -33,6 +37,23 @@ struct LambdaFit {
 LambdaFit fit_lambda(std::span<const LabelledTransition> samples,
                      std::span<const CandidateArticle> candidates,
                      bool fit_outlier_fraction = false);
+
+// Beyond §IV-A, the folded hang (EstimatorParameters::fold_shortfall_m): argmax over (λ, ε_t,
+// fold shortfall, fold softness) of Σ log T(held → grasped), T the rows the estimator uses
+// (lowest_point_row, second_grasp_row) with each sample's hold height, μ and σ_h from
+// `height_model` (fit the heights first). The shortfall and softness are searched on a grid
+// (shortfall 0 to 0.4 m by 2 cm, softness 1, 2, 4 and 8 cm), (λ, ε_t) as fit_lambda does for each;
+// `without_fold` is fit_lambda's answer (the fold part off), which the grid's best must beat to be
+// chosen (shortfall +∞ otherwise).
+struct FoldFit {
+  LambdaFit lambda;
+  double shortfall_m = std::numeric_limits<double>::infinity();
+  double softness_m = 0.03;
+  LambdaFit without_fold;
+};
+FoldFit fit_lambda_with_fold(std::span<const LabelledTransition> samples,
+                             std::span<const CandidateArticle> candidates,
+                             const EstimatorParameters& height_model);
 
 struct GaussianFit {
   double mean = 0, sigma = 0;

@@ -5,6 +5,7 @@
 // ε_t = 0 is §IV-A exactly). The article marginal does not change.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -19,13 +20,34 @@ namespace unfurl::estimate {
 std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
                                      double lambda_per_m, double outlier_fraction = 0);
 
+// Beyond §IV-A, the folded hang (EstimatorParameters::fold_shortfall_m): the probability φ_i that
+// the garment hangs folded from vertex i, whose simulated line is `simulated_height_m` long, when
+// its hold read `observed_height_m`. 0 without the fold part (fold_shortfall_m = +∞).
+double fold_probability(double simulated_height_m, double observed_height_m,
+                        const EstimatorParameters& parameters);
+
+// The fold part's row for held vertex i and an observed height h: ∝ Φ((d_ij − (h − μ)) / σ_h),
+// the vertices the simulation hangs at least h − μ below i, summing to 1 (uniform where every
+// weight underflows). Throws std::out_of_range for a bad `held`.
+std::vector<double> fold_row(const sim::HangingTable& hanging, int held, double observed_height_m,
+                             const EstimatorParameters& parameters);
+
+// Row i of the whole model: (1 − ε_t)((1 − φ_i) softmax_j(λ · d_ij) + φ_i fold_row_i) + ε_t / N,
+// φ_i from the hold's observed height where there is one (nullopt: φ_i = 0, lowest_point_row
+// above).
+std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
+                                     const EstimatorParameters& parameters,
+                                     std::optional<double> hold_height_m);
+
 // P'(a, j) = Σ_i P(a, i) · T_a(i → j), rows computed on demand for the held states with mass
-// only: O(live states × N) per article, no N×N matrix kept. The belief must be in the
-// one-gripper phase with one article per candidate, in order, of matching vertex counts
-// (otherwise std::invalid_argument: a programming error). Afterwards the held vertex is the one
-// just grasped.
+// only: O(live states × N) per article, no N×N matrix kept. `hold_height_m` is the height the
+// hold read (EstimatorParameters::fold_shortfall_m; nullopt where none was applied). The belief
+// must be in the one-gripper phase with one article per candidate, in order, of matching vertex
+// counts (otherwise std::invalid_argument: a programming error). Afterwards the held vertex is
+// the one just grasped.
 void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArticle> candidates,
-                                   const EstimatorParameters& parameters);
+                                   const EstimatorParameters& parameters,
+                                   std::optional<double> hold_height_m = std::nullopt);
 
 enum class Gripper { left, right };
 
@@ -36,8 +58,14 @@ enum class Gripper { left, right };
 // over every pair that gets mass, (i, j) stored as (left, right) = (i, j) when `holding` is the
 // left gripper and (j, i) otherwise, then pruned by mass (kPrunedMassBound). The article marginal
 // does not change. Same preconditions on `belief` as apply_lowest_point_transition.
+// The row T'_a(i → ·) with the fold part as in lowest_point_row (hold_height_m).
 Belief second_grasp_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
-                               const EstimatorParameters& parameters, Gripper holding);
+                               const EstimatorParameters& parameters, Gripper holding,
+                               std::optional<double> hold_height_m = std::nullopt);
+// Row i of that transition: probabilities over j, summing to 1, 0 for j = i.
+std::vector<double> second_grasp_row(const sim::HangingTable& hanging, int held,
+                                     const EstimatorParameters& parameters,
+                                     std::optional<double> hold_height_m);
 
 // Beyond the paper: the second grasp `depth_m` directly below the holding gripper instead of at
 // the lowest point. Two lowest-point regrasps leave a t-shirt or a towel held by its extremes
