@@ -4,7 +4,7 @@
 //   unfurl-fit --train garments/train --runs 36 --out firmware-config/estimator.yaml
 //       [--test garments/test] [--seed 7] [--jobs 2] [--tables DIR] [--regrasps 2]
 //       [--labels LABELS.json] [--paper-model] [--contour-fit decisions|true-states]
-//       [--weights fit|defaults]
+//       [--weights fit|defaults] [--fold off|fit]
 //
 // Refuses a training set that shares a garment with the test set (same id, or same type and
 // measurements within 5 mm): parameters fitted on test garments would make the evaluation
@@ -17,8 +17,8 @@
 // states at the fitted weights; --weights defaults keeps align's defaults). The
 // transition and height models have an outlier part beyond the paper (a uniform row, a uniform
 // height: EstimatorParameters), fitted with them, and the transition a fold part that reads the
-// hold's height (fitted after the heights: estimate::fit_lambda_with_fold); --paper-model fits
-// §IV's models alone.
+// hold's height (with --fold fit, after the heights: estimate::fit_lambda_with_fold; off by
+// default, README "The folded hang"); --paper-model fits §IV's models alone.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -52,6 +52,7 @@ struct Args {
   std::string tables, labels;
   std::string contour_fit = "decisions";
   std::string weights = "fit";
+  std::string fold = "off";
   int runs = 36, jobs = 2, regrasps = 2;
   bool paper_model = false;
   std::uint64_t seed = 7;
@@ -205,12 +206,14 @@ int run(const Args& args) {
   height_model.mu_m = height.mean;
   height_model.sigma_h_m = height.sigma;
   estimate::FoldFit fold;
-  if (args.paper_model) {
-    fold.lambda = fold.without_fold = estimate::fit_lambda(transitions, *candidates, false);
+  if (args.paper_model || args.fold == "off") {
+    fold.lambda = fold.without_fold =
+        estimate::fit_lambda(transitions, *candidates, !args.paper_model);
   } else {
     fold = estimate::fit_lambda_with_fold(transitions, *candidates, height_model);
   }
   const estimate::LambdaFit& lambda = fold.lambda;
+  const bool with_fold = std::isfinite(fold.shortfall_m);
   // For the header: what the wide part adds over the core and the uniform part alone.
   const auto height_without_wide =
       args.paper_model ? height
@@ -295,13 +298,16 @@ int run(const Args& args) {
       args.hang == "unfurld" ? cat(" --daemon-config ", args.daemon_config) : "",
       args.paper_model ? " --paper-model" : "",
       args.contour_fit == "decisions" ? "" : " --contour-fit true-states",
-      args.contour_fit == "decisions" && args.weights == "defaults" ? " --weights defaults" : "");
+      args.contour_fit == "decisions" && args.weights == "defaults" ? " --weights defaults" : "",
+      args.fold == "fit" && !args.paper_model ? " --fold fit" : "");
   const std::string summary = cat(
       "Maximum-likelihood fit on the training garments in the world (never the test set).\n",
       "Regenerate: ", config.fitted_by, "\n", "lambda",
-      args.paper_model ? "" : ", its outlier fraction and the fold part", " from ", lambda.samples,
-      " lowest-point transitions (log-likelihood ", lambda.log_likelihood,
-      args.paper_model
+      args.paper_model ? ""
+      : with_fold      ? ", its outlier fraction and the fold part"
+                       : " and its outlier fraction",
+      " from ", lambda.samples, " lowest-point transitions (log-likelihood ", lambda.log_likelihood,
+      !with_fold
           ? ""
           : cat("; without the fold part ", fold.without_fold.log_likelihood, " at lambda ",
                 fold.without_fold.lambda_per_m, ", outliers ", fold.without_fold.outlier_fraction),
@@ -377,6 +383,11 @@ int main(int argc, char** argv) {
                  "the contour's feature weights fitted for decisions with f and d, or the "
                  "defaults kept (align/contour_features.hpp)")
       ->check(CLI::IsMember({"fit", "defaults"}))
+      ->capture_default_str();
+  app.add_option("--fold", args.fold,
+                 "the transition's fold part (a hold read short hangs folded: "
+                 "estimate::fit_lambda_with_fold) fitted, or left out")
+      ->check(CLI::IsMember({"off", "fit"}))
       ->capture_default_str();
   app.add_option("--calibration", args.calibration, "camera calibration (YAML)");
   app.add_option("--hang", args.hang,
