@@ -81,6 +81,8 @@ nlohmann::json transition_json(const estimate::LabelledTransition& t,
                          {"below_deepest_m", deepest - hanging.depth(t.held, t.grasped)},
                          {"vertices_deeper", deeper},
                          {"hold_simulated_height_m", hanging.height_m[size_t(t.held)]}};
+  json["floor_below_m"] =
+      std::isfinite(t.floor_below_m) ? nlohmann::json(t.floor_below_m) : nlohmann::json(nullptr);
   json["hold_height_m"] =
       std::isfinite(t.hold_height_m) ? nlohmann::json(t.hold_height_m) : nlohmann::json(nullptr);
   return json;

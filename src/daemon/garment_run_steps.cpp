@@ -527,6 +527,11 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
   // the height model is fitted on (unfurl-fit --hang unfurld); without the stereo tip not at all
   // (EstimatorParameters::height_requires_stereo).
   const double height_m = reading->height_m();
+  // The robot's world frame stands on the floor (robot_model.hpp): a garment hanging farther than
+  // the gripper is high lies on it.
+  if (auto s = estimator_->set_holder_above_floor_m(holding->translation().z()); !s) {
+    return Error{cat("height: ", s.error().message)};
+  }
   const bool applies = estimate::height_reading_applies(*reading, parameters_);
   if (applies) {
     const Status applied = estimator_->observe_height_m(height_m);

@@ -1,5 +1,6 @@
 #include "unfurl/estimate/estimator.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "unfurl/core/strings.hpp"
@@ -36,6 +37,7 @@ Result<HeightReading> Estimator::observe_height(const HeadFrames& frames,
   }
   auto reading = measure_height(frames, holding, others);
   if (!reading) return reading.error();
+  if (auto s = set_holder_above_floor_m(holding.translation().z()); !s) return s.error();
   if (!height_reading_applies(*reading, parameters_)) return reading;
   if (auto applied = observe_height_m(reading->height_m()); !applied) return applied.error();
   return reading;
@@ -51,7 +53,8 @@ Status Estimator::observe_height_m(double height_m) {
   if (belief_.phase() != GraspPhase::one_gripper) {
     return Error{"estimator: a height is observed while one gripper holds, but both hold"};
   }
-  if (auto applied = apply_height_observation(belief_, candidates_, height_m, parameters_);
+  if (auto applied = apply_height_observation(belief_, candidates_, height_m, parameters_,
+                                              holder_above_floor_m_);
       !applied) {
     return applied.error();
   }
@@ -61,13 +64,28 @@ Status Estimator::observe_height_m(double height_m) {
   return {};
 }
 
+Status Estimator::set_holder_above_floor_m(double height_m) {
+  if (!std::isfinite(height_m) || height_m <= 0) {
+    return Error{
+        cat("estimator: the holding gripper must be above the floor, got ", height_m, " m")};
+  }
+  holder_above_floor_m_ = height_m;
+  return {};
+}
+
+void Estimator::forget_hold() {
+  hold_height_m_.reset();
+  holder_above_floor_m_ = std::numeric_limits<double>::infinity();
+}
+
 Status Estimator::lowest_point_regrasp() {
   if (belief_.phase() != GraspPhase::one_gripper) {
     return Error{"estimator: a lowest-point regrasp needs one gripper holding, both hold"};
   }
-  apply_lowest_point_transition(belief_, candidates_, parameters_, hold_height_m_);
+  apply_lowest_point_transition(belief_, candidates_, parameters_,
+                                {hold_height_m_, holder_above_floor_m_});
   belief_.prune_by_mass();
-  hold_height_m_.reset();
+  forget_hold();
   return {};
 }
 
@@ -75,8 +93,9 @@ Status Estimator::second_grasp(Gripper holding) {
   if (belief_.phase() != GraspPhase::one_gripper) {
     return Error{"estimator: the second grasp needs one gripper holding, both hold already"};
   }
-  belief_ = second_grasp_transition(belief_, candidates_, parameters_, holding, hold_height_m_);
-  hold_height_m_.reset();
+  belief_ = second_grasp_transition(belief_, candidates_, parameters_, holding,
+                                    {hold_height_m_, holder_above_floor_m_});
+  forget_hold();
   return {};
 }
 
@@ -85,7 +104,7 @@ Status Estimator::second_grasp_below(Gripper holding, const BelowHolderGrasp& gr
     return Error{"estimator: the second grasp needs one gripper holding, both hold already"};
   }
   belief_ = below_holder_transition(belief_, candidates_, parameters_, holding, grasp);
-  hold_height_m_.reset();
+  forget_hold();
   return {};
 }
 
@@ -95,7 +114,7 @@ Status Estimator::release(Gripper released) {
   }
   belief_ = release_transition(belief_, candidates_, released);
   belief_.prune_by_mass();
-  hold_height_m_.reset();
+  forget_hold();
   return {};
 }
 

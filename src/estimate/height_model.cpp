@@ -40,7 +40,8 @@ double height_log_likelihood(double observed_height_m, double simulated_height_m
 }
 
 Status apply_height_observation(Belief& belief, std::span<const CandidateArticle> candidates,
-                                double observed_height_m, const EstimatorParameters& parameters) {
+                                double observed_height_m, const EstimatorParameters& parameters,
+                                double floor_below_m) {
   detail::check_one_gripper_belief(belief, candidates, "apply_height_observation");
   if (!std::isfinite(observed_height_m) || observed_height_m <= 0) {
     return Error{
@@ -67,11 +68,15 @@ Status apply_height_observation(Belief& belief, std::span<const CandidateArticle
             "the outlier fraction, below 1, and its sigma positive, got ",
             parameters.height_wide_fraction, " and ", parameters.height_wide_sigma_m, " m")};
   }
+  if (!(floor_below_m > 0)) {
+    return Error{
+        cat("height observation: the floor must be below the gripper, got ", floor_below_m, " m")};
+  }
   for (int a = 0; a < belief.article_count(); ++a) {
     std::span<double> log_p = belief.log_probabilities(a);
     for (size_t i = 0; i < log_p.size(); ++i) {
-      log_p[i] +=
-          height_log_likelihood(observed_height_m, candidates[a].hanging.height_m[i], parameters);
+      const double simulated_m = std::min(double(candidates[a].hanging.height_m[i]), floor_below_m);
+      log_p[i] += height_log_likelihood(observed_height_m, simulated_m, parameters);
     }
   }
   // Every likelihood is finite, so states with mass keep it and normalisation cannot fail.

@@ -27,14 +27,17 @@ std::vector<double> softmax_log_probabilities(std::span<const LabelledTransition
     double deepest = -std::numeric_limits<double>::infinity();
     for (int j = 0; j < n; ++j) {
       if (s.held_kept && j == s.held) continue;
-      deepest = std::max(deepest, double(hanging.depth(s.held, j)));
+      deepest = std::max(deepest, floor_clamped_depth_m(hanging, s.held, j, s.floor_below_m));
     }
     double sum = 0;
     for (int j = 0; j < n; ++j) {
       if (s.held_kept && j == s.held) continue;
-      sum += std::exp(lambda * (double(hanging.depth(s.held, j)) - deepest));
+      sum +=
+          std::exp(lambda * (floor_clamped_depth_m(hanging, s.held, j, s.floor_below_m) - deepest));
     }
-    out.push_back(lambda * (double(hanging.depth(s.held, s.grasped)) - deepest) - std::log(sum));
+    out.push_back(
+        lambda * (floor_clamped_depth_m(hanging, s.held, s.grasped, s.floor_below_m) - deepest) -
+        std::log(sum));
   }
   return out;
 }
@@ -163,7 +166,8 @@ FoldFit fit_lambda_with_fold(std::span<const LabelledTransition> samples,
   for (size_t k = 0; k < samples.size(); ++k) {
     const auto& s = samples[k];
     if (!std::isfinite(s.hold_height_m)) continue;
-    const auto row = fold_row(candidates[s.article].hanging, s.held, s.hold_height_m, height_model);
+    const auto row = fold_row(candidates[s.article].hanging, s.held, s.hold_height_m, height_model,
+                              s.floor_below_m);
     fold_grasped[k] = row[size_t(s.grasped)];
     fold_held[k] = row[size_t(s.held)];
   }
@@ -177,8 +181,10 @@ FoldFit fit_lambda_with_fold(std::span<const LabelledTransition> samples,
       for (size_t k = 0; k < samples.size(); ++k) {
         const auto& s = samples[k];
         phi[k] = std::isfinite(s.hold_height_m)
-                     ? fold_probability(candidates[s.article].hanging.height_m[size_t(s.held)],
-                                        s.hold_height_m, p)
+                     ? fold_probability(
+                           std::min(double(candidates[s.article].hanging.height_m[size_t(s.held)]),
+                                    s.floor_below_m),
+                           s.hold_height_m, p)
                      : 0.0;
       }
       const auto log_q_of = [&](double lambda) {
@@ -188,13 +194,15 @@ FoldFit fit_lambda_with_fold(std::span<const LabelledTransition> samples,
           const auto& s = samples[k];
           const auto& hanging = candidates[s.article].hanging;
           const float* depth = &hanging.depth_m[size_t(s.held) * size_t(hanging.vertex_count)];
-          const double deepest = *std::max_element(depth, depth + hanging.vertex_count);
+          const auto clamped = [&](int j) { return std::min(double(depth[j]), s.floor_below_m); };
+          const double deepest = std::min(
+              double(*std::max_element(depth, depth + hanging.vertex_count)), s.floor_below_m);
           double sum = 0;
           for (int j = 0; j < hanging.vertex_count; ++j) {
-            sum += std::exp(lambda * (double(depth[j]) - deepest));
+            sum += std::exp(lambda * (clamped(j) - deepest));
           }
           const auto softmax = [&](int j) {
-            return std::exp(lambda * (double(depth[j]) - deepest)) / sum;
+            return std::exp(lambda * (clamped(j) - deepest)) / sum;
           };
           double q = (1 - phi[k]) * softmax(s.grasped) + phi[k] * fold_grasped[k];
           if (s.held_kept) q /= 1 - ((1 - phi[k]) * softmax(s.held) + phi[k] * fold_held[k]);

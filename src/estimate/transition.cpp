@@ -17,14 +17,15 @@ namespace {
 // Writes the unnormalised row exp(λ(d_ij − max_k d_ik)) into `row` and returns its sum (≥ 1: the
 // deepest vertex contributes e^0).
 double exponentiated_row(const sim::HangingTable& hanging, int held, double lambda_per_m,
-                         std::vector<double>& row) {
+                         std::vector<double>& row,
+                         double floor_below_m = std::numeric_limits<double>::infinity()) {
   const int n = hanging.vertex_count;
   const float* depth = &hanging.depth_m[size_t(held) * size_t(n)];
-  const double deepest = *std::max_element(depth, depth + n);
+  const double deepest = std::min(double(*std::max_element(depth, depth + n)), floor_below_m);
   row.resize(size_t(n));
   double sum = 0;
   for (int j = 0; j < n; ++j) {
-    row[j] = std::exp(lambda_per_m * (double(depth[j]) - deepest));
+    row[j] = std::exp(lambda_per_m * (std::min(double(depth[j]), floor_below_m) - deepest));
     sum += row[j];
   }
   return sum;
@@ -38,14 +39,16 @@ void check_held(const sim::HangingTable& hanging, int held, const char* caller) 
 
 // Writes the fold part's row for `held` into `row` (sums to 1).
 void fill_fold_row(const sim::HangingTable& hanging, int held, double observed_height_m,
-                   const EstimatorParameters& parameters, std::vector<double>& row) {
+                   const EstimatorParameters& parameters, double floor_below_m,
+                   std::vector<double>& row) {
   const int n = hanging.vertex_count;
   const double lifted_to_m = observed_height_m - parameters.mu_m;
   row.resize(size_t(n));
   double sum = 0;
   for (int j = 0; j < n; ++j) {
     // Φ(z) = erfc(−z/√2)/2.
-    const double z = (hanging.depth(held, j) - lifted_to_m) / parameters.sigma_h_m;
+    const double z = (floor_clamped_depth_m(hanging, held, j, floor_below_m) - lifted_to_m) /
+                     parameters.sigma_h_m;
     row[size_t(j)] = 0.5 * std::erfc(-z / std::numbers::sqrt2);
     sum += row[size_t(j)];
   }
@@ -55,14 +58,14 @@ void fill_fold_row(const sim::HangingTable& hanging, int held, double observed_h
 // Writes row i of the model without the outlier part, (1 − φ_i) softmax + φ_i fold (sums to 1);
 // `fold` is scratch.
 void fill_row_without_outliers(const sim::HangingTable& hanging, int held,
-                               const EstimatorParameters& parameters,
-                               std::optional<double> hold_height_m, std::vector<double>& row,
-                               std::vector<double>& fold) {
-  const double sum = exponentiated_row(hanging, held, parameters.lambda_per_m, row);
+                               const EstimatorParameters& parameters, const HangingHold& hold,
+                               std::vector<double>& row, std::vector<double>& fold) {
+  const double sum =
+      exponentiated_row(hanging, held, parameters.lambda_per_m, row, hold.floor_below_m);
+  const double simulated_m = std::min(double(hanging.height_m[size_t(held)]), hold.floor_below_m);
   const double phi =
-      hold_height_m ? fold_probability(hanging.height_m[size_t(held)], *hold_height_m, parameters)
-                    : 0.0;
-  if (phi > 0) fill_fold_row(hanging, held, *hold_height_m, parameters, fold);
+      hold.height_m ? fold_probability(simulated_m, *hold.height_m, parameters) : 0.0;
+  if (phi > 0) fill_fold_row(hanging, held, *hold.height_m, parameters, hold.floor_below_m, fold);
   for (size_t j = 0; j < row.size(); ++j) {
     row[j] = (1 - phi) * row[j] / sum + (phi > 0 ? phi * fold[j] : 0.0);
   }
@@ -79,19 +82,19 @@ double fold_probability(double simulated_height_m, double observed_height_m,
 }
 
 std::vector<double> fold_row(const sim::HangingTable& hanging, int held, double observed_height_m,
-                             const EstimatorParameters& parameters) {
+                             const EstimatorParameters& parameters, double floor_below_m) {
   check_held(hanging, held, "fold_row");
   std::vector<double> row;
-  fill_fold_row(hanging, held, observed_height_m, parameters, row);
+  fill_fold_row(hanging, held, observed_height_m, parameters, floor_below_m, row);
   return row;
 }
 
 std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
                                      const EstimatorParameters& parameters,
-                                     std::optional<double> hold_height_m) {
+                                     const HangingHold& hold) {
   check_held(hanging, held, "lowest_point_row");
   std::vector<double> row, fold;
-  fill_row_without_outliers(hanging, held, parameters, hold_height_m, row, fold);
+  fill_row_without_outliers(hanging, held, parameters, hold, row, fold);
   const double outlier = parameters.lowest_point_outlier_fraction;
   for (double& p : row) p = (1 - outlier) * p + outlier / double(row.size());
   return row;
@@ -108,8 +111,7 @@ std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
 }
 
 void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArticle> candidates,
-                                   const EstimatorParameters& parameters,
-                                   std::optional<double> hold_height_m) {
+                                   const EstimatorParameters& parameters, const HangingHold& hold) {
   detail::check_one_gripper_belief(belief, candidates, "apply_lowest_point_transition");
   std::vector<double> row, fold, next;
   for (int a = 0; a < belief.article_count(); ++a) {
@@ -127,7 +129,7 @@ void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArti
       const double weight = std::exp(log_p[i] - largest);
       if (weight == 0) continue;
       total_weight += weight;
-      fill_row_without_outliers(hanging, int(i), parameters, hold_height_m, row, fold);
+      fill_row_without_outliers(hanging, int(i), parameters, hold, row, fold);
       const double scale = (1 - outlier) * weight;
       for (size_t j = 0; j < next.size(); ++j) next[j] += scale * row[j];
     }
@@ -215,21 +217,21 @@ void fill_below_holder_row(const sim::HangingTable& hanging, int held,
 
 Belief second_grasp_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
                                const EstimatorParameters& parameters, Gripper holding,
-                               std::optional<double> hold_height_m) {
+                               const HangingHold& hold) {
   std::vector<double> fold;
   return second_grasp_from_rows(
       belief, candidates, parameters, holding, "second_grasp_transition",
       [&](const sim::HangingTable& hanging, int i, std::vector<double>& row) {
-        fill_row_without_outliers(hanging, i, parameters, hold_height_m, row, fold);
+        fill_row_without_outliers(hanging, i, parameters, hold, row, fold);
       });
 }
 
 std::vector<double> second_grasp_row(const sim::HangingTable& hanging, int held,
                                      const EstimatorParameters& parameters,
-                                     std::optional<double> hold_height_m) {
+                                     const HangingHold& hold) {
   check_held(hanging, held, "second_grasp_row");
   std::vector<double> row, fold;
-  fill_row_without_outliers(hanging, held, parameters, hold_height_m, row, fold);
+  fill_row_without_outliers(hanging, held, parameters, hold, row, fold);
   if (row.size() < 2) {
     row[size_t(held)] = 0;
     return row;

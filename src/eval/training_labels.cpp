@@ -1,6 +1,8 @@
 #include "unfurl/eval/training_labels.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "unfurl/align/contour_features.hpp"
@@ -28,14 +30,17 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
     return world::nearest_model_vertex(mesh, held.front());
   };
   const auto index = [](estimate::Gripper g) { return g == estimate::Gripper::left ? 0 : 1; };
-  // The height applied for the present hold, as the estimator keeps it (the fold part of the
-  // next transition).
+  // The height applied for the present hold and the holding gripper's height above the floor, as
+  // the estimator keeps them (the next transition's HangingHold).
   double hold_height_m = NAN;
+  double holder_above_floor_m = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k < sequence.steps.size(); ++k) {
     const ObservedStep& step = sequence.steps[k];
     const int holder = index(step.holding);
     if (step.kind != StepKind::second_grasp_and_spread) {
       const double previous_hold_height_m = std::exchange(hold_height_m, NAN);
+      const double previous_above_floor_m =
+          std::exchange(holder_above_floor_m, std::numeric_limits<double>::infinity());
       const auto held = held_vertex(k, holder);
       if (!held) {
         labels.skipped.push_back(cat("step ", k + 1, ": the world says nothing is held"));
@@ -44,7 +49,8 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
       if (step.kind == StepKind::lowest_point_regrasp && k > 0) {
         const int before = index(sequence.steps[k - 1].holding);
         if (const auto previous = held_vertex(k - 1, before)) {
-          labels.transitions.push_back({article, *previous, *held, false, previous_hold_height_m});
+          labels.transitions.push_back(
+              {article, *previous, *held, false, previous_hold_height_m, previous_above_floor_m});
         }
       }
       const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
@@ -55,13 +61,17 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
         labels.skipped.push_back(cat("step ", k + 1, ": ", height.error().message));
         continue;
       }
+      // The world's floor is at z = 0, as the robot's (Estimator::set_holder_above_floor_m).
+      holder_above_floor_m = step.tool_poses[holder].translation().z();
       if (!estimate::height_reading_applies(*height, parameters)) {
         labels.skipped.push_back(
             cat("step ", k + 1, ": height from the single camera alone (no stereo tip)"));
         continue;
       }
       hold_height_m = height->height_m();
-      labels.height_residuals_m.push_back(height->height_m() - candidate.hanging.height_m[*held]);
+      labels.height_residuals_m.push_back(
+          height->height_m() -
+          std::min(double(candidate.hanging.height_m[*held]), holder_above_floor_m));
       labels.height_observed_m.push_back(height->height_m());
       labels.height_single_m.push_back(height->single.height_m);
       labels.height_stereo_m.push_back(height->stereo_height_m.value_or(NAN));
@@ -76,7 +86,8 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
       labels.skipped.push_back(cat("spread: the grasps do not map to two distinct vertices"));
       continue;
     }
-    labels.transitions.push_back({article, *kept, *grasped, true, hold_height_m});
+    labels.transitions.push_back(
+        {article, *kept, *grasped, true, hold_height_m, holder_above_floor_m});
     auto view =
         estimate::observe_two_gripper_view(sequence.view_camera, step.frame, step.tool_poses[0],
                                            step.tool_poses[1], parameters, frame_options);

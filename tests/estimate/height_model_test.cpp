@@ -137,6 +137,39 @@ TEST(HeightObservation, AHeightFarFromEveryStateStillLeavesAProperBelief) {
   EXPECT_NEAR(total, 1.0, 1e-12);
 }
 
+TEST(HeightObservation, AGarmentTheSimulationHangsBelowTheFloorIsSeenLyingOnIt) {
+  // Vertex 0 hangs the article 1.7 m, vertex 1 1.4 m, vertex 2 1.0 m; the gripper is 1.5 m up,
+  // and the reading is the whole drop.
+  const auto article = testing::hand_built({{0, 1.7f, 1.0f}, {1.4f, 0, 0.5f}, {1.0f, 0.5f, 0}});
+  const std::vector<CandidateArticle> candidates{article};
+  EstimatorParameters p;
+  p.mu_m = -0.02;
+  p.sigma_h_m = 0.04;
+  const double observed_m = 1.48;
+  Belief floored = uniform_over(candidates);
+  ASSERT_TRUE(apply_height_observation(floored, candidates, observed_m, p, 1.5));
+  const double on_floor = height_log_likelihood(observed_m, 1.5, p);
+  const double short_of_it = height_log_likelihood(observed_m, double(1.4f), p);
+  const double z = std::exp(on_floor) + std::exp(short_of_it) +
+                   std::exp(height_log_likelihood(observed_m, double(1.0f), p));
+  EXPECT_NEAR(floored.probability(0, 0), std::exp(on_floor) / z, 1e-12);
+  EXPECT_NEAR(floored.probability(0, 1), std::exp(short_of_it) / z, 1e-12);
+  EXPECT_EQ(floored.map().state, 0);
+  // Without the floor the 1.7 m hang is 0.2 m too long for the reading and 1.4 m wins.
+  Belief open = uniform_over(candidates);
+  ASSERT_TRUE(apply_height_observation(open, candidates, observed_m, p));
+  EXPECT_EQ(open.map().state, 1);
+  // A floor at or above the gripper is an error, and the belief stays as it was.
+  Belief before = uniform_over(candidates);
+  for (double bad : {0.0, -1.0, std::nan("")}) {
+    Belief belief = before;
+    auto status = apply_height_observation(belief, candidates, observed_m, p, bad);
+    ASSERT_FALSE(status) << bad;
+    EXPECT_NE(status.error().message.find("floor"), std::string::npos);
+    EXPECT_EQ(belief.probability(0, 0), before.probability(0, 0));
+  }
+}
+
 TEST(HeightObservation, BadHeightsAndParametersAreErrorsAndLeaveTheBeliefAlone) {
   const auto& candidates = towels();
   Belief belief = uniform_over(candidates);

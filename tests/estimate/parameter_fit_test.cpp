@@ -82,8 +82,8 @@ TEST(FitLambdaWithFold, RecoversTheShortfallFromHoldsThatReadShort) {
     const std::optional<double> hold =
         k % 7 == 0 ? std::nullopt : std::optional(std::max(0.01, height_m));
     const bool kept = k % 3 == 1;
-    const auto row = kept ? second_grasp_row(hanging, held, truth, hold)
-                          : lowest_point_row(hanging, held, truth, hold);
+    const auto row = kept ? second_grasp_row(hanging, held, truth, {hold})
+                          : lowest_point_row(hanging, held, truth, {hold});
     const int grasped = std::discrete_distribution<int>(row.begin(), row.end())(rng);
     if (kept && grasped == held) continue;
     samples.push_back({article, held, grasped, kept, hold.value_or(NAN)});
@@ -104,11 +104,58 @@ TEST(FitLambdaWithFold, RecoversTheShortfallFromHoldsThatReadShort) {
     const auto& hanging = towels[s.article].hanging;
     const auto hold =
         std::isfinite(s.hold_height_m) ? std::optional(s.hold_height_m) : std::nullopt;
+    const auto row = s.held_kept ? second_grasp_row(hanging, s.held, fitted, {hold})
+                                 : lowest_point_row(hanging, s.held, fitted, {hold});
+    log_likelihood += std::log(row[size_t(s.grasped)]);
+  }
+  EXPECT_NEAR(fit.lambda.log_likelihood, log_likelihood, 1e-6 * std::abs(log_likelihood));
+}
+
+TEST(FitLambda, CountsEachDepthAsAtMostTheFloorBelowTheHold) {
+  const auto& towels = testing::towels();
+  std::mt19937 rng(17);
+  EstimatorParameters truth;
+  truth.lambda_per_m = 120;
+  truth.lowest_point_outlier_fraction = 0.05;
+  std::vector<LabelledTransition> samples;
+  for (int k = 0; k < 1200; ++k) {
+    const int article = k % 3;
+    const auto& hanging = towels[article].hanging;
+    const int held = std::uniform_int_distribution<int>(0, towels[article].vertex_count() - 1)(rng);
+    // Every other hold is lifted to only 70% of its simulated hang: its deep end lies on the floor.
+    const double floor_m = k % 2 ? 0.7 * hanging.height_m[size_t(held)] : HUGE_VAL;
+    const bool kept = k % 3 == 1;
+    const HangingHold hold{std::nullopt, floor_m};
+    const auto row = kept ? second_grasp_row(hanging, held, truth, hold)
+                          : lowest_point_row(hanging, held, truth, hold);
+    const int grasped = std::discrete_distribution<int>(row.begin(), row.end())(rng);
+    if (kept && grasped == held) continue;
+    samples.push_back({article, held, grasped, kept, NAN, floor_m});
+  }
+  const auto fit = fit_lambda(samples, towels, true);
+  EXPECT_NEAR(fit.lambda_per_m, truth.lambda_per_m, 0.2 * truth.lambda_per_m);
+  EXPECT_NEAR(fit.outlier_fraction, truth.lowest_point_outlier_fraction, 0.03);
+  // Fitted as if there were no floor, the floored holds' grasps look like outliers.
+  std::vector<LabelledTransition> no_floor = samples;
+  for (auto& s : no_floor) s.floor_below_m = HUGE_VAL;
+  EXPECT_GT(fit.log_likelihood, fit_lambda(no_floor, towels, true).log_likelihood + 10);
+  // The likelihood maximised is the estimator's rows', with and without the fold fit (no heights
+  // here, so the fold part stays off).
+  const auto folded = fit_lambda_with_fold(samples, towels, truth);
+  EXPECT_NEAR(folded.lambda.log_likelihood, fit.log_likelihood,
+              1e-6 * std::abs(fit.log_likelihood));
+  EstimatorParameters fitted = truth;
+  fitted.lambda_per_m = fit.lambda_per_m;
+  fitted.lowest_point_outlier_fraction = fit.outlier_fraction;
+  double log_likelihood = 0;
+  for (const auto& s : samples) {
+    const auto& hanging = towels[s.article].hanging;
+    const HangingHold hold{std::nullopt, s.floor_below_m};
     const auto row = s.held_kept ? second_grasp_row(hanging, s.held, fitted, hold)
                                  : lowest_point_row(hanging, s.held, fitted, hold);
     log_likelihood += std::log(row[size_t(s.grasped)]);
   }
-  EXPECT_NEAR(fit.lambda.log_likelihood, log_likelihood, 1e-6 * std::abs(log_likelihood));
+  EXPECT_NEAR(fit.log_likelihood, log_likelihood, 1e-6 * std::abs(log_likelihood));
 }
 
 TEST(FitGaussian, WithOutliersFindsTheCoreAndTheFraction) {

@@ -97,7 +97,7 @@ TEST(Estimator, HandsTheHoldsHeightToTheNextTransitionAndForgetsItAfterTheGrasp)
   ASSERT_TRUE(apply_height_observation(with, candidates, short_m, parameters));
   with.prune_by_mass();
   Belief without = with;
-  apply_lowest_point_transition(with, candidates, parameters, short_m);
+  apply_lowest_point_transition(with, candidates, parameters, {short_m});
   with.prune_by_mass();
   apply_lowest_point_transition(without, candidates, parameters);
   without.prune_by_mass();
@@ -111,6 +111,62 @@ TEST(Estimator, HandsTheHoldsHeightToTheNextTransitionAndForgetsItAfterTheGrasp)
   EXPECT_GT(differs, 1e-3) << "the height must matter for this test to mean anything";
 
   // No height for the new hold: the next transition has no fold part.
+  ASSERT_TRUE(estimator.lowest_point_regrasp());
+  apply_lowest_point_transition(with, candidates, parameters);
+  with.prune_by_mass();
+  for (int a = 0; a < with.article_count(); ++a) {
+    for (int i = 0; i < with.state_count(a); ++i) {
+      EXPECT_NEAR(estimator.belief().probability(a, i), with.probability(a, i), 1e-12);
+    }
+  }
+}
+
+TEST(Estimator, HandsTheFloorBelowTheHoldToItsHeightAndTransitionAndForgetsItAfterTheGrasp) {
+  const auto& candidates = testing::towels();
+  EstimatorParameters parameters;
+  parameters.lambda_per_m = 40;
+  parameters.lowest_point_outlier_fraction = 0.05;
+  ThreadPool pool(1);
+  PairSimulationCache cache;
+  Estimator estimator(candidates, parameters, cache, pool);
+  float tallest_m = 0;
+  for (const auto& c : candidates) {
+    tallest_m = std::max(tallest_m,
+                         *std::max_element(c.hanging.height_m.begin(), c.hanging.height_m.end()));
+  }
+  // Half the tallest hang: most of the towels' holds reach the floor.
+  const double floor_m = 0.5 * tallest_m, observed_m = floor_m - 0.01;
+  for (double bad : {0.0, -0.2, std::nan(""), HUGE_VAL}) {
+    auto status = estimator.set_holder_above_floor_m(bad);
+    ASSERT_FALSE(status) << bad;
+    EXPECT_NE(status.error().message.find("above the floor"), std::string::npos);
+  }
+  ASSERT_TRUE(estimator.set_holder_above_floor_m(floor_m));
+  ASSERT_TRUE(estimator.observe_height_m(observed_m));
+  ASSERT_TRUE(estimator.lowest_point_regrasp());
+
+  std::vector<int> counts;
+  for (const auto& c : candidates) counts.push_back(c.vertex_count());
+  Belief with = Belief::uniform_one_gripper(counts);
+  ASSERT_TRUE(apply_height_observation(with, candidates, observed_m, parameters, floor_m));
+  with.prune_by_mass();
+  Belief without = Belief::uniform_one_gripper(counts);
+  ASSERT_TRUE(apply_height_observation(without, candidates, observed_m, parameters));
+  without.prune_by_mass();
+  apply_lowest_point_transition(with, candidates, parameters, {observed_m, floor_m});
+  with.prune_by_mass();
+  apply_lowest_point_transition(without, candidates, parameters, {observed_m});
+  without.prune_by_mass();
+  double differs = 0;
+  for (int a = 0; a < with.article_count(); ++a) {
+    for (int i = 0; i < with.state_count(a); ++i) {
+      EXPECT_NEAR(estimator.belief().probability(a, i), with.probability(a, i), 1e-12);
+      differs = std::max(differs, std::abs(with.probability(a, i) - without.probability(a, i)));
+    }
+  }
+  EXPECT_GT(differs, 1e-3) << "the floor must matter for this test to mean anything";
+
+  // The new hold is not known to be above the floor until it is said again.
   ASSERT_TRUE(estimator.lowest_point_regrasp());
   apply_lowest_point_transition(with, candidates, parameters);
   with.prune_by_mass();

@@ -42,6 +42,46 @@ TEST(LowestPointRow, WithAnOutlierFractionIsMixedWithAUniformRow) {
   EXPECT_NEAR(sharp[2], 0.8, 1e-12);
 }
 
+TEST(FloorBelowTheHold, EveryVertexTheSimulationHangsBelowTheFloorIsEquallyLikelyTheLowest) {
+  // Held by vertex 0 1.5 m above the floor: vertices 2 and 3 would hang below it, so both lie
+  // on the floor and either can be the lowest point; without the floor 3 is e^{λ·0.1} likelier.
+  const auto article = testing::hand_built(
+      {{0, 0.5f, 1.6f, 1.7f}, {0.5f, 0, 1.1f, 1.2f}, {1.6f, 1.1f, 0, 0.1f}, {1.7f, 1.2f, 0.1f, 0}});
+  EstimatorParameters p;
+  p.lambda_per_m = 94;
+  p.lowest_point_outlier_fraction = 0;
+  const auto open = lowest_point_row(article.hanging, 0, p, {});
+  const double apart = std::exp(94 * (double(1.7f) - double(1.6f)));
+  EXPECT_NEAR(open[3] / open[2], apart, 1e-9 * apart);
+  const auto floored = lowest_point_row(article.hanging, 0, p, {std::nullopt, 1.5});
+  EXPECT_NEAR(floored[2], floored[3], 1e-15);
+  EXPECT_NEAR(floored[2], 1 / (2 + std::exp(-94.0)), 1e-12);
+  EXPECT_NEAR(std::accumulate(floored.begin(), floored.end(), 0.0), 1.0, 1e-12);
+  // Above every hang the floor changes nothing.
+  const auto high = lowest_point_row(article.hanging, 0, p, {std::nullopt, 1.71});
+  for (int j = 0; j < 4; ++j) EXPECT_NEAR(high[j], open[j], 1e-15) << j;
+
+  // The second grasp and the transitions use the same rows.
+  const auto second = second_grasp_row(article.hanging, 1, p, {std::nullopt, 1.0});
+  EXPECT_EQ(second[1], 0.0);
+  EXPECT_NEAR(second[2], second[3], 1e-15);
+  EXPECT_NEAR(second[2], 1 / (2 + std::exp(-94 * 0.5)), 1e-12);
+  const std::vector<CandidateArticle> candidates{article};
+  const std::vector<int> counts{4};
+  Belief belief = Belief::uniform_one_gripper(counts);
+  for (int i = 1; i < 4; ++i) belief.log_probabilities(0)[i] = -HUGE_VAL;
+  const Belief one = belief;
+  apply_lowest_point_transition(belief, candidates, p, {std::nullopt, 1.5});
+  for (int j = 0; j < 4; ++j) EXPECT_NEAR(belief.probability(0, j), floored[j], 1e-12) << j;
+  const Belief two =
+      second_grasp_transition(one, candidates, p, Gripper::right, {std::nullopt, 1.5});
+  for (int s = 0; s < two.state_count(0); ++s) {
+    const GraspState g = two.grasp_state(0, s);
+    EXPECT_EQ(g.second_vertex, 0);
+    EXPECT_NEAR(two.probability(0, s), floored[size_t(g.first_vertex)], 1e-12) << s;
+  }
+}
+
 TEST(LowestPointRow, RowsOfASimulatedTowelSumToOneAndFavourTheLowestVertices) {
   const auto& towel = towels()[0];
   const auto& hanging = towel.hanging;
@@ -155,7 +195,7 @@ TEST(FoldedHang, AHoldThatReadShortSpreadsTheLowestPointOverTheVerticesHangingTh
   // Without the fold part a height changes nothing: the paper's row with the outliers.
   const auto plain = lowest_point_row(hanging, held, p.lambda_per_m, 0.1);
   EXPECT_EQ(fold_probability(simulated_m, 0.1, p), 0.0);
-  const auto unfolded = lowest_point_row(hanging, held, p, 0.5 * simulated_m);
+  const auto unfolded = lowest_point_row(hanging, held, p, {0.5 * simulated_m});
   for (int j = 0; j < n; ++j) EXPECT_NEAR(unfolded[j], plain[j], 1e-15) << j;
 
   p.fold_shortfall_m = 0.1;
@@ -185,7 +225,7 @@ TEST(FoldedHang, AHoldThatReadShortSpreadsTheLowestPointOverTheVerticesHangingTh
   const double phi = fold_probability(simulated_m, observed_m, p);
   EXPECT_GT(phi, 0.5);
   const auto softmax = lowest_point_row(hanging, held, p.lambda_per_m, 0.0);
-  const auto row = lowest_point_row(hanging, held, p, observed_m);
+  const auto row = lowest_point_row(hanging, held, p, {observed_m});
   for (int j = 0; j < n; ++j) {
     EXPECT_NEAR(row[j], 0.9 * ((1 - phi) * softmax[j] + phi * fold[j]) + 0.1 / n, 1e-12) << j;
   }
@@ -202,10 +242,10 @@ TEST(FoldedHang, AHoldThatReadShortSpreadsTheLowestPointOverTheVerticesHangingTh
   }
   belief.log_probabilities(0)[held] = 0;
   const Belief one = belief;
-  apply_lowest_point_transition(belief, candidates, p, observed_m);
+  apply_lowest_point_transition(belief, candidates, p, {observed_m});
   for (int j = 0; j < n; ++j) EXPECT_NEAR(belief.probability(0, j), row[j], 1e-12) << j;
-  const Belief two = second_grasp_transition(one, candidates, p, Gripper::left, observed_m);
-  const auto second = second_grasp_row(hanging, held, p, observed_m);
+  const Belief two = second_grasp_transition(one, candidates, p, Gripper::left, {observed_m});
+  const auto second = second_grasp_row(hanging, held, p, {observed_m});
   EXPECT_EQ(second[held], 0.0);
   EXPECT_NEAR(std::accumulate(second.begin(), second.end(), 0.0), 1.0, 1e-12);
   for (int s = 0; s < two.state_count(0); ++s) {

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <span>
@@ -40,6 +41,11 @@ class Estimator {
                                        std::span<const Eigen::Isometry3d> others = {});
   // §IV-B with a height measured by the caller.
   Status observe_height_m(double height_m);
+  // The holding gripper is `height_m` above the floor (z = 0 of the robot's frame, pr2.yaml's base
+  // footprint): the present hold's heights and its lowest-point transition count every simulated
+  // depth as at most that (HangingHold). observe_height sets it from `holding`; every grasp or
+  // release forgets it. Fails for a height that is not positive and finite.
+  Status set_holder_above_floor_m(double height_m);
   // The frames' reading (estimate::observe_height_reading) without applying it.
   Result<HeightReading> measure_height(const HeadFrames& frames, const Eigen::Isometry3d& holding,
                                        std::span<const Eigen::Isometry3d> others = {}) const;
@@ -80,7 +86,9 @@ class Estimator {
   // The height applied for the present hold (the fold part of the next transition); reset by every
   // grasp or release.
   std::optional<double> hold_height_m_;
+  double holder_above_floor_m_ = std::numeric_limits<double>::infinity();
   std::optional<TwoGripperView> last_view_;
+  void forget_hold();
   ContourProgress progress_;
 };
 

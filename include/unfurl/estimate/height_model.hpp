@@ -4,6 +4,7 @@
 // every state still leaves a normalisable belief.
 #pragma once
 
+#include <limits>
 #include <span>
 
 #include "unfurl/core/result.hpp"
@@ -19,11 +20,13 @@ namespace unfurl::estimate {
 double height_log_likelihood(double observed_height_m, double simulated_height_m,
                              const EstimatorParameters& parameters);
 
-// P(a, i) ∝ P(a, i) · N(h; h_sim(a, i) + μ, σ_h²). Fails, leaving the belief unchanged, when the
-// height is not finite and positive, σ_h is not positive, or the mixture's fractions or s_h are out
-// of range. The belief must match the
-// candidates as for apply_lowest_point_transition (std::invalid_argument otherwise).
+// P(a, i) ∝ P(a, i) · N(h; min(h_sim(a, i), floor_below_m) + μ, σ_h²): a garment the simulation
+// hangs deeper than the floor lies below the gripper (HangingHold). Fails, leaving the belief
+// unchanged, when the height is not finite and positive, σ_h is not positive, or the mixture's
+// fractions or s_h are out of range. The belief must match the candidates as for
+// apply_lowest_point_transition (std::invalid_argument otherwise).
 Status apply_height_observation(Belief& belief, std::span<const CandidateArticle> candidates,
-                                double observed_height_m, const EstimatorParameters& parameters);
+                                double observed_height_m, const EstimatorParameters& parameters,
+                                double floor_below_m = std::numeric_limits<double>::infinity());
 
 }  // namespace unfurl::estimate

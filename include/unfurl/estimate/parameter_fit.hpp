@@ -20,6 +20,8 @@ struct LabelledTransition {
   bool held_kept = false;  // the second grasp: `held` stays held, so it cannot be grasped (T')
   // The height the hold read before the grasp (applied to the belief); NaN where none was.
   double hold_height_m = std::numeric_limits<double>::quiet_NaN();
+  // The holding gripper's height above the floor then (HangingHold::floor_below_m); +∞: no floor.
+  double floor_below_m = std::numeric_limits<double>::infinity();
 };
 
 struct LambdaFit {

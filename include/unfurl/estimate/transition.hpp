@@ -5,6 +5,8 @@
 // ε_t = 0 is §IV-A exactly). The article marginal does not change.
 #pragma once
 
+#include <algorithm>
+#include <limits>
 #include <optional>
 #include <span>
 #include <vector>
@@ -14,6 +16,23 @@
 #include "unfurl/estimate/estimator_parameters.hpp"
 
 namespace unfurl::estimate {
+
+// The present one-gripper hold, as the lowest-point transitions see it.
+struct HangingHold {
+  // The height the hold read, where one was applied (the folded hang, fold_probability).
+  std::optional<double> height_m;
+  // How far the floor lies below the holding gripper. The simulation has no floor: a garment it
+  // hangs deeper lies on the floor there (jeans held by a hem hang ~1.7 m in it, the PR2 lifts
+  // them to ~1.5 m), and its lowest point is any vertex that reaches the floor, so every depth
+  // counts as at most this (floor_clamped_depth_m).
+  double floor_below_m = std::numeric_limits<double>::infinity();
+};
+
+// d_ij as the transitions and the height model use it: min(d_ij, floor_below_m).
+inline double floor_clamped_depth_m(const sim::HangingTable& hanging, int held, int other,
+                                    double floor_below_m) {
+  return std::min(double(hanging.depth(held, other)), floor_below_m);
+}
 
 // Row i of the transition matrix T_a: probabilities over j, summing to 1 (computed with the
 // largest depth subtracted, so no exponent overflows whatever λ).
@@ -30,24 +49,25 @@ double fold_probability(double simulated_height_m, double observed_height_m,
 // the vertices the simulation hangs at least h − μ below i, summing to 1 (uniform where every
 // weight underflows). Throws std::out_of_range for a bad `held`.
 std::vector<double> fold_row(const sim::HangingTable& hanging, int held, double observed_height_m,
-                             const EstimatorParameters& parameters);
+                             const EstimatorParameters& parameters,
+                             double floor_below_m = std::numeric_limits<double>::infinity());
 
 // Row i of the whole model: (1 − ε_t)((1 − φ_i) softmax_j(λ · d_ij) + φ_i fold_row_i) + ε_t / N,
-// φ_i from the hold's observed height where there is one (nullopt: φ_i = 0, lowest_point_row
-// above).
+// φ_i from the hold's observed height where there is one (none: φ_i = 0, lowest_point_row
+// above), every d_ij clamped at the floor below the hold.
 std::vector<double> lowest_point_row(const sim::HangingTable& hanging, int held,
                                      const EstimatorParameters& parameters,
-                                     std::optional<double> hold_height_m);
+                                     const HangingHold& hold);
 
 // P'(a, j) = Σ_i P(a, i) · T_a(i → j), rows computed on demand for the held states with mass
-// only: O(live states × N) per article, no N×N matrix kept. `hold_height_m` is the height the
-// hold read (EstimatorParameters::fold_shortfall_m; nullopt where none was applied). The belief
+// only: O(live states × N) per article, no N×N matrix kept. `hold` is what is known of the hold
+// (its height for EstimatorParameters::fold_shortfall_m, the floor below it). The belief
 // must be in the one-gripper phase with one article per candidate, in order, of matching vertex
 // counts (otherwise std::invalid_argument: a programming error). Afterwards the held vertex is
 // the one just grasped.
 void apply_lowest_point_transition(Belief& belief, std::span<const CandidateArticle> candidates,
                                    const EstimatorParameters& parameters,
-                                   std::optional<double> hold_height_m = std::nullopt);
+                                   const HangingHold& hold = {});
 
 enum class Gripper { left, right };
 
@@ -58,14 +78,14 @@ enum class Gripper { left, right };
 // over every pair that gets mass, (i, j) stored as (left, right) = (i, j) when `holding` is the
 // left gripper and (j, i) otherwise, then pruned by mass (kPrunedMassBound). The article marginal
 // does not change. Same preconditions on `belief` as apply_lowest_point_transition.
-// The row T'_a(i → ·) with the fold part as in lowest_point_row (hold_height_m).
+// The row T'_a(i → ·) with the fold part and the floor as in lowest_point_row (`hold`).
 Belief second_grasp_transition(const Belief& belief, std::span<const CandidateArticle> candidates,
                                const EstimatorParameters& parameters, Gripper holding,
-                               std::optional<double> hold_height_m = std::nullopt);
+                               const HangingHold& hold = {});
 // Row i of that transition: probabilities over j, summing to 1, 0 for j = i.
 std::vector<double> second_grasp_row(const sim::HangingTable& hanging, int held,
                                      const EstimatorParameters& parameters,
-                                     std::optional<double> hold_height_m);
+                                     const HangingHold& hold);
 
 // Beyond the paper: the second grasp `depth_m` directly below the holding gripper instead of at
 // the lowest point. Two lowest-point regrasps leave a t-shirt or a towel held by its extremes
