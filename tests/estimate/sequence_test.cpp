@@ -77,6 +77,24 @@ TEST(SelfConsistentSequence, RegraspsResolveTwoTowelsTenCentimetresApart) {
 
 // The fold part of a transition reads the height of the hold it starts from: the estimator hands
 // the last height applied for the present hold to the next transition, and none after a grasp.
+void expect_same_one_gripper_belief(const Belief& actual, const Belief& expected) {
+  for (int a = 0; a < expected.article_count(); ++a) {
+    for (int i = 0; i < expected.state_count(a); ++i) {
+      EXPECT_NEAR(actual.probability(a, i), expected.probability(a, i), 1e-12) << a << " " << i;
+    }
+  }
+}
+
+double largest_difference(const Belief& a, const Belief& b) {
+  double largest = 0;
+  for (int k = 0; k < a.article_count(); ++k) {
+    for (int i = 0; i < a.state_count(k); ++i) {
+      largest = std::max(largest, std::abs(a.probability(k, i) - b.probability(k, i)));
+    }
+  }
+  return largest;
+}
+
 TEST(Estimator, HandsTheHoldsHeightToTheNextTransitionAndForgetsItAfterTheGrasp) {
   const auto& candidates = testing::towels();
   EstimatorParameters parameters;
@@ -101,24 +119,15 @@ TEST(Estimator, HandsTheHoldsHeightToTheNextTransitionAndForgetsItAfterTheGrasp)
   with.prune_by_mass();
   apply_lowest_point_transition(without, candidates, parameters);
   without.prune_by_mass();
-  double differs = 0;
-  for (int a = 0; a < with.article_count(); ++a) {
-    for (int i = 0; i < with.state_count(a); ++i) {
-      EXPECT_NEAR(estimator.belief().probability(a, i), with.probability(a, i), 1e-12);
-      differs = std::max(differs, std::abs(with.probability(a, i) - without.probability(a, i)));
-    }
-  }
+  expect_same_one_gripper_belief(estimator.belief(), with);
+  const double differs = largest_difference(with, without);
   EXPECT_GT(differs, 1e-3) << "the height must matter for this test to mean anything";
 
   // No height for the new hold: the next transition has no fold part.
   ASSERT_TRUE(estimator.lowest_point_regrasp());
   apply_lowest_point_transition(with, candidates, parameters);
   with.prune_by_mass();
-  for (int a = 0; a < with.article_count(); ++a) {
-    for (int i = 0; i < with.state_count(a); ++i) {
-      EXPECT_NEAR(estimator.belief().probability(a, i), with.probability(a, i), 1e-12);
-    }
-  }
+  expect_same_one_gripper_belief(estimator.belief(), with);
 }
 
 TEST(Estimator, HandsTheFloorBelowTheHoldToItsHeightAndTransitionAndForgetsItAfterTheGrasp) {
@@ -157,24 +166,15 @@ TEST(Estimator, HandsTheFloorBelowTheHoldToItsHeightAndTransitionAndForgetsItAft
   with.prune_by_mass();
   apply_lowest_point_transition(without, candidates, parameters, {observed_m});
   without.prune_by_mass();
-  double differs = 0;
-  for (int a = 0; a < with.article_count(); ++a) {
-    for (int i = 0; i < with.state_count(a); ++i) {
-      EXPECT_NEAR(estimator.belief().probability(a, i), with.probability(a, i), 1e-12);
-      differs = std::max(differs, std::abs(with.probability(a, i) - without.probability(a, i)));
-    }
-  }
+  expect_same_one_gripper_belief(estimator.belief(), with);
+  const double differs = largest_difference(with, without);
   EXPECT_GT(differs, 1e-3) << "the floor must matter for this test to mean anything";
 
   // The new hold is not known to be above the floor until it is said again.
   ASSERT_TRUE(estimator.lowest_point_regrasp());
   apply_lowest_point_transition(with, candidates, parameters);
   with.prune_by_mass();
-  for (int a = 0; a < with.article_count(); ++a) {
-    for (int i = 0; i < with.state_count(a); ++i) {
-      EXPECT_NEAR(estimator.belief().probability(a, i), with.probability(a, i), 1e-12);
-    }
-  }
+  expect_same_one_gripper_belief(estimator.belief(), with);
 }
 
 }  // namespace
