@@ -181,10 +181,9 @@ FoldFit fit_lambda_with_fold(std::span<const LabelledTransition> samples,
       for (size_t k = 0; k < samples.size(); ++k) {
         const auto& s = samples[k];
         phi[k] = std::isfinite(s.hold_height_m)
-                     ? fold_probability(
-                           std::min(double(candidates[s.article].hanging.height_m[size_t(s.held)]),
-                                    s.floor_below_m),
-                           s.hold_height_m, p)
+                     ? fold_probability(floor_clamped_height_m(candidates[s.article].hanging,
+                                                               s.held, s.floor_below_m),
+                                        s.hold_height_m, p)
                      : 0.0;
       }
       const auto log_q_of = [&](double lambda) {
@@ -194,7 +193,9 @@ FoldFit fit_lambda_with_fold(std::span<const LabelledTransition> samples,
           const auto& s = samples[k];
           const auto& hanging = candidates[s.article].hanging;
           const float* depth = &hanging.depth_m[size_t(s.held) * size_t(hanging.vertex_count)];
-          const auto clamped = [&](int j) { return std::min(double(depth[j]), s.floor_below_m); };
+          const auto clamped = [&](int j) {
+            return floor_clamped_depth_m(hanging, s.held, j, s.floor_below_m);
+          };
           const double deepest = std::min(
               double(*std::max_element(depth, depth + hanging.vertex_count)), s.floor_below_m);
           double sum = 0;

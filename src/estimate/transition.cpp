@@ -62,7 +62,7 @@ void fill_row_without_outliers(const sim::HangingTable& hanging, int held,
                                std::vector<double>& row, std::vector<double>& fold) {
   const double sum =
       exponentiated_row(hanging, held, parameters.lambda_per_m, row, hold.floor_below_m);
-  const double simulated_m = std::min(double(hanging.height_m[size_t(held)]), hold.floor_below_m);
+  const double simulated_m = floor_clamped_height_m(hanging, held, hold.floor_below_m);
   const double phi =
       hold.height_m ? fold_probability(simulated_m, *hold.height_m, parameters) : 0.0;
   if (phi > 0) fill_fold_row(hanging, held, *hold.height_m, parameters, hold.floor_below_m, fold);

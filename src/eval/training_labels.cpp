@@ -11,6 +11,7 @@
 #include "unfurl/estimate/contour_update.hpp"
 #include "unfurl/estimate/estimator.hpp"
 #include "unfurl/estimate/feature_weight_fit.hpp"
+#include "unfurl/estimate/transition.hpp"
 #include "unfurl/eval/disambiguation.hpp"
 #include "unfurl/eval/observation_file.hpp"
 
@@ -71,7 +72,7 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
       hold_height_m = height->height_m();
       labels.height_residuals_m.push_back(
           height->height_m() -
-          std::min(double(candidate.hanging.height_m[*held]), holder_above_floor_m));
+          estimate::floor_clamped_height_m(candidate.hanging, *held, holder_above_floor_m));
       labels.height_observed_m.push_back(height->height_m());
       labels.height_single_m.push_back(height->single.height_m);
       labels.height_stereo_m.push_back(height->stereo_height_m.value_or(NAN));

@@ -33,6 +33,11 @@ inline double floor_clamped_depth_m(const sim::HangingTable& hanging, int held, 
                                     double floor_below_m) {
   return std::min(double(hanging.depth(held, other)), floor_below_m);
 }
+// h_sim(i) the same way: min(h_sim(i), floor_below_m).
+inline double floor_clamped_height_m(const sim::HangingTable& hanging, int held,
+                                     double floor_below_m) {
+  return std::min(double(hanging.height_m[size_t(held)]), floor_below_m);
+}
 
 // Row i of the transition matrix T_a: probabilities over j, summing to 1 (computed with the
 // largest depth subtracted, so no exponent overflows whatever λ).
