@@ -80,6 +80,9 @@ Disambiguation score_sequence(const WorldSequence& sequence,
   for (size_t a = 0; a < candidates.size(); ++a) {
     if (candidates[a].id == sequence.garment_id) result.true_article = int(a);
   }
+  if (result.true_article >= 0 && candidates[size_t(result.true_article)].garment) {
+    result.hangs = compare_hangs(sequence, candidates[size_t(result.true_article)]);
+  }
   const auto finish = [&](std::string failure) {
     result.failure = std::move(failure);
     result.estimator_wall_s =

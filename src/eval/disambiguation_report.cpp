@@ -136,6 +136,79 @@ void write_truth_trace(std::ostringstream& md, std::span<const RunRecord> runs) 
   md << " |\n";
 }
 
+// Shortfalls up to this are the simulation's lowest point (mesh resolution, tape-measure noise).
+constexpr double kSameLowest_m = 0.015;
+
+std::string hang_cell(const HangComparison& h) {
+  char text[160];
+  const int used =
+      std::snprintf(text, sizeof text, "%d: %.2f/%.2f m, lowest %d (%.1f cm)", h.held,
+                    h.world_hang_m, h.simulated_hang_m, h.world_lowest, 100 * h.lowest_shortfall_m);
+  if (h.grasped >= 0 && h.grasped != h.world_lowest && used > 0 && used < int(sizeof text)) {
+    std::snprintf(text + used, sizeof text - size_t(used), "; took %d (%.1f cm)", h.grasped,
+                  100 * h.grasped_shortfall_m);
+  }
+  return text;
+}
+
+std::string hang_title(size_t position) {
+  return position == 0 ? std::string("after the pick-up") : cat("after regrasp ", position);
+}
+
+// The world's one-gripper hangs against the simulation's (eval/hang_comparison.hpp): a summary
+// per hang of the sequence and one row per run. The world sequences are the same in every
+// setting, so this is written once.
+void write_hang_comparison(std::ostringstream& md, std::span<const RunRecord> runs) {
+  size_t longest = 0;
+  for (const auto& run : runs) longest = std::max(longest, run.result.hangs.size());
+  if (longest == 0) return;
+  md << "\n## How the world hangs against the simulation\n\n"
+     << "After each one-gripper hang: the true article's vertex held, the world's hang (the "
+        "gripper's height above the cloth's lowest point) against the simulated h_sim, both at "
+        "most the gripper's height above the floor, and the vertex lowest in the world with how "
+        "much shallower the simulation hangs it than its deepest vertex (the lowest-point "
+        "transition gives it e^(−λ·shortfall) of the deepest's weight, or only its uniform part "
+        "ε_t/N). \"took\": the gripper closed on another vertex than the lowest.\n\n"
+     << "| hang | hangs | lowest ≤ 1.5 cm short | 1.5–5 cm short | > 5 cm short | took "
+        "another, > 2 cm shallower | world hang < 85% of simulated | median world/simulated |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  for (size_t position = 0; position < longest; ++position) {
+    int count = 0, same = 0, near = 0, far = 0, other = 0, short_hang = 0;
+    std::vector<double> ratios;
+    for (const auto& run : runs) {
+      if (position >= run.result.hangs.size()) continue;
+      const HangComparison& h = run.result.hangs[position];
+      ++count;
+      same += h.lowest_shortfall_m <= kSameLowest_m;
+      near += h.lowest_shortfall_m > kSameLowest_m && h.lowest_shortfall_m <= 0.05;
+      far += h.lowest_shortfall_m > 0.05;
+      other += h.grasped >= 0 && h.grasped_shortfall_m > h.lowest_shortfall_m + 0.02;
+      short_hang += h.world_hang_m < 0.85 * h.simulated_hang_m;
+      if (h.simulated_hang_m > 0) ratios.push_back(h.world_hang_m / h.simulated_hang_m);
+    }
+    std::sort(ratios.begin(), ratios.end());
+    md << "| " << hang_title(position) << " | " << count << " | " << same << " | " << near << " | "
+       << far << " | " << other << " | " << short_hang << " | "
+       << (ratios.empty() ? std::string("–") : probability_text(ratios[ratios.size() / 2]))
+       << " |\n";
+  }
+  md << "\n| run | garment |";
+  for (size_t position = 0; position < longest; ++position)
+    md << " " << hang_title(position) << " |";
+  md << "\n|---|---|";
+  for (size_t position = 0; position < longest; ++position) md << "---|";
+  md << "\n";
+  for (size_t r = 0; r < runs.size(); ++r) {
+    const auto& hangs = runs[r].result.hangs;
+    if (hangs.empty()) continue;
+    md << "| " << r << " | " << runs[r].result.garment_id << " |";
+    for (size_t position = 0; position < longest; ++position) {
+      md << " " << (position < hangs.size() ? hang_cell(hangs[position]) : std::string()) << " |";
+    }
+    md << "\n";
+  }
+}
+
 }  // namespace
 
 cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation& result,
@@ -174,6 +247,13 @@ Status write_disambiguation_report(const std::string& dir, std::span<const Setti
        << (s.setting == "correct" ? std::string("–") : percent(article, scored)) << " | "
        << percent(grasp, scored) << " | " << paper.article << " | " << paper.grasp << " | "
        << scored << " | " << s.world_failures.size() << " |\n";
+  }
+  for (const auto& s : settings) {
+    if (std::any_of(s.runs.begin(), s.runs.end(),
+                    [](const RunRecord& run) { return !run.result.hangs.empty(); })) {
+      write_hang_comparison(md, s.runs);
+      break;
+    }
   }
   for (const auto& s : settings) {
     md << "\n## " << setting_title(s.setting) << "\n\n";

@@ -15,6 +15,10 @@ GroundTruth ground_truth(const ClothWorld& world, const WorldGarment& garment) {
   if (positions.cols() > 0) {
     truth.cloth_min_m = positions.rowwise().minCoeff();
     truth.cloth_max_m = positions.rowwise().maxCoeff();
+    Eigen::Index lowest = 0;
+    positions.row(2).minCoeff(&lowest);
+    truth.lowest_point = {int(lowest), garment.mesh.sheet[size_t(lowest)],
+                          garment.catalogue_uv_m.col(lowest)};
   }
   truth.on_table_fraction = fraction_on_table(world);
   for (int g = 0; g < 2; ++g) {
@@ -50,9 +54,14 @@ std::string to_json(const GroundTruth& truth) {
   out["time_s"] = truth.time_s;
   out["max_stretch"] = truth.max_stretch;
   const auto xyz = [](const Eigen::Vector3d& p) { return nlohmann::json{p.x(), p.y(), p.z()}; };
-  out["cloth"] = {{"min_m", xyz(truth.cloth_min_m)},
-                  {"max_m", xyz(truth.cloth_max_m)},
-                  {"on_table_fraction", truth.on_table_fraction}};
+  out["cloth"] = {
+      {"min_m", xyz(truth.cloth_min_m)},
+      {"max_m", xyz(truth.cloth_max_m)},
+      {"on_table_fraction", truth.on_table_fraction},
+      {"lowest_point",
+       {{"world_vertex", truth.lowest_point.world_vertex},
+        {"sheet", std::string(garment::to_string(truth.lowest_point.sheet))},
+        {"uv_m", {truth.lowest_point.catalogue_uv_m.x(), truth.lowest_point.catalogue_uv_m.y()}}}}};
   const char* names[2] = {"left", "right"};
   for (int g = 0; g < 2; ++g) {
     const Eigen::Vector3d& p = truth.gripper_position_m[g];

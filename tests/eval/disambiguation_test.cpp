@@ -134,6 +134,14 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
   EXPECT_TRUE(result.view.has_value());
   EXPECT_FALSE(result.map_predicted_px.empty());
   EXPECT_GE(result.truth_vertices[0], 0);
+  // The pick-up's hang and the regrasp's, each against the towel's simulation; the regrasp's
+  // holder is the vertex the pick-up's hang was regrasped at.
+  ASSERT_EQ(result.hangs.size(), 2u);
+  EXPECT_EQ(result.hangs[0].grasped, result.hangs[1].held);
+  for (const auto& hang : result.hangs) {
+    EXPECT_GT(hang.world_hang_m, 0.1);
+    EXPECT_GE(hang.lowest_shortfall_m, 0.0);
+  }
 
   // The view as a decision (unfurl-fit's contour fit): the states the estimator held before the
   // view, each with its cost and whether it is right. Under the parameters' own f and d its
@@ -224,6 +232,8 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
   const auto report = require(read_file((dir / "report.md").string()));
   EXPECT_NE(report.find("| All test articles | "), std::string::npos);
   EXPECT_NE(report.find("all-0.png"), std::string::npos);
+  EXPECT_NE(report.find("## How the world hangs against the simulation"), std::string::npos);
+  EXPECT_NE(report.find("| after regrasp 1 | 1 |"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(dir / "all-0.png"));
   std::filesystem::remove_all(dir);
 }

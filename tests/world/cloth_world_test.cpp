@@ -126,6 +126,13 @@ TEST(ClothWorld, TwoPointHangSettles) {
   EXPECT_EQ(truth.on_table_fraction, 0.0);
   EXPECT_NEAR(truth.cloth_max_m.z(), 1.5, 0.03);
   EXPECT_NEAR(truth.cloth_min_m.z(), x.row(2).minCoeff(), 1e-12);
+  // The lowest point is that lowest vertex, on the far short side from the grips.
+  const int lowest = truth.lowest_point.world_vertex;
+  ASSERT_GE(lowest, 0);
+  EXPECT_EQ(x(2, lowest), x.row(2).minCoeff());
+  EXPECT_EQ(truth.lowest_point.catalogue_uv_m, Eigen::Vector2d(garment.catalogue_uv_m.col(lowest)));
+  EXPECT_GT((garment.catalogue_uv_m.col(lowest) - garment.catalogue_uv_m.col(a)).norm(),
+            0.5 * garment.catalogue.measurements_m.begin()->second);
 }
 
 TEST(ClothWorld, IdenticalSeedsGiveIdenticalRuns) {

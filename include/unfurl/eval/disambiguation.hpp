@@ -22,6 +22,7 @@
 #include "unfurl/estimate/candidate.hpp"
 #include "unfurl/estimate/contour_update.hpp"
 #include "unfurl/estimate/estimator.hpp"
+#include "unfurl/eval/hang_comparison.hpp"
 #include "unfurl/eval/observation_file.hpp"
 #include "unfurl/eval/world_sequence.hpp"
 #include "unfurl/world/ground_truth.hpp"
@@ -66,6 +67,7 @@ struct Disambiguation {
   std::optional<estimate::TwoGripperView> view;
   vision::Contour map_predicted_px;    // the MAP state's predicted contour in the view
   std::vector<TruthMass> truth_trace;  // empty when the true article is not a candidate
+  std::vector<HangComparison> hangs;   // the same
 };
 
 Disambiguation score_sequence(const WorldSequence& sequence,

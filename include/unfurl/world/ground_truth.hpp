@@ -29,6 +29,9 @@ struct GroundTruth {
   // the table top (motion.hpp's fraction_on_table), so that a run that lost the garment says where.
   Eigen::Vector3d cloth_min_m = Eigen::Vector3d::Zero(), cloth_max_m = Eigen::Vector3d::Zero();
   double on_table_fraction = 0;
+  // The cloth's lowest vertex (its z is cloth_min_m.z()) in the same rest-shape terms as a held
+  // point, so that it maps onto any mesh of the garment: the point a lowest-point grasp goes for.
+  HeldPoint lowest_point;
 };
 
 GroundTruth ground_truth(const ClothWorld& world, const WorldGarment& garment);
