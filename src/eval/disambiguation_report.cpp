@@ -159,9 +159,19 @@ std::string hang_title(size_t position) {
 // per hang of the sequence and one row per run. The world sequences are the same in every
 // setting, so this is written once.
 void write_hang_comparison(std::ostringstream& md, std::span<const RunRecord> runs) {
+  // Columns by the step a hang followed (a hang the truth says nothing held is left out of its
+  // run, not shifted into the next column).
   size_t longest = 0;
-  for (const auto& run : runs) longest = std::max(longest, run.result.hangs.size());
+  for (const auto& run : runs) {
+    for (const auto& h : run.result.hangs) longest = std::max(longest, h.step + 1);
+  }
   if (longest == 0) return;
+  const auto hang_at = [](const RunRecord& run, size_t step) -> const HangComparison* {
+    for (const auto& h : run.result.hangs) {
+      if (h.step == step) return &h;
+    }
+    return nullptr;
+  };
   md << "\n## How the world hangs against the simulation\n\n"
      << "After each one-gripper hang: the true article's vertex held, the world's hang (the "
         "gripper's height above the cloth's lowest point) against the simulated h_sim, both at "
@@ -176,8 +186,9 @@ void write_hang_comparison(std::ostringstream& md, std::span<const RunRecord> ru
     int count = 0, same = 0, near = 0, far = 0, other = 0, short_hang = 0;
     std::vector<double> ratios;
     for (const auto& run : runs) {
-      if (position >= run.result.hangs.size()) continue;
-      const HangComparison& h = run.result.hangs[position];
+      const HangComparison* found = hang_at(run, position);
+      if (!found) continue;
+      const HangComparison& h = *found;
       ++count;
       same += h.lowest_shortfall_m <= kSameLowest_m;
       near += h.lowest_shortfall_m > kSameLowest_m && h.lowest_shortfall_m <= 0.05;
@@ -203,7 +214,8 @@ void write_hang_comparison(std::ostringstream& md, std::span<const RunRecord> ru
     if (hangs.empty()) continue;
     md << "| " << r << " | " << runs[r].result.garment_id << " |";
     for (size_t position = 0; position < longest; ++position) {
-      md << " " << (position < hangs.size() ? hang_cell(hangs[position]) : std::string()) << " |";
+      const HangComparison* h = hang_at(runs[r], position);
+      md << " " << (h ? hang_cell(*h) : std::string()) << " |";
     }
     md << "\n";
   }
