@@ -192,12 +192,10 @@ FoldFit fit_lambda_with_fold(std::span<const LabelledTransition> samples,
         for (size_t k = 0; k < samples.size(); ++k) {
           const auto& s = samples[k];
           const auto& hanging = candidates[s.article].hanging;
-          const float* depth = &hanging.depth_m[size_t(s.held) * size_t(hanging.vertex_count)];
           const auto clamped = [&](int j) {
             return floor_clamped_depth_m(hanging, s.held, j, s.floor_below_m);
           };
-          const double deepest = std::min(
-              double(*std::max_element(depth, depth + hanging.vertex_count)), s.floor_below_m);
+          const double deepest = floor_clamped_height_m(hanging, s.held, s.floor_below_m);
           double sum = 0;
           for (int j = 0; j < hanging.vertex_count; ++j) {
             sum += std::exp(lambda * (clamped(j) - deepest));

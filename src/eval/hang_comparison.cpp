@@ -40,8 +40,8 @@ std::vector<HangComparison> compare_hangs(const WorldSequence& sequence,
     const auto depth = [&](int vertex) {
       return estimate::floor_clamped_depth_m(hanging, hang.held, vertex, hang.floor_below_m);
     };
-    double deepest_m = 0;
-    for (int j = 0; j < hanging.vertex_count; ++j) deepest_m = std::max(deepest_m, depth(j));
+    // h_sim(i) is max_j d_ij (sim::HangingTable), so the deepest clamped depth is the hang's.
+    const double deepest_m = hang.simulated_hang_m;
     hang.world_lowest = world::nearest_model_vertex(mesh, truth.lowest_point);
     hang.lowest_shortfall_m = deepest_m - depth(hang.world_lowest);
     if (k + 1 < steps) {

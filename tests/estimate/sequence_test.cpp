@@ -75,8 +75,6 @@ TEST(SelfConsistentSequence, RegraspsResolveTwoTowelsTenCentimetresApart) {
   EXPECT_GT(three_regrasps.article_right, first_height_only.article_right + 10);
 }
 
-// The fold part of a transition reads the height of the hold it starts from: the estimator hands
-// the last height applied for the present hold to the next transition, and none after a grasp.
 void expect_same_one_gripper_belief(const Belief& actual, const Belief& expected) {
   for (int a = 0; a < expected.article_count(); ++a) {
     for (int i = 0; i < expected.state_count(a); ++i) {
@@ -95,6 +93,8 @@ double largest_difference(const Belief& a, const Belief& b) {
   return largest;
 }
 
+// The fold part of a transition reads the height of the hold it starts from: the estimator hands
+// the last height applied for the present hold to the next transition, and none after a grasp.
 TEST(Estimator, HandsTheHoldsHeightToTheNextTransitionAndForgetsItAfterTheGrasp) {
   const auto& candidates = testing::towels();
   EstimatorParameters parameters;
