@@ -386,6 +386,7 @@ Status ClothWorld::advance(double duration_s) {
   mjModel* m = engine_->model;
   mjData* d = engine_->data;
   const int steps = std::max(1, static_cast<int>(std::lround(duration_s / m->opt.timestep)));
+  std::array<Eigen::Vector3d, 2> force_sum_n{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   for (int s = 0; s < steps; ++s) {
     mj_step(m, d);
     // mj_step silently resets the state after a NaN (MEASURED.md): catch it.
@@ -394,24 +395,29 @@ Status ClothWorld::advance(double duration_s) {
       return Error{cat("cloth world: MuJoCo became unstable at t = ", num(d->time),
                        " s (bad acceleration); the world was reset and is unusable")};
     }
-    release_slipping_vertices();
+    release_slipping_vertices(force_sum_n);
   }
+  for (int g = 0; g < 2; ++g) mean_force_n_[g] = force_sum_n[g] / steps;
   return {};
 }
 
-void ClothWorld::release_slipping_vertices() {
+void ClothWorld::release_slipping_vertices(std::array<Eigen::Vector3d, 2>& force_sum_n) {
   const mjModel* m = engine_->model;
   const mjData* d = engine_->data;
   for (int g = 0; g < 2; ++g) {
     auto& held = grasps_[g].vertices;
     if (held.empty()) continue;
     // Equality rows come first in efc; a connect has three, in slot order of this gripper.
+    // A connect's rows are the world axes of body1's anchor minus body2's (the gripper's minus
+    // the vertex's), so its constraint force is what the vertex pulls the gripper with.
     std::vector<double> force_sq(held.size(), 0.0);
+    std::vector<int> axis(held.size(), 0);
     for (int row = 0; row < d->ne; ++row) {
       if (d->efc_type[row] != mjCNSTR_EQUALITY) continue;
       const int slot = d->efc_id[row] - engine_->equality_base[g];
       if (slot < 0 || slot >= static_cast<int>(held.size())) continue;
       force_sq[slot] += d->efc_force[row] * d->efc_force[row];
+      force_sum_n[g][axis[slot]++ % 3] += d->efc_force[row];
     }
     const double limit_sq = slip_force_n_ * slip_force_n_;
     bool any = false;

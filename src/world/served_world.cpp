@@ -14,6 +14,7 @@
 #include "unfurl/hw/clock.hpp"
 #include "unfurl/hw/drive_emulator.hpp"
 #include "unfurl/hw/loopback_transport.hpp"
+#include "unfurl/robot/tool_force.hpp"
 #include "unfurl/world/camera_render.hpp"
 #include "unfurl/world/cloth_world.hpp"
 #include "unfurl/world/ground_truth.hpp"
@@ -77,6 +78,22 @@ Eigen::Vector2d layout_centre(const TableBox& table) {
   return {table.centre_m.x() - table.half_size_m.x() + 0.25, table.centre_m.y()};
 }
 
+// What each arm's drives feel holding the cloth's pull on its gripper.
+void report_arm_efforts(const ClothWorld& cloth, hw::DriveEmulator& drives,
+                        const robot::RobotModel& robot, double noise_sd_nm, std::mt19937_64& rng) {
+  std::normal_distribution<double> noise(0.0, noise_sd_nm);
+  for (int g : {kLeftGripper, kRightGripper}) {
+    const auto q = drives.arm_positions(hw_side(g));
+    const robot::ArmJoints efforts = robot::holding_efforts_nm(
+        robot, robot_side(g), Eigen::Map<const robot::ArmJoints>(q.data()),
+        cloth.gripper_force_n(g));
+    for (int j = 0; j < robot::kArmDof; ++j) {
+      drives.set_joint_effort(hw::arm_joint_node(hw_side(g), j),
+                              efforts[j] + (noise_sd_nm > 0 ? noise(rng) : 0.0));
+    }
+  }
+}
+
 }  // namespace
 
 struct ServedWorld::State {
@@ -91,6 +108,7 @@ struct ServedWorld::State {
   std::optional<hw::DriveEmulator> emulator;
   std::array<std::optional<hw::GripperCommand>, 2> applied;
   std::mt19937_64 grasp_rng;
+  std::mt19937_64 effort_rng;
 };
 
 ServedWorld::ServedWorld(std::unique_ptr<State> state) : state_(std::move(state)) {}
@@ -108,6 +126,7 @@ Result<std::unique_ptr<ServedWorld>> ServedWorld::create(const WorldGarment& gar
   state->seed = seed;
   state->options = options;
   state->grasp_rng.seed(seed ^ 0x9e3779b97f4a7c15ULL);
+  state->effort_rng.seed(seed ^ 0x6a09e667f3bcc909ULL);
 
   // The table the daemon plans against (pr2.yaml) is the table the cloth lies on.
   TableBox table;
@@ -242,6 +261,7 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
       log::notice(cat("world: the cloth slipped out of the ", g == kLeftGripper ? "left" : "right",
                       " gripper's jaws"));
     }
+    report_arm_efforts(cloth, drives, s.robot, s.options.effort_noise_sd_nm, s.effort_rng);
 
     if (!camera) {
       if (auto client = s.camera_server->accept(0); client) camera.emplace(std::move(*client));

@@ -327,6 +327,54 @@ TEST(ClothWorld, JawsClosingBetweenVerticesPinchTheTriangleUnderThem) {
 namespace unfurl::world {
 namespace {
 
+TEST(ClothWorld, HangingFromOnePointTheClothPullsTheGripperDownByItsWeight) {
+  auto scene = make_scene("hand_towel", 3);
+  auto& cloth = *scene.cloth;
+  EXPECT_TRUE(cloth.gripper_force_n(kLeftGripper).isZero(0.0));  // holding nothing
+  pick_up_and_hang(cloth, scene.garment.mesh.desired[0]);
+  ASSERT_TRUE(cloth.settle(5.0).ok());
+  ASSERT_TRUE(cloth.advance(0.5).ok());
+  const double weight_n =
+      9.81 * ClothParameters{}.areal_density_kg_m2 * scene.garment.mesh.mesh.rest_area_m2();
+  const Eigen::Vector3d force = cloth.gripper_force_n(kLeftGripper);
+  EXPECT_NEAR(force.z(), -weight_n, 0.05 * weight_n) << force.transpose();
+  EXPECT_LT(force.head<2>().norm(), 0.05 * weight_n) << force.transpose();
+  EXPECT_TRUE(cloth.gripper_force_n(kRightGripper).isZero(0.0));
+}
+
+TEST(ClothWorld, SpreadTautTheClothPullsTheGrippersTogether) {
+  auto scene = make_scene("hand_towel", 7);
+  auto& cloth = *scene.cloth;
+  const int a = scene.garment.mesh.desired[0], b = scene.garment.mesh.desired[1];
+  const Eigen::Vector3d pa = cloth.positions_m().col(a), pb = cloth.positions_m().col(b);
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(pa), 2.0));
+  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above(pb), 2.0));
+  ASSERT_FALSE(cloth.close_gripper(kLeftGripper).vertices.empty());
+  ASSERT_FALSE(cloth.close_gripper(kRightGripper).vertices.empty());
+  const double rest_m = (pb - pa).norm();
+  const Eigen::Vector3d along = (pb - pa) / rest_m,
+                        mid = (pa + pb) / 2 + Eigen::Vector3d(0, 0, 0.5);
+  // The inward pull on each gripper, along the line between them, held at `separation_m`.
+  const auto pull_at = [&](double separation_m) {
+    EXPECT_TRUE(move_grippers(cloth, pose_from_above(mid - along * separation_m / 2),
+                              pose_from_above(mid + along * separation_m / 2)));
+    EXPECT_TRUE(cloth.settle(3.0).ok());
+    EXPECT_TRUE(cloth.advance(0.3).ok());
+    return std::min(cloth.gripper_force_n(kLeftGripper).dot(along),
+                    -cloth.gripper_force_n(kRightGripper).dot(along));
+  };
+  // Slack it is the hang's weight leaning on the grippers, a tenth of a newton; at the cloth's
+  // length between them hardly more; a few percent further it is newtons (2026-12-24, towel seed
+  // 7: 0.03 N at 0.8, 0.15 N at 1.0, 1.7 N at 1.06, 2.9 N at 1.08), well before it slips.
+  const double slack_n = pull_at(0.8 * rest_m);
+  const double at_length_n = pull_at(1.0 * rest_m);
+  const double taut_n = pull_at(1.08 * rest_m);
+  EXPECT_LT(slack_n, 0.1);
+  EXPECT_LT(at_length_n, 0.5);
+  EXPECT_GT(taut_n, 2.0);
+  EXPECT_EQ(cloth.slipped_count(kLeftGripper) + cloth.slipped_count(kRightGripper), 0);
+}
+
 TEST(ClothWorld, SpreadWiderThanTheClothItSlipsOutOfAGripper) {
   auto scene = make_scene("hand_towel", 7);
   auto& cloth = *scene.cloth;

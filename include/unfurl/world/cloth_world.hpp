@@ -104,6 +104,11 @@ class ClothWorld {
   const Grasp& grasp(int gripper) const { return grasps_[gripper]; }
   // Vertices that have slipped out of each gripper since the world was created.
   int slipped_count(int gripper) const { return slipped_[gripper]; }
+  // The force the cloth it holds exerts on the gripper (world frame, newtons), averaged over the
+  // last advance(): the pinned vertices' constraint forces, summed. Zero when it holds nothing.
+  // What its arm's joints feel (robot/tool_force.hpp): a cloth spread taut pulls the grippers
+  // together long before it pulls out of them.
+  Eigen::Vector3d gripper_force_n(int gripper) const { return mean_force_n_[gripper]; }
 
   // Advances the physics; an error when MuJoCo reports an instability (it resets silently
   // otherwise) — the world is then unusable.
@@ -136,8 +141,10 @@ class ClothWorld {
   std::array<Grasp, 2> grasps_;
   std::array<int, 2> slipped_{};
   double slip_force_n_ = 0;
-  // Releases pinned vertices whose connect force exceeds slip_force_n_.
-  void release_slipping_vertices();
+  std::array<Eigen::Vector3d, 2> mean_force_n_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  // Releases pinned vertices whose connect force exceeds slip_force_n_; adds each gripper's force
+  // of this step to `force_sum_n`.
+  void release_slipping_vertices(std::array<Eigen::Vector3d, 2>& force_sum_n);
   std::unique_ptr<Engine> engine_;
 };
 

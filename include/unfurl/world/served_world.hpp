@@ -31,6 +31,11 @@ struct ServeOptions {
   // axis, and a closing misses the cloth entirely with this probability.
   double grasp_offset_sd_m = 0.004;
   double grasp_miss_probability = 0.02;
+  // The arm drives report the efforts that hold the cloth's pull on the grippers
+  // (ClothWorld::gripper_force_n through robot::holding_efforts_nm), with Gaussian noise of this
+  // standard deviation per joint and report (a drive's current sensing; the field's resolution is
+  // 0.02 N·m).
+  double effort_noise_sd_nm = 0.03;
   // Simulated time is paced to the wall clock, as real drives are; false runs as fast as it can
   // (tests).
   bool real_time = true;
