@@ -1,0 +1,35 @@
+// A grasp state conditioned on where the cloth between the grippers went taut. The grippers
+// spread until the cloth's pull on them rises (daemon/taut_spread.cpp); cloth is all but
+// inextensible, so that separation is a measure of the cloth between the two held points — the
+// pair's geodesic distance on the rest shape — which the contour update sees only through the
+// hang's silhouette. Beyond the paper: it picks, within the identified article, the state the
+// belief and this measurement agree on.
+//
+// Model: the pull reaches the threshold at onset_ratio × D (the world's cloth: 0.4 N at 1.04 of
+// the cloth between the grippers, 1.7 N at 1.06;
+// ClothWorld.SpreadTautTheClothPullsTheGrippersTogether), somewhere in the last step; D is Gaussian
+// about felt_m / onset_ratio − step_m / 2 with sd_m, which covers the step, the ratio's spread and
+// the world garment's measurement noise against the catalogue (±1.5 cm).
+#pragma once
+
+#include <functional>
+
+#include "unfurl/estimate/belief.hpp"
+
+namespace unfurl::estimate {
+
+struct TautSeparationModel {
+  double onset_ratio = 1.05;
+  double sd_m = 0.02;
+};
+
+// The most probable state of `article` (two-gripper belief) after weighing each state's
+// probability by the likelihood of a taut onset at `felt_m` reached in a step of `step_m`;
+// `cloth_between_m(i, j)` is the geodesic distance of the state's vertices. The belief itself is
+// not changed (the other articles have no distances here). The article must have a live state.
+StateProbability likeliest_state_given_taut(const Belief& belief, int article,
+                                            const std::function<double(int, int)>& cloth_between_m,
+                                            double felt_m, double step_m,
+                                            const TautSeparationModel& model = {});
+
+}  // namespace unfurl::estimate

@@ -1,0 +1,39 @@
+#include "unfurl/estimate/taut_separation.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace unfurl::estimate {
+
+StateProbability likeliest_state_given_taut(const Belief& belief, int article,
+                                            const std::function<double(int, int)>& cloth_between_m,
+                                            double felt_m, double step_m,
+                                            const TautSeparationModel& model) {
+  if (belief.phase() != GraspPhase::two_grippers) {
+    throw std::invalid_argument("likeliest_state_given_taut: a two-gripper belief is needed");
+  }
+  const double expected_m = felt_m / model.onset_ratio - step_m / 2;
+  StateProbability best;
+  best.article = article;
+  double best_log = -std::numeric_limits<double>::infinity();
+  for (int s = 0; s < belief.state_count(article); ++s) {
+    const double log_p = belief.log_probability(article, s);
+    if (!std::isfinite(log_p)) continue;
+    const GraspState g = belief.grasp_state(article, s);
+    const double z = (cloth_between_m(g.first_vertex, g.second_vertex) - expected_m) / model.sd_m;
+    const double weighed = log_p - 0.5 * z * z;
+    if (weighed > best_log) {
+      best_log = weighed;
+      best.state = s;
+      best.grasp = g;
+      best.probability = belief.probability(article, s);
+    }
+  }
+  if (!std::isfinite(best_log)) {
+    throw std::invalid_argument("likeliest_state_given_taut: the article has no live state");
+  }
+  return best;
+}
+
+}  // namespace unfurl::estimate
