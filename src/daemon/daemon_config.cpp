@@ -230,10 +230,10 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
     *target = value->empty() ? base_dir + "/" + file : *value;
   }
   if (const YAML::Node hang = root["hang"]; hang) {
-    if (auto s = r.known_keys(
-            hang, "hang",
-            {"base_travel_m", "point_m", "look_at_m", "spread_sep_m", "view_z_m", "view_look_at_m",
-             "second_grasp", "second_grasp_depth_m", "lowest_pair_view"});
+    if (auto s = r.known_keys(hang, "hang",
+                              {"base_travel_m", "point_m", "look_at_m", "spread_sep_m", "view_z_m",
+                               "view_look_at_m", "second_grasp", "second_grasp_depth_m",
+                               "lowest_pair_view", "taut_pull_n", "taut_step_m", "taut_settle_ms"});
         !s) {
       return s.error();
     }
@@ -250,7 +250,9 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
                  "-2..0 m (backwards from the table)"},
           Ranged{"spread_sep_m", &c.hang.spread_sep_m, 0.05, 1.0, "0.05..1.0 m"},
           Ranged{"view_z_m", &c.hang.view_z_m, 0.8, 2.0, "0.8..2.0 m"},
-          Ranged{"second_grasp_depth_m", &c.hang.second_grasp_depth_m, 0.1, 0.6, "0.1..0.6 m"}}) {
+          Ranged{"second_grasp_depth_m", &c.hang.second_grasp_depth_m, 0.1, 0.6, "0.1..0.6 m"},
+          Ranged{"taut_pull_n", &c.hang.taut_pull_n, 0.1, 15.0, "0.1..15 N"},
+          Ranged{"taut_step_m", &c.hang.taut_step_m, 0.002, 0.05, "0.002..0.05 m"}}) {
       if (const YAML::Node node = hang[f.key]; node) {
         const std::string field = cat("hang.", f.key);
         auto value = r.number(node, field);
@@ -261,6 +263,9 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
         *f.target = *value;
       }
     }
+    auto settle = p.integer(hang, "hang", "taut_settle_ms", c.hang.taut_settle_ms, 0, 10'000);
+    if (!settle) return settle.error();
+    c.hang.taut_settle_ms = *settle;
     auto second = p.text(hang, "hang", "second_grasp", false, false);
     if (!second) return second.error();
     if (*second == "lowest_point") {

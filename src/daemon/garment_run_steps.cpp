@@ -18,8 +18,10 @@
 #include "unfurl/estimate/belief_picture.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/observation.hpp"
+#include "unfurl/estimate/taut_separation.hpp"
 #include "unfurl/estimate/view_picture.hpp"
 #include "unfurl/robot/reach.hpp"
+#include "unfurl/robot/two_arm_motion.hpp"
 #include "unfurl/sim/ipm_solver.hpp"
 #include "unfurl/vision/contour.hpp"
 #include "unfurl/vision/hang_point.hpp"
@@ -192,20 +194,59 @@ Result<Eigen::Isometry3d> GarmentRunSteps::measured_tool(hw::Side side) const {
 Status GarmentRunSteps::move_arms(const robot::ArmJoints& left_q, const robot::ArmJoints& right_q,
                                   double speed_rad_s, StepContext& ctx) {
   if (ctx.estopped()) return Error{"e-stop: not moving"};
-  const robot::ArmJoints* targets[2] = {&left_q, &right_q};
-  // A long joint-space move (a wrist roll wound round by IK) takes longer than the usual limit.
-  double expected_s = 0;
+  auto left_now = measured_joints(hw::Side::left);
+  if (!left_now) return left_now.error();
+  auto right_now = measured_joints(hw::Side::right);
+  if (!right_now) return right_now.error();
+  // Carrying the garment between both grippers, a joint-space move that would part them (the
+  // cloth between them is all it has: robot/two_arm_motion.hpp) goes the straight way instead.
+  const robot::TwoArmJoints from{*left_now, *right_now}, to{left_q, right_q};
+  if (both_holding() &&
+      robot::joint_path_separation_excess_m(robot_, from, to) > kMaxCarryParting_m) {
+    if (auto path = robot::straight_two_arm_path(robot_, from, to); path) {
+      for (const robot::TwoArmJoints& q : *path) {
+        if (auto s = move_arms_along_joints(q.left, q.right, speed_rad_s, ctx); !s) return s;
+      }
+      return {};
+    } else {
+      ctx.progress(cat("carrying: the straight way fails (", path.error().message,
+                       "); moving in joint space"));
+    }
+  }
+  return move_arms_along_joints(left_q, right_q, speed_rad_s, ctx);
+}
+
+bool GarmentRunSteps::both_holding() const {
   for (hw::Side side : {hw::Side::left, hw::Side::right}) {
-    auto now = measured_joints(side);
-    if (!now) return now.error();
+    auto state = rig_.gripper(side).state();
+    if (!state || !state->holding) return false;
+  }
+  return true;
+}
+
+Status GarmentRunSteps::move_arms_along_joints(const robot::ArmJoints& left_q,
+                                               const robot::ArmJoints& right_q, double speed_rad_s,
+                                               StepContext& ctx) {
+  if (ctx.estopped()) return Error{"e-stop: not moving"};
+  const robot::ArmJoints* targets[2] = {&left_q, &right_q};
+  std::array<robot::ArmJoints, 2> now;
+  double largest = 1e-6;
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    auto q = measured_joints(side);
+    if (!q) return q.error();
+    now[static_cast<size_t>(side)] = *q;
+    largest = std::max(largest, (*targets[static_cast<int>(side)] - *q).cwiseAbs().maxCoeff());
+  }
+  // A long joint-space move (a wrist roll wound round by IK) takes longer than the usual limit.
+  const double expected_s = largest / speed_rad_s;
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
     const robot::ArmJoints& q = *targets[static_cast<int>(side)];
-    const double largest = std::max((q - *now).cwiseAbs().maxCoeff(), 1e-6);
-    expected_s = std::max(expected_s, largest / speed_rad_s);
+    const robot::ArmJoints& at = now[static_cast<size_t>(side)];
     std::vector<double> position(robot::kArmDof), velocity(robot::kArmDof);
     for (int j = 0; j < robot::kArmDof; ++j) {
       position[j] = q[j];
-      // Every joint arrives together: the path is a straight line in joint space.
-      velocity[j] = std::max(0.05, speed_rad_s * std::abs(q[j] - (*now)[j]) / largest);
+      // Every joint of both arms arrives together: the path is a straight line in joint space.
+      velocity[j] = std::max(0.05, speed_rad_s * std::abs(q[j] - at[j]) / largest);
     }
     if (auto s = rig_.arm(side).set_joint_targets(position, velocity); !s) return s;
   }
@@ -1138,24 +1179,57 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
       });
   if (!planning) return Error{cat("plan: ", planning.error().message)};
   planning_ = std::move(*planning);
-  const plan::GraspState start{best.grasp.first_vertex, best.grasp.second_vertex};
+  plan::GraspState start{best.grasp.first_vertex, best.grasp.second_vertex};
   // The start spread taut, at the pair table's clip 0.95·σ·D (the lay-down's first move spreads
-  // the grippers so), or, when the arms cannot lay it down so, as it is held: its hang simulated
-  // at the grippers' separation now (the two-point view's; plan::RegraspPlanner::use_held_hang).
+  // the grippers so) or a step short of where the real cloth went taut before that
+  // (spread_until_taut: a wrong state's taut hang can be wider than the pair held), or, when the
+  // arms cannot lay it down so, as it was held for the two-point view: its hang simulated at that
+  // separation (plan::RegraspPlanner::use_held_hang).
   auto left_tool = measured_tool(hw::Side::left);
   if (!left_tool) return left_tool.error();
   auto right_tool = measured_tool(hw::Side::right);
   if (!right_tool) return right_tool.error();
   const double held_separation_m =
       (left_tool->translation() - right_tool->translation()).head<2>().norm();
+  nlohmann::json taut_record;
   if (article.model) {
-    const double taut_separation_m =
+    const double planned_taut_m =
         0.95 * article.model->sigma() * planning_->geodesic_m(start.left, start.right);
+    double taut_separation_m = planned_taut_m;
+    auto spread = spread_until_taut(planned_taut_m, ctx);
+    if (!spread) return Error{cat("plan: ", spread.error().message)};
+    if (spread->taut) {
+      ctx.progress(cat("plan: the cloth went taut ", std::round(spread->felt_m * 100) / 100,
+                       " m apart (pull ", std::round(spread->pull_n * 10) / 10, " N), short of (",
+                       start.left, ", ", start.right, ")'s taut hang ",
+                       std::round(planned_taut_m * 100) / 100, " m apart; held ",
+                       std::round(spread->separation_m * 100) / 100, " m apart"));
+      // The cloth between the held points is about as long as that: the likeliest state of
+      // this article that agrees (estimate/taut_separation.hpp).
+      const estimate::StateProbability agreeing = estimate::likeliest_state_given_taut(
+          belief_now, best.article, [&](int i, int j) { return planning_->geodesic_m(i, j); },
+          spread->felt_m, config_.hang.taut_step_m);
+      if (agreeing.grasp != best.grasp) {
+        start = {agreeing.grasp.first_vertex, agreeing.grasp.second_vertex};
+        ctx.progress(cat(
+            "plan: taut ", std::round(spread->felt_m * 100) / 100,
+            " m apart, the cloth between the grippers is that of (", start.left, ", ", start.right,
+            "): ", std::round(planning_->geodesic_m(start.left, start.right) * 100) / 100,
+            " m (p = ", agreeing.probability, ")"));
+      }
+      taut_separation_m =
+          std::min(0.95 * article.model->sigma() * planning_->geodesic_m(start.left, start.right),
+                   spread->separation_m);
+    }
+    taut_record = {{"up_to_m", std::round(planned_taut_m * 1e4) / 1e4},
+                   {"taut", spread->taut},
+                   {"pull_n", std::round(spread->pull_n * 1e3) / 1e3},
+                   {"held_m", std::round(spread->separation_m * 1e4) / 1e4}};
+    if (spread->taut) {
+      taut_record["felt_m"] = std::round(spread->felt_m * 1e4) / 1e4;
+      taut_record["state"] = {start.left, start.right};
+    }
     sim::IpmSolver solver(*article.model);
-    // Taut first: in the world a taut hang lands as the lay-down model predicts (the side drag:
-    // 2.9 cm median), a slack one does not (the side drag at 0.60 of taut: 51 cm; the infant
-    // pants by the cuffs 0.30 m apart, drawn back, folded into a blob, seed 14). As held when
-    // the arms cannot lay the taut hang down.
     for (const double separation_m : {taut_separation_m, held_separation_m}) {
       sim::PairRecord held = sim::simulate_pair(solver, start.left, start.right, separation_m);
       if (held.status != sim::SolveStatus::optimal) {
@@ -1180,6 +1254,7 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
   nlohmann::json summary = plan_to_json(*planning_, start, *plan_);
   summary["states_expanded"] = outcome.states_expanded;
   summary["searches"] = outcome.searches;
+  if (!taut_record.is_null()) summary["taut_spread"] = taut_record;
   {
     std::lock_guard lock(mutex_);
     plan_snapshot_ = summary;

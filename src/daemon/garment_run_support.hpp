@@ -18,6 +18,10 @@ namespace unfurl::daemon::run_support {
 
 inline constexpr double kCarrySpeed_rad_s = 1.5;
 inline constexpr double kApproachSpeed_rad_s = 0.5;
+// A two-handed carry whose joint-space line parts the grippers by more than this goes the
+// straight way (GarmentRunSteps::move_arms): a cloth held taut gives newtons at 4% past it
+// (ClothWorld.SpreadTautTheClothPullsTheGrippersTogether).
+inline constexpr double kMaxCarryParting_m = 0.005;
 inline constexpr double kPreGraspHeight_m = 0.12;  // above a table grasp
 // Wrist turns about the vertical for a grasp from above, in the order tried: jaws along the
 // table's depth first; a point near the far corners or across the centre line is reached only

@@ -45,6 +45,13 @@ struct HangConfig {
   // 2026-12-22, while the lowest pair is the same two ends whichever holds which (its effect on
   // identification not measured yet).
   bool lowest_pair_view = true;
+  // Before the first lay-down the grippers spread towards the identified state's taut hang
+  // taut_step_m at a time, reading the cloth's pull from the arms' joint efforts, and stop
+  // taut_step_m short of where it reaches taut_pull_n (daemon/taut_spread.cpp): a wrong grasp
+  // state's taut hang can be wider than the cloth really held.
+  double taut_pull_n = 1.0;
+  double taut_step_m = 0.01;
+  int taut_settle_ms = 400;
 };
 
 struct DaemonConfig {

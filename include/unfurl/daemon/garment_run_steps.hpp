@@ -2,9 +2,10 @@
 // rig — the head camera finds the garment, the arms move through IK joint targets, the grippers
 // close on the cloth, and the estimator (estimate::Estimator) updates its belief from the frames.
 // plan: the identified article's pair table (tables_dir, or computed and kept there) and the
-// RegraspPlanner from the MAP two-gripper state to the garment's desired pair; no reachable plan
-// fails the run with the planner's reason before anything moves (a hang the arms cannot lay down
-// is no state of a plan, lay_down_motion.hpp). reconfigure_step (reconfigure_step.cpp): a plan
+// RegraspPlanner from the MAP two-gripper state to the garment's desired pair, from that state's
+// hang as taut as the real cloth lets the grippers spread it (taut_spread.cpp); no reachable plan
+// fails the run with the planner's reason before anything else moves (a hang the arms cannot lay
+// down is no state of a plan, lay_down_motion.hpp). reconfigure_step (reconfigure_step.cpp): a plan
 // with no steps (the garment already held as desired) is the goal; a step lays the held state
 // down along the plan's lay-down motion, finds the next pair on the table by the DTW alignment
 // of the predicted and observed contours (Fig. 8), grasps it from above, lifts, backs off and
@@ -99,8 +100,13 @@ class GarmentRunSteps final : public RunSteps {
   Result<Eigen::Isometry3d> measured_tool(hw::Side side) const;
   // Joint-space move to `q`, every joint arriving together; waits until there (1e-2 rad).
   Status move_arm(hw::Side side, const robot::ArmJoints& q, double speed_rad_s, StepContext& ctx);
+  // Both arms at once, arriving together; while both grippers hold the garment, along straight
+  // tool lines when the joint-space line would part the grippers (robot/two_arm_motion.hpp).
   Status move_arms(const robot::ArmJoints& left_q, const robot::ArmJoints& right_q,
                    double speed_rad_s, StepContext& ctx);
+  Status move_arms_along_joints(const robot::ArmJoints& left_q, const robot::ArmJoints& right_q,
+                                double speed_rad_s, StepContext& ctx);
+  bool both_holding() const;
   // Both tools' measured poses (left, right): what a view masks the grippers out of.
   Result<std::vector<Eigen::Isometry3d>> measured_tools() const;
   // IK for `target` with the other arm where it is now (collision-checked); the error says why
@@ -178,6 +184,22 @@ class GarmentRunSteps final : public RunSteps {
                                                                    const char* what) const;
   // Both grippers holding on the table: lift, back off the table, hang `separation_m` apart.
   Status lift_to_view(double separation_m, StepContext& ctx);
+  // The taut spread (taut_spread.cpp). The force the cloth exerts on a gripper, read from its
+  // arm's joint efforts.
+  Result<Eigen::Vector3d> measured_tool_force_n(hw::Side side) const;
+  // Both grippers holding: how hard the cloth pulls them together along the line between them
+  // (newtons, the mean of a few reports).
+  Result<double> measured_pull_n(StepContext& ctx);
+  struct TautSpread {
+    double separation_m = 0;  // where the grippers are left
+    double pull_n = 0;        // the pull read there before any back-off
+    bool taut = false;        // the pull reached hang.taut_pull_n before up_to_m
+    double felt_m = 0;        // taut: the separation it was reached at
+  };
+  // Both grippers holding at a hang: they move apart hang.taut_step_m at a time, at their
+  // height, up to `up_to_m`, until the pull reaches hang.taut_pull_n; there they move one step
+  // back together. Already at or beyond `up_to_m`, nothing moves.
+  Result<TautSpread> spread_until_taut(double up_to_m, StepContext& ctx);
   // Writes `image` as <ctx.pictures_dir()>/<name>.png; the path, or empty (said in the log)
   // when it could not be written.
   std::string save_picture(StepContext& ctx, const std::string& name, const cv::Mat& image);

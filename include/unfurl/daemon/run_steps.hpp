@@ -80,7 +80,8 @@ class RunSteps {
   // The most likely (article, grasp state); report.confident false fails the run ("not sure").
   virtual Result<StepReport> identify(StepContext& ctx) = 0;
   // §VI: the regrasp sequence to the desired pair; report.observation holds the plan. An error
-  // (no reachable plan, and why) fails the run before anything moves.
+  // (no reachable plan, and why) fails the run before the lay-down (the taut spread,
+  // daemon/taut_spread.cpp, moves the grippers apart first).
   virtual Result<StepReport> plan(StepContext& ctx) = 0;
   // One reconfiguration step of the plan (lay down, regrasp, re-observe); `index` from 0.
   // report.goal_reached ends the run as Done.
