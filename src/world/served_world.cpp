@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <random>
 #include <thread>
@@ -176,6 +177,26 @@ bool apply_gripper_command(ClothWorld& cloth, hw::DriveEmulator& drives, int g,
   const bool holding =
       !missed && !cloth.close_gripper(g, JawGeometry{}, jaw_offset_m).vertices.empty();
   if (missed) cloth.open_gripper(g);
+  const char* name = g == kLeftGripper ? "left" : "right";
+  if (missed) {
+    log::notice(
+        cat("world: the ", name, " gripper's jaws missed the cloth (grasp_miss_probability)"));
+  } else if (!holding) {
+    // Where the cloth nearest the jaws was (jaws frame: x the closing direction, z the approach):
+    // what a closing on nothing came short of.
+    const Eigen::Isometry3d to_jaws =
+        Eigen::Translation3d(-jaw_offset_m) * cloth.gripper_pose(g).inverse();
+    const Eigen::Matrix3Xd x = cloth.positions_m();
+    Eigen::Vector3d nearest = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    for (Eigen::Index v = 0; v < x.cols(); ++v) {
+      const Eigen::Vector3d local = to_jaws * Eigen::Vector3d(x.col(v));
+      if (local.norm() < nearest.norm()) nearest = local;
+    }
+    const Eigen::Vector3d cm = (nearest * 1000).array().round() / 10;
+    log::notice(cat("world: the ", name, " gripper's jaws closed on nothing; the nearest cloth ",
+                    "vertex was at (", cm.x(), ", ", cm.y(), ", ", cm.z(),
+                    ") cm in the jaws' frame (x closing, z approach)"));
+  }
   drives.set_gripper_state(hw_side(g), holding ? kHoldingOpening_m : 0.0,
                            holding ? command.force_n : 0.0, holding);
   return holding;

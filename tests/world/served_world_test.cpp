@@ -133,6 +133,16 @@ TEST_F(ServedWorldTest, DrivesCamerasAndGrippersAnswerOverTheLoopbackTransports)
       10'000))
       << "the emulated arm never reached its target";
 
+  // Holding nothing, the joints report only their current noise (0.03 N·m): no cloth pulls.
+  {
+    auto state = arm.joint_states();
+    ASSERT_TRUE(state) << state.error().message;
+    double largest_nm = 0;
+    for (const auto& joint : state->joints)
+      largest_nm = std::max(largest_nm, std::abs(joint.effort_nm));
+    EXPECT_LT(largest_nm, 0.2);
+  }
+
   // Closing in the air catches nothing, and the gripper drive says so.
   ASSERT_TRUE(gripper.close(30.0));
   ASSERT_TRUE(wait_until(
