@@ -201,9 +201,13 @@ Status GarmentRunSteps::move_arms(const robot::ArmJoints& left_q, const robot::A
   // Carrying the garment between both grippers, a joint-space move that would part them (the
   // cloth between them is all it has: robot/two_arm_motion.hpp) goes the straight way instead.
   const robot::TwoArmJoints from{*left_now, *right_now}, to{left_q, right_q};
-  if (both_holding() &&
-      robot::joint_path_separation_excess_m(robot_, from, to) > kMaxCarryParting_m) {
+  const double parting_m =
+      both_holding() ? robot::joint_path_separation_excess_m(robot_, from, to) : 0.0;
+  if (parting_m > kMaxCarryParting_m) {
     if (auto path = robot::straight_two_arm_path(robot_, from, to); path) {
+      ctx.progress(cat("carrying along straight lines in ", path->size(),
+                       " moves (in joint space the grippers would part by ",
+                       std::round(parting_m * 1000) / 10, " cm)"));
       for (const robot::TwoArmJoints& q : *path) {
         if (auto s = move_arms_along_joints(q.left, q.right, speed_rad_s, ctx); !s) return s;
       }
@@ -1181,7 +1185,7 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
   planning_ = std::move(*planning);
   plan::GraspState start{best.grasp.first_vertex, best.grasp.second_vertex};
   // The start spread taut, at the pair table's clip 0.95·σ·D (the lay-down's first move spreads
-  // the grippers so) or a step short of where the real cloth went taut before that
+  // the grippers so) or backed off from where the real cloth went taut before that
   // (spread_until_taut: a wrong state's taut hang can be wider than the pair held), or, when the
   // arms cannot lay it down so, as it was held for the two-point view: its hang simulated at that
   // separation (plan::RegraspPlanner::use_held_hang).

@@ -206,18 +206,38 @@ Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, Ste
     }
   }
   if (sequence.empty()) return Error{refusal};
-  for (const Move& move : sequence) {
+  for (size_t k = 0; k < sequence.size(); ++k) {
+    const Move& move = sequence[k];
     const double speed = move.close ? kApproachSpeed_rad_s : kCarrySpeed_rad_s;
     if (auto s = move_arm(move.side, move.q, speed, ctx); !s) return s;
     if (!move.close) continue;
     bool holding = false;
     if (auto s = close_gripper(move.side, holding, ctx); !s) return s;
-    if (!holding) {
-      const plan::LocatedGrasp& grasp = *grasps[static_cast<int>(move.side)];
-      const Eigen::Vector3d p = grasp.point_m;
-      return Error{cat("the ", name_of(move.side), " gripper closed on nothing at vertex ",
-                       grasp.vertex, " (", p.x(), ", ", p.y(), ", ", p.z(), ")")};
-    }
+    if (holding) continue;
+    const plan::LocatedGrasp& grasp = *grasps[static_cast<int>(move.side)];
+    const Eigen::Vector3d p = grasp.point_m;
+    const std::string missed =
+        cat("the ", name_of(move.side), " gripper closed on nothing at vertex ", grasp.vertex, " (",
+            p.x(), ", ", p.y(), ", ", p.z(), ")");
+    // The table point is where the pixel's ray meets the table, and the cloth lies a centimetre
+    // or more above it, so the seen outline sits a little beyond the real one (the 2026-12-24
+    // demo: the nearest cloth 4.4 cm from the jaws). Once more, as far again into the seen cloth
+    // as the grasp was inset from the outline.
+    const Eigen::Vector3d inwards = grasp.point_m - grasp.edge_point_m;
+    if (k == 0 || inwards.norm() < 1e-4) return Error{missed};
+    ctx.progress(
+        cat(missed, "; once more ", std::round(inwards.norm() * 1000) / 10, " cm further in"));
+    if (auto s = open_gripper(move.side, ctx); !s) return s;
+    if (auto s = move_arm(move.side, sequence[k - 1].q, kApproachSpeed_rad_s, ctx); !s) return s;
+    Eigen::Isometry3d deeper = robot_.tool_pose(robot_side(move.side), move.q);
+    deeper.translation() += Eigen::Vector3d(inwards.x(), inwards.y(), 0);
+    auto deeper_q = reach(move.side, deeper, "the deeper grasp");
+    if (!deeper_q) return Error{cat(missed, "; ", deeper_q.error().message)};
+    if (auto s = move_arm(move.side, *deeper_q, kApproachSpeed_rad_s, ctx); !s) return s;
+    if (auto s = close_gripper(move.side, holding, ctx); !s) return s;
+    if (!holding)
+      return Error{
+          cat(missed, ", and again ", std::round(inwards.norm() * 1000) / 10, " cm further in")};
   }
   return {};
 }

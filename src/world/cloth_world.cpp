@@ -432,6 +432,7 @@ void ClothWorld::release_slipping_vertices(std::array<Eigen::Vector3d, 2>& force
       const int eq = engine_->equality_base[g] + static_cast<int>(slot);
       if (force_sq[slot] > limit_sq) {
         ++slipped_[g];
+        last_slip_force_n_[g] = std::sqrt(force_sq[slot]);
         continue;
       }
       kept.push_back(held[slot]);

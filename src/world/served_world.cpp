@@ -279,8 +279,13 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
       if (!jaws_on_cloth[size_t(g)] || !cloth.grasp(g).vertices.empty()) continue;
       jaws_on_cloth[size_t(g)] = false;
       drives.set_gripper_state(hw_side(g), 0.0, 0.0, false);
+      const double apart_m = (cloth.gripper_pose(kLeftGripper).translation() -
+                              cloth.gripper_pose(kRightGripper).translation())
+                                 .norm();
       log::notice(cat("world: the cloth slipped out of the ", g == kLeftGripper ? "left" : "right",
-                      " gripper's jaws"));
+                      " gripper's jaws (the last vertex pulled with ",
+                      std::round(cloth.last_slip_force_n(g) * 10) / 10, " N; the grippers ",
+                      std::round(apart_m * 1000) / 1000, " m apart)"));
     }
     report_arm_efforts(cloth, drives, s.robot, s.options.effort_noise_sd_nm, s.effort_rng);
 

@@ -104,6 +104,8 @@ class ClothWorld {
   const Grasp& grasp(int gripper) const { return grasps_[gripper]; }
   // Vertices that have slipped out of each gripper since the world was created.
   int slipped_count(int gripper) const { return slipped_[gripper]; }
+  // The constraint force (newtons) of the last vertex that slipped out of the gripper; 0 before.
+  double last_slip_force_n(int gripper) const { return last_slip_force_n_[gripper]; }
   // The force the cloth it holds exerts on the gripper (world frame, newtons), averaged over the
   // last advance(): the pinned vertices' constraint forces, summed. Zero when it holds nothing.
   // What its arm's joints feel (robot/tool_force.hpp): a cloth spread taut pulls the grippers
@@ -140,6 +142,7 @@ class ClothWorld {
   double sphere_radius_m_ = 0;
   std::array<Grasp, 2> grasps_;
   std::array<int, 2> slipped_{};
+  std::array<double, 2> last_slip_force_n_{};
   double slip_force_n_ = 0;
   std::array<Eigen::Vector3d, 2> mean_force_n_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   // Releases pinned vertices whose connect force exceeds slip_force_n_; adds each gripper's force
