@@ -81,12 +81,13 @@ hang:
   lowest_pair_view: true
   # Before the first lay-down the grippers spread towards the identified state's taut hang
   # taut_step_m at a time (waiting taut_settle_ms after each), reading the cloth's pull on them
-  # from the arms' joint efforts, and stop a step short of where it reaches taut_pull_n: when the
-  # grasp state is wrong its taut hang can be wider than the cloth held (README, "The taut
-  # spread"). A towel held by two corners pulls 0.15 N at the cloth's length between them, 1.7 N
-  # at 1.06 of it.
+  # from the arms' joint efforts, and move back taut_backoff_m from where it reaches
+  # taut_pull_n: when the grasp state is wrong its taut hang can be wider than the cloth held
+  # (README, "The taut spread"). A towel held by two corners pulls 0.15 N at the cloth's length
+  # between them, 1.7 N at 1.06 of it.
   taut_pull_n: 1.0
   taut_step_m: 0.01
+  taut_backoff_m: 0.03
   taut_settle_ms: 400
 
 identify:

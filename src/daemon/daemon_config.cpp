@@ -230,10 +230,11 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
     *target = value->empty() ? base_dir + "/" + file : *value;
   }
   if (const YAML::Node hang = root["hang"]; hang) {
-    if (auto s = r.known_keys(hang, "hang",
-                              {"base_travel_m", "point_m", "look_at_m", "spread_sep_m", "view_z_m",
-                               "view_look_at_m", "second_grasp", "second_grasp_depth_m",
-                               "lowest_pair_view", "taut_pull_n", "taut_step_m", "taut_settle_ms"});
+    if (auto s = r.known_keys(
+            hang, "hang",
+            {"base_travel_m", "point_m", "look_at_m", "spread_sep_m", "view_z_m", "view_look_at_m",
+             "second_grasp", "second_grasp_depth_m", "lowest_pair_view", "taut_pull_n",
+             "taut_step_m", "taut_backoff_m", "taut_settle_ms"});
         !s) {
       return s.error();
     }
@@ -252,7 +253,8 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
           Ranged{"view_z_m", &c.hang.view_z_m, 0.8, 2.0, "0.8..2.0 m"},
           Ranged{"second_grasp_depth_m", &c.hang.second_grasp_depth_m, 0.1, 0.6, "0.1..0.6 m"},
           Ranged{"taut_pull_n", &c.hang.taut_pull_n, 0.1, 15.0, "0.1..15 N"},
-          Ranged{"taut_step_m", &c.hang.taut_step_m, 0.002, 0.05, "0.002..0.05 m"}}) {
+          Ranged{"taut_step_m", &c.hang.taut_step_m, 0.002, 0.05, "0.002..0.05 m"},
+          Ranged{"taut_backoff_m", &c.hang.taut_backoff_m, 0.0, 0.1, "0..0.1 m"}}) {
       if (const YAML::Node node = hang[f.key]; node) {
         const std::string field = cat("hang.", f.key);
         auto value = r.number(node, field);

@@ -101,9 +101,11 @@ Result<GarmentRunSteps::TautSpread> GarmentRunSteps::spread_until_taut(double up
   }
   out.taut = out.pull_n >= hang.taut_pull_n;
   if (out.taut) {
-    // One step back: the pull is off the jaws again, and the cloth is as taut as it goes.
+    // Back off: the pull is off the jaws again. More than a step: held one step short the cloth
+    // was still all but taut, and a gripper lost it in the lay-down's lower in 3 of 6
+    // lay-downs of 2026-12-24's demos (the turning jaws swing what they pinch by centimetres).
     out.felt_m = out.separation_m;
-    out.separation_m = std::max(out.separation_m - hang.taut_step_m, 0.5 * out.felt_m);
+    out.separation_m = std::max(out.separation_m - hang.taut_backoff_m, 0.5 * out.felt_m);
     if (auto s = move_to_separation(out.separation_m); !s) {
       return Error{cat("taut spread: backing off: ", s.error().message)};
     }

@@ -88,7 +88,8 @@ TEST(DaemonConfig, HangAndIdentifySections) {
                                 "  spread_sep_m: 0.25\n  view_z_m: 1.3\n"
                                 "  second_grasp: lowest_point\n  second_grasp_depth_m: 0.35\n"
                                 "  lowest_pair_view: false\n"
-                                "  taut_pull_n: 2.5\n  taut_step_m: 0.02\n  taut_settle_ms: 250\n"
+                                "  taut_pull_n: 2.5\n  taut_step_m: 0.02\n  taut_backoff_m: 0.04\n"
+                                "  taut_settle_ms: 250\n"
                                 "identify:\n  min_probability: 0.8\nsettle_frames: 4\n";
   auto config = parse_daemon_config(with_hang, "unfurld.yaml", "/etc/unfurl");
   ASSERT_TRUE(config) << config.error().message;
@@ -107,6 +108,7 @@ TEST(DaemonConfig, HangAndIdentifySections) {
   EXPECT_DOUBLE_EQ(config->hang.taut_pull_n, 2.5);
   EXPECT_DOUBLE_EQ(config->hang.taut_step_m, 0.02);
   EXPECT_EQ(config->hang.taut_settle_ms, 250);
+  EXPECT_DOUBLE_EQ(config->hang.taut_backoff_m, 0.04);
   EXPECT_DOUBLE_EQ(defaults->hang.taut_pull_n, HangConfig{}.taut_pull_n);
   EXPECT_DOUBLE_EQ(config->identify_min_probability, 0.8);
   EXPECT_EQ(config->settle_frames, 4);
@@ -114,6 +116,8 @@ TEST(DaemonConfig, HangAndIdentifySections) {
                  "hang.taut_pull_n: expected 0.1..15 N, got '0'");
   expect_refused(replaced(with_hang, "taut_step_m: 0.02", "taut_step_m: 0.5"),
                  "hang.taut_step_m: expected 0.002..0.05 m, got '0.5'");
+  expect_refused(replaced(with_hang, "taut_backoff_m: 0.04", "taut_backoff_m: -0.01"),
+                 "hang.taut_backoff_m: expected 0..0.1 m, got '-0.01'");
   expect_refused(replaced(with_hang, "taut_settle_ms: 250", "taut_settle_ms: 2.5"),
                  "hang.taut_settle_ms: expected an integer in 0..10000, got '2.5'");
   expect_refused(replaced(with_hang, "spread_sep_m: 0.25", "spread_sep_m: 3"),

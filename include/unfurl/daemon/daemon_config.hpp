@@ -46,11 +46,12 @@ struct HangConfig {
   // identification not measured yet).
   bool lowest_pair_view = true;
   // Before the first lay-down the grippers spread towards the identified state's taut hang
-  // taut_step_m at a time, reading the cloth's pull from the arms' joint efforts, and stop
-  // taut_step_m short of where it reaches taut_pull_n (daemon/taut_spread.cpp): a wrong grasp
+  // taut_step_m at a time, reading the cloth's pull from the arms' joint efforts, and move back
+  // taut_backoff_m from where it reaches taut_pull_n (daemon/taut_spread.cpp): a wrong grasp
   // state's taut hang can be wider than the cloth really held.
   double taut_pull_n = 1.0;
   double taut_step_m = 0.01;
+  double taut_backoff_m = 0.03;
   int taut_settle_ms = 400;
 };
 

@@ -197,8 +197,8 @@ class GarmentRunSteps final : public RunSteps {
     double felt_m = 0;        // taut: the separation it was reached at
   };
   // Both grippers holding at a hang: they move apart hang.taut_step_m at a time, at their
-  // height, up to `up_to_m`, until the pull reaches hang.taut_pull_n; there they move one step
-  // back together. Already at or beyond `up_to_m`, nothing moves.
+  // height, up to `up_to_m`, until the pull reaches hang.taut_pull_n; from there they move
+  // hang.taut_backoff_m back together. Already at or beyond `up_to_m`, nothing moves.
   Result<TautSpread> spread_until_taut(double up_to_m, StepContext& ctx);
   // Writes `image` as <ctx.pictures_dir()>/<name>.png; the path, or empty (said in the log)
   // when it could not be written.
