@@ -148,6 +148,9 @@ Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::P
     return Error{cat("grasp targets: vertex ", vertex, ": ", moved.error().message)};
   }
   out.moved_onto_cloth_px = *moved;
+  // Found on the cloth's surface; grasped from the table below it.
+  out.point_m -= options.cloth_surface_m * table.normal;
+  out.edge_point_m -= options.cloth_surface_m * table.normal;
   out.pose = robot::grasp_pose_from_above(
       out.point_m + Eigen::Vector3d(0, 0, grasp.height_above_table_m), yaw_rad);
   return out;
@@ -194,10 +197,13 @@ Result<LocatedGrasps> locate_grasp_targets(const vision::PinholeCamera& camera,
   cv::Mat1f padded_depth;
   cv::distanceTransform(padded, padded_depth, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   const cv::Mat1f depth_px = padded_depth(cv::Rect(1, 1, observed_mask.cols, observed_mask.rows));
-  auto left = locate(camera, table, laid, next.left, grasp.left_yaw_rad, grasp, options, out,
+  // A pixel of the laid cloth is where its ray meets the cloth's surface, not the table.
+  vision::Plane surface = table;
+  surface.point_m += options.cloth_surface_m * table.normal;
+  auto left = locate(camera, surface, laid, next.left, grasp.left_yaw_rad, grasp, options, out,
                      observed_mask, depth_px);
   if (!left) return left.error();
-  auto right = locate(camera, table, laid, next.right, grasp.right_yaw_rad, grasp, options, out,
+  auto right = locate(camera, surface, laid, next.right, grasp.right_yaw_rad, grasp, options, out,
                       observed_mask, depth_px);
   if (!right) return right.error();
   out.left = *left;

@@ -25,6 +25,10 @@ Eigen::Isometry3d between(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b
   return out;
 }
 
+// Between two waypoints 5 cm apart no joint turns far, and the tools keep their distance.
+constexpr double kMaxWaypointJointStepRad = 0.5;
+constexpr double kMaxWaypointPartingM = 0.003;
+
 }  // namespace
 
 double joint_path_separation_excess_m(const RobotModel& robot, const TwoArmJoints& from,
@@ -53,10 +57,11 @@ Result<std::vector<TwoArmJoints>> straight_two_arm_path(const RobotModel& robot,
   const int steps = std::max(1, static_cast<int>(std::ceil(travel_m / step_m)));
   std::vector<TwoArmJoints> path;
   TwoArmJoints previous = from;
-  for (int k = 1; k < steps; ++k) {
+  for (int k = 1; k <= steps; ++k) {
     const double s = double(k) / steps;
-    TwoArmJoints next;
+    TwoArmJoints next = to;
     for (const Side side : {Side::left, Side::right}) {
+      if (k == steps) break;
       const bool left = side == Side::left;
       const Eigen::Isometry3d target =
           left ? between(left_from, left_to, s) : between(right_from, right_to, s);
@@ -73,10 +78,19 @@ Result<std::vector<TwoArmJoints>> straight_two_arm_path(const RobotModel& robot,
       }
       (left ? next.left : next.right) = attempt.q;
     }
+    // One descent can land on another branch (an elbow flipped), and the joint-space step to
+    // it would swing the tools apart: such a way is refused, not taken.
+    const double joint_step_rad = std::max((next.left - previous.left).cwiseAbs().maxCoeff(),
+                                           (next.right - previous.right).cwiseAbs().maxCoeff());
+    const double parting_m = joint_path_separation_excess_m(robot, previous, next, 8);
+    if (joint_step_rad > kMaxWaypointJointStepRad || parting_m > kMaxWaypointPartingM) {
+      return Error{cat("the straight way, ", k, " of ", steps, ": a joint turns ", joint_step_rad,
+                       " rad and the tools part by ", parting_m * 1000,
+                       " mm from the waypoint before (another IK branch)")};
+    }
     path.push_back(next);
     previous = next;
   }
-  path.push_back(to);
   return path;
 }
 

@@ -51,11 +51,26 @@ Eigen::Matrix3Xd perturbed(const LaidDown& laid, double yaw_rad, double scale_x,
   return out;
 }
 
+// What the head sees of cloth laid at `positions_m`: its visible surface a little above the table
+// (GraspTargetOptions::cloth_surface_m), as the world's cloth lies.
+const double kSurfaceM = GraspTargetOptions{}.cloth_surface_m;
+cv::Mat1b seen(const vision::PinholeCamera& camera, const Eigen::Matrix3Xd& positions_m,
+               std::span<const std::array<int, 3>> triangles) {
+  Eigen::Matrix3Xd surface = positions_m;
+  surface.row(2).array() += kSurfaceM;
+  return vision::render_silhouette(camera, surface, triangles);
+}
+// A table point's pixel where the cloth's surface above it is seen.
+std::optional<Eigen::Vector2d> seen_at(const vision::PinholeCamera& camera,
+                                       const Eigen::Vector3d& table_point_m) {
+  return camera.project(table_point_m + Eigen::Vector3d(0, 0, kSurfaceM));
+}
+
 void expect_found(const Scene& scene, const Eigen::Matrix3Xd& truth, double tolerance_m,
                   double* worst_naive_m = nullptr) {
   const auto& triangles = scene.towel.garment.mesh.triangles;
   const auto& camera = scene.calibration.stereo.left;
-  const cv::Mat1b observed = vision::render_silhouette(camera, truth, triangles);
+  const cv::Mat1b observed = seen(camera, truth, triangles);
   const auto found = locate_grasp_targets(camera, scene.calibration.table, scene.laid, triangles,
                                           observed, scene.next, GraspParameters{});
   ASSERT_TRUE(found.ok()) << found.error().message;
@@ -69,7 +84,7 @@ void expect_found(const Scene& scene, const Eigen::Matrix3Xd& truth, double tole
     // The grasp itself lies inset_m inside the outline, on the table, on the garment.
     EXPECT_NEAR((grasp->point_m - grasp->edge_point_m).norm(), GraspTargetOptions{}.inset_m, 1e-6);
     EXPECT_NEAR(grasp->point_m.z(), scene.robot.table_top_z_m(), 1e-6);
-    const auto inside_px = camera.project(grasp->point_m);
+    const auto inside_px = seen_at(camera, grasp->point_m);
     ASSERT_TRUE(inside_px.has_value());
     EXPECT_NE(observed(int(std::lround(inside_px->y())), int(std::lround(inside_px->x()))), 0)
         << "the grasp point is off the garment at " << inside_px->transpose();
@@ -127,7 +142,7 @@ TEST(GraspTargets, AVertexJustInsideTheOutlineMovesWithItsNearestContourPoint) {
   ASSERT_GE(inside, 0);
   const Eigen::Matrix3Xd truth = perturbed(scene.laid, 0.04, 1.0, {0.02, -0.015, 0});
   const auto& triangles = garment.mesh.triangles;
-  const cv::Mat1b observed = vision::render_silhouette(camera, truth, triangles);
+  const cv::Mat1b observed = seen(camera, truth, triangles);
   const auto found =
       require(locate_grasp_targets(camera, scene.calibration.table, scene.laid, triangles, observed,
                                    {scene.next.left, inside}, GraspParameters{}));
@@ -144,14 +159,14 @@ TEST(GraspTargets, AGraspPointOffTheClothMovesOntoTheNearestClothDeepEnough) {
   const auto& triangles = scene.towel.garment.mesh.triangles;
   const auto& camera = scene.calibration.stereo.left;
   const Eigen::Matrix3Xd truth = perturbed(scene.laid, 0.05, 0.97, {0.015, 0.02, 0});
-  cv::Mat1b observed = vision::render_silhouette(camera, truth, triangles);
+  cv::Mat1b observed = seen(camera, truth, triangles);
   const auto undisturbed = require(locate_grasp_targets(camera, scene.calibration.table, scene.laid,
                                                         triangles, observed, scene.next, {}));
   EXPECT_EQ(undisturbed.left.moved_onto_cloth_px, 0);
   EXPECT_EQ(undisturbed.right.moved_onto_cloth_px, 0);
   // A gap in the cloth where the left grasp would go (a hole, a fold's shadow) behind a rim of
   // the cloth's edge two pixels wide, so the outer contour and the alignment stay the same.
-  const auto projected = camera.project(undisturbed.left.point_m);
+  const auto projected = seen_at(camera, undisturbed.left.point_m);
   ASSERT_TRUE(projected.has_value());
   const Eigen::Vector2d at = *projected;
   constexpr int gap_px = 8;
@@ -166,7 +181,7 @@ TEST(GraspTargets, AGraspPointOffTheClothMovesOntoTheNearestClothDeepEnough) {
   EXPECT_EQ(found.right.moved_onto_cloth_px, 0);
   EXPECT_GT(found.left.moved_onto_cloth_px, gap_px);
   EXPECT_LT(found.left.moved_onto_cloth_px, 4 * gap_px);
-  const auto moved_px = camera.project(found.left.point_m);
+  const auto moved_px = seen_at(camera, found.left.point_m);
   ASSERT_TRUE(moved_px.has_value());
   const Eigen::Vector2d moved = *moved_px;
   EXPECT_NE(observed(int(std::lround(moved.y())), int(std::lround(moved.x()))), 0)
@@ -186,7 +201,7 @@ TEST(GraspTargets, AnInteriorVertexASmallBlobOrAnEmptyFrameIsRefused) {
   const Scene scene;
   const auto& triangles = scene.towel.garment.mesh.triangles;
   const auto& camera = scene.calibration.stereo.left;
-  const cv::Mat1b observed = vision::render_silhouette(camera, scene.laid.positions_m, triangles);
+  const cv::Mat1b observed = seen(camera, scene.laid.positions_m, triangles);
   const auto& garment = scene.towel.garment;
   int interior = -1;
   double deepest = 0;

@@ -59,6 +59,19 @@ void pick_up_and_hang(ClothWorld& cloth, int vertex, double height_m = 1.6) {
                            pose_from_above(Eigen::Vector3d(front_x_m - 0.25, 0.0, height_m))));
 }
 
+// Both grippers close on the garment's desired pair where it lies (from above); `pa` and `pb`
+// are where the two vertices were.
+void grasp_desired_pair(Scene& scene, Eigen::Vector3d& pa, Eigen::Vector3d& pb) {
+  auto& cloth = *scene.cloth;
+  const int a = scene.garment.mesh.desired[0], b = scene.garment.mesh.desired[1];
+  pa = cloth.positions_m().col(a);
+  pb = cloth.positions_m().col(b);
+  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(pa), 2.0));
+  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above(pb), 2.0));
+  ASSERT_FALSE(cloth.close_gripper(kLeftGripper).vertices.empty());
+  ASSERT_FALSE(cloth.close_gripper(kRightGripper).vertices.empty());
+}
+
 TEST(ClothWorld, LaidOnTheTableItSettlesAboveItUnstretched) {
   auto scene = make_scene("hand_towel", 1);
   auto settled = scene.cloth->settle(3.0);  // again: it stays settled
@@ -345,12 +358,8 @@ TEST(ClothWorld, HangingFromOnePointTheClothPullsTheGripperDownByItsWeight) {
 TEST(ClothWorld, SpreadTautTheClothPullsTheGrippersTogether) {
   auto scene = make_scene("hand_towel", 7);
   auto& cloth = *scene.cloth;
-  const int a = scene.garment.mesh.desired[0], b = scene.garment.mesh.desired[1];
-  const Eigen::Vector3d pa = cloth.positions_m().col(a), pb = cloth.positions_m().col(b);
-  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(pa), 2.0));
-  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above(pb), 2.0));
-  ASSERT_FALSE(cloth.close_gripper(kLeftGripper).vertices.empty());
-  ASSERT_FALSE(cloth.close_gripper(kRightGripper).vertices.empty());
+  Eigen::Vector3d pa, pb;
+  ASSERT_NO_FATAL_FAILURE(grasp_desired_pair(scene, pa, pb));
   const double rest_m = (pb - pa).norm();
   const Eigen::Vector3d along = (pb - pa) / rest_m,
                         mid = (pa + pb) / 2 + Eigen::Vector3d(0, 0, 0.5);
@@ -378,12 +387,8 @@ TEST(ClothWorld, SpreadTautTheClothPullsTheGrippersTogether) {
 TEST(ClothWorld, SpreadWiderThanTheClothItSlipsOutOfAGripper) {
   auto scene = make_scene("hand_towel", 7);
   auto& cloth = *scene.cloth;
-  const int a = scene.garment.mesh.desired[0], b = scene.garment.mesh.desired[1];
-  const Eigen::Vector3d pa = cloth.positions_m().col(a), pb = cloth.positions_m().col(b);
-  ASSERT_TRUE(move_gripper(cloth, kLeftGripper, pose_from_above(pa), 2.0));
-  ASSERT_TRUE(move_gripper(cloth, kRightGripper, pose_from_above(pb), 2.0));
-  ASSERT_FALSE(cloth.close_gripper(kLeftGripper).vertices.empty());
-  ASSERT_FALSE(cloth.close_gripper(kRightGripper).vertices.empty());
+  Eigen::Vector3d pa, pb;
+  ASSERT_NO_FATAL_FAILURE(grasp_desired_pair(scene, pa, pb));
   const Eigen::Vector3d up(0, 0, 0.4);
   ASSERT_TRUE(move_grippers(cloth, pose_from_above(pa + up), pose_from_above(pb + up)));
   ASSERT_TRUE(cloth.settle(3.0).ok());

@@ -58,6 +58,13 @@ struct GraspTargetOptions {
   // within their 1–1.5 cm half-width, and a silhouette's edge pixel is a few mm off the cloth
   // (in the world, 2 cm from the edge closed on nothing; 0 = at the contour point).
   double inset_m = 0.012;
+  // The laid cloth's visible surface lies this far above the table top (the world's cloth: its
+  // vertex spheres' centres, 1.1–1.3 cm for the test garments, more where it lies folded): the
+  // observed pixels are back-projected to that height, the grasp goes to the table below. The
+  // head sees the table obliquely, ~50° from the vertical, so on the table plane itself every
+  // point came out ~1.5 cm beyond the cloth, away from the head (2026-12-24's demo: the jaws
+  // closed on nothing with the nearest cloth 4–5 cm off, three times at vertex 98).
+  double cloth_surface_m = 0.015;
   // A grasp point whose pixel lies on the table, or nearer the garment's edge than inset_m, is
   // moved to the nearest pixel of the observed mask that deep, up to this far: a point carried by
   // its contour point's displacement (inside_outline) can fall past a laid garment that came out

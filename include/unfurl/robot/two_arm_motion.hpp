@@ -28,7 +28,10 @@ double joint_path_separation_excess_m(const RobotModel& robot, const TwoArmJoint
 // Waypoints (ending at `to`, `from` not included) whose tool poses lie on the straight lines
 // (positions; orientations slerped) between the two ends' tool poses, at most `step_m` apart,
 // each found by one IK descent from the previous waypoint (so the arms stay on their branch);
-// the last is `to` itself. An Error when a waypoint does not converge within the joint limits.
+// the last is `to` itself. An Error when a waypoint does not converge within the joint limits,
+// or lands on another IK branch than its predecessor (a joint turning more than 0.5 rad, or the
+// tools parting by more than 3 mm between them), `to` included: a `to` on another branch than
+// the way there cannot be reached so.
 Result<std::vector<TwoArmJoints>> straight_two_arm_path(const RobotModel& robot,
                                                         const TwoArmJoints& from,
                                                         const TwoArmJoints& to,
