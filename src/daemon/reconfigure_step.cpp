@@ -21,6 +21,7 @@
 #include "unfurl/estimate/observation.hpp"
 #include "unfurl/plan/grasp_targets_picture.hpp"
 #include "unfurl/robot/reach.hpp"
+#include "unfurl/sim/ipm_solver.hpp"
 #include "unfurl/vision/render.hpp"
 #include "unfurl/vision/segmentation.hpp"
 
@@ -314,11 +315,18 @@ Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
     return Error{cat("driving back in front of the table: ", s.error().message)};
   }
   if (auto s = point_head(in_world(config_.hang.view_look_at_m), ctx); !s) return s;
-  const double half_m = separation_m / 2;
+  // No wider than the table grasps were apart (the cloth between them lay flat there), then
+  // felt towards `separation_m`: the points taken are where the camera found them, not
+  // necessarily the planned ones (today's demo: spread blindly to 0.35 m, the cloth slipped).
+  const double half_m = std::min(separation_m, held_m) / 2;
   auto hang = reach_both(hang_pose(hw::Side::left, half_m, config_.hang.view_z_m),
                          hang_pose(hw::Side::right, -half_m, config_.hang.view_z_m), "to the hang");
   if (!hang) return hang.error();
-  return move_arms(hang->first, hang->second, kCarrySpeed_rad_s, ctx);
+  if (auto s = move_arms(hang->first, hang->second, kCarrySpeed_rad_s, ctx); !s) return s;
+  auto spread = spread_until_taut(separation_m, ctx);
+  if (!spread) return spread.error();
+  last_lift_spread_ = *spread;
+  return {};
 }
 
 Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index) {
@@ -374,6 +382,35 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
   if (auto next = planning_->planner->laid_down(step.to); next) separation_m = next->separation_m;
   if (auto s = lift_to_view(separation_m, ctx); !s) {
     return Error{cat(what, ": lift: ", s.error().message)};
+  }
+  // Taut short of the pair table's hang: the next lay-down is planned again from the hang as
+  // held.
+  if (last_lift_spread_.taut && size_t(index) + 1 < count) {
+    ctx.progress(cat(what, ": the cloth went taut ",
+                     std::round(last_lift_spread_.felt_m * 100) / 100, " m apart, short of ",
+                     std::round(separation_m * 100) / 100,
+                     " m: the next lay-down from the hang held ",
+                     std::round(last_lift_spread_.separation_m * 100) / 100, " m apart"));
+    const auto candidate = std::find_if(
+        candidates_.begin(), candidates_.end(),
+        [&](const estimate::CandidateArticle& c) { return c.id == planning_->article_id; });
+    if (candidate == candidates_.end() || !candidate->model) {
+      return Error{cat(what, ": no model of ", planning_->article_id, " to simulate the hang")};
+    }
+    sim::IpmSolver solver(*candidate->model);
+    sim::PairRecord held =
+        sim::simulate_pair(solver, step.to.left, step.to.right, last_lift_spread_.separation_m);
+    if (held.status != sim::SolveStatus::optimal) {
+      return Error{cat(what, ": the hang held ", last_lift_spread_.separation_m,
+                       " m apart: ", sim::to_string(held.status))};
+    }
+    if (auto s = planning_->planner->use_held_hang(std::move(held)); !s) return s.error();
+    const Result<plan::LayDownMotion>& motion = planning_->planner->lay_down_motion(step.to);
+    if (!motion) {
+      return Error{cat(what, ": the hang held ", last_lift_spread_.separation_m,
+                       " m apart cannot be laid down: ", motion.error().message)};
+    }
+    plan_->steps[size_t(index) + 1].lay_down = *motion;
   }
   auto frame = settled_frame(ctx, config_.settle_frames);
   if (!frame) return Error{cat(what, ": ", frame.error().message)};

@@ -76,7 +76,8 @@ Result<std::vector<TwoArmJoints>> straight_two_arm_path(const RobotModel& robot,
                          steps, ": no IK within the limits (", attempt.position_error_m * 1000,
                          " mm off)")};
       }
-      (left ? next.left : next.right) = attempt.q;
+      // A continuous joint (the wrist roll) may come back a whole turn away: the same pose.
+      (left ? next.left : next.right) = robot.nearest_turn(side, attempt.q, seed);
     }
     // One descent can land on another branch (an elbow flipped), and the joint-space step to
     // it would swing the tools apart: such a way is refused, not taken.

@@ -182,7 +182,8 @@ class GarmentRunSteps final : public RunSteps {
   Result<std::pair<robot::ArmJoints, robot::ArmJoints>> reach_both(const Eigen::Isometry3d& left,
                                                                    const Eigen::Isometry3d& right,
                                                                    const char* what) const;
-  // Both grippers holding on the table: lift, back off the table, hang `separation_m` apart.
+  // Both grippers holding on the table: lift, back off the table, hang no wider than they held
+  // the cloth on the table, then spread towards `separation_m` until taut (last_lift_spread_).
   Status lift_to_view(double separation_m, StepContext& ctx);
   // The taut spread (taut_spread.cpp). The force the cloth exerts on a gripper, read from its
   // arm's joint efforts.
@@ -200,6 +201,7 @@ class GarmentRunSteps final : public RunSteps {
   // height, up to `up_to_m`, until the pull reaches hang.taut_pull_n; from there they move
   // hang.taut_backoff_m back together. Already at or beyond `up_to_m`, nothing moves.
   Result<TautSpread> spread_until_taut(double up_to_m, StepContext& ctx);
+  TautSpread last_lift_spread_;  // lift_to_view's
   // Writes `image` as <ctx.pictures_dir()>/<name>.png; the path, or empty (said in the log)
   // when it could not be written.
   std::string save_picture(StepContext& ctx, const std::string& name, const cv::Mat& image);
