@@ -198,9 +198,14 @@ Status GarmentRunSteps::move_arms(const robot::ArmJoints& left_q, const robot::A
   if (!left_now) return left_now.error();
   auto right_now = measured_joints(hw::Side::right);
   if (!right_now) return right_now.error();
+  // A continuous joint (the wrist roll) goes the short way round: the IK of a waypoint may wind
+  // it a whole turn from where it is, the same pose, and turning the jaws a whole turn swings
+  // what they hold (the last demo's lay-downs: 6.2 rad).
+  const robot::TwoArmJoints from{*left_now, *right_now};
+  const robot::TwoArmJoints to{robot_.nearest_turn(robot::Side::left, left_q, *left_now),
+                               robot_.nearest_turn(robot::Side::right, right_q, *right_now)};
   // Carrying the garment between both grippers, a joint-space move that would part them (the
   // cloth between them is all it has: robot/two_arm_motion.hpp) goes the straight way instead.
-  const robot::TwoArmJoints from{*left_now, *right_now}, to{left_q, right_q};
   const double parting_m =
       both_holding() ? robot::joint_path_separation_excess_m(robot_, from, to) : 0.0;
   if (parting_m > kMaxCarryParting_m) {
@@ -217,7 +222,7 @@ Status GarmentRunSteps::move_arms(const robot::ArmJoints& left_q, const robot::A
                        "); moving in joint space"));
     }
   }
-  return move_arms_along_joints(left_q, right_q, speed_rad_s, ctx);
+  return move_arms_along_joints(to.left, to.right, speed_rad_s, ctx);
 }
 
 bool GarmentRunSteps::both_holding() const {
