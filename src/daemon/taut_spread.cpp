@@ -102,8 +102,8 @@ Result<GarmentRunSteps::TautSpread> GarmentRunSteps::spread_until_taut(double up
   out.taut = out.pull_n >= hang.taut_pull_n;
   if (out.taut) {
     // Back off: the pull is off the jaws again. More than a step: held one step short the cloth
-    // was still all but taut, and a gripper lost it in the lay-down's lower in 3 of 6
-    // lay-downs of 2026-12-24's demos (the turning jaws swing what they pinch by centimetres).
+    // was still all but taut (a centimetre more is newtons), and a gripper lost it in the
+    // lay-down's lower in 3 of 6 lay-downs of 2026-12-24's demos.
     out.felt_m = out.separation_m;
     out.separation_m = std::max(out.separation_m - hang.taut_backoff_m, 0.5 * out.felt_m);
     if (auto s = move_to_separation(out.separation_m); !s) {
