@@ -220,10 +220,10 @@ Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, Ste
     const std::string missed =
         cat("the ", name_of(move.side), " gripper closed on nothing at vertex ", grasp.vertex, " (",
             p.x(), ", ", p.y(), ", ", p.z(), ")");
-    // The table point is where the pixel's ray meets the table, and the cloth lies a centimetre
-    // or more above it, so the seen outline sits a little beyond the real one (the 2026-12-24
-    // demo: the nearest cloth 4.4 cm from the jaws). Once more, as far again into the seen cloth
-    // as the grasp was inset from the outline.
+    // The seen outline can sit a little beyond the real cloth (folded cloth lies higher than
+    // plan::GraspTargetOptions::cloth_surface_m; the 2026-12-24 demo: the nearest cloth 2.5 cm
+    // from the jaws, caught by this retry). Once more, as far again into the seen cloth as the
+    // grasp was inset from the outline.
     const Eigen::Vector3d inwards = grasp.point_m - grasp.edge_point_m;
     if (k == 0 || inwards.norm() < 1e-4) return Error{missed};
     ctx.progress(
