@@ -209,7 +209,10 @@ Status GarmentRunSteps::move_arms(const robot::ArmJoints& left_q, const robot::A
   const double parting_m =
       both_holding() ? robot::joint_path_separation_excess_m(robot_, from, to) : 0.0;
   if (parting_m > kMaxCarryParting_m) {
-    if (auto path = robot::straight_two_arm_path(robot_, from, to); path) {
+    // Waypoints nearer together keep the descents on one branch where 5 cm did not.
+    auto path = robot::straight_two_arm_path(robot_, from, to, kStraightStep_m);
+    if (!path) path = robot::straight_two_arm_path(robot_, from, to, kStraightStep_m / 2.5);
+    if (path) {
       ctx.progress(cat("carrying along straight lines in ", path->size(),
                        " moves (in joint space the grippers would part by ",
                        std::round(parting_m * 1000) / 10, " cm)"));

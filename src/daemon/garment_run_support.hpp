@@ -22,6 +22,8 @@ inline constexpr double kApproachSpeed_rad_s = 0.5;
 // straight way (GarmentRunSteps::move_arms): a cloth held taut gives newtons at 4% past it
 // (ClothWorld.SpreadTautTheClothPullsTheGrippersTogether).
 inline constexpr double kMaxCarryParting_m = 0.005;
+// The straight way's waypoints this far apart (then 2 cm where that fails).
+inline constexpr double kStraightStep_m = 0.05;
 inline constexpr double kPreGraspHeight_m = 0.12;  // above a table grasp
 // Wrist turns about the vertical for a grasp from above, in the order tried: jaws along the
 // table's depth first; a point near the far corners or across the centre line is reached only
