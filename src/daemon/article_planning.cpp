@@ -95,6 +95,7 @@ Result<std::unique_ptr<ArticlePlanning>> prepare_article_planning(
   auto planning = std::make_unique<ArticlePlanning>();
   planning->article_id = candidate.id;
   planning->garment = candidate.garment;
+  planning->model = candidate.model;
   planning->robot_at_table = robot.with_base_at(0.0, 0.0);
   auto geodesic = garment::geodesic_distances(candidate.garment->mesh, &pool);
   if (!geodesic) return Error{cat(candidate.id, ": geodesics: ", geodesic.error().message)};

@@ -1205,8 +1205,11 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
       (left_tool->translation() - right_tool->translation()).head<2>().norm();
   nlohmann::json taut_record;
   if (article.model) {
-    const double planned_taut_m =
-        0.95 * article.model->sigma() * planning_->geodesic_m(start.left, start.right);
+    // The pair table's clip, 0.95·σ·D (sim/tables.hpp).
+    const auto table_taut_m = [&](plan::GraspState g) {
+      return 0.95 * article.model->sigma() * planning_->geodesic_m(g.left, g.right);
+    };
+    const double planned_taut_m = table_taut_m(start);
     double taut_separation_m = planned_taut_m;
     auto spread = spread_until_taut(planned_taut_m, ctx);
     if (!spread) return Error{cat("plan: ", spread.error().message)};
@@ -1229,9 +1232,7 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
             "): ", std::round(planning_->geodesic_m(start.left, start.right) * 100) / 100,
             " m (p = ", agreeing.probability, ")"));
       }
-      taut_separation_m =
-          std::min(0.95 * article.model->sigma() * planning_->geodesic_m(start.left, start.right),
-                   spread->separation_m);
+      taut_separation_m = std::min(table_taut_m(start), spread->separation_m);
     }
     taut_record = {{"up_to_m", std::round(planned_taut_m * 1e4) / 1e4},
                    {"taut", spread->taut},

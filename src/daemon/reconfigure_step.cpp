@@ -391,13 +391,10 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
                      std::round(separation_m * 100) / 100,
                      " m: the next lay-down from the hang held ",
                      std::round(last_lift_spread_.separation_m * 100) / 100, " m apart"));
-    const auto candidate = std::find_if(
-        candidates_.begin(), candidates_.end(),
-        [&](const estimate::CandidateArticle& c) { return c.id == planning_->article_id; });
-    if (candidate == candidates_.end() || !candidate->model) {
+    if (!planning_->model) {
       return Error{cat(what, ": no model of ", planning_->article_id, " to simulate the hang")};
     }
-    sim::IpmSolver solver(*candidate->model);
+    sim::IpmSolver solver(*planning_->model);
     sim::PairRecord held =
         sim::simulate_pair(solver, step.to.left, step.to.right, last_lift_spread_.separation_m);
     if (held.status != sim::SolveStatus::optimal) {

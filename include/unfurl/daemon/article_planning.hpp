@@ -23,6 +23,8 @@ namespace unfurl::daemon {
 struct ArticlePlanning {
   std::string article_id;
   std::shared_ptr<const garment::GarmentMesh> garment;
+  // The candidate's cloth model: a hang held at a felt separation is simulated on it.
+  std::shared_ptr<const sim::ClothModel> model;
   Eigen::MatrixXd geodesic_m;
   sim::PairTable pairs;
   robot::RobotModel robot_at_table;
