@@ -133,8 +133,7 @@ Result<StartFrom> GarmentRunSteps::start_over(StepContext& ctx) {
       if (auto s = open_gripper(side, ctx); !s)
         return Error{cat("start over: ", s.error().message)};
     }
-    if (auto s = rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); }); !s)
-      return Error{cat("start over: ", s.error().message)};
+    if (auto s = park(ctx); !s) return Error{cat("start over: ", s.error().message)};
     reset_belief(ctx);
     return StartFrom::pick_up;
   }
@@ -670,8 +669,7 @@ Result<GarmentRunSteps::HeapSighting> GarmentRunSteps::heap_point(StepContext& c
 
 Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
   if (!estimator_) return Error{"pick up: begin() did not run"};
-  if (auto s = rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); }); !s)
-    return Error{cat("pick up: ", s.error().message)};
+  if (auto s = park(ctx); !s) return Error{cat("pick up: ", s.error().message)};
   // To the table (where the base starts), the arms parked.
   if (auto s = drive_base(0.0, 0.0, ctx); !s) return Error{cat("pick up: ", s.error().message)};
   for (hw::Side side : {hw::Side::left, hw::Side::right}) {
@@ -1328,7 +1326,18 @@ void GarmentRunSteps::save_belief_picture(StepContext& ctx, const std::string& a
 }
 
 Status GarmentRunSteps::park(StepContext& ctx) {
-  return rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); });
+  // Continuous joints (forearm and wrist roll) park at the whole turn of their park angle
+  // nearest where they are: every move turns them the short way (move_arms), so over a run they
+  // wind up, and unwinding three turns at the park's 0.5 rad/s took longer than park_ms (the
+  // demo after a side drag, twice).
+  std::array<std::array<double, 7>, 2> park_rad = config_.park_rad;
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    auto now = measured_joints(side);
+    if (!now) return now.error();
+    const robot::ArmJoints q = robot_.nearest_turn(robot_side(side), park_q(side), *now);
+    for (int j = 0; j < robot::kArmDof; ++j) park_rad[size_t(side)][size_t(j)] = q[j];
+  }
+  return rig_.park(park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); });
 }
 
 void GarmentRunSteps::snapshot_belief() {

@@ -122,18 +122,23 @@ Status HardwareRig::park(const std::array<std::array<double, 7>, 2>& park_rad, i
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   while (true) {
-    bool there = true;
+    // The joints still away from the park pose, as an operator would look them up.
+    std::string away;
     for (hw::Side side : {hw::Side::left, hw::Side::right}) {
       auto state = arm(side).joint_states();
       if (!state) return Error{cat("park: ", state.error().message)};
       for (int j = 0; j < hw::kArmJointCount; ++j) {
-        there = there && std::abs(state->joints[j].position_rad -
-                                  park_rad[static_cast<int>(side)][j]) < 1e-2;
+        const double target_rad = park_rad[static_cast<int>(side)][j];
+        const double at_rad = state->joints[j].position_rad;
+        if (std::abs(at_rad - target_rad) < 1e-2) continue;
+        away += cat(away.empty() ? "" : ", ", side == hw::Side::left ? "left" : "right", " joint ",
+                    j, " at ", std::round(at_rad * 1000) / 1000, " rad (park ", target_rad, ")");
       }
     }
-    if (there) return {};
+    if (away.empty()) return {};
     if (std::chrono::steady_clock::now() >= deadline) {
-      return Error{cat("park: the arms did not reach the park pose within ", timeout_ms, " ms")};
+      return Error{
+          cat("park: the arms did not reach the park pose within ", timeout_ms, " ms: ", away)};
     }
     if (check_in) check_in();
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
