@@ -58,3 +58,16 @@ cost:
   per_regrasp: 1.0
   reach_margin_weight: 0.0
   reach_margin_reference_rad: 0.3
+
+# Which state was laid down (include/unfurl/plan/laid_state_match.hpp): before the next grasps
+# are located on the laid garment, the states near the estimate — each held vertex and up to
+# max_neighbours ([0, 64]) of its geodesically nearest vertices within neighbourhood_m
+# ([0, 0.5] m) — are laid down as the robot laid it and scored by their silhouette's overlap
+# (intersection over union) with the seen garment, less offset_penalty_per_m ([0, 100] /m) per
+# metre of geodesic offset from the estimate; the best one's layout locates the next grasps.
+# enabled: false takes the estimate as laid (the paper's Fig. 8).
+laid_match:
+  enabled: true
+  neighbourhood_m: 0.15
+  max_neighbours: 24
+  offset_penalty_per_m: 0.25

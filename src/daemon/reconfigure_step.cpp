@@ -97,12 +97,13 @@ Status GarmentRunSteps::lay_down_held(const plan::PlanStep& step, StepContext& c
       }
     }
   }
-  return rig_.park(config_.park_rad, config_.park_timeout_ms, [&] { ctx.check_in(); });
+  return park(ctx);
 }
 
 Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::PlanStep& step,
                                                                 const plan::LaidDown& laid,
-                                                                int index, StepContext& ctx) {
+                                                                int index, StepContext& ctx,
+                                                                nlohmann::json& laid_match) {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   int on_table = 0;
   for (Eigen::Index v = 0; v < laid.positions_m.cols(); ++v) {
@@ -128,9 +129,29 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
   const auto exclude = estimate::gripper_regions(frame->cameras.left, *tools);
   const cv::Mat3b image = to_mat(frame->frame.left);
   const cv::Mat1b mask = vision::segment_garment(image, {}, exclude);
-  auto located = plan::locate_grasp_targets(frame->cameras.left, calibration_.table, laid,
-                                            planning_->garment->mesh.triangles, mask, step.to,
-                                            planner_config_.grasp, {}, exclude);
+  laid_match = nullptr;
+  std::optional<plan::LaidStateMatch> match;
+  if (planner_config_.match_laid_state) {
+    match = match_laid(step, laid, frame->cameras.left, mask, exclude, ctx, laid_match);
+  }
+  const auto locate_on = [&](const plan::LaidDown& expected) {
+    return plan::locate_grasp_targets(frame->cameras.left, calibration_.table, expected,
+                                      planning_->garment->mesh.triangles, mask, step.to,
+                                      planner_config_.grasp, {}, exclude);
+  };
+  const bool matched_other = match && match->best().state != step.from;
+  auto located = locate_on(matched_other ? match->best().laid : laid);
+  // The better-fitting state can hide a vertex of the next pair inside its outline (the demo's
+  // t-shirt: a shoulder 29 px in, past max_vertex_to_contour_px): the plan was made for the
+  // estimate's layout, whose outline has it, so that one is tried before giving up.
+  if (!located && matched_other) {
+    ctx.progress(cat("laid state: on (", match->best().state.left, ", ", match->best().state.right,
+                     ")'s layout: ", located.error().message, "; on the estimate's"));
+    laid_match["used"] = "estimate";
+    located = locate_on(laid);
+  } else if (matched_other) {
+    laid_match["used"] = "best";
+  }
   if (!located) {
     save_picture(ctx, cat("step-", index + 1, "-laid"), image);
     return located.error();
@@ -363,7 +384,8 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
 
   ctx.progress(
       cat(what, ": finding vertices ", step.to.left, " and ", step.to.right, " on the table"));
-  auto located = locate_next_grasps(step, *laid, index, ctx);
+  nlohmann::json laid_match;
+  auto located = locate_next_grasps(step, *laid, index, ctx, laid_match);
   if (!located) return Error{cat(what, ": locating the next grasp: ", located.error().message)};
   // How far the real cloth lies from the prediction: the seen outline points against the laid
   // model's vertices.
@@ -442,6 +464,7 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
                         {"right", grasp_json(located->right, step.right)},
                         {"separation_m", separation_m},
                         {"frame", frame->frame.sequence}};
+  if (!laid_match.is_null()) report.observation["laid_match"] = laid_match;
   if (!held_picture.empty()) report.observation["picture"] = held_picture;
   return report;
 }

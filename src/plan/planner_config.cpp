@@ -65,8 +65,8 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
   if (!root.IsMap()) {
     return Error{cat(source, ": expected a mapping with format, graspable, lay_down, grasp, cost")};
   }
-  if (auto status =
-          reader.known_keys(root, "", {"format", "graspable", "lay_down", "grasp", "cost"});
+  if (auto status = reader.known_keys(
+          root, "", {"format", "graspable", "lay_down", "grasp", "cost", "laid_match"});
       !status) {
     return status.error();
   }
@@ -174,6 +174,38 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
                            "an angle in [0.001, pi]", config.cost.reach_margin_reference_rad);
       !s) {
     return s.error();
+  }
+
+  // Optional: a file without it matches as the defaults say.
+  if (root["laid_match"]) {
+    auto match =
+        reader.section(root, "laid_match",
+                       {"enabled", "neighbourhood_m", "max_neighbours", "offset_penalty_per_m"});
+    if (!match) return match.error();
+    if (auto s = reader.read_bool(*match, "laid_match", "enabled", config.match_laid_state); !s) {
+      return s.error();
+    }
+    if (auto s = reader.read(*match, "laid_match", "neighbourhood_m", 0, 0.5, "in [0, 0.5] m",
+                             config.laid_match.neighbourhood_m);
+        !s) {
+      return s.error();
+    }
+    double neighbours = 0;
+    if (auto s = reader.read(*match, "laid_match", "max_neighbours", 0, 64,
+                             "a whole number in [0, 64]", neighbours);
+        !s) {
+      return s.error();
+    }
+    if (neighbours != std::floor(neighbours)) {
+      return reader.error((*match)["max_neighbours"], "laid_match.max_neighbours",
+                          cat("must be a whole number in [0, 64], got ", neighbours));
+    }
+    config.laid_match.max_neighbours = int(neighbours);
+    if (auto s = reader.read(*match, "laid_match", "offset_penalty_per_m", 0, 100, "in [0, 100] /m",
+                             config.laid_match.offset_penalty_per_m);
+        !s) {
+      return s.error();
+    }
   }
   return config;
 }

@@ -23,66 +23,10 @@
 namespace unfurl::plan {
 namespace {
 
-using testing::pr2;
+using testing::LaidInWorld;
+using testing::lay_down_in_world;
 using testing::require;
 using testing::small_towel;
-
-struct LaidInWorld {
-  std::unique_ptr<world::ClothWorld> world;
-  Eigen::Matrix3Xd positions_m;  // the world's vertices after the lay-down
-  LaidDown predicted;
-  cv::Mat3b frame;
-  vision::PinholeCamera camera;
-  vision::Plane table;
-};
-
-// Holds `held` (left, right) in the world, hangs it in front of the table at the pair table's
-// separation, lays it down along plan_lay_down_motion and takes the head camera's frame.
-LaidInWorld lay_down_in_world(GraspState held) {
-  const auto& towel = small_towel();
-  const robot::RobotModel& robot = pr2();
-  const auto& record = towel.record(held.left, held.right);
-  LaidInWorld out;
-  out.predicted = require(lay_down(record.positions_m, held.left, held.right, robot.table, {}));
-  const LayDownMotion motion = require(plan_lay_down_motion(robot, out.predicted));
-
-  const world::TableBox table = testing::table_of(robot);
-  const world::ClothParameters parameters;
-  const double radius_m =
-      parameters.sphere_radius_per_edge * world::mean_edge_length_m(towel.garment.mesh);
-  auto cloth = require(world::ClothWorld::create(
-      towel.garment.mesh,
-      world::layout_flat(towel.garment, table, radius_m, Eigen::Vector2d(0.65, 0.0), 0.0),
-      parameters, table));
-  world::ClothWorld& w = *cloth;
-  out.world = std::move(cloth);
-  EXPECT_TRUE(w.settle(2.0).ok());
-  // Grasp both vertices from above where they lie, lift, and carry in front of the table.
-  const Eigen::Matrix3Xd flat = w.positions_m();
-  testing::grasp_where_they_lie(w, flat, {held.left, held.right}, table.top_z_m());
-  const LayDownWaypoint& carry = motion.waypoints.front();
-  const Eigen::Vector3d up(0, 0, 0.6);
-  EXPECT_TRUE(world::move_grippers(w, world::pose_from_above(flat.col(held.left) + up),
-                                   world::pose_from_above(flat.col(held.right) + up), 0.5)
-                  .ok());
-  // The carry is made with the base backed off (daemon: hang.base_travel_m).
-  EXPECT_TRUE(world::move_grippers(w, carry.left, carry.right, 0.5).ok());
-  EXPECT_TRUE(w.settle(4.0).ok());
-  testing::follow_lay_down(w, motion);
-  out.positions_m = w.positions_m();
-
-  const auto calibration = require(
-      vision::load_camera_calibration(testing::source_dir() + "/firmware-config/camera.yaml"));
-  Eigen::Vector3d centre = out.predicted.positions_m.rowwise().mean();
-  const auto angles = require(robot.head_angles_to_look_at(centre, robot::StereoEye::left));
-  out.camera = calibration.stereo.left;
-  out.table = calibration.table;
-  out.camera.world_from_camera =
-      robot.head_camera_pose(angles.pan_rad, angles.tilt_rad, robot::StereoEye::left);
-  const world::RenderScene scene = world::scene_of(w, out.positions_m);
-  out.frame = world::render_camera_frame(out.camera, scene, world::CameraNoise{}, 7);
-  return out;
-}
 
 TEST(LayDownInWorld, TheTowelByItsTopCornersLandsWhereTheModelSaysAndItsBottomCornersAreFound) {
   const auto& towel = small_towel();

@@ -71,6 +71,31 @@ TEST(PlannerConfig, SideDragTautnessIsAFraction) {
       "lay_down.side_drag_min_tautness", "1.5");
 }
 
+TEST(PlannerConfig, TheLaidStateMatchIsOptionalAndChecked) {
+  const PlannerConfig shipped =
+      testing::require(parse_planner_config(shipped_text(), "planner.yaml"));
+  EXPECT_TRUE(shipped.match_laid_state);
+  EXPECT_DOUBLE_EQ(shipped.laid_match.neighbourhood_m, 0.15);
+  EXPECT_EQ(shipped.laid_match.max_neighbours, 24);
+  EXPECT_DOUBLE_EQ(shipped.laid_match.offset_penalty_per_m, 0.25);
+  const std::string without = shipped_text().substr(0, shipped_text().find("\nlaid_match:"));
+  const PlannerConfig older = testing::require(parse_planner_config(without, "planner.yaml"));
+  EXPECT_TRUE(older.match_laid_state);
+  EXPECT_EQ(older.laid_match.max_neighbours, LaidStateMatchOptions{}.max_neighbours);
+  EXPECT_FALSE(testing::require(
+                   parse_planner_config(replaced(shipped_text(), "enabled: true", "enabled: false"),
+                                        "planner.yaml"))
+                   .match_laid_state);
+  expect_refused(replaced(shipped_text(), "max_neighbours: 24", "max_neighbours: 2.5"),
+                 "laid_match.max_neighbours", "2.5");
+  expect_refused(replaced(shipped_text(), "max_neighbours: 24", "max_neighbours: 100"),
+                 "laid_match.max_neighbours", "100");
+  expect_refused(replaced(shipped_text(), "neighbourhood_m: 0.15", "neighbourhood_m: -1"),
+                 "laid_match.neighbourhood_m", "-1");
+  expect_refused(replaced(shipped_text(), "offset_penalty_per_m:", "offset_penalty:"),
+                 "laid_match.offset_penalty", "unknown field");
+}
+
 TEST(PlannerConfig, TextWhereANumberBelongsIsRefused) {
   expect_refused(replaced(shipped_text(), "near_edge_margin_m: 0.08", "near_edge_margin_m: wide"),
                  "lay_down.near_edge_margin_m", "'wide'");

@@ -45,6 +45,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -59,6 +60,7 @@
 #include "unfurl/estimate/pair_simulation_cache.hpp"
 #include "unfurl/hw/stereo_frame.hpp"
 #include "unfurl/plan/grasp_targets.hpp"
+#include "unfurl/plan/laid_state_match.hpp"
 #include "unfurl/plan/planner_config.hpp"
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
@@ -173,9 +175,21 @@ class GarmentRunSteps final : public RunSteps {
   nlohmann::json map_summary() const;
   // The reconfigure step's parts (reconfigure_step.cpp).
   Status lay_down_held(const plan::PlanStep& step, StepContext& ctx);
+  // `laid_match` gets the record of the laid state's match (laid_state.cpp), null when there
+  // was none.
   Result<plan::LocatedGrasps> locate_next_grasps(const plan::PlanStep& step,
                                                  const plan::LaidDown& laid, int index,
-                                                 StepContext& ctx);
+                                                 StepContext& ctx, nlohmann::json& laid_match);
+  // Which state lies on the table (plan/laid_state_match.hpp; laid_state.cpp): the states near
+  // step.from, their hangs at the separation `laid` was held at from the pair simulation cache,
+  // scored against the seen garment. Nothing (said in the progress) when it cannot be made: the
+  // estimate's layout is then used as it is.
+  std::optional<plan::LaidStateMatch> match_laid(const plan::PlanStep& step,
+                                                 const plan::LaidDown& laid,
+                                                 const vision::PinholeCamera& camera,
+                                                 const cv::Mat1b& mask,
+                                                 std::span<const vision::MaskRegion> exclude,
+                                                 StepContext& ctx, nlohmann::json& record);
   Status grasp_from_table(const plan::LocatedGrasps& located, StepContext& ctx);
   // IK for both arms at once: the left against the right where it is, the right against the
   // left's solution; the error says which arm and why.

@@ -37,6 +37,16 @@ struct CostParameters {
   double reach_margin_reference_rad = 0.3;
 };
 
+// Which state was laid down (laid_state_match.hpp).
+struct LaidStateMatchOptions {
+  // Each held vertex is replaced by itself and up to max_neighbours of its geodesically nearest
+  // vertices within neighbourhood_m: (max_neighbours + 1)² states at most.
+  double neighbourhood_m = 0.15;
+  int max_neighbours = 24;
+  // Score = overlap − offset_penalty_per_m × (d(left, left′) + d(right, right′)).
+  double offset_penalty_per_m = 0.25;
+};
+
 struct PlannerConfig {
   GraspabilityThresholds graspable;
   LayDownPlacement lay_down;
@@ -44,6 +54,10 @@ struct PlannerConfig {
   LayDownMotionOptions motion;
   GraspParameters grasp;
   CostParameters cost;
+  // Which state was laid down (laid_state_match.hpp): unfurld looks for it among the
+  // estimate's neighbours before it locates the next grasps; off, the estimate is taken as laid.
+  bool match_laid_state = true;
+  LaidStateMatchOptions laid_match;
 };
 
 Result<PlannerConfig> load_planner_config(const std::string& path);

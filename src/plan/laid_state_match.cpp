@@ -1,0 +1,124 @@
+#include "unfurl/plan/laid_state_match.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+
+#include "unfurl/core/strings.hpp"
+#include "unfurl/vision/silhouette.hpp"
+
+namespace unfurl::plan {
+
+namespace {
+
+// The vertex itself, then up to max_neighbours of the nearest within the neighbourhood.
+std::vector<int> near_vertices(const Eigen::MatrixXd& geodesic_m, int vertex,
+                               const LaidStateMatchOptions& options) {
+  std::vector<int> near;
+  for (int v = 0; v < int(geodesic_m.rows()); ++v) {
+    if (v != vertex && geodesic_m(vertex, v) <= options.neighbourhood_m) near.push_back(v);
+  }
+  std::sort(near.begin(), near.end(), [&](int a, int b) {
+    return std::pair(geodesic_m(vertex, a), a) < std::pair(geodesic_m(vertex, b), b);
+  });
+  if (int(near.size()) > options.max_neighbours) near.resize(size_t(options.max_neighbours));
+  near.insert(near.begin(), vertex);
+  return near;
+}
+
+}  // namespace
+
+std::vector<GraspState> nearby_states(const Eigen::MatrixXd& geodesic_m, GraspState estimate,
+                                      const LaidStateMatchOptions& options) {
+  std::vector<GraspState> states;
+  const std::vector<int> lefts = near_vertices(geodesic_m, estimate.left, options);
+  const std::vector<int> rights = near_vertices(geodesic_m, estimate.right, options);
+  for (int l : lefts) {
+    for (int r : rights) {
+      if (l != r) states.push_back({l, r});
+    }
+  }
+  return states;
+}
+
+LaidDown moved_to_release(LaidDown laid, const Eigen::Vector3d& release_mid_m,
+                          const robot::OrientedBox& table) {
+  const Eigen::Vector3d shift = release_mid_m - (laid.left_gripper_m + laid.right_gripper_m) / 2;
+  laid.positions_m.colwise() += shift;
+  laid.left_gripper_m += shift;
+  laid.right_gripper_m += shift;
+  const Eigen::Isometry3d box_from_world = table.pose.inverse();
+  const Eigen::Vector3d& half = table.half_extents_m;
+  laid.off_table_count = 0;
+  laid.on_table.assign(size_t(laid.positions_m.cols()), 1);
+  for (Eigen::Index v = 0; v < laid.positions_m.cols(); ++v) {
+    const Eigen::Vector3d in_box = box_from_world * Eigen::Vector3d(laid.positions_m.col(v));
+    if (std::abs(in_box.x()) > half.x() || std::abs(in_box.y()) > half.y()) {
+      laid.on_table[size_t(v)] = 0;
+      ++laid.off_table_count;
+    }
+  }
+  return laid;
+}
+
+double silhouette_overlap(const vision::PinholeCamera& camera, const Eigen::Matrix3Xd& positions_m,
+                          std::span<const std::array<int, 3>> triangles,
+                          const cv::Mat1b& observed_mask,
+                          std::span<const vision::MaskRegion> exclude) {
+  const cv::Mat1b predicted = vision::render_silhouette(camera, positions_m, triangles, exclude);
+  CV_Assert(predicted.size() == observed_mask.size());
+  cv::Mat1b both, either;
+  cv::bitwise_and(predicted, observed_mask, both);
+  cv::bitwise_or(predicted, observed_mask, either);
+  const int union_px = cv::countNonZero(either);
+  return union_px == 0 ? 0.0 : double(cv::countNonZero(both)) / union_px;
+}
+
+Result<LaidStateMatch> match_laid_state(const vision::PinholeCamera& camera,
+                                        const robot::OrientedBox& table,
+                                        const LayDownPlacement& placement, const LaidDown& planned,
+                                        GraspState estimate, const Eigen::MatrixXd& geodesic_m,
+                                        std::span<const std::array<int, 3>> triangles,
+                                        const cv::Mat1b& observed_mask, const HangOf& hang_of,
+                                        const LaidStateMatchOptions& options,
+                                        std::span<const vision::MaskRegion> exclude) {
+  const int n = int(geodesic_m.rows());
+  if (estimate.left < 0 || estimate.left >= n || estimate.right < 0 || estimate.right >= n ||
+      estimate.left == estimate.right) {
+    return Error{cat("laid state: the estimate (", estimate.left, ", ", estimate.right,
+                     ") is not a pair of distinct vertices of ", n)};
+  }
+  if (planned.positions_m.cols() != n) {
+    return Error{cat("laid state: the planned lay-down has ", planned.positions_m.cols(),
+                     " vertices, the geodesics ", n)};
+  }
+  if (cv::countNonZero(observed_mask) == 0) return Error{"laid state: no garment seen"};
+  const Eigen::Vector3d release_mid_m = (planned.left_gripper_m + planned.right_gripper_m) / 2;
+  LaidStateMatch out;
+  for (const GraspState& state : nearby_states(geodesic_m, estimate, options)) {
+    LaidStateCandidate candidate;
+    candidate.state = state;
+    if (state == estimate) {
+      candidate.laid = planned;
+    } else {
+      const std::optional<Eigen::Matrix3Xd> hang = hang_of(state);
+      if (!hang || hang->cols() != n) continue;
+      auto laid = lay_down(*hang, state.left, state.right, table, placement, planned.way);
+      if (!laid) continue;
+      candidate.laid = moved_to_release(std::move(*laid), release_mid_m, table);
+    }
+    candidate.overlap =
+        silhouette_overlap(camera, candidate.laid.positions_m, triangles, observed_mask, exclude);
+    candidate.offset_m =
+        geodesic_m(estimate.left, state.left) + geodesic_m(estimate.right, state.right);
+    candidate.score = candidate.overlap - options.offset_penalty_per_m * candidate.offset_m;
+    if (state == estimate) out.estimate_overlap = candidate.overlap;
+    out.candidates.push_back(std::move(candidate));
+  }
+  // The estimate is always a candidate, so the list is never empty; ties keep the estimate.
+  std::stable_sort(out.candidates.begin(), out.candidates.end(),
+                   [](const auto& a, const auto& b) { return a.score > b.score; });
+  return out;
+}
+
+}  // namespace unfurl::plan

@@ -1,0 +1,191 @@
+// Which state was laid down (laid_state_match.hpp): the neighbourhood, the rigid move to where
+// the grippers let go, the silhouette overlap, and the match against the MuJoCo world's laid
+// towel (its own cloth engine, not the planner's simulator) from a wrong and from the right
+// estimate of what the world's grippers held.
+#include "unfurl/plan/laid_state_match.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "test_articles.hpp"
+#include "test_meshes.hpp"
+#include "unfurl/sim/cloth_model.hpp"
+#include "unfurl/sim/ipm_solver.hpp"
+#include "unfurl/sim/tables.hpp"
+#include "unfurl/vision/segmentation.hpp"
+#include "unfurl/vision/silhouette.hpp"
+#include "world_lay_down.hpp"
+
+namespace unfurl::plan {
+namespace {
+
+using testing::pr2;
+using testing::require;
+using testing::small_towel;
+
+TEST(LaidStateMatch, NearbyStatesAreTheEstimateFirstThenPairsOfNearVerticesOnly) {
+  const auto& towel = small_towel();
+  const GraspState estimate{towel.landmark("top_left"), towel.landmark("top_right")};
+  LaidStateMatchOptions options;
+  options.neighbourhood_m = 0.08;
+  options.max_neighbours = 5;
+  const std::vector<GraspState> states = nearby_states(towel.geodesic_m, estimate, options);
+  ASSERT_FALSE(states.empty());
+  EXPECT_EQ(states.front(), estimate);
+  EXPECT_LE(states.size(), 36u);
+  EXPECT_GT(states.size(), 9u);  // the towel's corners have more than two vertices within 8 cm
+  std::set<std::pair<int, int>> seen;
+  for (const GraspState& s : states) {
+    EXPECT_NE(s.left, s.right);
+    EXPECT_LE(towel.geodesic_m(estimate.left, s.left), 0.08);
+    EXPECT_LE(towel.geodesic_m(estimate.right, s.right), 0.08);
+    EXPECT_TRUE(seen.insert({s.left, s.right}).second) << "twice: " << s.left << ", " << s.right;
+  }
+}
+
+TEST(LaidStateMatch, MovedToReleaseShiftsRigidlyAndRecountsWhatLiesOnTheTable) {
+  const auto& towel = small_towel();
+  const robot::RobotModel& robot = pr2();
+  const GraspState held{towel.landmark("top_left"), towel.landmark("top_right")};
+  const LaidDown laid = require(lay_down(towel.record(held.left, held.right).positions_m, held.left,
+                                         held.right, robot.table, {}));
+  ASSERT_EQ(laid.off_table_count, 0);
+  const Eigen::Vector3d mid = (laid.left_gripper_m + laid.right_gripper_m) / 2;
+  // Back towards the robot by 0.2 m: the grippers' line lies past the near edge, and with it
+  // every vertex within 0.2 − near_edge_margin_m of it.
+  const Eigen::Vector3d shift(-0.2, 0.03, 0);
+  const LaidDown moved = moved_to_release(laid, mid + shift, robot.table);
+  EXPECT_LT((moved.left_gripper_m - laid.left_gripper_m - shift).norm(), 1e-12);
+  EXPECT_LT((moved.positions_m - laid.positions_m - shift.replicate(1, laid.positions_m.cols()))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-12);
+  const double near_edge_x = robot.table.pose.translation().x() - robot.table.half_extents_m.x();
+  int expected_off = 0;
+  for (Eigen::Index v = 0; v < moved.positions_m.cols(); ++v) {
+    const bool off = moved.positions_m(0, v) < near_edge_x;
+    expected_off += off;
+    EXPECT_EQ(moved.on_table[size_t(v)], off ? 0 : 1) << v;
+  }
+  EXPECT_GT(expected_off, 0);
+  EXPECT_EQ(moved.off_table_count, expected_off);
+}
+
+TEST(LaidStateMatch, SilhouetteOverlapIsOneForItselfAndFallsWithTheShift) {
+  const auto& towel = small_towel();
+  const robot::RobotModel& robot = pr2();
+  const GraspState held{towel.landmark("top_left"), towel.landmark("top_right")};
+  const LaidDown laid = require(lay_down(towel.record(held.left, held.right).positions_m, held.left,
+                                         held.right, robot.table, {}));
+  const auto calibration = require(
+      vision::load_camera_calibration(testing::source_dir() + "/firmware-config/camera.yaml"));
+  vision::PinholeCamera camera = calibration.stereo.left;
+  const Eigen::Vector3d centre = laid.positions_m.rowwise().mean();
+  const auto angles = require(robot.head_angles_to_look_at(centre, robot::StereoEye::left));
+  camera.world_from_camera =
+      robot.head_camera_pose(angles.pan_rad, angles.tilt_rad, robot::StereoEye::left);
+  const auto& triangles = towel.garment.mesh.triangles;
+  const cv::Mat1b seen = vision::render_silhouette(camera, laid.positions_m, triangles);
+  EXPECT_DOUBLE_EQ(silhouette_overlap(camera, laid.positions_m, triangles, seen), 1.0);
+  double last = 1.0;
+  for (double shift_m : {0.03, 0.08, 0.15}) {
+    Eigen::Matrix3Xd shifted = laid.positions_m;
+    shifted.row(1).array() += shift_m;
+    const double overlap = silhouette_overlap(camera, shifted, triangles, seen);
+    EXPECT_LT(overlap, last) << shift_m;
+    last = overlap;
+  }
+  // The towel is 0.25 m wide: shifted 0.3 m sideways, nothing overlaps.
+  Eigen::Matrix3Xd away = laid.positions_m;
+  away.row(1).array() += 0.3;
+  EXPECT_DOUBLE_EQ(silhouette_overlap(camera, away, triangles, seen), 0.0);
+  EXPECT_DOUBLE_EQ(silhouette_overlap(camera, away, triangles, cv::Mat1b::zeros(seen.size())), 0.0);
+}
+
+// The world's towel held by its top corners, laid down; the match starts from an estimate that
+// takes the left corner for a vertex ~10 cm down the side, and from the truth.
+class LaidStateMatchInWorld : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const auto& towel = small_towel();
+    truth_ = {towel.landmark("top_left"), towel.landmark("top_right")};
+    laid_ = new testing::LaidInWorld(testing::lay_down_in_world(truth_));
+    model_ = new sim::ClothModel(require(sim::ClothModel::create(towel.garment.mesh, 1.03)));
+  }
+  static void TearDownTestSuite() {
+    delete laid_;
+    delete model_;
+  }
+
+  // Every alternative hangs at the separation the world's grippers held (the truth's pair-table
+  // separation), as unfurld simulates them at its grippers' separation.
+  static LaidStateMatch match(GraspState estimate) {
+    const auto& towel = small_towel();
+    const robot::RobotModel& robot = pr2();
+    const double separation_m = towel.record(truth_.left, truth_.right).separation_m;
+    sim::IpmSolver solver(*model_);
+    const HangOf hang_of = [&](GraspState s) -> std::optional<Eigen::Matrix3Xd> {
+      const sim::PairRecord r = sim::simulate_pair(solver, s.left, s.right, separation_m);
+      if (r.status != sim::SolveStatus::optimal) return std::nullopt;
+      return Eigen::Map<const Eigen::Matrix3Xf>(r.positions_m.data(), 3,
+                                                Eigen::Index(r.positions_m.size() / 3))
+          .cast<double>();
+    };
+    // The estimate's own lay-down, its grippers letting go where the world's did.
+    const auto hang = hang_of(estimate);
+    EXPECT_TRUE(hang.has_value());
+    const LaidDown planned = moved_to_release(
+        require(lay_down(*hang, estimate.left, estimate.right, robot.table, {})),
+        (laid_->predicted.left_gripper_m + laid_->predicted.right_gripper_m) / 2, robot.table);
+    const cv::Mat1b mask = vision::segment_garment(laid_->frame, {}, {});
+    return require(match_laid_state(laid_->camera, robot.table, {}, planned, estimate,
+                                    towel.geodesic_m, towel.garment.mesh.triangles, mask, hang_of));
+  }
+
+  static double off_truth_m(GraspState s) {
+    const auto& g = small_towel().geodesic_m;
+    return g(truth_.left, s.left) + g(truth_.right, s.right);
+  }
+
+  static GraspState truth_;
+  static testing::LaidInWorld* laid_;
+  static sim::ClothModel* model_;
+};
+
+GraspState LaidStateMatchInWorld::truth_;
+testing::LaidInWorld* LaidStateMatchInWorld::laid_ = nullptr;
+sim::ClothModel* LaidStateMatchInWorld::model_ = nullptr;
+
+TEST_F(LaidStateMatchInWorld, AWrongEstimateGivesWayToAStateNearerWhatWasHeld) {
+  const auto& towel = small_towel();
+  // The vertex nearest 10 cm from the top left corner, farthest from the top right one (down
+  // the left side).
+  int down_side = -1;
+  double best = 1e9;
+  for (int v = 0; v < int(towel.geodesic_m.rows()); ++v) {
+    const double miss =
+        std::abs(towel.geodesic_m(truth_.left, v) - 0.10) - 0.5 * towel.geodesic_m(truth_.right, v);
+    if (miss < best) best = miss, down_side = v;
+  }
+  const GraspState estimate{down_side, truth_.right};
+  ASSERT_GT(off_truth_m(estimate), 0.08);
+  const LaidStateMatch m = match(estimate);
+  // Measured: (see the closing note) — the estimate's overlap and the best's.
+  EXPECT_GT(m.best().overlap, m.estimate_overlap + 0.03);
+  EXPECT_LT(off_truth_m(m.best().state), 0.5 * off_truth_m(estimate))
+      << "best (" << m.best().state.left << ", " << m.best().state.right << ") overlap "
+      << m.best().overlap << ", the estimate's " << m.estimate_overlap;
+}
+
+TEST_F(LaidStateMatchInWorld, TheRightEstimateStandsOrGivesWayToANearNeighbour) {
+  const LaidStateMatch m = match(truth_);
+  EXPECT_LT(off_truth_m(m.best().state), 0.05)
+      << "best (" << m.best().state.left << ", " << m.best().state.right << ") overlap "
+      << m.best().overlap << ", the estimate's " << m.estimate_overlap;
+  EXPECT_GT(m.estimate_overlap, 0.7);
+}
+
+}  // namespace
+}  // namespace unfurl::plan
