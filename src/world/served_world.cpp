@@ -243,11 +243,13 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
   ClothWorld& cloth = *s.cloth;
   hw::DriveEmulator& drives = *s.emulator;
   const double start_s = cloth.time_s();
-  const auto wall_start = std::chrono::steady_clock::now();
+  auto wall_start = std::chrono::steady_clock::now();
   double next_frame_s = 0, next_truth_s = 0;
   std::uint64_t frame_sequence = 0;
   std::array<std::vector<int>, 2> last_held;
   std::array<bool, 2> jaws_on_cloth{false, false};
+  bool heartbeat_lost = false;
+  double behind_s = 0, next_behind_notice_s = 1.0;
 
   while (keep_running()) {
     const double elapsed_s = cloth.time_s() - start_s;
@@ -308,9 +310,38 @@ Status ServedWorld::run(const std::function<bool()>& keep_running) {
       next_truth_s = elapsed_s + kTruthPeriod_s;
       if (auto written = write_truth(); !written) return written;
     }
+    if (drives.heartbeat_lost() != heartbeat_lost) {
+      heartbeat_lost = drives.heartbeat_lost();
+      log::notice(heartbeat_lost
+                      ? "world: the drives lost the bus heartbeat: they hold where they are"
+                      : "world: the heartbeat is back; the drives take targets again");
+    }
     if (s.options.real_time) {
-      std::this_thread::sleep_until(wall_start +
-                                    std::chrono::duration<double>(cloth.time_s() - start_s));
+      // Never faster than real time. The drives' heartbeat watchdog runs on world time and the
+      // daemon's heartbeats come every 10 ms of wall time, so a world that fell behind (the
+      // cloth's contacts, a busy machine) and then caught up could see 100 ms of world time
+      // between two of them and hold the drives: an arm would stop short of its target with
+      // nothing said. (Three parks in two demos stopped so, one joint short; whether this was
+      // why is not established: the world did not log a heartbeat loss then, and in the next
+      // two demos, one with catching up, it neither lost one nor fell 1 s behind in all.)
+      // Behind, the world carries on from now instead.
+      const auto due = wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                        std::chrono::duration<double>(cloth.time_s() - start_s));
+      const auto now = std::chrono::steady_clock::now();
+      if (due > now) {
+        std::this_thread::sleep_until(due);
+      } else {
+        const auto behind = now - due;
+        wall_start += behind;
+        behind_s += std::chrono::duration<double>(behind).count();
+        if (behind_s >= next_behind_notice_s) {
+          log::notice(cat("world: ", std::round(behind_s * 10) / 10,
+                          " s behind real time in all so far (",
+                          std::round(cloth.time_s() - start_s),
+                          " s of world time): it carries on from now each time, never faster"));
+          next_behind_notice_s = behind_s + 10.0;
+        }
+      }
     }
   }
   return write_truth();
