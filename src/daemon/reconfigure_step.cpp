@@ -163,6 +163,19 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
 
 Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, StepContext& ctx) {
   const plan::LocatedGrasp* grasps[2] = {&located.left, &located.right};
+  // A point found on cloth that hangs over the table's edge back-projects onto the table's plane
+  // beyond the table (the demo: both of a pair 12 cm in front of the near edge, refused by the
+  // IK as a wrist collision): said as what it is.
+  const Eigen::Isometry3d box_from_world = robot_.table.pose.inverse();
+  for (const plan::LocatedGrasp* g : grasps) {
+    const Eigen::Vector3d in_box = box_from_world * g->point_m;
+    const Eigen::Vector3d& half = robot_.table.half_extents_m;
+    if (std::abs(in_box.x()) > half.x() || std::abs(in_box.y()) > half.y()) {
+      const Eigen::Vector3d p = g->point_m;
+      return Error{cat("vertex ", g->vertex, " was found at (", p.x(), ", ", p.y(),
+                       "), off the table top: the cloth there hangs over the table's edge")};
+    }
+  }
   // One arm grasps (above, down, close), then the other, each reach checked against the other
   // arm where it will be; the order and the approach height are the first of these for which
   // all four poses are reachable before anything moves (the planner checked the two grasp poses
