@@ -1328,8 +1328,7 @@ void GarmentRunSteps::save_belief_picture(StepContext& ctx, const std::string& a
 Status GarmentRunSteps::park(StepContext& ctx) {
   // Continuous joints (forearm and wrist roll) park at the whole turn of their park angle
   // nearest where they are: every move turns them the short way (move_arms), so over a run they
-  // wind up, and unwinding three turns at the park's 0.5 rad/s took longer than park_ms (the
-  // demo after a side drag, twice).
+  // can wind up, and three turns unwound at the park's 0.5 rad/s would take 38 s, past park_ms.
   std::array<std::array<double, 7>, 2> park_rad = config_.park_rad;
   for (hw::Side side : {hw::Side::left, hw::Side::right}) {
     auto now = measured_joints(side);
