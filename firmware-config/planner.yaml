@@ -65,9 +65,14 @@ cost:
 # ([0, 0.5] m) — are laid down as the robot laid it and scored by their silhouette's overlap
 # (intersection over union) with the seen garment, less offset_penalty_per_m ([0, 100] /m) per
 # metre of geodesic offset from the estimate; the best one's layout locates the next grasps.
-# enabled: false takes the estimate as laid (the paper's Fig. 8).
+# At unfurld's first lay-down, whose estimate is the belief's, also the belief_states
+# ([0, 1000]) likeliest states of the article, less belief_penalty_per_nat ([0, 10]) per nat
+# they are less likely than the estimate. enabled: false takes the estimate as laid (the
+# paper's Fig. 8). Not fitted: the penalties are first guesses (README, twentieth session).
 laid_match:
   enabled: true
   neighbourhood_m: 0.15
   max_neighbours: 24
   offset_penalty_per_m: 0.25
+  belief_states: 60
+  belief_penalty_per_nat: 0.02

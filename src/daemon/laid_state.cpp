@@ -2,7 +2,10 @@
 // alternatives' hangs simulated at the separation the grippers held the cloth at while laying it
 // (the pair simulation cache's bucket of it: a step's alternatives cost one batch on the solver
 // pool the first time, and nothing once the cache has kept them under tables_dir).
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
 
 #include "garment_run_support.hpp"
 #include "unfurl/core/strings.hpp"
@@ -14,12 +17,15 @@ namespace unfurl::daemon {
 using namespace run_support;
 
 std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
-    const plan::PlanStep& step, const plan::LaidDown& laid, const vision::PinholeCamera& camera,
-    const cv::Mat1b& mask, std::span<const vision::MaskRegion> exclude, StepContext& ctx,
-    nlohmann::json& record) {
+    const plan::PlanStep& step, int index, const plan::LaidDown& laid,
+    const vision::PinholeCamera& camera, const cv::Mat1b& mask,
+    std::span<const vision::MaskRegion> exclude, StepContext& ctx, nlohmann::json& record) {
   const estimate::CandidateArticle* article = nullptr;
-  for (const estimate::CandidateArticle& c : candidates_) {
-    if (c.id == planning_->article_id) article = &c;
+  int article_index = -1;
+  for (size_t a = 0; a < candidates_.size(); ++a) {
+    if (candidates_[a].id != planning_->article_id) continue;
+    article = &candidates_[a];
+    article_index = int(a);
   }
   if (!article || !article->model || !planning_->garment) {
     ctx.progress(cat("laid state: no model of ", planning_->article_id,
@@ -31,6 +37,37 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
   for (const plan::GraspState& s : plan::nearby_states(planning_->geodesic_m, step.from, options)) {
     pairs.emplace_back(s.left, s.right);
   }
+  // The first lay-down's start is the belief's estimate: its likeliest states too, charged by
+  // how much less likely than the estimate they are.
+  std::vector<plan::PriorState> also;
+  if (index == 0 && estimator_ && options.belief_states > 0) {
+    const estimate::Belief& belief = estimator_->belief();
+    if (belief.phase() == estimate::GraspPhase::two_grippers &&
+        article_index < belief.article_count()) {
+      std::vector<std::pair<double, int>> ranked;
+      double estimate_log_p = -std::numeric_limits<double>::infinity();
+      for (int s = 0; s < belief.state_count(article_index); ++s) {
+        const double log_p = belief.log_probability(article_index, s);
+        ranked.emplace_back(log_p, s);
+        const estimate::GraspState g = belief.grasp_state(article_index, s);
+        if (g.first_vertex == step.from.left && g.second_vertex == step.from.right)
+          estimate_log_p = log_p;
+      }
+      const size_t k = std::min(ranked.size(), size_t(options.belief_states));
+      std::partial_sort(ranked.begin(), ranked.begin() + std::ptrdiff_t(k), ranked.end(),
+                        std::greater<>());
+      // An estimate the belief does not hold (never, as plan() picks it) is as likely as its MAP.
+      if (!std::isfinite(estimate_log_p) && k > 0) estimate_log_p = ranked.front().first;
+      for (size_t r = 0; r < k; ++r) {
+        const estimate::GraspState g = belief.grasp_state(article_index, ranked[r].second);
+        if (!std::isfinite(ranked[r].first)) break;
+        also.push_back(
+            {{g.first_vertex, g.second_vertex},
+             options.belief_penalty_per_nat * std::max(0.0, estimate_log_p - ranked[r].first)});
+        pairs.emplace_back(g.first_vertex, g.second_vertex);
+      }
+    }
+  }
   const int bucket = cache_->bucket_of(laid.separation_m);
   ctx.check_in();
   const size_t simulated =
@@ -41,9 +78,10 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
     if (!hang || hang->status != sim::SolveStatus::optimal) return std::nullopt;
     return hang->positions_m.cast<double>();
   };
-  auto match = plan::match_laid_state(
-      camera, planning_->robot_at_table.table, planner_config_.lay_down, laid, step.from,
-      planning_->geodesic_m, planning_->garment->mesh.triangles, mask, hang_of, options, exclude);
+  auto match = plan::match_laid_state(camera, planning_->robot_at_table.table,
+                                      planner_config_.lay_down, laid, step.from,
+                                      planning_->geodesic_m, planning_->garment->mesh.triangles,
+                                      mask, hang_of, options, exclude, also);
   if (!match) {
     ctx.progress(cat("laid state: ", match.error().message, "; the estimate's layout is used"));
     return std::nullopt;
@@ -53,11 +91,13 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
   const bool moved = best.state != step.from;
   ctx.progress(cat("laid state: (", step.from.left, ", ", step.from.right, ")'s layout covers ",
                    percent(match->estimate_overlap),
-                   "% of the seen garment's and its own (intersection over ", "union), ",
-                   match->candidates.size(), " neighbouring states laid (", simulated,
-                   " simulated ", std::round(bucket * cache_->bucket_width_m() * 100), " cm apart)",
+                   "% of the seen garment's and its own (intersection over union), ",
+                   match->candidates.size(), " states laid (", also.size(),
+                   " of them the belief's likeliest; ", simulated, " simulated ",
+                   std::round(bucket * cache_->bucket_width_m() * 100), " cm apart)",
                    moved ? cat("; (", best.state.left, ", ", best.state.right, "), ",
-                               std::round(best.offset_m * 1000) / 10, " cm off, covers ",
+                               std::round(best.offset_m * 1000) / 10, " cm off (penalty ",
+                               std::round(best.penalty * 1000) / 1000, "), covers ",
                                percent(best.overlap), "%: its layout locates the next grasps")
                          : std::string("; none covers it better")));
   record = {{"estimate", {step.from.left, step.from.right}},
@@ -65,6 +105,8 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
             {"best", {best.state.left, best.state.right}},
             {"best_overlap", std::round(best.overlap * 1e4) / 1e4},
             {"best_offset_m", std::round(best.offset_m * 1e4) / 1e4},
+            {"best_penalty", std::round(best.penalty * 1e4) / 1e4},
+            {"belief_states", also.size()},
             {"states", match->candidates.size()},
             {"simulated", simulated}};
   return std::move(*match);

@@ -132,7 +132,7 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
   laid_match = nullptr;
   std::optional<plan::LaidStateMatch> match;
   if (planner_config_.match_laid_state) {
-    match = match_laid(step, laid, frame->cameras.left, mask, exclude, ctx, laid_match);
+    match = match_laid(step, index, laid, frame->cameras.left, mask, exclude, ctx, laid_match);
   }
   const auto locate_on = [&](const plan::LaidDown& expected) {
     return plan::locate_grasp_targets(frame->cameras.left, calibration_.table, expected,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <opencv2/core.hpp>
 
 #include "unfurl/core/strings.hpp"
@@ -74,14 +75,12 @@ double silhouette_overlap(const vision::PinholeCamera& camera, const Eigen::Matr
   return union_px == 0 ? 0.0 : double(cv::countNonZero(both)) / union_px;
 }
 
-Result<LaidStateMatch> match_laid_state(const vision::PinholeCamera& camera,
-                                        const robot::OrientedBox& table,
-                                        const LayDownPlacement& placement, const LaidDown& planned,
-                                        GraspState estimate, const Eigen::MatrixXd& geodesic_m,
-                                        std::span<const std::array<int, 3>> triangles,
-                                        const cv::Mat1b& observed_mask, const HangOf& hang_of,
-                                        const LaidStateMatchOptions& options,
-                                        std::span<const vision::MaskRegion> exclude) {
+Result<LaidStateMatch> match_laid_state(
+    const vision::PinholeCamera& camera, const robot::OrientedBox& table,
+    const LayDownPlacement& placement, const LaidDown& planned, GraspState estimate,
+    const Eigen::MatrixXd& geodesic_m, std::span<const std::array<int, 3>> triangles,
+    const cv::Mat1b& observed_mask, const HangOf& hang_of, const LaidStateMatchOptions& options,
+    std::span<const vision::MaskRegion> exclude, std::span<const PriorState> also) {
   const int n = int(geodesic_m.rows());
   if (estimate.left < 0 || estimate.left >= n || estimate.right < 0 || estimate.right >= n ||
       estimate.left == estimate.right) {
@@ -94,10 +93,31 @@ Result<LaidStateMatch> match_laid_state(const vision::PinholeCamera& camera,
   }
   if (cv::countNonZero(observed_mask) == 0) return Error{"laid state: no garment seen"};
   const Eigen::Vector3d release_mid_m = (planned.left_gripper_m + planned.right_gripper_m) / 2;
-  LaidStateMatch out;
+  // Each state once, at the smaller of its penalties; the estimate first.
+  std::vector<PriorState> scored;
+  std::map<std::pair<int, int>, size_t> index_of;
+  const auto consider = [&](GraspState state, double penalty) {
+    const auto [at, added] = index_of.try_emplace({state.left, state.right}, scored.size());
+    if (added) {
+      scored.push_back({state, penalty});
+    } else {
+      scored[at->second].penalty = std::min(scored[at->second].penalty, penalty);
+    }
+  };
   for (const GraspState& state : nearby_states(geodesic_m, estimate, options)) {
+    consider(state, options.offset_penalty_per_m * (geodesic_m(estimate.left, state.left) +
+                                                    geodesic_m(estimate.right, state.right)));
+  }
+  for (const PriorState& prior : also) {
+    const GraspState s = prior.state;
+    if (s.left < 0 || s.left >= n || s.right < 0 || s.right >= n || s.left == s.right) continue;
+    consider(s, prior.penalty);
+  }
+  LaidStateMatch out;
+  for (const auto& [state, penalty] : scored) {
     LaidStateCandidate candidate;
     candidate.state = state;
+    candidate.penalty = penalty;
     if (state == estimate) {
       candidate.laid = planned;
     } else {
@@ -111,7 +131,7 @@ Result<LaidStateMatch> match_laid_state(const vision::PinholeCamera& camera,
         silhouette_overlap(camera, candidate.laid.positions_m, triangles, observed_mask, exclude);
     candidate.offset_m =
         geodesic_m(estimate.left, state.left) + geodesic_m(estimate.right, state.right);
-    candidate.score = candidate.overlap - options.offset_penalty_per_m * candidate.offset_m;
+    candidate.score = candidate.overlap - candidate.penalty;
     if (state == estimate) out.estimate_overlap = candidate.overlap;
     out.candidates.push_back(std::move(candidate));
   }

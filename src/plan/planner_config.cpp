@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include "unfurl/core/atomic_file.hpp"
 #include "unfurl/core/strings.hpp"
@@ -180,7 +181,8 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
   if (root["laid_match"]) {
     auto match =
         reader.section(root, "laid_match",
-                       {"enabled", "neighbourhood_m", "max_neighbours", "offset_penalty_per_m"});
+                       {"enabled", "neighbourhood_m", "max_neighbours", "offset_penalty_per_m",
+                        "belief_states", "belief_penalty_per_nat"});
     if (!match) return match.error();
     if (auto s = reader.read_bool(*match, "laid_match", "enabled", config.match_laid_state); !s) {
       return s.error();
@@ -190,17 +192,25 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
         !s) {
       return s.error();
     }
-    double neighbours = 0;
-    if (auto s = reader.read(*match, "laid_match", "max_neighbours", 0, 64,
-                             "a whole number in [0, 64]", neighbours);
+    for (auto [key, most, out] : {std::tuple<const char*, int, int*>{
+                                      "max_neighbours", 64, &config.laid_match.max_neighbours},
+                                  {"belief_states", 1000, &config.laid_match.belief_states}}) {
+      double count = 0;
+      const std::string range = cat("a whole number in [0, ", most, "]");
+      if (auto s = reader.read(*match, "laid_match", key, 0, most, range.c_str(), count); !s) {
+        return s.error();
+      }
+      if (count != std::floor(count)) {
+        return reader.error((*match)[key], cat("laid_match.", key),
+                            cat("must be ", range, ", got ", count));
+      }
+      *out = int(count);
+    }
+    if (auto s = reader.read(*match, "laid_match", "belief_penalty_per_nat", 0, 10,
+                             "in [0, 10] per nat", config.laid_match.belief_penalty_per_nat);
         !s) {
       return s.error();
     }
-    if (neighbours != std::floor(neighbours)) {
-      return reader.error((*match)["max_neighbours"], "laid_match.max_neighbours",
-                          cat("must be a whole number in [0, 64], got ", neighbours));
-    }
-    config.laid_match.max_neighbours = int(neighbours);
     if (auto s = reader.read(*match, "laid_match", "offset_penalty_per_m", 0, 100, "in [0, 100] /m",
                              config.laid_match.offset_penalty_per_m);
         !s) {

@@ -121,7 +121,7 @@ class LaidStateMatchInWorld : public ::testing::Test {
 
   // Every alternative hangs at the separation the world's grippers held (the truth's pair-table
   // separation), as unfurld simulates them at its grippers' separation.
-  static LaidStateMatch match(GraspState estimate) {
+  static LaidStateMatch match(GraspState estimate, std::span<const PriorState> also = {}) {
     const auto& towel = small_towel();
     const robot::RobotModel& robot = pr2();
     const double separation_m = towel.record(truth_.left, truth_.right).separation_m;
@@ -141,7 +141,8 @@ class LaidStateMatchInWorld : public ::testing::Test {
         (laid_->predicted.left_gripper_m + laid_->predicted.right_gripper_m) / 2, robot.table);
     const cv::Mat1b mask = vision::segment_garment(laid_->frame, {}, {});
     return require(match_laid_state(laid_->camera, robot.table, {}, planned, estimate,
-                                    towel.geodesic_m, towel.garment.mesh.triangles, mask, hang_of));
+                                    towel.geodesic_m, towel.garment.mesh.triangles, mask, hang_of,
+                                    {}, {}, also));
   }
 
   static double off_truth_m(GraspState s) {
@@ -177,6 +178,31 @@ TEST_F(LaidStateMatchInWorld, AWrongEstimateGivesWayToAStateNearerWhatWasHeld) {
   EXPECT_LT(off_truth_m(m.best().state), 0.5 * off_truth_m(estimate))
       << "best (" << m.best().state.left << ", " << m.best().state.right << ") overlap "
       << m.best().overlap << ", the estimate's " << m.estimate_overlap;
+}
+
+TEST_F(LaidStateMatchInWorld, ABeliefStateBeyondTheNeighbourhoodWinsUnlessItIsChargedTooMuch) {
+  const auto& towel = small_towel();
+  // The estimate: the left side's corners (the bottom corners would hang as the top ones do: a
+  // towel is symmetric), its right gripper's 0.47 m from the top right corner it held.
+  const GraspState estimate{towel.landmark("top_left"), towel.landmark("bottom_left")};
+  LaidStateMatchOptions options;
+  ASSERT_GT(towel.geodesic_m(estimate.right, truth_.right), 2 * options.neighbourhood_m);
+  const LaidStateMatch alone = match(estimate);
+  EXPECT_GT(off_truth_m(alone.best().state), 0.3);
+  const PriorState cheap[] = {{truth_, 0.05}};
+  const LaidStateMatch found = match(estimate, cheap);
+  EXPECT_EQ(found.best().state, truth_)
+      << "best (" << found.best().state.left << ", " << found.best().state.right << ") overlap "
+      << found.best().overlap << ", the estimate's " << found.estimate_overlap;
+  EXPECT_DOUBLE_EQ(found.best().penalty, 0.05);
+  // Charged more than it covers better, it loses.
+  const LaidStateCandidate* truth_candidate = nullptr;
+  for (const auto& c : found.candidates) {
+    if (c.state == truth_) truth_candidate = &c;
+  }
+  ASSERT_NE(truth_candidate, nullptr);
+  const PriorState dear[] = {{truth_, truth_candidate->overlap + 0.01}};
+  EXPECT_NE(match(estimate, dear).best().state, truth_);
 }
 
 TEST_F(LaidStateMatchInWorld, TheRightEstimateStandsOrGivesWayToANearNeighbour) {

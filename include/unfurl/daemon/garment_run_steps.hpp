@@ -181,10 +181,11 @@ class GarmentRunSteps final : public RunSteps {
                                                  const plan::LaidDown& laid, int index,
                                                  StepContext& ctx, nlohmann::json& laid_match);
   // Which state lies on the table (plan/laid_state_match.hpp; laid_state.cpp): the states near
-  // step.from, their hangs at the separation `laid` was held at from the pair simulation cache,
-  // scored against the seen garment. Nothing (said in the progress) when it cannot be made: the
-  // estimate's layout is then used as it is.
-  std::optional<plan::LaidStateMatch> match_laid(const plan::PlanStep& step,
+  // step.from — at the plan's first step (`index` 0) also the belief's likeliest —, their hangs
+  // at the separation `laid` was held at from the pair simulation cache, scored against the seen
+  // garment. Nothing (said in the progress) when it cannot be made: the estimate's layout is
+  // then used as it is.
+  std::optional<plan::LaidStateMatch> match_laid(const plan::PlanStep& step, int index,
                                                  const plan::LaidDown& laid,
                                                  const vision::PinholeCamera& camera,
                                                  const cv::Mat1b& mask,

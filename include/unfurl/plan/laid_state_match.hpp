@@ -33,12 +33,20 @@
 
 namespace unfurl::plan {
 
+// A state to score beside the estimate's neighbourhood (unfurld: the belief's likeliest), with
+// what its overlap is charged.
+struct PriorState {
+  GraspState state;
+  double penalty = 0;
+};
+
 struct LaidStateCandidate {
   GraspState state;
   LaidDown laid;        // where its cloth would lie, the grippers let go where the robot's did
   double overlap = 0;   // intersection over union of its silhouette with the seen garment
   double offset_m = 0;  // geodesic distance from the estimate, summed over both grippers
-  double score = 0;
+  double penalty = 0;   // the smaller of the offset's and its PriorState's
+  double score = 0;     // overlap − penalty
 };
 
 struct LaidStateMatch {
@@ -68,8 +76,10 @@ double silhouette_overlap(const vision::PinholeCamera& camera, const Eigen::Matr
 using HangOf = std::function<std::optional<Eigen::Matrix3Xd>(GraspState)>;
 
 // `planned`: the estimate's laid configuration, as the robot laid it down (its way and where the
-// grippers let go are the robot's). Alternatives without a hang, or that lay_down refuses, are
-// left out. Errors: an empty observed mask, an estimate that is not a pair of the mesh's vertices.
+// grippers let go are the robot's). The candidates: nearby_states, each charged
+// offset_penalty_per_m × offset_m, and `also` (out-of-range or one-vertex states ignored).
+// Alternatives without a hang, or that lay_down refuses, are left out. Errors: an empty observed
+// mask, an estimate that is not a pair of the mesh's vertices.
 Result<LaidStateMatch> match_laid_state(const vision::PinholeCamera& camera,
                                         const robot::OrientedBox& table,
                                         const LayDownPlacement& placement, const LaidDown& planned,
@@ -77,6 +87,7 @@ Result<LaidStateMatch> match_laid_state(const vision::PinholeCamera& camera,
                                         std::span<const std::array<int, 3>> triangles,
                                         const cv::Mat1b& observed_mask, const HangOf& hang_of,
                                         const LaidStateMatchOptions& options = {},
-                                        std::span<const vision::MaskRegion> exclude = {});
+                                        std::span<const vision::MaskRegion> exclude = {},
+                                        std::span<const PriorState> also = {});
 
 }  // namespace unfurl::plan

@@ -45,6 +45,12 @@ struct LaidStateMatchOptions {
   int max_neighbours = 24;
   // Score = overlap − offset_penalty_per_m × (d(left, left′) + d(right, right′)).
   double offset_penalty_per_m = 0.25;
+  // unfurld's first lay-down (its estimate is the belief's): also the belief_states likeliest
+  // states of the article, each scored overlap − belief_penalty_per_nat × max(0, log p(estimate)
+  // − log p(state)) (or the neighbourhood's penalty when that is smaller). Later lay-downs have
+  // no belief (the held pair is what the table regrasp took).
+  int belief_states = 60;
+  double belief_penalty_per_nat = 0.02;
 };
 
 struct PlannerConfig {
