@@ -18,6 +18,13 @@
 // §VII-C, Table II: each run is unfurld against a fresh world holding a crumpled garment of
 // --garments (round robin, seeds from --seed), driven over the control socket; the report counts
 // the runs that reached the desired configuration and the failures by cause.
+//
+//   unfurl-eval grasp-error --garment garments/test/tshirt_m.yaml
+//       --truth RUN/truth-at-identify.json --state 31,94 [--state 102,86 ...]
+//
+// How far grasp states of the estimator's mesh of the garment (~300 triangles, as unfurld and the
+// reports use) are from what the world's grippers held, up to the garment's symmetries (the
+// paper's test: both points within 5 cm), e.g. the states unfurld's log names for a run.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
@@ -36,6 +43,7 @@
 #include "unfurl/eval/disambiguation_report.hpp"
 #include "unfurl/eval/end_to_end.hpp"
 #include "unfurl/eval/observation_file.hpp"
+#include "unfurl/garment/garment_mesh.hpp"
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
@@ -52,6 +60,8 @@ struct Args {
   std::string settings = "correct,variants,all";
   std::string bin = "build/bin", firmware = "firmware-config";
   std::vector<std::string> articles;
+  std::string garment, truth;
+  std::vector<std::string> states;
   int runs = 40, jobs = 2, regrasps = 2;
   std::uint64_t seed = 1;
 };
@@ -233,6 +243,34 @@ int run_end_to_end(const Args& args, const std::string& command) {
   return 0;
 }
 
+int run_grasp_error(const Args& args) {
+  auto spec = garment::load_garment(args.garment);
+  if (!spec) return fail(spec.error().message);
+  auto mesh = garment::build_garment_mesh_near(*spec, 300);
+  if (!mesh) return fail(cat(args.garment, ": ", mesh.error().message));
+  auto held = eval::read_held_points(args.truth);
+  if (!held) return fail(held.error().message);
+  if ((*held)[0].empty() || (*held)[1].empty()) {
+    return fail(cat(args.truth, ": a gripper held nothing then (left ", (*held)[0].size(),
+                    " points, right ", (*held)[1].size(), ")"));
+  }
+  const int n = mesh->mesh.vertex_count();
+  for (const std::string& text : args.states) {
+    int left = -1, right = -1;
+    char extra = 0;
+    if (std::sscanf(text.c_str(), "%d,%d%c", &left, &right, &extra) != 2 || left < 0 ||
+        right < 0 || left >= n || right >= n || left == right) {
+      return fail(cat("--state ", text, ": not two distinct vertex ids of ", spec->id,
+                      "'s mesh (0..", n - 1, ") as LEFT,RIGHT"));
+    }
+    const eval::GraspError e =
+        eval::grasp_error(*mesh, left, right, (*held)[0].front(), (*held)[1].front());
+    std::printf("(%d, %d): %.1f cm from what the world held (%.1f cm without symmetries)\n", left,
+                right, e.best_m * 100, e.direct_m * 100);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -276,12 +314,18 @@ int main(int argc, char** argv) {
   e2e->add_option("--bin", args.bin, "where unfurl-world and unfurld are");
   e2e->add_option("--firmware", args.firmware,
                   "pr2.yaml, camera.yaml, planner.yaml, estimator.yaml");
+  auto* err = app.add_subcommand("grasp-error", "grasp states against a world truth file");
+  err->add_option("--garment", args.garment, "the garment file (YAML)")->required();
+  err->add_option("--truth", args.truth, "truth.json or truth-at-identify.json of a run")
+      ->required();
+  err->add_option("--state", args.states, "LEFT,RIGHT vertex ids (repeatable)")->required();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;  // 2: usage (README's exit statuses)
   }
   if (dis->parsed()) return run_disambiguation(args);
+  if (err->parsed()) return run_grasp_error(args);
   if (e2e->parsed()) {
     std::string command = "unfurl-eval";
     for (int i = 1; i < argc; ++i) command += cat(" ", argv[i]);

@@ -178,24 +178,38 @@ void read_record(const std::string& path, EndToEndRun& run, int& map_left, int& 
 }
 
 // Per gripper, the catalogue points held (rest shape, metres), from the world's truth file.
+// A run's truth that cannot be read holds nothing (the run's report then says so).
 std::array<std::vector<Eigen::Vector2d>, 2> held_points(const std::string& truth_path) {
-  std::array<std::vector<Eigen::Vector2d>, 2> out;
+  auto held = read_held_points(truth_path);
+  return held ? *held : std::array<std::vector<Eigen::Vector2d>, 2>{};
+}
+
+}  // namespace
+
+Result<std::array<std::vector<Eigen::Vector2d>, 2>> read_held_points(
+    const std::string& truth_path) {
   std::ifstream in(truth_path);
+  if (!in) return Error{cat(truth_path, ": cannot be read")};
   const json truth = json::parse(in, nullptr, false);
-  if (truth.is_discarded() || !truth.contains("held")) return out;
+  if (truth.is_discarded()) return Error{cat(truth_path, ": not JSON")};
+  if (!truth.is_object() || !truth.contains("held") || !truth["held"].is_object()) {
+    return Error{cat(truth_path, ": no \"held\" object (not a world truth file)")};
+  }
+  std::array<std::vector<Eigen::Vector2d>, 2> out;
   for (int g = 0; g < 2; ++g) {
-    const json& list = truth["held"][g == 0 ? "left" : "right"];
-    if (!list.is_array()) continue;
-    for (const json& point : list) {
-      const json& uv = point["uv_m"];
-      if (uv.is_array() && uv.size() == 2)
-        out[g].emplace_back(uv[0].get<double>(), uv[1].get<double>());
+    const char* side = g == 0 ? "left" : "right";
+    const json& list = truth["held"].value(side, json());
+    if (!list.is_array()) return Error{cat(truth_path, ": held.", side, ": not a list")};
+    for (size_t k = 0; k < list.size(); ++k) {
+      const json& uv = list[k].is_object() ? list[k].value("uv_m", json()) : json();
+      if (!uv.is_array() || uv.size() != 2 || !uv[0].is_number() || !uv[1].is_number()) {
+        return Error{cat(truth_path, ": held.", side, "[", k, "].uv_m: not two numbers")};
+      }
+      out[size_t(g)].emplace_back(uv[0].get<double>(), uv[1].get<double>());
     }
   }
   return out;
 }
-
-}  // namespace
 
 std::string classify_end_to_end(const EndToEndRun& run) {
   if (run.success()) return "";

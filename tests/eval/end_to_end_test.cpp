@@ -86,5 +86,35 @@ TEST(EndToEnd, TheReportCountsRunsAndCauses) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(EndToEnd, HeldPointsAreReadFromATruthFileOrTheErrorSaysWhereItIsWrong) {
+  const std::string dir = ::testing::TempDir() + "/held_points_test";
+  std::filesystem::create_directories(dir);
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir + "/" + name) << text;
+    return dir + "/" + name;
+  };
+  const auto held = read_held_points(write(
+      "truth.json",
+      R"({"held":{"left":[{"sheet":"outline","uv_m":[0.13,0.0],"world_vertex":59}],)"
+      R"("right":[{"sheet":"front","uv_m":[-0.09,0.08]},{"sheet":"back","uv_m":[-0.09,0.08]}]}})"));
+  ASSERT_TRUE(held.ok()) << held.error().message;
+  ASSERT_EQ((*held)[0].size(), 1u);
+  ASSERT_EQ((*held)[1].size(), 2u);
+  EXPECT_DOUBLE_EQ((*held)[0][0].x(), 0.13);
+  EXPECT_DOUBLE_EQ((*held)[1][1].y(), 0.08);
+  const auto refused = [&](const std::string& text, const std::string& needle) {
+    const auto r = read_held_points(write("bad.json", text));
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("bad.json"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find(needle), std::string::npos) << r.error().message;
+  };
+  refused("{\"held\":", "not JSON");
+  refused(R"({"cloth":{}})", "no \"held\"");
+  refused(R"({"held":{"left":[]}})", "held.right: not a list");
+  refused(R"({"held":{"left":[{"uv_m":[0.1]}],"right":[]}})", "held.left[0].uv_m");
+  EXPECT_FALSE(read_held_points(dir + "/missing.json").ok());
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace unfurl::eval

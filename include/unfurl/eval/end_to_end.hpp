@@ -70,6 +70,12 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
                                    std::uint64_t seed,
                                    const std::function<void(const std::string&)>& progress = {});
 
+// Per gripper (left, right), the rest-shape points (world::HeldPoint's uv_m) the world's grippers
+// held, from a truth file it wrote (truth.json, truth-at-identify.json). An Error naming the file
+// and what is wrong when it does not read, is not JSON or has no "held" with a left and a right
+// list of points.
+Result<std::array<std::vector<Eigen::Vector2d>, 2>> read_held_points(const std::string& truth_path);
+
 // The cause of a run that did not succeed, from where it stopped, its reason and the truth.
 std::string classify_end_to_end(const EndToEndRun& run);
 
