@@ -258,8 +258,8 @@ int run_grasp_error(const Args& args) {
   for (const std::string& text : args.states) {
     int left = -1, right = -1;
     char extra = 0;
-    if (std::sscanf(text.c_str(), "%d,%d%c", &left, &right, &extra) != 2 || left < 0 ||
-        right < 0 || left >= n || right >= n || left == right) {
+    if (std::sscanf(text.c_str(), "%d,%d%c", &left, &right, &extra) != 2 || left < 0 || right < 0 ||
+        left >= n || right >= n || left == right) {
       return fail(cat("--state ", text, ": not two distinct vertex ids of ", spec->id,
                       "'s mesh (0..", n - 1, ") as LEFT,RIGHT"));
     }
