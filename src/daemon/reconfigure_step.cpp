@@ -352,10 +352,24 @@ Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
   // No wider than the table grasps were apart (the cloth between them lay flat there), then
   // felt towards `separation_m`: the points taken are where the camera found them, not
   // necessarily the planned ones (today's demo: spread blindly to 0.35 m, the cloth slipped).
-  const double half_m = std::min(separation_m, held_m) / 2;
+  // Grasps close on the table can be too close to hang: the wrists, side by side at the hang,
+  // collide (the demo: table grasps ~3 cm apart after a bad alignment). Then 2 cm wider at a
+  // time, up to `separation_m`.
+  const double first_half_m = std::min(separation_m, held_m) / 2;
+  double half_m = first_half_m;
   auto hang = reach_both(hang_pose(hw::Side::left, half_m, config_.hang.view_z_m),
                          hang_pose(hw::Side::right, -half_m, config_.hang.view_z_m), "to the hang");
-  if (!hang) return hang.error();
+  const auto narrowest_refusal = hang;
+  while (!hang && half_m + 0.01 < separation_m / 2) {
+    half_m = std::min(half_m + 0.01, separation_m / 2);
+    hang = reach_both(hang_pose(hw::Side::left, half_m, config_.hang.view_z_m),
+                      hang_pose(hw::Side::right, -half_m, config_.hang.view_z_m), "to the hang");
+  }
+  if (!hang) return narrowest_refusal.error();
+  if (half_m > first_half_m) {
+    ctx.progress(cat("lift: hung ", std::round(2 * half_m * 100) / 100, " m apart, not ",
+                     std::round(2 * first_half_m * 100) / 100, " m: the arms collide closer"));
+  }
   if (auto s = move_arms(hang->first, hang->second, kCarrySpeed_rad_s, ctx); !s) return s;
   auto spread = spread_until_taut(separation_m, ctx);
   if (!spread) return spread.error();
