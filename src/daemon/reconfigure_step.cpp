@@ -166,11 +166,8 @@ Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, Ste
   // A point found on cloth that hangs over the table's edge back-projects onto the table's plane
   // beyond the table (the demo: both of a pair 12 cm in front of the near edge, refused by the
   // IK as a wrist collision): said as what it is.
-  const Eigen::Isometry3d box_from_world = robot_.table.pose.inverse();
   for (const plan::LocatedGrasp* g : grasps) {
-    const Eigen::Vector3d in_box = box_from_world * g->point_m;
-    const Eigen::Vector3d& half = robot_.table.half_extents_m;
-    if (std::abs(in_box.x()) > half.x() || std::abs(in_box.y()) > half.y()) {
+    if (!plan::over_table_top(robot_.table, g->point_m)) {
       const Eigen::Vector3d p = g->point_m;
       return Error{cat("vertex ", g->vertex, " was found at (", p.x(), ", ", p.y(),
                        "), off the table top: the cloth there hangs over the table's edge")};
@@ -356,14 +353,16 @@ Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
   // collide (the demo: table grasps ~3 cm apart after a bad alignment). Then 2 cm wider at a
   // time, up to `separation_m`.
   const double first_half_m = std::min(separation_m, held_m) / 2;
+  const auto hang_at = [&](double half) {
+    return reach_both(hang_pose(hw::Side::left, half, config_.hang.view_z_m),
+                      hang_pose(hw::Side::right, -half, config_.hang.view_z_m), "to the hang");
+  };
   double half_m = first_half_m;
-  auto hang = reach_both(hang_pose(hw::Side::left, half_m, config_.hang.view_z_m),
-                         hang_pose(hw::Side::right, -half_m, config_.hang.view_z_m), "to the hang");
+  auto hang = hang_at(half_m);
   const auto narrowest_refusal = hang;
   while (!hang && half_m + 0.01 < separation_m / 2) {
     half_m = std::min(half_m + 0.01, separation_m / 2);
-    hang = reach_both(hang_pose(hw::Side::left, half_m, config_.hang.view_z_m),
-                      hang_pose(hw::Side::right, -half_m, config_.hang.view_z_m), "to the hang");
+    hang = hang_at(half_m);
   }
   if (!hang) return narrowest_refusal.error();
   if (half_m > first_half_m) {

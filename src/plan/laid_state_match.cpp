@@ -48,13 +48,10 @@ LaidDown moved_to_release(LaidDown laid, const Eigen::Vector3d& release_mid_m,
   laid.positions_m.colwise() += shift;
   laid.left_gripper_m += shift;
   laid.right_gripper_m += shift;
-  const Eigen::Isometry3d box_from_world = table.pose.inverse();
-  const Eigen::Vector3d& half = table.half_extents_m;
   laid.off_table_count = 0;
   laid.on_table.assign(size_t(laid.positions_m.cols()), 1);
   for (Eigen::Index v = 0; v < laid.positions_m.cols(); ++v) {
-    const Eigen::Vector3d in_box = box_from_world * Eigen::Vector3d(laid.positions_m.col(v));
-    if (std::abs(in_box.x()) > half.x() || std::abs(in_box.y()) > half.y()) {
+    if (!over_table_top(table, laid.positions_m.col(v))) {
       laid.on_table[size_t(v)] = 0;
       ++laid.off_table_count;
     }

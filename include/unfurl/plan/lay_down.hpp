@@ -83,6 +83,10 @@ struct LaidDown {
   double near_overhang_m = 0;
 };
 
+// Whether `point_m` (world frame) lies within the table's x/y extent, at any height: over its
+// top, not past an edge.
+bool over_table_top(const robot::OrientedBox& table, const Eigen::Vector3d& point_m);
+
 // Lays down the configuration `hanging_m` (3×N, z up, any frame with z vertical) held by vertex
 // `left_vertex` in the left gripper and `right_vertex` in the right one. The lateral axis is the
 // direction from the right gripper to the left one, so a PairTable record (i at +y, j at −y)
