@@ -112,4 +112,36 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
   return std::move(*match);
 }
 
+std::optional<plan::Plan> GarmentRunSteps::plan_from_laid(const plan::LaidStateCandidate& laid,
+                                                          StepContext& ctx,
+                                                          nlohmann::json& record) {
+  const std::string state = cat("(", laid.state.left, ", ", laid.state.right, ")");
+  if (auto s = planning_->planner->use_laid_start(laid.state, laid.laid); !s) {
+    ctx.progress(cat("laid state: ", s.error().message));
+    record["replanned"] = s.error().message;
+    return std::nullopt;
+  }
+  ctx.check_in();
+  plan::PlanOutcome outcome = planning_->planner->plan(laid.state, planning_->garment->desired);
+  // The state lies so only now: a later plan from it (a start over) lays it down again.
+  planning_->planner->forget_laid_start();
+  ctx.check_in();
+  if (!outcome.ok() || outcome.plan->steps.empty()) {
+    const std::string why = outcome.ok()
+                                ? cat(state, " is the desired pair, on the table")
+                                : cat("no plan from ", state, " as it lies (",
+                                      plan::to_string(outcome.reason), "): ", outcome.explanation);
+    ctx.progress(cat("laid state: ", why));
+    record["replanned"] = why;
+    return std::nullopt;
+  }
+  const plan::PlanStep& first = outcome.plan->steps.front();
+  ctx.progress(cat("laid state: planned again from ", state, " as it lies: ",
+                   outcome.plan->steps.size(), " step", outcome.plan->steps.size() == 1 ? "" : "s",
+                   ", the next pair (", first.to.left, ", ", first.to.right, ")"));
+  record["replanned"] = {{"steps", outcome.plan->steps.size()},
+                         {"next", {first.to.left, first.to.right}}};
+  return std::move(*outcome.plan);
+}
+
 }  // namespace unfurl::daemon

@@ -134,13 +134,40 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
   if (planner_config_.match_laid_state) {
     match = match_laid(step, index, laid, frame->cameras.left, mask, exclude, ctx, laid_match);
   }
-  const auto locate_on = [&](const plan::LaidDown& expected) {
+  const auto locate_on = [&](const plan::LaidDown& expected, plan::GraspState next) {
     return plan::locate_grasp_targets(frame->cameras.left, calibration_.table, expected,
-                                      planning_->garment->mesh.triangles, mask, step.to,
+                                      planning_->garment->mesh.triangles, mask, next,
                                       planner_config_.grasp, {}, exclude);
   };
   const bool matched_other = match && match->best().state != step.from;
-  auto located = locate_on(matched_other ? match->best().laid : laid);
+  // The plan's next pair was chosen on the estimate's layout; on another state's, the planner
+  // chooses again among what that layout shows (the towel at e2e seed 71: the better-covering
+  // state hid the plan's next corner under a fold, and the jaws closed on nothing where the
+  // estimate's layout had it).
+  if (matched_other) {
+    if (auto replanned = plan_from_laid(match->best(), ctx, laid_match)) {
+      auto on_best = locate_on(match->best().laid, replanned->steps.front().to);
+      if (on_best) {
+        nlohmann::json replanned_json = plan_to_json(*planning_, match->best().state, *replanned);
+        plan_->steps.resize(size_t(index));
+        for (plan::PlanStep& s : replanned->steps) plan_->steps.push_back(std::move(s));
+        plan_->cost = 0;
+        for (const plan::PlanStep& s : plan_->steps) plan_->cost += s.cost;
+        laid_match["used"] = "replanned";
+        {
+          std::lock_guard lock(mutex_);
+          plan_snapshot_["replanned_at_step"] = index + 1;
+          plan_snapshot_["replanned"] = std::move(replanned_json);
+        }
+        save_picture(ctx, cat("step-", index + 1, "-alignment"),
+                     plan::draw_located_grasps(image, *on_best));
+        return on_best;
+      }
+      ctx.progress(cat("laid state: the new plan's next pair on (", match->best().state.left, ", ",
+                       match->best().state.right, ")'s layout: ", on_best.error().message));
+    }
+  }
+  auto located = locate_on(matched_other ? match->best().laid : laid, step.to);
   // The better-fitting state can hide a vertex of the next pair inside its outline (the demo's
   // t-shirt: a shoulder 29 px in, past max_vertex_to_contour_px): the plan was made for the
   // estimate's layout, whose outline has it, so that one is tried before giving up.
@@ -148,7 +175,7 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
     ctx.progress(cat("laid state: on (", match->best().state.left, ", ", match->best().state.right,
                      ")'s layout: ", located.error().message, "; on the estimate's"));
     laid_match["used"] = "estimate";
-    located = locate_on(laid);
+    located = locate_on(laid, step.to);
   } else if (matched_other) {
     laid_match["used"] = "best";
   }
@@ -387,12 +414,13 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
     report.goal_reached = true;
     return report;
   }
-  const size_t count = plan_->steps.size();
+  size_t count = plan_->steps.size();
   if (index < 0 || size_t(index) >= count) {
     return Error{cat("reconfigure: step ", index + 1, " of a ", count, "-step plan")};
   }
-  const plan::PlanStep& step = plan_->steps[size_t(index)];
-  const std::string what = cat("reconfigure step ", index + 1, " of ", count);
+  // A copy: locating the next grasps can plan the rest again (plan_from_laid).
+  plan::PlanStep step = plan_->steps[size_t(index)];
+  std::string what = cat("reconfigure step ", index + 1, " of ", count);
   auto laid = planning_->planner->laid_down(step.from);
   if (!laid) return Error{cat(what, ": ", laid.error().message)};
 
@@ -413,6 +441,11 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
   nlohmann::json laid_match;
   auto located = locate_next_grasps(step, *laid, index, ctx, laid_match);
   if (!located) return Error{cat(what, ": locating the next grasp: ", located.error().message)};
+  if (plan_->steps[size_t(index)].from != step.from) {
+    step = plan_->steps[size_t(index)];
+    count = plan_->steps.size();
+    what = cat("reconfigure step ", index + 1, " of ", count);
+  }
   // How far the real cloth lies from the prediction: the seen outline points against the laid
   // model's vertices.
   const double left_off_m = (located->left.edge_point_m - step.left.table_point_m).norm();

@@ -113,6 +113,25 @@ Status RegraspPlanner::use_held_hang(sim::PairRecord held) {
   return {};
 }
 
+Status RegraspPlanner::use_laid_start(GraspState state, LaidDown laid) {
+  if (state.left < 0 || state.left >= vertex_count_ || state.right < 0 ||
+      state.right >= vertex_count_ || state.left == state.right) {
+    return Error{cat("plan: the laid start (", state.left, ", ", state.right,
+                     ") is not two distinct vertices of ", vertex_count_)};
+  }
+  if (laid.positions_m.cols() != vertex_count_ || laid.on_table.size() != size_t(vertex_count_)) {
+    return Error{cat("plan: the laid start (", state.left, ", ", state.right, ") has ",
+                     laid.positions_m.cols(), " vertices, the article ", vertex_count_)};
+  }
+  LaidStart start{state, std::move(laid), {}};
+  const auto& flags = checker_.graspable(start.laid.positions_m);
+  for (int v = 0; v < vertex_count_; ++v) {
+    if (flags[size_t(v)]) start.graspable.push_back(v);
+  }
+  laid_start_ = std::move(start);
+  return {};
+}
+
 const sim::PairRecord* RegraspPlanner::record(int a, int b) const {
   if (a == b) return nullptr;
   if (held_ && std::min(a, b) == held_->first && std::max(a, b) == held_->second) return &*held_;
@@ -126,6 +145,7 @@ Result<LaidDown> RegraspPlanner::laid_down(GraspState state) {
     return Error{cat("plan: grasp state (", state.left, ", ", state.right, ") is not a pair of ",
                      "distinct vertices of ", vertex_count_)};
   }
+  if (is_laid_start(state)) return laid_start_->laid;
   const sim::PairRecord* r = record(state.left, state.right);
   if (!r) {
     return Error{
@@ -272,7 +292,8 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
     }
     auto laid = laid_down({ul, ur});
     if (!laid) continue;
-    if (config_.grasp.check_reach) {
+    const bool already_laid = is_laid_start({ul, ur});
+    if (config_.grasp.check_reach && !already_laid) {
       const Result<LayDownMotion>& motion = lay_down_motion({ul, ur});
       if (!motion) {
         if (u == start_index) {
@@ -287,7 +308,8 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
     }
     ++outcome.states_expanded;
     ++seen.configurations;
-    const std::vector<int>& graspable_ids = *graspable(ul, ur);
+    const std::vector<int>& graspable_ids =
+        already_laid ? laid_start_->graspable : *graspable(ul, ur);
     const double grasp_lateral = grasp_base_lateral_m(*laid);
     left.clear();
     right.clear();
@@ -445,7 +467,7 @@ std::optional<size_t> RegraspPlanner::verify(const std::vector<GraspState>& path
     step.to = path[k + 1];
     const auto laid = laid_down(step.from);
     if (!laid) return k;  // the search only expands states it can lay down
-    if (config_.grasp.check_reach) {
+    if (config_.grasp.check_reach && !is_laid_start(step.from)) {
       const Result<LayDownMotion>& motion = lay_down_motion(step.from);
       if (!motion) return k;  // nor states the arms cannot lay down
       step.lay_down = *motion;
@@ -480,7 +502,7 @@ PlanOutcome RegraspPlanner::plan(GraspState start, std::array<int, 2> desired) {
     outcome.plan = Plan{};
     return outcome;
   }
-  if (!record(start.left, start.right)) {
+  if (!record(start.left, start.right) && !is_laid_start(start)) {
     outcome.reason = NoPlanReason::start_not_simulated;
     outcome.explanation = cat("the pair table has no optimal hang for the start (",
                               vertex_label(start.left), ", ", vertex_label(start.right), ")");

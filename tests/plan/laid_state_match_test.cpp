@@ -11,6 +11,8 @@
 
 #include "test_articles.hpp"
 #include "test_meshes.hpp"
+#include "unfurl/plan/grasp_targets.hpp"
+#include "unfurl/plan/regrasp_planner.hpp"
 #include "unfurl/sim/cloth_model.hpp"
 #include "unfurl/sim/ipm_solver.hpp"
 #include "unfurl/sim/tables.hpp"
@@ -150,6 +152,20 @@ class LaidStateMatchInWorld : public ::testing::Test {
     return g(truth_.left, s.left) + g(truth_.right, s.right);
   }
 
+  // The truth's left corner taken for the vertex nearest 10 cm from it, farthest from the top
+  // right one (down the left side).
+  static GraspState down_the_side_estimate() {
+    const auto& towel = small_towel();
+    int down_side = -1;
+    double best = 1e9;
+    for (int v = 0; v < int(towel.geodesic_m.rows()); ++v) {
+      const double miss = std::abs(towel.geodesic_m(truth_.left, v) - 0.10) -
+                          0.5 * towel.geodesic_m(truth_.right, v);
+      if (miss < best) best = miss, down_side = v;
+    }
+    return {down_side, truth_.right};
+  }
+
   static GraspState truth_;
   static testing::LaidInWorld* laid_;
   static sim::ClothModel* model_;
@@ -160,17 +176,7 @@ testing::LaidInWorld* LaidStateMatchInWorld::laid_ = nullptr;
 sim::ClothModel* LaidStateMatchInWorld::model_ = nullptr;
 
 TEST_F(LaidStateMatchInWorld, AWrongEstimateGivesWayToAStateNearerWhatWasHeld) {
-  const auto& towel = small_towel();
-  // The vertex nearest 10 cm from the top left corner, farthest from the top right one (down
-  // the left side).
-  int down_side = -1;
-  double best = 1e9;
-  for (int v = 0; v < int(towel.geodesic_m.rows()); ++v) {
-    const double miss =
-        std::abs(towel.geodesic_m(truth_.left, v) - 0.10) - 0.5 * towel.geodesic_m(truth_.right, v);
-    if (miss < best) best = miss, down_side = v;
-  }
-  const GraspState estimate{down_side, truth_.right};
+  const GraspState estimate = down_the_side_estimate();
   ASSERT_GT(off_truth_m(estimate), 0.08);
   const LaidStateMatch m = match(estimate);
   // Measured: (see the closing note) — the estimate's overlap and the best's.
@@ -203,6 +209,36 @@ TEST_F(LaidStateMatchInWorld, ABeliefStateBeyondTheNeighbourhoodWinsUnlessItIsCh
   ASSERT_NE(truth_candidate, nullptr);
   const PriorState dear[] = {{truth_, truth_candidate->overlap + 0.01}};
   EXPECT_NE(match(estimate, dear).best().state, truth_);
+}
+
+// From the wrong estimate, the plan made again from the state the match found, as it lies
+// (RegraspPlanner::use_laid_start, as unfurld's plan_from_laid), locates its next pair on the
+// world's laid towel where the world has those vertices: the jaws would close on them.
+TEST_F(LaidStateMatchInWorld, ThePlanFromTheMatchedLayoutFindsItsNextPairOnTheWorldsCloth) {
+  const auto& towel = small_towel();
+  const GraspState estimate = down_the_side_estimate();
+  const LaidStateMatch m = match(estimate);
+  ASSERT_NE(m.best().state, estimate);
+  const PlannerConfig config =
+      require(load_planner_config(testing::source_dir() + "/firmware-config/planner.yaml"));
+  RegraspPlanner planner(towel.geodesic_m, towel.pairs, pr2(), config);
+  ASSERT_TRUE(planner.use_laid_start(m.best().state, m.best().laid));
+  // The bottom corners: the truth's top ones are the towel's desired pair already.
+  const std::array goal{towel.landmark("bottom_left"), towel.landmark("bottom_right")};
+  const PlanOutcome outcome = planner.plan(m.best().state, goal);
+  ASSERT_TRUE(outcome.ok()) << outcome.explanation;
+  ASSERT_FALSE(outcome.plan->steps.empty());
+  const PlanStep& first = outcome.plan->steps.front();
+  const cv::Mat1b mask = vision::segment_garment(laid_->frame, {}, {});
+  const LocatedGrasps found =
+      require(locate_grasp_targets(laid_->camera, laid_->table, m.best().laid,
+                                   towel.garment.mesh.triangles, mask, first.to, config.grasp));
+  for (const LocatedGrasp* g : {&found.left, &found.right}) {
+    const Eigen::Vector3d truth = laid_->positions_m.col(g->vertex);
+    EXPECT_LT((g->point_m.head<2>() - truth.head<2>()).norm(), 0.03)
+        << "vertex " << g->vertex << " of (" << first.to.left << ", " << first.to.right
+        << "), planned from (" << m.best().state.left << ", " << m.best().state.right << ")";
+  }
 }
 
 TEST_F(LaidStateMatchInWorld, TheRightEstimateStandsOrGivesWayToANearNeighbour) {

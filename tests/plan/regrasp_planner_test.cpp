@@ -384,6 +384,56 @@ TEST(RegraspPlanner, RefusesBadRequestsAndStartsWithoutASimulation) {
   EXPECT_EQ(planner.plan({-1, 1}, {2, 3}).reason, NoPlanReason::invalid_request);
 }
 
+// A start that already lies on the table where the laid-state match saw it (here the planner's
+// own lay-down moved 4 cm farther out, and a pair table without its hang) is planned from there:
+// its step grasps where that layout has the vertices and lays nothing down; later steps are laid
+// as before. Bad layouts and states are refused.
+TEST(RegraspPlanner, AStartAlreadyLaidIsPlannedFromWhereItLies) {
+  const Towel towel;
+  const GraspState start{towel.top_left, towel.bottom_left};
+  const std::array goal{towel.top_right, towel.bottom_right};
+  LaidDown seen = require(make_planner(pr2(), shipped_config()).laid_down(start));
+  seen.positions_m.row(0).array() += 0.04;
+  seen.left_gripper_m.x() += 0.04;
+  seen.right_gripper_m.x() += 0.04;
+
+  sim::PairTable pairs = small_towel().pairs;
+  for (auto& r : pairs.records) {
+    if (r.first == std::min(start.left, start.right) &&
+        r.second == std::max(start.left, start.right)) {
+      r.status = sim::SolveStatus::infeasible;
+    }
+  }
+  auto planner = make_planner(pr2(), shipped_config(), &pairs);
+  EXPECT_EQ(planner.plan(start, goal).reason, NoPlanReason::start_not_simulated);
+
+  LaidDown short_one = seen;
+  short_one.positions_m.conservativeResize(3, seen.positions_m.cols() - 1);
+  short_one.on_table.pop_back();
+  EXPECT_FALSE(planner.use_laid_start(start, short_one));
+  EXPECT_FALSE(planner.use_laid_start({start.left, start.left}, seen));
+  EXPECT_FALSE(planner.use_laid_start({start.left, planner.vertex_count()}, seen));
+  ASSERT_TRUE(planner.use_laid_start(start, seen));
+
+  const auto outcome = planner.plan(start, goal);
+  ASSERT_TRUE(outcome.ok()) << outcome.explanation;
+  ASSERT_FALSE(outcome.plan->steps.empty());
+  const PlanStep& first = outcome.plan->steps.front();
+  EXPECT_EQ(first.from, start);
+  EXPECT_TRUE(first.lay_down.waypoints.empty());
+  for (const GraspTarget* target : {&first.left, &first.right}) {
+    EXPECT_TRUE(target->table_point_m.isApprox(seen.positions_m.col(target->vertex)));
+    EXPECT_TRUE(target->reach.reachable) << target->reach.reason;
+  }
+  for (size_t k = 1; k < outcome.plan->steps.size(); ++k) {
+    EXPECT_FALSE(outcome.plan->steps[k].lay_down.waypoints.empty());
+  }
+  const GraspState end = outcome.plan->steps.back().to;
+  EXPECT_TRUE((end == GraspState{goal[0], goal[1]}) || (end == GraspState{goal[1], goal[0]}));
+  planner.forget_laid_start();
+  EXPECT_EQ(planner.plan(start, goal).reason, NoPlanReason::start_not_simulated);
+}
+
 // By default the left arm never grasps right of the right arm; the same requests with crossing
 // allowed do cross somewhere (the arms can reach across: the reach test alone allows it).
 TEST(RegraspPlanner, ArmsDoNotCrossUnlessAllowed) {

@@ -119,6 +119,15 @@ class RegraspPlanner {
   // drag; the two-point view holds it 0.30 m apart. An Error when the record is not an optimal
   // hang of two distinct vertices of this article.
   Status use_held_hang(sim::PairRecord held);
+  // The start as it lies on the table: the laid-state match's layout of another state than the
+  // one the robot meant to lay down (laid_state_match.hpp), already laid. plan() from `state`
+  // then takes its first step's grasps on `laid` (graspable there: Algorithm 2 on its positions,
+  // as on any lay-down, a rigid motion of its hang) and lays nothing down for it; other states
+  // are as before. Replaces an earlier one. An Error when `state` is not two distinct vertices of
+  // this article or `laid` has another vertex count.
+  Status use_laid_start(GraspState state, LaidDown laid);
+  // Back to laying every state down (a plan from the laid start keeps its targets).
+  void forget_laid_start() { laid_start_.reset(); }
 
   PlanOutcome plan(GraspState start, std::array<int, 2> desired);
 
@@ -153,6 +162,12 @@ class RegraspPlanner {
     double cost;
   };
   struct GoalDiagnostics;
+  struct LaidStart {
+    GraspState state;
+    LaidDown laid;
+    std::vector<int> graspable;
+  };
+  bool is_laid_start(GraspState state) const { return laid_start_ && laid_start_->state == state; }
 
   const sim::PairRecord* record(int a, int b) const;
   const CellReach& cell_reach(robot::Side side, const Eigen::Vector3d& table_point_m,
@@ -172,6 +187,7 @@ class RegraspPlanner {
   int vertex_count_ = 0;
   std::vector<int> record_of_pair_;      // pair number → index into pairs_.records, −1 if none
   std::optional<sim::PairRecord> held_;  // use_held_hang
+  std::optional<LaidStart> laid_start_;  // use_laid_start
   std::vector<uint8_t> graspable_done_;
   std::vector<std::vector<int>> graspable_;  // per pair number
   GraspabilityChecker checker_;
