@@ -10,6 +10,7 @@
 #include "garment_run_support.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/daemon/garment_run_steps.hpp"
+#include "unfurl/plan/grasp_targets.hpp"
 #include "unfurl/sim/tables.hpp"
 
 namespace unfurl::daemon {
@@ -112,11 +113,15 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
   return std::move(*match);
 }
 
-std::optional<plan::Plan> GarmentRunSteps::plan_from_laid(const plan::LaidStateCandidate& laid,
-                                                          StepContext& ctx,
-                                                          nlohmann::json& record) {
+std::optional<plan::Plan> GarmentRunSteps::plan_from_laid(
+    const plan::LaidStateCandidate& laid, const vision::PinholeCamera& camera,
+    std::span<const vision::MaskRegion> exclude, StepContext& ctx, nlohmann::json& record) {
   const std::string state = cat("(", laid.state.left, ", ", laid.state.right, ")");
-  if (auto s = planning_->planner->use_laid_start(laid.state, laid.laid); !s) {
+  // Graspable inside the outline is not enough: the next pair is found along the outline
+  // (locate_grasp_targets), and the towel at e2e seed 71 was planned again to a corner 29 px in.
+  const std::vector<uint8_t> locatable =
+      plan::locatable_vertices(camera, laid.laid, planning_->garment->mesh.triangles, {}, exclude);
+  if (auto s = planning_->planner->use_laid_start(laid.state, laid.laid, locatable); !s) {
     ctx.progress(cat("laid state: ", s.error().message));
     record["replanned"] = s.error().message;
     return std::nullopt;

@@ -145,7 +145,8 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
   // state hid the plan's next corner under a fold, and the jaws closed on nothing where the
   // estimate's layout had it).
   if (matched_other) {
-    if (auto replanned = plan_from_laid(match->best(), ctx, laid_match)) {
+    if (auto replanned =
+            plan_from_laid(match->best(), frame->cameras.left, exclude, ctx, laid_match)) {
       auto on_best = locate_on(match->best().laid, replanned->steps.front().to);
       if (on_best) {
         nlohmann::json replanned_json = plan_to_json(*planning_, match->best().state, *replanned);

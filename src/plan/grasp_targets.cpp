@@ -158,6 +158,29 @@ Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::P
 
 }  // namespace
 
+std::vector<uint8_t> locatable_vertices(const vision::PinholeCamera& camera, const LaidDown& laid,
+                                        std::span<const std::array<int, 3>> triangles,
+                                        const GraspTargetOptions& options,
+                                        std::span<const vision::MaskRegion> exclude) {
+  std::vector<uint8_t> out(size_t(laid.positions_m.cols()), 0);
+  vision::ContourOptions contour_options;
+  contour_options.points = options.contour_points;
+  const auto predicted =
+      vision::predict_contour(camera, laid.positions_m, triangles, contour_options, exclude);
+  if (!predicted) return out;
+  for (Eigen::Index v = 0; v < laid.positions_m.cols(); ++v) {
+    const auto px = camera.project(laid.positions_m.col(v));
+    if (!px) continue;
+    for (const Eigen::Vector2d& p : *predicted) {
+      if ((p - *px).norm() <= options.max_vertex_to_contour_px) {
+        out[size_t(v)] = 1;
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 Result<LocatedGrasps> locate_grasp_targets(const vision::PinholeCamera& camera,
                                            const vision::Plane& table, const LaidDown& laid,
                                            std::span<const std::array<int, 3>> triangles,

@@ -113,7 +113,8 @@ Status RegraspPlanner::use_held_hang(sim::PairRecord held) {
   return {};
 }
 
-Status RegraspPlanner::use_laid_start(GraspState state, LaidDown laid) {
+Status RegraspPlanner::use_laid_start(GraspState state, LaidDown laid,
+                                      std::span<const uint8_t> locatable) {
   if (state.left < 0 || state.left >= vertex_count_ || state.right < 0 ||
       state.right >= vertex_count_ || state.left == state.right) {
     return Error{cat("plan: the laid start (", state.left, ", ", state.right,
@@ -123,10 +124,17 @@ Status RegraspPlanner::use_laid_start(GraspState state, LaidDown laid) {
     return Error{cat("plan: the laid start (", state.left, ", ", state.right, ") has ",
                      laid.positions_m.cols(), " vertices, the article ", vertex_count_)};
   }
+  if (!locatable.empty() && locatable.size() != size_t(vertex_count_)) {
+    return Error{cat("plan: the laid start (", state.left, ", ", state.right, ") has ",
+                     locatable.size(), " locatable flags, the article ", vertex_count_,
+                     " vertices")};
+  }
   LaidStart start{state, std::move(laid), {}};
   const auto& flags = checker_.graspable(start.laid.positions_m);
   for (int v = 0; v < vertex_count_; ++v) {
-    if (flags[size_t(v)]) start.graspable.push_back(v);
+    if (flags[size_t(v)] && (locatable.empty() || locatable[size_t(v)])) {
+      start.graspable.push_back(v);
+    }
   }
   laid_start_ = std::move(start);
   return {};

@@ -214,6 +214,12 @@ TEST(GraspTargets, AnInteriorVertexASmallBlobOrAnEmptyFrameIsRefused) {
       locate_grasp_targets(camera, scene.calibration.table, scene.laid, triangles, observed,
                            {scene.next.left, interior}, GraspParameters{});
   ASSERT_FALSE(refused.ok());
+  // locatable_vertices says so beforehand, and passes the pair it finds.
+  const std::vector<uint8_t> locatable = locatable_vertices(camera, scene.laid, triangles);
+  ASSERT_EQ(locatable.size(), size_t(garment.mesh.vertex_count()));
+  EXPECT_EQ(locatable[size_t(interior)], 0);
+  EXPECT_EQ(locatable[size_t(scene.next.left)], 1);
+  EXPECT_EQ(locatable[size_t(scene.next.right)], 1);
   EXPECT_NE(refused.error().message.find("from the predicted contour"), std::string::npos)
       << refused.error().message;
   // A blob of cloth far smaller than the laid garment (it slid off the table): refused.

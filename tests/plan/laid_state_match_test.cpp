@@ -222,7 +222,9 @@ TEST_F(LaidStateMatchInWorld, ThePlanFromTheMatchedLayoutFindsItsNextPairOnTheWo
   const PlannerConfig config =
       require(load_planner_config(testing::source_dir() + "/firmware-config/planner.yaml"));
   RegraspPlanner planner(towel.geodesic_m, towel.pairs, pr2(), config);
-  ASSERT_TRUE(planner.use_laid_start(m.best().state, m.best().laid));
+  const std::vector<uint8_t> locatable =
+      locatable_vertices(laid_->camera, m.best().laid, towel.garment.mesh.triangles);
+  ASSERT_TRUE(planner.use_laid_start(m.best().state, m.best().laid, locatable));
   // The bottom corners: the truth's top ones are the towel's desired pair already.
   const std::array goal{towel.landmark("bottom_left"), towel.landmark("bottom_right")};
   const PlanOutcome outcome = planner.plan(m.best().state, goal);

@@ -430,6 +430,18 @@ TEST(RegraspPlanner, AStartAlreadyLaidIsPlannedFromWhereItLies) {
   }
   const GraspState end = outcome.plan->steps.back().to;
   EXPECT_TRUE((end == GraspState{goal[0], goal[1]}) || (end == GraspState{goal[1], goal[0]}));
+  // What the camera could not find on that layout is no first grasp: with the first step's
+  // left vertex left out, the plan starts elsewhere.
+  std::vector<uint8_t> locatable(size_t(planner.vertex_count()), 1);
+  locatable[size_t(first.left.vertex)] = 0;
+  EXPECT_FALSE(planner.use_laid_start(start, seen, std::span(locatable).first(3)));
+  ASSERT_TRUE(planner.use_laid_start(start, seen, locatable));
+  const auto narrowed = planner.plan(start, goal);
+  ASSERT_TRUE(narrowed.ok()) << narrowed.explanation;
+  ASSERT_FALSE(narrowed.plan->steps.empty());
+  EXPECT_NE(narrowed.plan->steps.front().left.vertex, first.left.vertex);
+  EXPECT_NE(narrowed.plan->steps.front().right.vertex, first.left.vertex);
+
   planner.forget_laid_start();
   EXPECT_EQ(planner.plan(start, goal).reason, NoPlanReason::start_not_simulated);
 }

@@ -192,10 +192,13 @@ class GarmentRunSteps final : public RunSteps {
                                                  std::span<const vision::MaskRegion> exclude,
                                                  StepContext& ctx, nlohmann::json& record);
   // Another state than the step's lies on the table (match_laid's best): the rest of the plan
-  // made again from it as it lies (plan::RegraspPlanner::use_laid_start). Nothing (said in the
-  // progress, and in `record`) when no plan starts there.
-  std::optional<plan::Plan> plan_from_laid(const plan::LaidStateCandidate& laid, StepContext& ctx,
-                                           nlohmann::json& record);
+  // made again from it as it lies (plan::RegraspPlanner::use_laid_start), its first pair among
+  // the vertices `camera` can find on that layout. Nothing (said in the progress, and in
+  // `record`) when no plan starts there.
+  std::optional<plan::Plan> plan_from_laid(const plan::LaidStateCandidate& laid,
+                                           const vision::PinholeCamera& camera,
+                                           std::span<const vision::MaskRegion> exclude,
+                                           StepContext& ctx, nlohmann::json& record);
   Status grasp_from_table(const plan::LocatedGrasps& located, StepContext& ctx);
   // IK for both arms at once: the left against the right where it is, the right against the
   // left's solution; the error says which arm and why.

@@ -103,6 +103,13 @@ struct LocatedGrasps {
 // a mask, a garment seen smaller than min_area_ratio of the prediction, a grasp vertex behind the
 // camera or farther than max_vertex_to_contour_px from the predicted contour, a pixel whose ray
 // misses the table, a grasp point with no cloth inset_m deep within max_onto_cloth_px of it.
+// 1 for each vertex of `laid` that locate_grasp_targets can find: its projection within
+// options.max_vertex_to_contour_px of the predicted contour; all 0 when there is no contour.
+std::vector<uint8_t> locatable_vertices(const vision::PinholeCamera& camera, const LaidDown& laid,
+                                        std::span<const std::array<int, 3>> triangles,
+                                        const GraspTargetOptions& options = {},
+                                        std::span<const vision::MaskRegion> exclude = {});
+
 Result<LocatedGrasps> locate_grasp_targets(const vision::PinholeCamera& camera,
                                            const vision::Plane& table, const LaidDown& laid,
                                            std::span<const std::array<int, 3>> triangles,

@@ -38,6 +38,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -123,9 +124,11 @@ class RegraspPlanner {
   // one the robot meant to lay down (laid_state_match.hpp), already laid. plan() from `state`
   // then takes its first step's grasps on `laid` (graspable there: Algorithm 2 on its positions,
   // as on any lay-down, a rigid motion of its hang) and lays nothing down for it; other states
-  // are as before. Replaces an earlier one. An Error when `state` is not two distinct vertices of
-  // this article or `laid` has another vertex count.
-  Status use_laid_start(GraspState state, LaidDown laid);
+  // are as before. `locatable` (one flag per vertex, or empty: all), what the camera can find on
+  // that layout (grasp_targets.hpp, locatable_vertices), narrows its graspable set. Replaces an
+  // earlier one. An Error when `state` is not two distinct vertices of this article or `laid` or
+  // `locatable` has another vertex count.
+  Status use_laid_start(GraspState state, LaidDown laid, std::span<const uint8_t> locatable = {});
   // Back to laying every state down (a plan from the laid start keeps its targets).
   void forget_laid_start() { laid_start_.reset(); }
 
