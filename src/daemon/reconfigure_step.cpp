@@ -499,10 +499,20 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
   const std::string held_picture =
       save_picture(ctx, cat("step-", index + 1, "-held"), to_mat(frame->frame.left));
 
+  // The hang is another look at what the jaws took; a wrong pair held is planned from again.
+  nlohmann::json held_match;
+  const bool replanned =
+      planner_config_.match_laid_state && replan_from_held(step.to, *frame, index, ctx, held_match);
+  if (replanned) count = plan_->steps.size();
+
   StepReport report;
   report.goal_reached = size_t(index) + 1 == count;
-  report.summary = cat(what, ": now holding (", step.to.left, ", ", step.to.right, ")",
-                       report.goal_reached ? ", the desired pair" : "");
+  report.summary =
+      cat(what, ": now holding (", step.to.left, ", ", step.to.right, ")",
+          report.goal_reached ? ", the desired pair" : "",
+          replanned ? cat(" by the plan; by its hang (", held_match["best"][0].get<int>(), ", ",
+                          held_match["best"][1].get<int>(), "), planned again")
+                    : std::string());
   const auto grasp_json = [](const plan::LocatedGrasp& g, const plan::GraspTarget& planned) {
     return nlohmann::json{
         {"vertex", g.vertex},
@@ -525,6 +535,7 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
                         {"separation_m", separation_m},
                         {"frame", frame->frame.sequence}};
   if (!laid_match.is_null()) report.observation["laid_match"] = laid_match;
+  if (!held_match.is_null()) report.observation["held_match"] = held_match;
   if (!held_picture.empty()) report.observation["picture"] = held_picture;
   return report;
 }

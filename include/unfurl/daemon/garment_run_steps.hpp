@@ -199,6 +199,13 @@ class GarmentRunSteps final : public RunSteps {
                                            const vision::PinholeCamera& camera,
                                            std::span<const vision::MaskRegion> exclude,
                                            StepContext& ctx, nlohmann::json& record);
+  // Which state hangs after a table regrasp (plan/held_state_match.hpp; held_state.cpp): the
+  // states near `intended`, simulated at the grippers' separation through the pair simulation
+  // cache, hung at the real grippers and scored against `frame`. When one more than 5 cm from
+  // the intended pair (the paper's test) fits best, the rest of the plan is made again from it
+  // as held; true when the plan changed. Said in the progress and in `record`.
+  bool replan_from_held(plan::GraspState intended, const Frame& frame, int index, StepContext& ctx,
+                        nlohmann::json& record);
   Status grasp_from_table(const plan::LocatedGrasps& located, StepContext& ctx);
   // IK for both arms at once: the left against the right where it is, the right against the
   // left's solution; the error says which arm and why.

@@ -1,0 +1,133 @@
+// GarmentRunSteps::replan_from_held: which state hangs after a table regrasp
+// (plan/held_state_match.hpp), and the rest of the plan made again from it when it is not the
+// pair the plan meant. The alternatives' hangs come from the pair simulation cache at the
+// grippers' separation, as the laid-state match's do (laid_state.cpp).
+#include <algorithm>
+#include <cmath>
+
+#include "garment_run_support.hpp"
+#include "unfurl/core/strings.hpp"
+#include "unfurl/daemon/garment_run_steps.hpp"
+#include "unfurl/estimate/observation.hpp"
+#include "unfurl/plan/held_state_match.hpp"
+#include "unfurl/plan/laid_state_match.hpp"
+#include "unfurl/sim/ipm_solver.hpp"
+#include "unfurl/vision/segmentation.hpp"
+
+namespace unfurl::daemon {
+
+using namespace run_support;
+
+namespace {
+
+// The paper's success test: both grasp points within 5 cm (on the garment) of the meant ones.
+constexpr double kSameGrasp_m = 0.05;
+
+}  // namespace
+
+bool GarmentRunSteps::replan_from_held(plan::GraspState intended, const Frame& frame, int index,
+                                       StepContext& ctx, nlohmann::json& record) {
+  const estimate::CandidateArticle* article = nullptr;
+  for (const auto& c : candidates_) {
+    if (c.id == planning_->article_id) article = &c;
+  }
+  if (!article || !article->model || !planning_->garment || !planning_->model || !estimator_) {
+    return false;
+  }
+  auto left_tool = measured_tool(hw::Side::left);
+  auto right_tool = measured_tool(hw::Side::right);
+  if (!left_tool || !right_tool) return false;
+  const cv::Mat3b image = to_mat(frame.frame.left);
+  auto view = estimate::observe_two_gripper_view(frame.cameras.left, image, *left_tool, *right_tool,
+                                                 estimator_->parameters());
+  if (!view) {
+    ctx.progress(cat("held state: ", view.error().message, "; the plan's pair is taken as held"));
+    return false;
+  }
+  const cv::Mat1b mask = vision::segment_garment(image, {}, view->exclude);
+  const plan::LaidStateMatchOptions& options = planner_config_.laid_match;
+  std::vector<std::pair<int, int>> pairs;
+  for (const plan::GraspState& s : plan::nearby_states(planning_->geodesic_m, intended, options)) {
+    pairs.emplace_back(s.left, s.right);
+  }
+  const double separation_m = view->separation_m();
+  const int bucket = cache_->bucket_of(separation_m);
+  ctx.check_in();
+  const size_t simulated =
+      cache_->fill(ctx.solver_pool(), *article, pairs, bucket, sim::ipm_solver_factory());
+  ctx.check_in();
+  const plan::PlacedHangOf placed = [&](plan::GraspState s) -> std::optional<Eigen::Matrix3Xd> {
+    const auto hang = cache_->find(*article, s.left, s.right, bucket);
+    if (!hang || hang->status != sim::SolveStatus::optimal) return std::nullopt;
+    return estimate::place_pair_configuration(*hang, s.left, s.right, view->left_gripper_m,
+                                              view->right_gripper_m);
+  };
+  auto match = plan::match_held_state(view->camera, intended, planning_->geodesic_m,
+                                      planning_->garment->mesh.triangles, mask, placed, options,
+                                      view->exclude);
+  if (!match) {
+    ctx.progress(cat(match.error().message, "; the plan's pair is taken as held"));
+    return false;
+  }
+  const plan::HeldStateCandidate& best = match->best();
+  const auto percent = [](double x) { return std::round(x * 1000) / 10; };
+  const double off_m = std::max(planning_->geodesic_m(intended.left, best.state.left),
+                                planning_->geodesic_m(intended.right, best.state.right));
+  record = {{"intended", {intended.left, intended.right}},
+            {"intended_overlap", std::round(match->intended_overlap * 1e4) / 1e4},
+            {"best", {best.state.left, best.state.right}},
+            {"best_overlap", std::round(best.overlap * 1e4) / 1e4},
+            {"best_off_m", std::round(off_m * 1e4) / 1e4},
+            {"states", match->candidates.size()},
+            {"simulated", simulated}};
+  ctx.progress(cat(
+      "held state: (", intended.left, ", ", intended.right, ")'s hang covers ",
+      percent(match->intended_overlap), "% of the seen one (", match->candidates.size(),
+      " states hung ", std::round(separation_m * 100), " cm apart, ", simulated, " simulated)",
+      best.state == intended
+          ? std::string("; none covers it better")
+          : cat("; (", best.state.left, ", ", best.state.right, "), ",
+                std::round(off_m * 1000) / 10, " cm off, covers ", percent(best.overlap), "%")));
+  if (best.state == intended || off_m <= kSameGrasp_m) return false;
+
+  // Held so, the next lay-down is of this state at this separation.
+  sim::IpmSolver solver(*planning_->model);
+  sim::PairRecord hang =
+      sim::simulate_pair(solver, best.state.left, best.state.right, separation_m);
+  if (hang.status != sim::SolveStatus::optimal) {
+    ctx.progress(cat("held state: (", best.state.left, ", ", best.state.right, ") held ",
+                     separation_m, " m apart: ", sim::to_string(hang.status),
+                     "; the plan goes on"));
+    record["replanned"] = "not simulated";
+    return false;
+  }
+  if (auto s = planning_->planner->use_held_hang(std::move(hang)); !s) return false;
+  ctx.check_in();
+  plan::PlanOutcome outcome = planning_->planner->plan(best.state, planning_->garment->desired);
+  ctx.check_in();
+  if (!outcome.ok()) {
+    const std::string why = cat("no plan from (", best.state.left, ", ", best.state.right, ") (",
+                                plan::to_string(outcome.reason), "): ", outcome.explanation);
+    ctx.progress(cat("held state: ", why, "; the plan goes on"));
+    record["replanned"] = why;
+    return false;
+  }
+  nlohmann::json replanned_json = plan_to_json(*planning_, best.state, *outcome.plan);
+  plan_->steps.resize(size_t(index) + 1);
+  plan_->steps.back().to = best.state;
+  for (plan::PlanStep& s : outcome.plan->steps) plan_->steps.push_back(std::move(s));
+  plan_->cost = 0;
+  for (const plan::PlanStep& s : plan_->steps) plan_->cost += s.cost;
+  ctx.progress(cat("held state: planned again from (", best.state.left, ", ", best.state.right,
+                   ") as held: ", outcome.plan->steps.size(), " more step",
+                   outcome.plan->steps.size() == 1 ? "" : "s"));
+  record["replanned"] = {{"steps", outcome.plan->steps.size()}};
+  {
+    std::lock_guard lock(mutex_);
+    plan_snapshot_["replanned_at_step"] = index + 1;
+    plan_snapshot_["replanned"] = std::move(replanned_json);
+  }
+  return true;
+}
+
+}  // namespace unfurl::daemon
