@@ -35,6 +35,9 @@ using namespace run_support;
 constexpr double kTableLiftHeights_m[] = {0.60, 0.50, 0.40, 0.30};
 // A waypoint's base place differing by more than this is driven to.
 constexpr double kBaseMoved_m = 1e-3;
+// Intersection over union below which a laid garment is not where it was laid (the laid-state
+// match's best candidate; the demo's and the e2e runs' matches that led on covered 0.21–0.89).
+constexpr double kMinLaidOverlap = 0.1;
 
 }  // namespace
 
@@ -133,6 +136,16 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
   std::optional<plan::LaidStateMatch> match;
   if (planner_config_.match_laid_state) {
     match = match_laid(step, index, laid, frame->cameras.left, mask, exclude, ctx, laid_match);
+  }
+  // Covering almost none of the seen garment, no state near the estimate lies where it was laid:
+  // the cloth slid or fell on the way down (the towel at e2e seed 71, 47–57 cm from the plan and
+  // partly over the table's edge), and an alignment to it would send the jaws anywhere.
+  if (match && match->best().overlap < kMinLaidOverlap) {
+    save_picture(ctx, cat("step-", index + 1, "-laid"), image);
+    return Error{cat("the garment seen on the table is not where it was laid: no state near (",
+                     step.from.left, ", ", step.from.right, ") covers more than ",
+                     std::round(match->best().overlap * 1000) / 10, "% of it (at least ",
+                     kMinLaidOverlap * 100, "%)")};
   }
   const auto locate_on = [&](const plan::LaidDown& expected, plan::GraspState next) {
     return plan::locate_grasp_targets(frame->cameras.left, calibration_.table, expected,
