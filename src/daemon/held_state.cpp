@@ -27,10 +27,7 @@ constexpr double kSameGrasp_m = 0.05;
 
 bool GarmentRunSteps::replan_from_held(plan::GraspState intended, const Frame& frame, int index,
                                        StepContext& ctx, nlohmann::json& record) {
-  const estimate::CandidateArticle* article = nullptr;
-  for (const auto& c : candidates_) {
-    if (c.id == planning_->article_id) article = &c;
-  }
+  const estimate::CandidateArticle* article = planned_candidate();
   if (!article || !article->model || !planning_->garment || !planning_->model || !estimator_) {
     return false;
   }
@@ -51,11 +48,7 @@ bool GarmentRunSteps::replan_from_held(plan::GraspState intended, const Frame& f
     pairs.emplace_back(s.left, s.right);
   }
   const double separation_m = view->separation_m();
-  const int bucket = cache_->bucket_of(separation_m);
-  ctx.check_in();
-  const size_t simulated =
-      cache_->fill(ctx.solver_pool(), *article, pairs, bucket, sim::ipm_solver_factory());
-  ctx.check_in();
+  const auto [bucket, simulated] = fill_pair_cache(*article, pairs, separation_m, ctx);
   const plan::PlacedHangOf placed = [&](plan::GraspState s) -> std::optional<Eigen::Matrix3Xd> {
     const auto hang = cache_->find(*article, s.left, s.right, bucket);
     if (!hang || hang->status != sim::SolveStatus::optimal) return std::nullopt;
@@ -112,21 +105,12 @@ bool GarmentRunSteps::replan_from_held(plan::GraspState intended, const Frame& f
     record["replanned"] = why;
     return false;
   }
-  nlohmann::json replanned_json = plan_to_json(*planning_, best.state, *outcome.plan);
-  plan_->steps.resize(size_t(index) + 1);
-  plan_->steps.back().to = best.state;
-  for (plan::PlanStep& s : outcome.plan->steps) plan_->steps.push_back(std::move(s));
-  plan_->cost = 0;
-  for (const plan::PlanStep& s : plan_->steps) plan_->cost += s.cost;
+  const size_t more = outcome.plan->steps.size();
   ctx.progress(cat("held state: planned again from (", best.state.left, ", ", best.state.right,
-                   ") as held: ", outcome.plan->steps.size(), " more step",
-                   outcome.plan->steps.size() == 1 ? "" : "s"));
-  record["replanned"] = {{"steps", outcome.plan->steps.size()}};
-  {
-    std::lock_guard lock(mutex_);
-    plan_snapshot_["replanned_at_step"] = index + 1;
-    plan_snapshot_["replanned"] = std::move(replanned_json);
-  }
+                   ") as held: ", more, " more step", more == 1 ? "" : "s"));
+  record["replanned"] = {{"steps", more}};
+  plan_->steps[size_t(index)].to = best.state;
+  replace_rest_of_plan(size_t(index) + 1, best.state, std::move(*outcome.plan));
   return true;
 }
 

@@ -17,17 +17,43 @@ namespace unfurl::daemon {
 
 using namespace run_support;
 
+void GarmentRunSteps::replace_rest_of_plan(size_t keep, plan::GraspState from, plan::Plan rest) {
+  nlohmann::json rest_json = plan_to_json(*planning_, from, rest);
+  plan_->steps.resize(std::min(keep, plan_->steps.size()));
+  for (plan::PlanStep& s : rest.steps) plan_->steps.push_back(std::move(s));
+  plan_->cost = 0;
+  for (const plan::PlanStep& s : plan_->steps) plan_->cost += s.cost;
+  std::lock_guard lock(mutex_);
+  plan_snapshot_["replanned_at_step"] = keep + 1;
+  plan_snapshot_["replanned"] = std::move(rest_json);
+}
+
+const estimate::CandidateArticle* GarmentRunSteps::planned_candidate(int* index) const {
+  for (size_t a = 0; a < candidates_.size(); ++a) {
+    if (candidates_[a].id != planning_->article_id) continue;
+    if (index) *index = int(a);
+    return &candidates_[a];
+  }
+  return nullptr;
+}
+
+std::pair<int, size_t> GarmentRunSteps::fill_pair_cache(const estimate::CandidateArticle& article,
+                                                        std::span<const std::pair<int, int>> pairs,
+                                                        double separation_m, StepContext& ctx) {
+  const int bucket = cache_->bucket_of(separation_m);
+  ctx.check_in();
+  const size_t simulated =
+      cache_->fill(ctx.solver_pool(), article, pairs, bucket, sim::ipm_solver_factory());
+  ctx.check_in();
+  return {bucket, simulated};
+}
+
 std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
     const plan::PlanStep& step, int index, const plan::LaidDown& laid,
     const vision::PinholeCamera& camera, const cv::Mat1b& mask,
     std::span<const vision::MaskRegion> exclude, StepContext& ctx, nlohmann::json& record) {
-  const estimate::CandidateArticle* article = nullptr;
   int article_index = -1;
-  for (size_t a = 0; a < candidates_.size(); ++a) {
-    if (candidates_[a].id != planning_->article_id) continue;
-    article = &candidates_[a];
-    article_index = int(a);
-  }
+  const estimate::CandidateArticle* article = planned_candidate(&article_index);
   if (!article || !article->model || !planning_->garment) {
     ctx.progress(cat("laid state: no model of ", planning_->article_id,
                      " to lay its neighbouring states down; the estimate's layout is used"));
@@ -69,11 +95,7 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
       }
     }
   }
-  const int bucket = cache_->bucket_of(laid.separation_m);
-  ctx.check_in();
-  const size_t simulated =
-      cache_->fill(ctx.solver_pool(), *article, pairs, bucket, sim::ipm_solver_factory());
-  ctx.check_in();
+  const auto [bucket, simulated] = fill_pair_cache(*article, pairs, laid.separation_m, ctx);
   const plan::HangOf hang_of = [&](plan::GraspState s) -> std::optional<Eigen::Matrix3Xd> {
     const auto hang = cache_->find(*article, s.left, s.right, bucket);
     if (!hang || hang->status != sim::SolveStatus::optimal) return std::nullopt;

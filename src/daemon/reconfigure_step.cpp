@@ -162,17 +162,8 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
             plan_from_laid(match->best(), frame->cameras.left, exclude, ctx, laid_match)) {
       auto on_best = locate_on(match->best().laid, replanned->steps.front().to);
       if (on_best) {
-        nlohmann::json replanned_json = plan_to_json(*planning_, match->best().state, *replanned);
-        plan_->steps.resize(size_t(index));
-        for (plan::PlanStep& s : replanned->steps) plan_->steps.push_back(std::move(s));
-        plan_->cost = 0;
-        for (const plan::PlanStep& s : plan_->steps) plan_->cost += s.cost;
+        replace_rest_of_plan(size_t(index), match->best().state, std::move(*replanned));
         laid_match["used"] = "replanned";
-        {
-          std::lock_guard lock(mutex_);
-          plan_snapshot_["replanned_at_step"] = index + 1;
-          plan_snapshot_["replanned"] = std::move(replanned_json);
-        }
         save_picture(ctx, cat("step-", index + 1, "-alignment"),
                      plan::draw_located_grasps(image, *on_best));
         return on_best;

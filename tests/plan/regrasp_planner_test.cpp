@@ -363,15 +363,20 @@ TEST(RegraspPlanner, AVertexDeepInsideTheTwoLayersIsNeverGraspable) {
   EXPECT_GT(outcome.states_expanded, 50u);  // it looked everywhere it could go
 }
 
-TEST(RegraspPlanner, RefusesBadRequestsAndStartsWithoutASimulation) {
-  const Towel towel;
+// The small towel's pair table with `pair`'s hang marked infeasible.
+sim::PairTable without_hang(GraspState pair) {
   sim::PairTable pairs = small_towel().pairs;
   for (auto& r : pairs.records) {
-    if (r.first == std::min(towel.top_left, towel.bottom_left) &&
-        r.second == std::max(towel.top_left, towel.bottom_left)) {
+    if (r.first == std::min(pair.left, pair.right) && r.second == std::max(pair.left, pair.right)) {
       r.status = sim::SolveStatus::infeasible;
     }
   }
+  return pairs;
+}
+
+TEST(RegraspPlanner, RefusesBadRequestsAndStartsWithoutASimulation) {
+  const Towel towel;
+  const sim::PairTable pairs = without_hang({towel.top_left, towel.bottom_left});
   auto planner = make_planner(pr2(), shipped_config(), &pairs);
   const auto unsimulated =
       planner.plan({towel.top_left, towel.bottom_left}, {towel.top_right, towel.bottom_right});
@@ -397,13 +402,7 @@ TEST(RegraspPlanner, AStartAlreadyLaidIsPlannedFromWhereItLies) {
   seen.left_gripper_m.x() += 0.04;
   seen.right_gripper_m.x() += 0.04;
 
-  sim::PairTable pairs = small_towel().pairs;
-  for (auto& r : pairs.records) {
-    if (r.first == std::min(start.left, start.right) &&
-        r.second == std::max(start.left, start.right)) {
-      r.status = sim::SolveStatus::infeasible;
-    }
-  }
+  const sim::PairTable pairs = without_hang(start);
   auto planner = make_planner(pr2(), shipped_config(), &pairs);
   EXPECT_EQ(planner.plan(start, goal).reason, NoPlanReason::start_not_simulated);
 

@@ -191,6 +191,17 @@ class GarmentRunSteps final : public RunSteps {
                                                  const cv::Mat1b& mask,
                                                  std::span<const vision::MaskRegion> exclude,
                                                  StepContext& ctx, nlohmann::json& record);
+  // plan_ keeps its first `keep` steps and goes on with `rest`, planned from `from` at step
+  // `keep` + 1 (a state seen on the table or in the grippers); unfurlctl plan shows it
+  // (laid_state.cpp).
+  void replace_rest_of_plan(size_t keep, plan::GraspState from, plan::Plan rest);
+  // The candidate being planned for and its index, or null (laid_state.cpp).
+  const estimate::CandidateArticle* planned_candidate(int* index = nullptr) const;
+  // `pairs` of `article` simulated at the pair simulation cache's bucket of `separation_m`, on
+  // the solver pool (laid_state.cpp): the bucket, and how many were simulated now.
+  std::pair<int, size_t> fill_pair_cache(const estimate::CandidateArticle& article,
+                                         std::span<const std::pair<int, int>> pairs,
+                                         double separation_m, StepContext& ctx);
   // Another state than the step's lies on the table (match_laid's best): the rest of the plan
   // made again from it as it lies (plan::RegraspPlanner::use_laid_start), its first pair among
   // the vertices `camera` can find on that layout. Nothing (said in the progress, and in
