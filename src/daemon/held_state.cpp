@@ -94,11 +94,18 @@ bool GarmentRunSteps::replan_from_held(plan::GraspState intended, const Frame& f
     record["replanned"] = "not simulated";
     return false;
   }
-  if (auto s = planning_->planner->use_held_hang(std::move(hang)); !s) return false;
+  // The plan goes on with the held hang it had (the lift's, for the next lay-down of `intended`)
+  // when no plan starts from this one.
+  const std::optional<sim::PairRecord> planned_hang = planning_->planner->held_hang();
+  if (auto s = planning_->planner->use_held_hang(std::move(hang)); !s) {
+    ctx.progress(cat("held state: ", s.error().message, "; the plan goes on"));
+    return false;
+  }
   ctx.check_in();
   plan::PlanOutcome outcome = planning_->planner->plan(best.state, planning_->garment->desired);
   ctx.check_in();
   if (!outcome.ok()) {
+    if (planned_hang) (void)planning_->planner->use_held_hang(*planned_hang);
     const std::string why = cat("no plan from (", best.state.left, ", ", best.state.right, ") (",
                                 plan::to_string(outcome.reason), "): ", outcome.explanation);
     ctx.progress(cat("held state: ", why, "; the plan goes on"));

@@ -158,7 +158,10 @@ TEST(RegraspPlanner, TheStartIsLaidDownAsItIsHeld) {
   sim::PairRecord broken = held;
   broken.positions_m.pop_back();
   EXPECT_FALSE(planner.use_held_hang(broken));
+  EXPECT_FALSE(planner.held_hang().has_value());
   ASSERT_TRUE(planner.use_held_hang(held));
+  ASSERT_TRUE(planner.held_hang().has_value());
+  EXPECT_NEAR(planner.held_hang()->separation_m, 0.20, 1e-6);
   EXPECT_GT(table_separation, 0.3);
   const LaidDown laid = require(planner.laid_down(start));
   EXPECT_NEAR(laid.separation_m, 0.20, 1e-6);

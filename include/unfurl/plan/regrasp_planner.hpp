@@ -120,6 +120,8 @@ class RegraspPlanner {
   // drag; the two-point view holds it 0.30 m apart. An Error when the record is not an optimal
   // hang of two distinct vertices of this article.
   Status use_held_hang(sim::PairRecord held);
+  // The hang use_held_hang gave, if any (to put back after trying another).
+  const std::optional<sim::PairRecord>& held_hang() const { return held_; }
   // The start as it lies on the table: the laid-state match's layout of another state than the
   // one the robot meant to lay down (laid_state_match.hpp), already laid. plan() from `state`
   // then takes its first step's grasps on `laid` (graspable there: Algorithm 2 on its positions,
