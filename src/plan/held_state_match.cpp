@@ -15,8 +15,7 @@ Result<HeldStateMatch> match_held_state(const vision::PinholeCamera& camera, Gra
                                         const LaidStateMatchOptions& options,
                                         std::span<const vision::MaskRegion> exclude) {
   const int n = int(geodesic_m.rows());
-  if (intended.left < 0 || intended.left >= n || intended.right < 0 || intended.right >= n ||
-      intended.left == intended.right) {
+  if (!intended.is_pair_of(n)) {
     return Error{cat("held state: the intended pair (", intended.left, ", ", intended.right,
                      ") is not a pair of distinct vertices of ", n)};
   }

@@ -79,8 +79,7 @@ Result<LaidStateMatch> match_laid_state(
     const cv::Mat1b& observed_mask, const HangOf& hang_of, const LaidStateMatchOptions& options,
     std::span<const vision::MaskRegion> exclude, std::span<const PriorState> also) {
   const int n = int(geodesic_m.rows());
-  if (estimate.left < 0 || estimate.left >= n || estimate.right < 0 || estimate.right >= n ||
-      estimate.left == estimate.right) {
+  if (!estimate.is_pair_of(n)) {
     return Error{cat("laid state: the estimate (", estimate.left, ", ", estimate.right,
                      ") is not a pair of distinct vertices of ", n)};
   }
@@ -107,7 +106,7 @@ Result<LaidStateMatch> match_laid_state(
   }
   for (const PriorState& prior : also) {
     const GraspState s = prior.state;
-    if (s.left < 0 || s.left >= n || s.right < 0 || s.right >= n || s.left == s.right) continue;
+    if (!s.is_pair_of(n)) continue;
     consider(s, prior.penalty);
   }
   LaidStateMatch out;

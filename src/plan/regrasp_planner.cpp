@@ -115,8 +115,7 @@ Status RegraspPlanner::use_held_hang(sim::PairRecord held) {
 
 Status RegraspPlanner::use_laid_start(GraspState state, LaidDown laid,
                                       std::span<const uint8_t> locatable) {
-  if (state.left < 0 || state.left >= vertex_count_ || state.right < 0 ||
-      state.right >= vertex_count_ || state.left == state.right) {
+  if (!state.is_pair_of(vertex_count_)) {
     return Error{cat("plan: the laid start (", state.left, ", ", state.right,
                      ") is not two distinct vertices of ", vertex_count_)};
   }
@@ -148,8 +147,7 @@ const sim::PairRecord* RegraspPlanner::record(int a, int b) const {
 }
 
 Result<LaidDown> RegraspPlanner::laid_down(GraspState state) {
-  if (state.left < 0 || state.left >= vertex_count_ || state.right < 0 ||
-      state.right >= vertex_count_ || state.left == state.right) {
+  if (!state.is_pair_of(vertex_count_)) {
     return Error{cat("plan: grasp state (", state.left, ", ", state.right, ") is not a pair of ",
                      "distinct vertices of ", vertex_count_)};
   }

@@ -58,6 +58,10 @@ struct GraspState {
   int left = -1;
   int right = -1;
   bool operator==(const GraspState&) const = default;
+  // Two distinct vertices of a mesh of `vertex_count`.
+  bool is_pair_of(int vertex_count) const {
+    return left >= 0 && left < vertex_count && right >= 0 && right < vertex_count && left != right;
+  }
 };
 
 struct GraspTarget {
