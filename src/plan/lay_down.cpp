@@ -62,8 +62,10 @@ Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, in
     for (int v = 0; v < n; ++v) {
       farthest_left_m = std::max(farthest_left_m, (hanging_m.col(v) - midpoint).dot(lateral));
     }
-    const double needed_m = placement.side_cloth_near_edge_margin_m -
-                            placement.side_near_edge_margin_m - separation / 2 + farthest_left_m;
+    const double needed_m =
+        std::max(placement.side_cloth_near_edge_margin_m - separation / 2 + farthest_left_m,
+                 placement.side_near_gripper_min_m) -
+        placement.side_near_edge_margin_m;
     const double room_m =
         placement.side_far_gripper_max_m - placement.side_near_edge_margin_m - separation;
     side_shift_m = std::clamp(needed_m, 0.0, std::max(0.0, room_m));

@@ -182,4 +182,23 @@ Result<LayDownMotion> plan_lay_down_motion(const robot::RobotModel& robot, const
                    farthest->motion.pitch_rad, " rad, ", farthest->failure)};
 }
 
+Result<SideDrag> plan_side_drag(const robot::RobotModel& robot, const Eigen::Matrix3Xd& hanging_m,
+                                int left_vertex, int right_vertex,
+                                const LayDownPlacement& placement,
+                                const LayDownMotionOptions& options) {
+  const auto with = [&](const LayDownPlacement& p) -> Result<SideDrag> {
+    auto laid =
+        lay_down(hanging_m, left_vertex, right_vertex, robot.table, p, LayDownWay::side_drag);
+    if (!laid) return laid.error();
+    auto motion = plan_side_drag_motion(robot, *laid, options);
+    if (!motion) return motion.error();
+    return SideDrag{std::move(*laid), std::move(*motion)};
+  };
+  auto clear = with(placement);
+  if (clear || !(placement.side_near_gripper_min_m > 0)) return clear;
+  auto near = with(near_edge_side_drag(placement));
+  if (near) return near;
+  return Error{cat(clear.error().message, "; nearer the edge: ", near.error().message)};
+}
+
 }  // namespace unfurl::plan

@@ -103,14 +103,21 @@ Status RegraspPlanner::use_held_hang(sim::PairRecord held) {
     return Error{cat("plan: the held hang of (", held.first, ", ", held.second,
                      ") is not an optimal hang of two distinct vertices of ", vertex_count_)};
   }
-  const int a = held.first, b = held.second;
+  // The pair held before goes back to its pair-table hang, so its caches go too.
+  if (held_) forget_pair(held_->first, held_->second);
+  forget_pair(held.first, held.second);
   held_ = std::move(held);
+  return {};
+}
+
+void RegraspPlanner::forget_pair(int a, int b) {
   graspable_done_[pair_number(a, b, vertex_count_)] = 0;
   graspable_[pair_number(a, b, vertex_count_)].clear();
   for (const auto& [l, r] : {std::pair{a, b}, std::pair{b, a}}) {
-    motion_cache_.erase(uint64_t(l) * uint64_t(vertex_count_) + uint64_t(r));
+    const uint64_t key = uint64_t(l) * uint64_t(vertex_count_) + uint64_t(r);
+    motion_cache_.erase(key);
+    side_drags_.erase(key);
   }
-  return {};
 }
 
 Status RegraspPlanner::use_laid_start(GraspState state, LaidDown laid,
@@ -160,6 +167,10 @@ Result<LaidDown> RegraspPlanner::laid_down(GraspState state) {
   LayDownWay way = LayDownWay::draw_back;
   if (config_.grasp.check_reach) {
     if (const Result<LayDownMotion>& motion = lay_down_motion(state); motion) way = motion->way;
+  }
+  if (way == LayDownWay::side_drag) {
+    const uint64_t key = uint64_t(state.left) * uint64_t(vertex_count_) + uint64_t(state.right);
+    if (auto it = side_drags_.find(key); it != side_drags_.end()) return it->second;
   }
   return lay_down(r->positions_m, state.left, state.right, robot_.table, config_.lay_down, way);
 }
@@ -434,10 +445,7 @@ const Result<LayDownMotion>& RegraspPlanner::lay_down_motion(GraspState state) {
                                 state.right, ")")})
         .first->second;
   }
-  const auto laid_as = [&](LayDownWay way) {
-    return lay_down(r->positions_m, state.left, state.right, robot_.table, config_.lay_down, way);
-  };
-  auto laid = laid_as(LayDownWay::draw_back);
+  auto laid = lay_down(r->positions_m, state.left, state.right, robot_.table, config_.lay_down);
   Result<LayDownMotion> motion = laid ? plan_lay_down_motion(robot_, *laid, config_.motion)
                                       : Result<LayDownMotion>(laid.error());
   const double geodesic = geodesic_m_(state.left, state.right);
@@ -448,18 +456,22 @@ const Result<LayDownMotion>& RegraspPlanner::lay_down_motion(GraspState state) {
                        " m between the points (lay_down.side_drag_min_tautness ",
                        config_.lay_down.side_drag_min_tautness, ")")};
   } else if (!motion) {
-    auto side = laid_as(LayDownWay::side_drag);
-    if (side && side->near_overhang_m > config_.lay_down.side_max_near_overhang_m) {
-      side = Error{cat("the side drag would leave cloth ", side->near_overhang_m,
-                       " m nearer the robot than the left gripper, over the near edge ",
-                       "(lay_down.side_max_near_overhang_m ",
-                       config_.lay_down.side_max_near_overhang_m, ")")};
+    const Eigen::Matrix3Xd hanging =
+        Eigen::Map<const Eigen::Matrix3Xf>(r->positions_m.data(), 3, vertex_count_).cast<double>();
+    const auto side_laid = lay_down(hanging, state.left, state.right, robot_.table,
+                                    config_.lay_down, LayDownWay::side_drag);
+    if (side_laid && side_laid->near_overhang_m > config_.lay_down.side_max_near_overhang_m) {
+      motion = Error{cat(
+          motion.error().message, "; the side drag would leave cloth ", side_laid->near_overhang_m,
+          " m nearer the robot than the left gripper, over the near edge ",
+          "(lay_down.side_max_near_overhang_m ", config_.lay_down.side_max_near_overhang_m, ")")};
+    } else if (auto side = plan_side_drag(robot_, hanging, state.left, state.right,
+                                          config_.lay_down, config_.motion)) {
+      side_drags_.emplace(key, std::move(side->laid));
+      motion = std::move(side->motion);
+    } else {
+      motion = Error{cat(motion.error().message, "; ", side.error().message)};
     }
-    Result<LayDownMotion> dragged = side ? plan_lay_down_motion(robot_, *side, config_.motion)
-                                         : Result<LayDownMotion>(side.error());
-    motion = dragged ? std::move(dragged)
-                     : Result<LayDownMotion>(
-                           Error{cat(motion.error().message, "; ", dragged.error().message)});
   }
   return motion_cache_.emplace(key, std::move(motion)).first->second;
 }

@@ -72,7 +72,9 @@ TEST(LayDown, TheSideDragKeepsClothThatHungBeyondTheLeftGripperOnTheTable) {
     h.col(3) << 0, 0.0, 0.5;
     return h;
   };
-  const LayDownPlacement placement;  // 2 cm, cloth 3 cm in, right gripper at most 0.46 m in
+  // 2 cm, cloth 3 cm in, right gripper at most 0.46 m in; no minimum for the left gripper (the
+  // next test).
+  const LayDownPlacement placement = near_edge_side_drag({});
   const auto laid =
       require(lay_down(hang(0.15), 0, 1, pr2().table, placement, LayDownWay::side_drag));
   // Unmoved, vertex 2 would lie 0.02 + 0.15 − 0.25 = −0.08 m, before the near edge.
@@ -99,6 +101,38 @@ TEST(LayDown, TheSideDragKeepsClothThatHungBeyondTheLeftGripperOnTheTable) {
   const auto drawn = require(lay_down(hang(0.15), 0, 1, pr2().table, placement));
   EXPECT_NEAR(drawn.left_gripper_m.x(), edge + placement.near_edge_margin_m, 1e-9);
   EXPECT_EQ(drawn.near_overhang_m, 0.0);
+}
+
+// The world's cloth beside the grippers reaches farther towards the robot than the model's, so
+// the side drag's left gripper goes side_near_gripper_min_m in, as far as the right arm reaches.
+TEST(LayDown, TheSideDragHoldsTheLeftGripperClearOfTheNearEdgeWhereTheRightArmReaches) {
+  const double edge = 0.40;
+  const auto hang = [](double separation_m) {
+    Eigen::Matrix3Xd h(3, 3);
+    h.col(0) << 0, separation_m / 2, 1.0;
+    h.col(1) << 0, -separation_m / 2, 1.0;
+    h.col(2) << 0, 0.0, 0.2;
+    return h;
+  };
+  const LayDownPlacement placement;
+  ASSERT_GT(placement.side_near_gripper_min_m, placement.side_near_edge_margin_m);
+  const auto laid_left_x = [&](double separation_m, const LayDownPlacement& p) {
+    const auto laid =
+        require(lay_down(hang(separation_m), 0, 1, pr2().table, p, LayDownWay::side_drag));
+    EXPECT_NEAR(laid.right_gripper_m.x() - laid.left_gripper_m.x(), separation_m, 1e-9);
+    EXPECT_EQ(laid.off_table_count, 0);
+    return laid.left_gripper_m.x();
+  };
+  // 0.15 m apart: all the way in.
+  EXPECT_NEAR(laid_left_x(0.15, placement), edge + placement.side_near_gripper_min_m, 1e-9);
+  // 0.30 m apart: the right gripper at its 0.46 m, the left one 0.16 m in.
+  EXPECT_NEAR(laid_left_x(0.30, placement), edge + 0.16, 1e-9);
+  // 0.44 m apart: no room, at the 2 cm margin.
+  EXPECT_NEAR(laid_left_x(0.44, placement), edge + 0.02, 1e-9);
+  // The fallback the planner lays by where the arms cannot lay it so far in: as near the edge as
+  // the cloth margin allows (the left gripper holds cloth too).
+  EXPECT_NEAR(laid_left_x(0.15, near_edge_side_drag(placement)),
+              edge + placement.side_cloth_near_edge_margin_m, 1e-9);
 }
 
 TEST(LayDown, SwappedGrippersLayTheMirrorImage) {

@@ -74,12 +74,13 @@ SideDragged side_drag_in_world(const std::string& file, const std::string& left_
                                            {right, Eigen::Vector3d(0, -*separation_m / 2, 0)}});
   EXPECT_TRUE(two.optimal()) << two.message;
   const robot::RobotModel& robot = pr2();
-  out.predicted =
-      require(lay_down(two.positions_m, left, right, robot.table, {}, LayDownWay::side_drag));
   out.drawn_back =
       plan_lay_down_motion(robot, require(lay_down(two.positions_m, left, right, robot.table, {})))
           .ok();
-  const LayDownMotion motion = require(plan_lay_down_motion(robot, out.predicted));
+  // As the planner lays it (regrasp_planner.cpp).
+  SideDrag side = require(plan_side_drag(robot, two.positions_m, left, right, {}, {}));
+  out.predicted = std::move(side.laid);
+  const LayDownMotion& motion = side.motion;
 
   const world::TableBox table = testing::table_of(robot);
   out.table_top_z_m = table.top_z_m();
@@ -179,6 +180,32 @@ TEST(SideDragInWorld, ASlackTowelClearOfTheNearEdgeLandsWithinCentimetresOfTheMo
   // at the median, 10.1 cm at the 90th percentile (within 7 and 10 cm without the floor).
   EXPECT_LT(off_m[off_m.size() / 2], 0.09);
   EXPECT_LT(off_m[off_m.size() * 9 / 10], 0.12);
+}
+
+// A pair close together on wide cloth: the hand towel by vertices 41 and 42 (on its back sheet,
+// 8 cm below the top edge and 8 cm either side of its middle), 0.15 m apart and taut, hangs
+// 0.86 m. e2e towel seed 72's table regrasp took this pair, and its side drag left the towel
+// on the floor in front of the table. So did this test with the left gripper 6 cm in from the
+// near edge: the cloth beside the grippers lay 20 cm past the left one (the model: under 5 cm),
+// over the near edge, and pulled the rest off the table once let go (0 of 167 vertices on the
+// table). With the left gripper held 0.25 m in (LayDownPlacement::side_near_gripper_min_m):
+// all 167 on the table, but folded as the model's flat layout is not: 18.6 cm from it at the
+// median, 33 cm at the 90th percentile (the laid-state match, laid_state_match.hpp, takes it
+// from there).
+TEST(SideDragInWorld, ATowelHeldByTwoPointsCloseTogetherStaysOnTheTable) {
+  const SideDragged towel = side_drag_in_world("/garments/test/hand_towel.yaml", "41", "42", 0.15);
+  EXPECT_GT(towel.tautness, 0.9);  // taut: the planner side-drags it
+  EXPECT_GT(towel.predicted.depth_m, 0.8);
+  const LayDownPlacement placement;
+  // pr2.yaml's table: the near edge at x = 0.40.
+  EXPECT_NEAR(towel.predicted.left_gripper_m.x(), 0.40 + placement.side_near_gripper_min_m, 1e-9);
+  int on_table = 0;
+  for (Eigen::Index v = 0; v < towel.laid_m.cols(); ++v) {
+    on_table += towel.laid_m(2, v) > towel.table_top_z_m - 0.01;
+  }
+  EXPECT_GE(on_table, towel.laid_m.cols() * 95 / 100);
+  ASSERT_FALSE(towel.off_m.empty());
+  EXPECT_LT(towel.off_m[towel.off_m.size() / 2], 0.22);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "test_model.hpp"
 #include "unfurl/robot/reach.hpp"
 
@@ -74,7 +76,8 @@ TEST(TwoArmMotion, AJointSpaceMoveCanPartTheToolsTheStraightWayDoesNot) {
 TEST(TwoArmMotion, StandingStillPartsNothing) {
   const RobotModel& model = pr2();
   const Move move = hang_to_lower(model);
-  EXPECT_EQ(joint_path_separation_excess_m(model, move.from, move.from), 0.0);
+  // Zero up to rounding: (1 − s)·d + s·d is d to within an ulp (5.6e-17 at -O1, the SAN build).
+  EXPECT_LT(std::abs(joint_path_separation_excess_m(model, move.from, move.from)), 1e-12);
   auto path = straight_two_arm_path(model, move.from, move.from);
   ASSERT_TRUE(path);
   ASSERT_EQ(path->size(), 1u);

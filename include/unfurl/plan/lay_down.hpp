@@ -55,6 +55,13 @@ struct LayDownPlacement {
   // reach over the table: a 0.44 m separation at the 2 cm margin is the largest that reached).
   double side_cloth_near_edge_margin_m = 0.03;
   double side_far_gripper_max_m = 0.46;
+  // Side drag: the left gripper at least this far in from the near edge, as far as
+  // side_far_gripper_max_m leaves room. The world's cloth beside the grippers reaches farther
+  // towards the robot than the model's planar hang: the hand towel held 0.15 m apart by two
+  // points 8 cm below its top edge lay 20 cm past the left gripper (the model: under 5 cm), over
+  // the near edge, and all of it slid off the table once let go (e2e towel seeds 71 and 72, and
+  // tests/plan/side_drag_world_test.cpp).
+  double side_near_gripper_min_m = 0.25;
   // Read by the planner: no side drag where the model's cloth lies more than this nearer the
   // robot than the left gripper. The world's hang reaches farther out there than the model's
   // (seed 2's (vertex 89, left hem): 26 cm against 10 cm) and what lies over the near edge pulls
@@ -64,6 +71,13 @@ struct LayDownPlacement {
   // at least this fraction of the geodesic distance between the held points apart.
   double side_drag_min_tautness = 0.9;
 };
+
+// The placement with no side_near_gripper_min_m: the side drag's layout only as far in as the
+// model's cloth beyond the left gripper needs.
+inline LayDownPlacement near_edge_side_drag(LayDownPlacement placement) {
+  placement.side_near_gripper_min_m = 0;
+  return placement;
+}
 
 struct LaidDown {
   LayDownWay way = LayDownWay::draw_back;

@@ -119,4 +119,19 @@ Result<LayDownMotion> plan_lay_down_motion(const robot::RobotModel& robot, const
 Result<LayDownMotion> plan_side_drag_motion(const robot::RobotModel& robot, const LaidDown& laid,
                                             const LayDownMotionOptions& options);
 
+// The side drag of a hang (`hanging_m` held by `left_vertex`, `right_vertex`, as lay_down
+// takes it): its layout with `placement` and the motion that lays it so, or — where the arms
+// cannot make that motion — with near_edge_side_drag(placement) (the left gripper only as far
+// in as the model's cloth needs). An Error when neither motion can be made (both reasons).
+// (side_max_near_overhang_m is the planner's to apply: how much cloth lies beyond the left
+// gripper does not depend on how far in the layout is.)
+struct SideDrag {
+  LaidDown laid;
+  LayDownMotion motion;
+};
+Result<SideDrag> plan_side_drag(const robot::RobotModel& robot, const Eigen::Matrix3Xd& hanging_m,
+                                int left_vertex, int right_vertex,
+                                const LayDownPlacement& placement,
+                                const LayDownMotionOptions& options);
+
 }  // namespace unfurl::plan

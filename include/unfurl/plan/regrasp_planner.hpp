@@ -179,6 +179,8 @@ class RegraspPlanner {
   bool is_laid_start(GraspState state) const { return laid_start_ && laid_start_->state == state; }
 
   const sim::PairRecord* record(int a, int b) const;
+  // Drops the pair's cached graspable set and lay-down motions (its hang changed).
+  void forget_pair(int a, int b);
   const CellReach& cell_reach(robot::Side side, const Eigen::Vector3d& table_point_m,
                               double base_lateral_m);
   double margin_cost(double margin_rad) const;
@@ -202,6 +204,9 @@ class RegraspPlanner {
   GraspabilityChecker checker_;
   std::unordered_map<uint64_t, CellReach> reach_cache_;
   std::unordered_map<uint64_t, Result<LayDownMotion>> motion_cache_;  // per ordered state
+  // The layouts of the side-dragged states in motion_cache_ (plan_side_drag: the placement
+  // depends on what the arms can make).
+  std::unordered_map<uint64_t, LaidDown> side_drags_;
   CellReach exact_scratch_;
   std::unordered_set<uint64_t> forbidden_edges_;    // (state, successor): the arms collide
   std::unordered_set<uint64_t> forbidden_targets_;  // (state, side, vertex): one arm cannot
