@@ -22,14 +22,17 @@ graspable:
 # it is taut: the grippers' separation at least side_drag_min_tautness ([0, 1]) of the geodesic
 # distance between the held points. Measured in the world (tests/plan/side_drag_world_test.cpp):
 # a t-shirt by its shoulders at 0.98 landed 2.9 cm from the model at the median; the hand towel
-# by its top corners at 0.60, 51 cm (its layers slid apart), past what the jaws catch.
+# by its top corners at 0.58, 51 cm while its layout lay near the near edge, 8.0 cm since it
+# moved clear of it; by (38, 4) at 0.71, 7.1 cm. 0.9 until the twenty-second session, when it
+# refused e2e towel seed 72's hang backed off to 0.16 m where the cloth went taut at 0.19 m
+# (0.63 of the model's 0.25 m between the points): 0.55 keeps the slack towel tested above.
 # The margin is 0.08 m: at 0.05 the infant pants laid by their cuffs slid off the near edge
 # (e2e seeds 18 and 19: gone from the table before the next grasp); it costs the draw back 3 cm
 # of the hang depth it reaches.
 lay_down:
   near_edge_margin_m: 0.08
   lateral_offset_m: 0.0
-  side_drag_min_tautness: 0.9
+  side_drag_min_tautness: 0.55
 
 # The grasps of the next pair, from above (robot/reach.hpp grasp_pose_from_above): the tool point
 # height_above_table_m ([0, 0.05] m) over the laid-down vertex, closing along the yaw

@@ -147,9 +147,9 @@ TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
 // clear of the near edge (LayDownPlacement::side_cloth_near_edge_margin_m) it landed 51 cm from
 // the model at the median — the cloth that hung beyond the left gripper lay over the near edge
 // and pulled the rest after it (9.1 cm with the cloth-on-cloth friction at 0.9). Clear of the
-// edge: median 4.6 cm, 90% within 7.6 cm, at most 16.8 cm. Still the planner side-drags only taut
-// hangs (planner.yaml lay_down.side_drag_min_tautness), where the shirt above lands at 2.9 cm;
-// slack side drags have not been run end to end.
+// edge: median 4.6 cm, 90% within 7.6 cm, at most 16.8 cm. The planner side-drags hangs down to
+// 0.55 of the geodesic (planner.yaml lay_down.side_drag_min_tautness, 0.9 until the
+// twenty-second session).
 // unfurld's start after a below-holder second grasp (daemon/garment_run_steps.hpp): the left hem
 // corner (two lowest-point regrasps' holder) on the left, vertex 89 (0.33 m from it along the
 // cloth, what hung ~0.3 m below it) on the right, 0.29 m apart. The rest of the shirt lies beyond

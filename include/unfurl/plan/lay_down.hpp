@@ -69,7 +69,7 @@ struct LayDownPlacement {
   double side_max_near_overhang_m = 0.05;
   // Read by the planner (regrasp_planner.hpp): the side drag only for hangs whose grippers are
   // at least this fraction of the geodesic distance between the held points apart.
-  double side_drag_min_tautness = 0.9;
+  double side_drag_min_tautness = 0.55;
 };
 
 // The placement with no side_near_gripper_min_m: the side drag's layout only as far in as the
