@@ -9,6 +9,7 @@
 #include "unfurl/core/strings.hpp"
 #include "unfurl/daemon/garment_run_steps.hpp"
 #include "unfurl/estimate/observation.hpp"
+#include "unfurl/estimate/taut_separation.hpp"
 #include "unfurl/plan/held_state_match.hpp"
 #include "unfurl/plan/laid_state_match.hpp"
 #include "unfurl/sim/ipm_solver.hpp"
@@ -22,6 +23,9 @@ namespace {
 
 // The paper's success test: both grasp points within 5 cm (on the garment) of the meant ones.
 constexpr double kSameGrasp_m = 0.05;
+// A state whose cloth between the held points the lift's spread contradicts by more than this
+// many standard deviations (estimate/taut_separation.hpp) is not a candidate.
+constexpr double kTautMismatchSd = 3.0;
 
 }  // namespace
 
@@ -43,13 +47,37 @@ bool GarmentRunSteps::replan_from_held(plan::GraspState intended, const Frame& f
   }
   const cv::Mat1b mask = vision::segment_garment(image, {}, view->exclude);
   const plan::LaidStateMatchOptions& options = planner_config_.laid_match;
+  // Where the lift's spread went taut, the cloth between the held points is about as long as the
+  // grippers were apart then; where it did not, it is longer than they are apart. E2e towel seed
+  // 72: (14, 62), 0.38 m along the cloth, was meant, and the cloth went taut at 0.21 m.
+  const TautSpread& spread = last_lift_spread_;
+  const auto agrees_with_spread = [&](plan::GraspState s) {
+    const double cloth_m = planning_->geodesic_m(s.left, s.right);
+    const double step_m = config_.hang.taut_step_m;
+    if (spread.taut) {
+      return std::abs(estimate::taut_mismatch_sd(cloth_m, spread.felt_m, step_m)) <=
+             kTautMismatchSd;
+    }
+    return estimate::taut_mismatch_sd(cloth_m, spread.separation_m, step_m) >= -kTautMismatchSd;
+  };
   std::vector<std::pair<int, int>> pairs;
   for (const plan::GraspState& s : plan::nearby_states(planning_->geodesic_m, intended, options)) {
-    pairs.emplace_back(s.left, s.right);
+    if (agrees_with_spread(s)) pairs.emplace_back(s.left, s.right);
+  }
+  const std::string spread_text =
+      spread.taut
+          ? cat("the cloth going taut ", std::round(spread.felt_m * 100) / 100, " m apart")
+          : cat("the cloth slack ", std::round(spread.separation_m * 100) / 100, " m apart");
+  if (pairs.empty()) {
+    ctx.progress(cat("held state: no state near (", intended.left, ", ", intended.right,
+                     ") agrees with ", spread_text, "; the plan's pair is taken as held"));
+    record = {{"intended", {intended.left, intended.right}}, {"agreeing", 0}};
+    return false;
   }
   const double separation_m = view->separation_m();
   const auto [bucket, simulated] = fill_pair_cache(*article, pairs, separation_m, ctx);
   const plan::PlacedHangOf placed = [&](plan::GraspState s) -> std::optional<Eigen::Matrix3Xd> {
+    if (!agrees_with_spread(s)) return std::nullopt;
     const auto hang = cache_->find(*article, s.left, s.right, bucket);
     if (!hang || hang->status != sim::SolveStatus::optimal) return std::nullopt;
     return estimate::place_pair_configuration(*hang, s.left, s.right, view->left_gripper_m,
@@ -72,11 +100,16 @@ bool GarmentRunSteps::replan_from_held(plan::GraspState intended, const Frame& f
             {"best_overlap", std::round(best.overlap * 1e4) / 1e4},
             {"best_off_m", std::round(off_m * 1e4) / 1e4},
             {"states", match->candidates.size()},
+            {"agreeing", pairs.size()},
+            {"intended_agrees", agrees_with_spread(intended)},
             {"simulated", simulated}};
   ctx.progress(cat(
-      "held state: (", intended.left, ", ", intended.right, ")'s hang covers ",
-      percent(match->intended_overlap), "% of the seen one (", match->candidates.size(),
-      " states hung ", std::round(separation_m * 100), " cm apart, ", simulated, " simulated)",
+      "held state: (", intended.left, ", ", intended.right, ")",
+      agrees_with_spread(intended)
+          ? cat("'s hang covers ", percent(match->intended_overlap), "% of the seen one")
+          : cat(" disagrees with ", spread_text),
+      " (", match->candidates.size(), " states agreeing with ", spread_text, " hung ",
+      std::round(separation_m * 100), " cm apart, ", simulated, " simulated)",
       best.state == intended
           ? std::string("; none covers it better")
           : cat("; (", best.state.left, ", ", best.state.right, "), ",

@@ -469,9 +469,23 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
   if (auto s = lift_to_view(separation_m, ctx); !s) {
     return Error{cat(what, ": lift: ", s.error().message)};
   }
-  // Taut short of the pair table's hang: the next lay-down is planned again from the hang as
-  // held.
-  if (last_lift_spread_.taut && size_t(index) + 1 < count) {
+  auto frame = settled_frame(ctx, config_.settle_frames);
+  if (!frame) return Error{cat(what, ": ", frame.error().message)};
+  if (auto s = check_holding({hw::Side::left, hw::Side::right}, "after the lift"); !s) {
+    return Error{cat(what, ": ", s.error().message)};
+  }
+  const std::string held_picture =
+      save_picture(ctx, cat("step-", index + 1, "-held"), to_mat(frame->frame.left));
+
+  // The hang is another look at what the jaws took, and so is where the cloth went taut (the
+  // held state match weighs both): a wrong pair held is planned from again.
+  nlohmann::json held_match;
+  const bool replanned =
+      planner_config_.match_laid_state && replan_from_held(step.to, *frame, index, ctx, held_match);
+  if (replanned) count = plan_->steps.size();
+  // Taut short of the pair table's hang, the pair meant still held: the next lay-down is planned
+  // again from the hang as held.
+  if (!replanned && last_lift_spread_.taut && size_t(index) + 1 < count) {
     ctx.progress(cat(what, ": the cloth went taut ",
                      std::round(last_lift_spread_.felt_m * 100) / 100, " m apart, short of ",
                      std::round(separation_m * 100) / 100,
@@ -495,19 +509,6 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
     }
     plan_->steps[size_t(index) + 1].lay_down = *motion;
   }
-  auto frame = settled_frame(ctx, config_.settle_frames);
-  if (!frame) return Error{cat(what, ": ", frame.error().message)};
-  if (auto s = check_holding({hw::Side::left, hw::Side::right}, "after the lift"); !s) {
-    return Error{cat(what, ": ", s.error().message)};
-  }
-  const std::string held_picture =
-      save_picture(ctx, cat("step-", index + 1, "-held"), to_mat(frame->frame.left));
-
-  // The hang is another look at what the jaws took; a wrong pair held is planned from again.
-  nlohmann::json held_match;
-  const bool replanned =
-      planner_config_.match_laid_state && replan_from_held(step.to, *frame, index, ctx, held_match);
-  if (replanned) count = plan_->steps.size();
 
   StepReport report;
   report.goal_reached = size_t(index) + 1 == count;

@@ -6,6 +6,11 @@
 
 namespace unfurl::estimate {
 
+double taut_mismatch_sd(double cloth_between_m, double felt_m, double step_m,
+                        const TautSeparationModel& model) {
+  return (cloth_between_m - (felt_m / model.onset_ratio - step_m / 2)) / model.sd_m;
+}
+
 StateProbability likeliest_state_given_taut(const Belief& belief, int article,
                                             const std::function<double(int, int)>& cloth_between_m,
                                             double felt_m, double step_m,
@@ -13,7 +18,6 @@ StateProbability likeliest_state_given_taut(const Belief& belief, int article,
   if (belief.phase() != GraspPhase::two_grippers) {
     throw std::invalid_argument("likeliest_state_given_taut: a two-gripper belief is needed");
   }
-  const double expected_m = felt_m / model.onset_ratio - step_m / 2;
   StateProbability best;
   best.article = article;
   double best_log = -std::numeric_limits<double>::infinity();
@@ -21,7 +25,8 @@ StateProbability likeliest_state_given_taut(const Belief& belief, int article,
     const double log_p = belief.log_probability(article, s);
     if (!std::isfinite(log_p)) continue;
     const GraspState g = belief.grasp_state(article, s);
-    const double z = (cloth_between_m(g.first_vertex, g.second_vertex) - expected_m) / model.sd_m;
+    const double z =
+        taut_mismatch_sd(cloth_between_m(g.first_vertex, g.second_vertex), felt_m, step_m, model);
     const double weighed = log_p - 0.5 * z * z;
     if (weighed > best_log) {
       best_log = weighed;

@@ -47,5 +47,18 @@ TEST(TautSeparation, AStrongEnoughBeliefOutweighsAnOnsetOneDeviationOff) {
             (GraspState{0, 1}));
 }
 
+// E2e towel seed 72: the cloth went taut 0.21 m apart (1 cm steps) where (14, 62), 0.38 m along
+// the cloth, was meant: 0.195 m expected, the meant pair 9 deviations long; a pair 0.20 m along
+// it fits.
+TEST(TautSeparation, TheMismatchIsInDeviationsOfTheClothExpected) {
+  EXPECT_NEAR(taut_mismatch_sd(0.195, 0.21, 0.01), 0.0, 1e-9);
+  EXPECT_NEAR(taut_mismatch_sd(0.377, 0.21, 0.01), (0.377 - 0.195) / 0.02, 1e-9);
+  EXPECT_GT(taut_mismatch_sd(0.377, 0.21, 0.01), 3.0);
+  EXPECT_LT(std::abs(taut_mismatch_sd(0.20, 0.21, 0.01)), 3.0);
+  EXPECT_LT(taut_mismatch_sd(0.10, 0.21, 0.01), -3.0);  // shorter: the cloth would have torn
+  const TautSeparationModel wider{1.05, 0.05};
+  EXPECT_NEAR(taut_mismatch_sd(0.295, 0.21, 0.01, wider), 2.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace unfurl::estimate

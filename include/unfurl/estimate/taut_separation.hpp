@@ -23,6 +23,12 @@ struct TautSeparationModel {
   double sd_m = 0.02;
 };
 
+// How many standard deviations the cloth between two held points, `cloth_between_m`, lies from
+// what a taut onset at `felt_m`, reached in a step of `step_m`, measures (signed: negative when
+// the cloth is shorter).
+double taut_mismatch_sd(double cloth_between_m, double felt_m, double step_m,
+                        const TautSeparationModel& model = {});
+
 // The most probable state of `article` (two-gripper belief) after weighing each state's
 // probability by the likelihood of a taut onset at `felt_m` reached in a step of `step_m`;
 // `cloth_between_m(i, j)` is the geodesic distance of the state's vertices. The belief itself is
