@@ -38,6 +38,11 @@ constexpr double kBaseMoved_m = 1e-3;
 // Intersection over union below which a laid garment is not where it was laid (the laid-state
 // match's best candidate; the demo's and the e2e runs' matches that led on covered 0.21–0.89).
 constexpr double kMinLaidOverlap = 0.1;
+// Intersection over union below which the hang at the desired pair is not taken as the goal
+// (the held state match's score of the desired pair's own hang). The e2e towel hangs whose best
+// state was within 14 cm of the pair meant covered 0.65–0.80; seed 72's last, which ended done
+// with the grippers 86 cm from the desired pair, 0.43. A first choice, not fitted.
+constexpr double kMinGoalHangOverlap = 0.5;
 
 }  // namespace
 
@@ -512,6 +517,18 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
 
   StepReport report;
   report.goal_reached = size_t(index) + 1 == count;
+  // The goal is what the camera sees, not what the plan meant: a desired pair whose hang does not
+  // look like the seen one ends the attempt (the garment is held, so the next one starts at the
+  // lowest-point regrasps).
+  if (report.goal_reached && !replanned && held_match.contains("intended_overlap")) {
+    const double overlap = held_match["intended_overlap"].get<double>();
+    if (overlap < kMinGoalHangOverlap) {
+      return Error{cat(what, ": holding (", step.to.left, ", ", step.to.right,
+                       ") by the plan, but its hang covers ", std::round(overlap * 1000) / 10,
+                       "% of the seen one (at least ", kMinGoalHangOverlap * 100,
+                       "%): not taken as the desired pair")};
+    }
+  }
   report.summary =
       cat(what, ": now holding (", step.to.left, ", ", step.to.right, ")",
           report.goal_reached ? ", the desired pair" : "",
