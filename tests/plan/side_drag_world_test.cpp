@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
@@ -114,6 +115,18 @@ SideDragged side_drag_in_world(const std::string& file, const std::string& left_
         (out.laid_m.col(v).head<2>() - out.predicted.positions_m.col(v).head<2>()).norm());
   }
   std::sort(out.off_m.begin(), out.off_m.end());
+  // The figures the comments below quote.
+  int on_table = 0;
+  for (Eigen::Index v = 0; v < out.laid_m.cols(); ++v) {
+    on_table += out.laid_m(2, v) > out.table_top_z_m - 0.01;
+  }
+  if (!out.off_m.empty()) {
+    std::printf(
+        "side drag of %s by (%s, %s): %d of %ld vertices on the table; from the model "
+        "%.1f cm at the median, %.1f cm at the 90th percentile\n",
+        file.c_str(), left_vertex.c_str(), right_vertex.c_str(), on_table, long(out.laid_m.cols()),
+        100 * out.off_m[out.off_m.size() / 2], 100 * out.off_m[out.off_m.size() * 9 / 10]);
+  }
   return out;
 }
 
