@@ -114,7 +114,7 @@ void RegraspPlanner::forget_pair(int a, int b) {
   graspable_done_[pair_number(a, b, vertex_count_)] = 0;
   graspable_[pair_number(a, b, vertex_count_)].clear();
   for (const auto& [l, r] : {std::pair{a, b}, std::pair{b, a}}) {
-    const uint64_t key = uint64_t(l) * uint64_t(vertex_count_) + uint64_t(r);
+    const uint64_t key = state_key({l, r});
     motion_cache_.erase(key);
     side_drags_.erase(key);
   }
@@ -169,7 +169,7 @@ Result<LaidDown> RegraspPlanner::laid_down(GraspState state) {
     if (const Result<LayDownMotion>& motion = lay_down_motion(state); motion) way = motion->way;
   }
   if (way == LayDownWay::side_drag) {
-    const uint64_t key = uint64_t(state.left) * uint64_t(vertex_count_) + uint64_t(state.right);
+    const uint64_t key = state_key(state);
     if (auto it = side_drags_.find(key); it != side_drags_.end()) return it->second;
   }
   return lay_down(r->positions_m, state.left, state.right, robot_.table, config_.lay_down, way);
@@ -435,7 +435,7 @@ std::optional<std::vector<GraspState>> RegraspPlanner::search(GraspState start,
 }
 
 const Result<LayDownMotion>& RegraspPlanner::lay_down_motion(GraspState state) {
-  const uint64_t key = uint64_t(state.left) * uint64_t(vertex_count_) + uint64_t(state.right);
+  const uint64_t key = state_key(state);
   auto it = motion_cache_.find(key);
   if (it != motion_cache_.end()) return it->second;
   const sim::PairRecord* r = state.left == state.right ? nullptr : record(state.left, state.right);

@@ -177,6 +177,10 @@ class RegraspPlanner {
     std::vector<int> graspable;
   };
   bool is_laid_start(GraspState state) const { return laid_start_ && laid_start_->state == state; }
+  // The key of an ordered state in motion_cache_ and side_drags_.
+  uint64_t state_key(GraspState s) const {
+    return uint64_t(s.left) * uint64_t(vertex_count_) + uint64_t(s.right);
+  }
 
   const sim::PairRecord* record(int a, int b) const;
   // Drops the pair's cached graspable set and lay-down motions (its hang changed).
