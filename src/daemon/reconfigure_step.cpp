@@ -43,6 +43,19 @@ constexpr double kMinLaidOverlap = 0.1;
 // state was within 14 cm of the pair meant covered 0.65–0.80; seed 72's last, which ended done
 // with the grippers 86 cm from the desired pair, 0.43. A first choice, not fitted.
 constexpr double kMinGoalHangOverlap = 0.5;
+// Tilts of a table grasp's tool about the world's x axis (each leaning inwards, grasp_from_table).
+constexpr double kTableGraspTilts_rad[] = {0.0, 0.3, 0.5};
+
+// A from-above grasp pose turned `yaw_rad` about the vertical and tilted `tilt_rad` inwards (the
+// left tool towards −y, the right towards +y).
+Eigen::Isometry3d turned_grasp(Eigen::Isometry3d pose, hw::Side side, double yaw_rad,
+                               double tilt_rad) {
+  pose.linear() =
+      Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
+      Eigen::AngleAxisd(side == hw::Side::left ? -tilt_rad : tilt_rad, Eigen::Vector3d::UnitX()) *
+      pose.linear();
+  return pose;
+}
 
 }  // namespace
 
@@ -152,10 +165,26 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
                      std::round(match->best().overlap * 1000) / 10, "% of it (at least ",
                      kMinLaidOverlap * 100, "%)")};
   }
+  // The points are kept where grasp_from_table can take them: on the table top and in reach at
+  // one of its wrist turns (the other arm is checked there, with the order of the two grasps).
+  plan::GraspTargetOptions grasp_options;
+  grasp_options.table_top = robot_.table;
+  grasp_options.reachable = [this](robot::Side side, const Eigen::Isometry3d& pose) {
+    const hw::Side arm = side == robot::Side::left ? hw::Side::left : hw::Side::right;
+    for (const double yaw_rad : kTableGraspYaws_rad) {
+      for (const double tilt_rad : kTableGraspTilts_rad) {
+        if (robot::check_reach(robot_, side, turned_grasp(pose, arm, yaw_rad, tilt_rad), nullptr)
+                .reachable) {
+          return true;
+        }
+      }
+    }
+    return false;
+  };
   const auto locate_on = [&](const plan::LaidDown& expected, plan::GraspState next) {
     return plan::locate_grasp_targets(frame->cameras.left, calibration_.table, expected,
                                       planning_->garment->mesh.triangles, mask, next,
-                                      planner_config_.grasp, {}, exclude);
+                                      planner_config_.grasp, grasp_options, exclude);
   };
   const bool matched_other = match && match->best().state != step.from;
   // The plan's next pair was chosen on the estimate's layout; on another state's, the planner
@@ -234,7 +263,7 @@ Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, Ste
   // grasps at (0.75, 0.32) and (0.73, 0.43)): the wrist then turns about the vertical.
   for (const double yaw_rad : kTableGraspYaws_rad) {
     if (!sequence.empty()) break;
-    for (const double tilt_rad : {0.0, 0.3, 0.5}) {
+    for (const double tilt_rad : kTableGraspTilts_rad) {
       for (const hw::Side first : {hw::Side::left, hw::Side::right}) {
         for (const double approach_m : {kPreGraspHeight_m, kPreGraspHeight_m / 2}) {
           std::array<robot::ArmJoints, 2> at = {*parked_left, *parked_right};
@@ -243,11 +272,7 @@ Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, Ste
           for (int k = 0; k < 2 && reachable; ++k) {
             const hw::Side side = k == 0 ? first : other(first);
             const int i = static_cast<int>(side);
-            Eigen::Isometry3d grasp = grasps[i]->pose;
-            grasp.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(side == hw::Side::left ? -tilt_rad : tilt_rad,
-                                               Eigen::Vector3d::UnitX()) *
-                             grasp.linear();
+            const Eigen::Isometry3d grasp = turned_grasp(grasps[i]->pose, side, yaw_rad, tilt_rad);
             Eigen::Isometry3d above = grasp;
             above.translation().z() += approach_m;
             for (const auto& [pose, close] : {std::pair{above, false}, std::pair{grasp, true}}) {

@@ -1,9 +1,12 @@
 #include "unfurl/plan/grasp_targets.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "unfurl/core/strings.hpp"
@@ -44,14 +47,21 @@ std::optional<Eigen::Vector3d> inward_direction(const vision::PinholeCamera& cam
   return std::nullopt;
 }
 
+// Where else a grasp at a point on the cloth's surface can be refused; null: nowhere.
+struct GraspSiteChecks {
+  std::function<bool(const Eigen::Vector3d& point_m)> on_table_top;
+  std::function<bool(const Eigen::Vector3d& point_m)> in_reach;  // an IK solve: costly
+};
+
 // Moves `point_m` (on the table), when its pixel is less than half `inset_m` inside the observed
-// mask, to the nearest pixel at least `inset_m` inside it, as seen through `camera` (`depth_px`:
-// the mask's distance transform); returns how far in pixels (0: not moved), or an error when no
-// such pixel lies within `max_px`. Half, so that a point already inset from the contour (its
-// depth a pixel's rounding short of the inset) stays where it is.
+// mask or `checks` refuse it, to the nearest pixel at least `inset_m` inside the mask that they
+// pass, as seen through `camera` (`depth_px`: the mask's distance transform); returns how far in
+// pixels (0: not moved), or an error when no such pixel lies within `max_px`. Half, so that a
+// point already inset from the contour (its depth a pixel's rounding short of the inset) stays
+// where it is. Reach is checked on every other pixel of each axis only (GraspTargetOptions).
 Result<double> onto_cloth(const vision::PinholeCamera& camera, const vision::Plane& table,
                           const cv::Mat1f& depth_px, double inset_m, double max_px,
-                          Eigen::Vector3d& point_m) {
+                          const GraspSiteChecks& checks, Eigen::Vector3d& point_m) {
   const auto at = camera.project(point_m);
   if (!at) return Error{"behind the camera"};
   // The inset's length in pixels there (the table is seen obliquely: the longer of two
@@ -67,24 +77,41 @@ Result<double> onto_cloth(const vision::PinholeCamera& camera, const vision::Pla
     return x >= 0 && y >= 0 && x < depth_px.cols && y < depth_px.rows ? double(depth_px(y, x))
                                                                       : 0.0;
   };
-  if (depth(cx, cy) >= needed_px / 2) return 0.0;
+  int off_top = 0, out_of_reach = 0;
+  const auto passes = [&](const Eigen::Vector3d& p) {
+    if (checks.on_table_top && !checks.on_table_top(p)) return ++off_top, false;
+    if (checks.in_reach && !checks.in_reach(p)) return ++out_of_reach, false;
+    return true;
+  };
+  if (depth(cx, cy) >= needed_px / 2 && passes(point_m)) return 0.0;
+  struct Candidate {
+    double distance_px;
+    int x, y;
+  };
+  std::vector<Candidate> candidates;
   const int reach = int(std::ceil(max_px));
-  double best = std::numeric_limits<double>::infinity();
-  int bx = -1, by = -1;
   for (int y = cy - reach; y <= cy + reach; ++y) {
     for (int x = cx - reach; x <= cx + reach; ++x) {
+      if (checks.in_reach && (x % 2 != 0 || y % 2 != 0)) continue;
       const double d = std::hypot(x - at->x(), y - at->y());
-      if (d < best && d <= max_px && depth(x, y) >= needed_px) best = d, bx = x, by = y;
+      if (d <= max_px && depth(x, y) >= needed_px) candidates.push_back({d, x, y});
     }
   }
-  if (bx < 0) {
-    return Error{cat("no cloth ", inset_m * 100, " cm deep within ", max_px, " px of (", at->x(),
-                     ", ", at->y(), ")")};
+  std::stable_sort(
+      candidates.begin(), candidates.end(),
+      [](const Candidate& a, const Candidate& b) { return a.distance_px < b.distance_px; });
+  for (const Candidate& c : candidates) {
+    const auto moved = vision::table_point(camera, Eigen::Vector2d(c.x, c.y), table);
+    if (!moved || !passes(*moved)) continue;
+    point_m = *moved;
+    return c.distance_px;
   }
-  auto moved = vision::table_point(camera, Eigen::Vector2d(bx, by), table);
-  if (!moved) return moved.error();
-  point_m = *moved;
-  return best;
+  std::string refused;
+  if (off_top > 0) refused = cat(off_top, " off the table top");
+  if (out_of_reach > 0) refused += cat(refused.empty() ? "" : ", ", out_of_reach, " out of reach");
+  return Error{cat("no cloth ", inset_m * 100, " cm deep within ", max_px, " px of (", at->x(),
+                   ", ", at->y(), ")",
+                   refused.empty() ? "" : cat(" that can be grasped (", refused, ")"))};
 }
 
 double contour_area_px(const vision::Contour& contour) {
@@ -95,7 +122,7 @@ double contour_area_px(const vision::Contour& contour) {
 }
 
 Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::Plane& table,
-                            const LaidDown& laid, int vertex, double yaw_rad,
+                            const LaidDown& laid, int vertex, robot::Side side, double yaw_rad,
                             const GraspParameters& grasp, const GraspTargetOptions& options,
                             const LocatedGrasps& contours, const cv::Mat1b& observed_mask,
                             const cv::Mat1f& depth_px) {
@@ -142,8 +169,22 @@ Result<LocatedGrasp> locate(const vision::PinholeCamera& camera, const vision::P
       out.point_m += options.inset_m * *inward;
     }
   }
-  auto moved =
-      onto_cloth(camera, table, depth_px, options.inset_m, options.max_onto_cloth_px, out.point_m);
+  // `table` is the cloth's surface here; the grasp is from the table below it.
+  const Eigen::Vector3d surface_to_grasp_m =
+      -options.cloth_surface_m * table.normal + Eigen::Vector3d(0, 0, grasp.height_above_table_m);
+  GraspSiteChecks checks;
+  if (options.table_top) {
+    checks.on_table_top = [&](const Eigen::Vector3d& p) {
+      return over_table_top(*options.table_top, p, options.table_edge_inset_m);
+    };
+  }
+  if (options.reachable) {
+    checks.in_reach = [&](const Eigen::Vector3d& p) {
+      return options.reachable(side, robot::grasp_pose_from_above(p + surface_to_grasp_m, yaw_rad));
+    };
+  }
+  auto moved = onto_cloth(camera, table, depth_px, options.inset_m, options.max_onto_cloth_px,
+                          checks, out.point_m);
   if (!moved) {
     return Error{cat("grasp targets: vertex ", vertex, ": ", moved.error().message)};
   }
@@ -223,11 +264,11 @@ Result<LocatedGrasps> locate_grasp_targets(const vision::PinholeCamera& camera,
   // A pixel of the laid cloth is where its ray meets the cloth's surface, not the table.
   vision::Plane surface = table;
   surface.point_m += options.cloth_surface_m * table.normal;
-  auto left = locate(camera, surface, laid, next.left, grasp.left_yaw_rad, grasp, options, out,
-                     observed_mask, depth_px);
+  auto left = locate(camera, surface, laid, next.left, robot::Side::left, grasp.left_yaw_rad, grasp,
+                     options, out, observed_mask, depth_px);
   if (!left) return left.error();
-  auto right = locate(camera, surface, laid, next.right, grasp.right_yaw_rad, grasp, options, out,
-                      observed_mask, depth_px);
+  auto right = locate(camera, surface, laid, next.right, robot::Side::right, grasp.right_yaw_rad,
+                      grasp, options, out, observed_mask, depth_px);
   if (!right) return right.error();
   out.left = *left;
   out.right = *right;

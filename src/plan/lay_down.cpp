@@ -18,10 +18,11 @@ const char* to_string(LayDownWay way) {
   return way == LayDownWay::draw_back ? "draw back" : "side drag";
 }
 
-bool over_table_top(const robot::OrientedBox& table, const Eigen::Vector3d& point_m) {
+bool over_table_top(const robot::OrientedBox& table, const Eigen::Vector3d& point_m,
+                    double inset_m) {
   const Eigen::Vector3d in_box = table.pose.inverse() * point_m;
-  return std::abs(in_box.x()) <= table.half_extents_m.x() &&
-         std::abs(in_box.y()) <= table.half_extents_m.y();
+  return std::abs(in_box.x()) <= table.half_extents_m.x() - inset_m &&
+         std::abs(in_box.y()) <= table.half_extents_m.y() - inset_m;
 }
 
 Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, int right_vertex,

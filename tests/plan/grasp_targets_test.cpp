@@ -197,6 +197,80 @@ TEST(GraspTargets, AGraspPointOffTheClothMovesOntoTheNearestClothDeepEnough) {
   EXPECT_NE(refused.error().message.find("no cloth"), std::string::npos) << refused.error().message;
 }
 
+bool on_cloth(const vision::PinholeCamera& camera, const cv::Mat1b& observed,
+              const Eigen::Vector3d& table_point_m) {
+  const auto px = seen_at(camera, table_point_m);
+  return px && observed(int(std::lround(px->y())), int(std::lround(px->x()))) != 0;
+}
+
+TEST(GraspTargets, AGraspPointPastTheTablesEdgeMovesOntoTheClothOnTheTableTop) {
+  const Scene scene;
+  const auto& triangles = scene.towel.garment.mesh.triangles;
+  const auto& camera = scene.calibration.stereo.left;
+  const cv::Mat1b observed = seen(camera, scene.laid.positions_m, triangles);
+  const auto free = require(locate_grasp_targets(camera, scene.calibration.table, scene.laid,
+                                                 triangles, observed, scene.next, {}));
+  // A table whose far edge runs 5 mm short of both far corners (found on the cloth that hangs
+  // over it, as it is seen).
+  GraspTargetOptions options;
+  options.table_top = scene.robot.table;
+  const double far_edge_x =
+      options.table_top->pose.translation().x() + options.table_top->half_extents_m.x();
+  const double shift_m =
+      std::min(free.left.point_m.x(), free.right.point_m.x()) - 0.005 - far_edge_x;
+  options.table_top->pose.translation().x() += shift_m;
+  ASSERT_FALSE(over_table_top(*options.table_top, free.left.point_m));
+  ASSERT_FALSE(over_table_top(*options.table_top, free.right.point_m));
+  const auto found = require(locate_grasp_targets(camera, scene.calibration.table, scene.laid,
+                                                  triangles, observed, scene.next, {}, options));
+  for (const auto& [g, before] :
+       {std::pair{&found.left, &free.left}, {&found.right, &free.right}}) {
+    EXPECT_TRUE(over_table_top(*options.table_top, g->point_m, options.table_edge_inset_m - 1e-3))
+        << "vertex " << g->vertex << " at " << g->point_m.transpose();
+    EXPECT_TRUE(on_cloth(camera, observed, g->point_m)) << g->point_m.transpose();
+    EXPECT_GT(g->moved_onto_cloth_px, 0);
+    // As near as the edge allows: 2.5 cm in x, and not much farther.
+    EXPECT_LT((g->point_m - before->point_m).norm(), 0.04);
+  }
+}
+
+TEST(GraspTargets, AGraspPointOutOfReachMovesToTheNearestClothInReachOrIsRefusedSayingSo) {
+  const Scene scene;
+  const auto& triangles = scene.towel.garment.mesh.triangles;
+  const auto& camera = scene.calibration.stereo.left;
+  const cv::Mat1b observed = seen(camera, scene.laid.positions_m, triangles);
+  const auto free = require(locate_grasp_targets(camera, scene.calibration.table, scene.laid,
+                                                 triangles, observed, scene.next, {}));
+  // The left arm reaches only grasps 2 cm nearer the towel's middle than the free one.
+  const Eigen::Vector2d middle = scene.laid.positions_m.rowwise().mean().head<2>();
+  const double free_from_middle_m = (free.left.point_m.head<2>() - middle).norm();
+  const auto in_left_reach = [&](const Eigen::Isometry3d& pose) {
+    return (pose.translation().head<2>() - middle).norm() <= free_from_middle_m - 0.02;
+  };
+  int right_checks = 0;
+  GraspTargetOptions options;
+  options.reachable = [&](robot::Side side, const Eigen::Isometry3d& pose) {
+    if (side == robot::Side::right) return ++right_checks, true;
+    return in_left_reach(pose);
+  };
+  const auto found = require(locate_grasp_targets(camera, scene.calibration.table, scene.laid,
+                                                  triangles, observed, scene.next, {}, options));
+  EXPECT_TRUE(in_left_reach(found.left.pose)) << found.left.point_m.transpose();
+  EXPECT_TRUE(on_cloth(camera, observed, found.left.point_m));
+  EXPECT_GT(found.left.moved_onto_cloth_px, 0);
+  EXPECT_LT((found.left.point_m - free.left.point_m).norm(), 0.035);
+  EXPECT_EQ(right_checks, 1);  // in reach where it was: not moved
+  EXPECT_EQ(found.right.moved_onto_cloth_px, 0);
+  EXPECT_LT((found.right.point_m - free.right.point_m).norm(), 1e-9);
+  // Nowhere in reach: refused, saying why.
+  options.reachable = [](robot::Side, const Eigen::Isometry3d&) { return false; };
+  const auto refused = locate_grasp_targets(camera, scene.calibration.table, scene.laid, triangles,
+                                            observed, scene.next, {}, options);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("out of reach"), std::string::npos)
+      << refused.error().message;
+}
+
 TEST(GraspTargets, AnInteriorVertexASmallBlobOrAnEmptyFrameIsRefused) {
   const Scene scene;
   const auto& triangles = scene.towel.garment.mesh.triangles;

@@ -21,7 +21,9 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <functional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <span>
 
 #include "unfurl/align/contour_features.hpp"
@@ -71,6 +73,19 @@ struct GraspTargetOptions {
   // smaller than predicted (the infant pants at e2e seed 17), and the inset can cross a narrow
   // strip or a fold's gap. Farther than this is refused (the cloth is not where it was expected).
   double max_onto_cloth_px = 30;
+  // Where the table's top ends (unset: its plane is taken as unbounded). A grasp point is kept
+  // table_edge_inset_m inside the top's edges, moved like a point off the cloth when it is not:
+  // cloth seen past an edge hangs over it, and its pixel meets the table's plane beyond the table
+  // (the 2026-12-24 demo: a t-shirt's shoulder found 1.2 cm in front of the near edge), where
+  // the jaws close on the edge's air. The cloth on the top beside it is cloth a few cm along.
+  std::optional<robot::OrientedBox> table_top;
+  double table_edge_inset_m = 0.02;
+  // Whether an arm can take a grasp pose (unset: every pose). A point the plan found in reach can
+  // be seen a little out of it (the 2026-12-24 demo: the right arm's IK ended 2.2 cm short of
+  // (0.86, 0.12)); the grasp then moves to the nearest cloth deep enough that is in reach, as it
+  // moves off a gap. Called on pixels 2 px apart only, so that an arm out of reach of the whole
+  // neighbourhood costs hundreds of IK solves, not thousands.
+  std::function<bool(robot::Side side, const Eigen::Isometry3d& grasp_pose)> reachable;
   // A garment seen covering less than this fraction of the predicted outline's area is not
   // where it was laid (at e2e seed 18 the infant pants slid off the table's near edge during the
   // lay-down and a blob of 1/20 the area, in front of the table, was "aligned" to the prediction):
@@ -85,7 +100,8 @@ struct LocatedGrasp {
   int observed_index = -1;                              // into LocatedGrasps::observed
   double vertex_to_contour_px = 0;
   bool inside_outline = false;     // found by its nearest contour point's displacement
-  double moved_onto_cloth_px = 0;  // how far the grasp pixel was moved onto the cloth (0: not)
+  double moved_onto_cloth_px = 0;  // how far the grasp pixel was moved onto the cloth, or onto
+                                   // the table top or into reach (0: not)
   Eigen::Vector3d edge_point_m = Eigen::Vector3d::Zero();  // the observed contour point's
   Eigen::Vector3d point_m = Eigen::Vector3d::Zero();  // the grasp: inset_m inside, on the table
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -102,7 +118,8 @@ struct LocatedGrasps {
 // `exclude`). `next`: the vertices the left and right grippers grasp next. Errors: no garment in
 // a mask, a garment seen smaller than min_area_ratio of the prediction, a grasp vertex behind the
 // camera or farther than max_vertex_to_contour_px from the predicted contour, a pixel whose ray
-// misses the table, a grasp point with no cloth inset_m deep within max_onto_cloth_px of it.
+// misses the table, a grasp point with no cloth inset_m deep within max_onto_cloth_px of it (on
+// the table top and in reach, when the options say where those are).
 // 1 for each vertex of `laid` that locate_grasp_targets can find: its projection within
 // options.max_vertex_to_contour_px of the predicted contour; all 0 when there is no contour.
 std::vector<uint8_t> locatable_vertices(const vision::PinholeCamera& camera, const LaidDown& laid,

@@ -98,8 +98,9 @@ struct LaidDown {
 };
 
 // Whether `point_m` (world frame) lies within the table's x/y extent, at any height: over its
-// top, not past an edge.
-bool over_table_top(const robot::OrientedBox& table, const Eigen::Vector3d& point_m);
+// top, not past an edge, and at least `inset_m` inside every edge.
+bool over_table_top(const robot::OrientedBox& table, const Eigen::Vector3d& point_m,
+                    double inset_m = 0);
 
 // Lays down the configuration `hanging_m` (3×N, z up, any frame with z vertical) held by vertex
 // `left_vertex` in the left gripper and `right_vertex` in the right one. The lateral axis is the
