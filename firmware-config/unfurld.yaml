@@ -49,9 +49,11 @@ run:
   lowest_point_regrasps: 2  # k of §IV-A, always done
   max_extra_regrasps: 3     # more while the belief is not confident
   max_reconfigure_steps: 8
-  max_attempts: 2           # a failed attempt starts over: from the pick-up where the garment
+  max_attempts: 3           # a failed attempt starts over: from the pick-up where the garment
                             # lies on the table, from the lowest-point regrasps where a gripper
-                            # still holds it
+                            # still holds it. Three: in the world, attempts end at a mis-grasp or
+                            # a hang the arms cannot lay down about as often as they get through
+                            # the regrasps, and each starts afresh (2026-12-24 demo and e2e towels)
 
 # Where a held garment hangs while the head camera looks at it (docs/ARCHITECTURE.md, "The hang
 # geometry"): after the pick-up the base backs off the table by base_travel_m (within pr2.yaml's

@@ -148,7 +148,7 @@ TEST(DaemonConfig, TheShippedConfigLoads) {
   EXPECT_EQ(config->socket_path, "/run/unfurld/control.sock");
   EXPECT_EQ(config->state_dir, "/var/lib/unfurld");
   EXPECT_EQ(config->solver_threads, 2);
-  EXPECT_EQ(config->run.max_attempts, 2);
+  EXPECT_EQ(config->run.max_attempts, 3);
 }
 
 }  // namespace
