@@ -25,14 +25,17 @@ graspable:
 # by its top corners at 0.58, 51 cm while its layout lay near the near edge, 8.0 cm since it
 # moved clear of it; by (38, 4) at 0.71, 7.1 cm. 0.9 until the twenty-second session, when it
 # refused e2e towel seed 72's hang backed off to 0.16 m where the cloth went taut at 0.19 m
-# (0.63 of the model's 0.25 m between the points): 0.55 keeps the slack towel tested above.
+# (0.63 of the model's 0.25 m between the points); 0.55 until the twenty-third session, when
+# the 2026-12-24 demo's hangs held at 0.32 and 0.52 could not be laid at all. Slacker hangs, clear
+# of the near edge, land as near the model: the t-shirt by its shoulders at 0.31–0.54 within
+# 5.2–9.6 cm at the median, the towel by its top corners at 0.32–0.46 within 5.1–8.2 cm.
 # The margin is 0.08 m: at 0.05 the infant pants laid by their cuffs slid off the near edge
 # (e2e seeds 18 and 19: gone from the table before the next grasp); it costs the draw back 3 cm
 # of the hang depth it reaches.
 lay_down:
   near_edge_margin_m: 0.08
   lateral_offset_m: 0.0
-  side_drag_min_tautness: 0.55
+  side_drag_min_tautness: 0.3
 
 # The grasps of the next pair, from above (robot/reach.hpp grasp_pose_from_above): the tool point
 # height_above_table_m ([0, 0.05] m) over the laid-down vertex, closing along the yaw

@@ -25,6 +25,10 @@ bool over_table_top(const robot::OrientedBox& table, const Eigen::Vector3d& poin
          std::abs(in_box.y()) <= table.half_extents_m.y() - inset_m;
 }
 
+double in_from_near_edge_m(const robot::OrientedBox& table, const Eigen::Vector3d& point_m) {
+  return (table.pose.inverse() * point_m).x() + table.half_extents_m.x();
+}
+
 Result<LaidDown> lay_down(const Eigen::Matrix3Xd& hanging_m, int left_vertex, int right_vertex,
                           const robot::OrientedBox& table, const LayDownPlacement& placement,
                           LayDownWay way) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "unfurl/core/strings.hpp"
@@ -36,6 +37,10 @@ const char* to_string(LayDownWaypoint::Kind kind) {
 }
 
 namespace {
+
+// The side drag's left gripper moves towards the near edge this much at a time where the arms
+// cannot lay the garment farther in (plan_side_drag).
+constexpr double kSideDragInsetStep_m = 0.05;
 
 struct Point {
   LayDownWaypoint::Kind kind;
@@ -186,19 +191,43 @@ Result<SideDrag> plan_side_drag(const robot::RobotModel& robot, const Eigen::Mat
                                 int left_vertex, int right_vertex,
                                 const LayDownPlacement& placement,
                                 const LayDownMotionOptions& options) {
+  std::optional<Error> overhang;  // the first layout refused for it
   const auto with = [&](const LayDownPlacement& p) -> Result<SideDrag> {
     auto laid =
         lay_down(hanging_m, left_vertex, right_vertex, robot.table, p, LayDownWay::side_drag);
     if (!laid) return laid.error();
+    const double left_in_m = in_from_near_edge_m(robot.table, laid->left_gripper_m);
+    if (left_in_m < placement.side_overhang_free_gripper_min_m &&
+        laid->near_overhang_m > placement.side_max_near_overhang_m) {
+      overhang = Error{cat("the side drag would leave cloth ", laid->near_overhang_m,
+                           " m nearer the robot than the left gripper, ", left_in_m,
+                           " m in from the near edge (side_max_near_overhang_m ",
+                           placement.side_max_near_overhang_m,
+                           " where that gripper is less than side_overhang_free_gripper_min_m ",
+                           placement.side_overhang_free_gripper_min_m, " in)")};
+      return *overhang;
+    }
     auto motion = plan_side_drag_motion(robot, *laid, options);
     if (!motion) return motion.error();
     return SideDrag{std::move(*laid), std::move(*motion)};
   };
+  // Where the arms cannot make the motion so far in, as far in as they can: the layout nearest
+  // the edge (the model's own overhang margin only) let a t-shirt held by its shoulders 0.20 m
+  // apart slide off the table whole (side_drag_world_test), 0.05 m farther in than that kept it.
+  // The overhang does not depend on the layout: refused for it once, every layout nearer the
+  // edge is too.
   auto clear = with(placement);
-  if (clear || !(placement.side_near_gripper_min_m > 0)) return clear;
-  auto near = with(near_edge_side_drag(placement));
+  if (clear || overhang || !(placement.side_near_gripper_min_m > 0)) return clear;
+  const std::string refusal = clear.error().message;
+  for (double inset_m = placement.side_near_gripper_min_m - kSideDragInsetStep_m;
+       inset_m > 1e-9 && !overhang; inset_m -= kSideDragInsetStep_m) {
+    LayDownPlacement nearer = placement;
+    nearer.side_near_gripper_min_m = inset_m;
+    if (auto drag = with(nearer)) return drag;
+  }
+  auto near = overhang ? Result<SideDrag>(*overhang) : with(near_edge_side_drag(placement));
   if (near) return near;
-  return Error{cat(clear.error().message, "; nearer the edge: ", near.error().message)};
+  return Error{cat(refusal, "; nearer the edge: ", near.error().message)};
 }
 
 }  // namespace unfurl::plan

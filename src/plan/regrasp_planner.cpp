@@ -458,15 +458,8 @@ const Result<LayDownMotion>& RegraspPlanner::lay_down_motion(GraspState state) {
   } else if (!motion) {
     const Eigen::Matrix3Xd hanging =
         Eigen::Map<const Eigen::Matrix3Xf>(r->positions_m.data(), 3, vertex_count_).cast<double>();
-    const auto side_laid = lay_down(hanging, state.left, state.right, robot_.table,
-                                    config_.lay_down, LayDownWay::side_drag);
-    if (side_laid && side_laid->near_overhang_m > config_.lay_down.side_max_near_overhang_m) {
-      motion = Error{cat(
-          motion.error().message, "; the side drag would leave cloth ", side_laid->near_overhang_m,
-          " m nearer the robot than the left gripper, over the near edge ",
-          "(lay_down.side_max_near_overhang_m ", config_.lay_down.side_max_near_overhang_m, ")")};
-    } else if (auto side = plan_side_drag(robot_, hanging, state.left, state.right,
-                                          config_.lay_down, config_.motion)) {
+    if (auto side = plan_side_drag(robot_, hanging, state.left, state.right, config_.lay_down,
+                                   config_.motion)) {
       side_drags_.emplace(key, std::move(side->laid));
       motion = std::move(side->motion);
     } else {

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "test_meshes.hpp"
@@ -49,7 +50,8 @@ struct SideDragged {
 // `left_vertex` and `right_vertex`: names of landmarks or vertex ids.
 SideDragged side_drag_in_world(const std::string& file, const std::string& left_vertex,
                                const std::string& right_vertex,
-                               std::optional<double> separation_m = std::nullopt) {
+                               std::optional<double> separation_m = std::nullopt,
+                               const LayDownPlacement& placement = {}) {
   const auto spec = require(garment::load_garment(testing::source_dir() + file));
   const auto mesh = require(garment::build_garment_mesh_near(spec, 300));
   const auto vertex = [&](const std::string& name) {
@@ -79,7 +81,7 @@ SideDragged side_drag_in_world(const std::string& file, const std::string& left_
       plan_lay_down_motion(robot, require(lay_down(two.positions_m, left, right, robot.table, {})))
           .ok();
   // As the planner lays it (regrasp_planner.cpp).
-  SideDrag side = require(plan_side_drag(robot, two.positions_m, left, right, {}, {}));
+  SideDrag side = require(plan_side_drag(robot, two.positions_m, left, right, placement, {}));
   out.predicted = std::move(side.laid);
   const LayDownMotion& motion = side.motion;
 
@@ -130,9 +132,15 @@ SideDragged side_drag_in_world(const std::string& file, const std::string& left_
   return out;
 }
 
+// Held 0.44 m apart, the left gripper lies 2 cm in from the near edge (the right one at the
+// arm's reach) with 9 cm of the model's cloth beyond it: the planner does not side-drag such a
+// hang (LayDownPlacement::side_max_near_overhang_m; the shoulders are the goal, never laid
+// down), but the model's accuracy is measured here all the same.
 TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
-  const SideDragged shirt =
-      side_drag_in_world("/garments/test/tshirt_m.yaml", "left_shoulder", "right_shoulder");
+  LayDownPlacement any_overhang;
+  any_overhang.side_max_near_overhang_m = 1.0;
+  const SideDragged shirt = side_drag_in_world("/garments/test/tshirt_m.yaml", "left_shoulder",
+                                               "right_shoulder", std::nullopt, any_overhang);
   EXPECT_FALSE(shirt.drawn_back);  // 0.70 m deep: too deep to draw back
   ASSERT_FALSE(shirt.off_m.empty());
   const std::vector<double>& off_m = shirt.off_m;
@@ -219,6 +227,33 @@ TEST(SideDragInWorld, ATowelHeldByTwoPointsCloseTogetherStaysOnTheTable) {
   EXPECT_GE(on_table, towel.laid_m.cols() * 95 / 100);
   ASSERT_FALSE(towel.off_m.empty());
   EXPECT_LT(towel.off_m[towel.off_m.size() / 2], 0.22);
+}
+
+// Slack hangs laid as far in as the arms reach. The t-shirt by its shoulders 0.20 m apart (0.45
+// of the geodesic between them): the right gripper cannot make the side drag 0.45 m in, and
+// with the left one only as far in as the model's cloth needed (0.12 m) the whole shirt slid off
+// the table after the release (0 of 171 vertices on it). Since plan_side_drag steps in 5 cm at a
+// time, its left gripper is 0.20 m in: 167 of 171 on the table, 6.6 cm from the model at the
+// median. The towel by its top corners 0.16 m apart (0.32): 167 of 167, 5.1 cm. Hence
+// planner.yaml's side_drag_min_tautness 0.3.
+TEST(SideDragInWorld, SlackHangsLaidAsFarInAsTheArmsReachStayOnTheTable) {
+  for (const auto& [file, left, right, separation_m] :
+       {std::tuple{"/garments/test/tshirt_m.yaml", "left_shoulder", "right_shoulder", 0.20},
+        std::tuple{"/garments/test/hand_towel.yaml", "top_left", "top_right", 0.16}}) {
+    SCOPED_TRACE(file);
+    const SideDragged slack = side_drag_in_world(file, left, right, separation_m);
+    EXPECT_LT(slack.tautness, 0.5);
+    EXPECT_GE(slack.tautness, LayDownPlacement{}.side_drag_min_tautness);
+    EXPECT_GE(in_from_near_edge_m(pr2().table, slack.predicted.left_gripper_m),
+              LayDownPlacement{}.side_overhang_free_gripper_min_m - 1e-9);
+    int on_table = 0;
+    for (Eigen::Index v = 0; v < slack.laid_m.cols(); ++v) {
+      on_table += slack.laid_m(2, v) > slack.table_top_z_m - 0.01;
+    }
+    EXPECT_GE(on_table, slack.laid_m.cols() * 95 / 100);
+    ASSERT_FALSE(slack.off_m.empty());
+    EXPECT_LT(slack.off_m[slack.off_m.size() / 2], 0.10);
+  }
 }
 
 }  // namespace

@@ -62,14 +62,20 @@ struct LayDownPlacement {
   // the near edge, and all of it slid off the table once let go (e2e towel seeds 71 and 72, and
   // tests/plan/side_drag_world_test.cpp).
   double side_near_gripper_min_m = 0.25;
-  // Read by the planner: no side drag where the model's cloth lies more than this nearer the
-  // robot than the left gripper. The world's hang reaches farther out there than the model's
-  // (seed 2's (vertex 89, left hem): 26 cm against 10 cm) and what lies over the near edge pulls
-  // the garment off the table after the release (e2e t-shirt seeds 2 and 3, twice each).
+  // Side drag (plan_side_drag): no layout with the left gripper less than
+  // side_overhang_free_gripper_min_m in from the near edge where the model's cloth lies more
+  // than side_max_near_overhang_m nearer the robot than that gripper. The world's hang reaches
+  // farther out there than the model's (seed 2's (vertex 89, left hem): 26 cm against 10 cm) and
+  // what lies over the near edge pulls the garment off the table after the release (e2e t-shirt
+  // seeds 2 and 3, twice each; the t-shirt by its shoulders 0.20 m apart with the left gripper
+  // 0.12 m in, side_drag_world_test: all of it). With that gripper 0.15–0.25 m in, every hang
+  // measured stayed on the table whatever its overhang (156–171 of 171 vertices; up to 0.13 m
+  // of the model's cloth beyond the gripper).
   double side_max_near_overhang_m = 0.05;
+  double side_overhang_free_gripper_min_m = 0.15;
   // Read by the planner (regrasp_planner.hpp): the side drag only for hangs whose grippers are
   // at least this fraction of the geodesic distance between the held points apart.
-  double side_drag_min_tautness = 0.55;
+  double side_drag_min_tautness = 0.3;
 };
 
 // The placement with no side_near_gripper_min_m: the side drag's layout only as far in as the
@@ -101,6 +107,8 @@ struct LaidDown {
 // top, not past an edge, and at least `inset_m` inside every edge.
 bool over_table_top(const robot::OrientedBox& table, const Eigen::Vector3d& point_m,
                     double inset_m = 0);
+// How far `point_m` lies in from the table's near edge (its −x face), along the table's x axis.
+double in_from_near_edge_m(const robot::OrientedBox& table, const Eigen::Vector3d& point_m);
 
 // Lays down the configuration `hanging_m` (3×N, z up, any frame with z vertical) held by vertex
 // `left_vertex` in the left gripper and `right_vertex` in the right one. The lateral axis is the

@@ -121,10 +121,10 @@ Result<LayDownMotion> plan_side_drag_motion(const robot::RobotModel& robot, cons
 
 // The side drag of a hang (`hanging_m` held by `left_vertex`, `right_vertex`, as lay_down
 // takes it): its layout with `placement` and the motion that lays it so, or — where the arms
-// cannot make that motion — with near_edge_side_drag(placement) (the left gripper only as far
-// in as the model's cloth needs). An Error when neither motion can be made (both reasons).
-// (side_max_near_overhang_m is the planner's to apply: how much cloth lies beyond the left
-// gripper does not depend on how far in the layout is.)
+// cannot make that motion — with the left gripper 5 cm nearer the near edge at a time, and last
+// with near_edge_side_drag(placement) (only as far in as the model's cloth needs). No layout
+// whose cloth lies nearer the near edge than placement.side_min_near_edge_clearance_m. An Error
+// when no motion can be made (the reasons farthest in and nearest the edge).
 struct SideDrag {
   LaidDown laid;
   LayDownMotion motion;
