@@ -128,7 +128,19 @@ void GarmentRunSteps::reset_belief(StepContext& ctx) {
 
 Result<StartFrom> GarmentRunSteps::start_over(StepContext& ctx) {
   if (!estimator_) return Error{"start over: begin() did not run"};
-  if (garment_on_table_) {
+  // Hung from a gripper that still holds it (the left where both do), as after a pick-up,
+  // wherever it is: away from the table letting go would drop it on the floor (the demo's
+  // t-shirt, laid down as the hand towel it was taken for, slipped out of the right gripper and
+  // was lost), and so it would at the table when the garment has slid over its edge (the
+  // 2026-12-24 demo: a table regrasp's first gripper held the t-shirt, the second closed on
+  // nothing 60 cm above the rest of it, and letting go left it on the floor).
+  std::optional<hw::Side> holder;
+  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
+    auto state = rig_.gripper(side).state();
+    if (!state) return Error{cat("start over: ", state.error().message)};
+    if (state->holding && !holder) holder = side;
+  }
+  if (!holder && garment_on_table_) {
     for (hw::Side side : {hw::Side::left, hw::Side::right}) {
       if (auto s = open_gripper(side, ctx); !s)
         return Error{cat("start over: ", s.error().message)};
@@ -137,15 +149,6 @@ Result<StartFrom> GarmentRunSteps::start_over(StepContext& ctx) {
     reset_belief(ctx);
     return StartFrom::pick_up;
   }
-  // Held away from the table, where letting go would drop it on the floor: hung from a gripper
-  // that still holds it (the left where both do), as after a pick-up. The demo's t-shirt, laid
-  // down as the hand towel it was taken for, slipped out of the right gripper and was lost.
-  std::optional<hw::Side> holder;
-  for (hw::Side side : {hw::Side::left, hw::Side::right}) {
-    auto state = rig_.gripper(side).state();
-    if (!state) return Error{cat("start over: ", state.error().message)};
-    if (state->holding && !holder) holder = side;
-  }
   if (!holder) {
     return Error{
         "the garment is neither on the table nor in a gripper (dropped: on the floor, or over "
@@ -153,6 +156,22 @@ Result<StartFrom> GarmentRunSteps::start_over(StepContext& ctx) {
   }
   const hw::Side free = other(*holder);
   if (auto s = open_gripper(free, ctx); !s) return Error{cat("start over: ", s.error().message)};
+  if (garment_on_table_) {
+    // At the table both tools may be down at the cloth: the free one rises off it before it
+    // parks, and the holder lifts as the pick-up does.
+    auto free_tool = measured_tool(free);
+    if (!free_tool) return Error{cat("start over: ", free_tool.error().message)};
+    Eigen::Isometry3d above = *free_tool;
+    above.translation().z() += kPreGraspHeight_m;
+    if (auto above_q = reach(free, above, "start over (rising off the cloth)")) {
+      if (auto s = move_arm(free, *above_q, kApproachSpeed_rad_s, ctx); !s)
+        return Error{cat("start over: ", s.error().message)};
+    }
+    auto held_tool = measured_tool(*holder);
+    if (!held_tool) return Error{cat("start over: ", held_tool.error().message)};
+    if (auto s = lift_from_table(*holder, held_tool->translation(), "start over (lift)", ctx); !s)
+      return s.error();
+  }
   if (auto s = move_arm(free, park_q(free), kCarrySpeed_rad_s, ctx); !s)
     return Error{cat("start over: parking the ", name_of(free), " arm: ", s.error().message)};
   if (auto s = drive_base(config_.hang.base_travel_m, robot_.base_lateral_m, ctx); !s)
@@ -762,17 +781,7 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
   }
   const hw::Side side = *holding_side;
   holder_ = side;
-  // As high above the heap as the arm reaches there (a far heap allows less): the rest of the
-  // garment is dragged off the table as the base backs off.
-  Result<robot::ArmJoints> lift_q = Error{"no lift tried"};
-  for (double lift_z : kLiftZ_m) {
-    lift_q = reach(side, robot::grasp_pose_from_above({grasp.x(), grasp.y(), lift_z}, 0.0),
-                   "pick up (lift)");
-    if (lift_q) break;
-  }
-  if (!lift_q) return lift_q.error();
-  if (auto s = move_arm(side, *lift_q, kCarrySpeed_rad_s, ctx); !s)
-    return Error{cat("pick up (lift): ", s.error().message)};
+  if (auto s = lift_from_table(side, grasp, "pick up (lift)", ctx); !s) return s.error();
   // Back off the table so that the garment hangs clear of it, in front of the robot, dragged
   // off the table's edge on the way.
   garment_on_table_ = false;
@@ -790,6 +799,22 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
                         {"heap_m", vec(heap)},
                         {"grasp_m", vec(grasp)}};
   return report;
+}
+
+Status GarmentRunSteps::lift_from_table(hw::Side side, const Eigen::Vector3d& grasp_m,
+                                        const char* what, StepContext& ctx) {
+  // As high above the grasp as the arm reaches there (a far one allows less): the rest of the
+  // garment is dragged off the table as the base backs off.
+  Result<robot::ArmJoints> lift_q = Error{"no lift tried"};
+  for (double lift_z : kLiftZ_m) {
+    lift_q =
+        reach(side, robot::grasp_pose_from_above({grasp_m.x(), grasp_m.y(), lift_z}, 0.0), what);
+    if (lift_q) break;
+  }
+  if (!lift_q) return lift_q.error();
+  if (auto s = move_arm(side, *lift_q, kCarrySpeed_rad_s, ctx); !s)
+    return Error{cat(what, ": ", s.error().message)};
+  return {};
 }
 
 Status GarmentRunSteps::grasp_hang_point(hw::Side free, HangPoint target, StepContext& ctx) {

@@ -115,6 +115,9 @@ class GarmentRunSteps final : public RunSteps {
   // not.
   Result<robot::ArmJoints> reach(hw::Side side, const Eigen::Isometry3d& target,
                                  const char* what) const;
+  // Lifts what `side` holds at the table straight up from `grasp_m`, as high as the arm reaches.
+  Status lift_from_table(hw::Side side, const Eigen::Vector3d& grasp_m, const char* what,
+                         StepContext& ctx);
   Status move_to(hw::Side side, const Eigen::Isometry3d& target, double speed_rad_s,
                  const char* what, StepContext& ctx);
   // held-probability-N.png: the belief over the likeliest article's rest shape, `after` what.
@@ -260,7 +263,7 @@ class GarmentRunSteps final : public RunSteps {
   std::unique_ptr<ArticlePlanning> planning_;  // the identified article's, from plan()
   std::optional<plan::Plan> plan_;
   std::optional<hw::Side> holder_;
-  // The garment lies on the table, or is held over it (start_over may let it go there): before
+  // The garment lies on the table, or is held over it (start_over lifts it from there): before
   // the pick-up backs off, and from a lay-down's release until the next lift backs off.
   bool garment_on_table_ = false;
   bool height_pending_ = false;
