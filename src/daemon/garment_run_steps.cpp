@@ -651,6 +651,9 @@ Result<GarmentRunSteps::HeapSighting> GarmentRunSteps::heap_point(StepContext& c
   const cv::Mat1b right = right_seen & table_top_mask(frame->cameras.right, robot_.table);
   const auto left_centre = centroid(left), right_centre = centroid(right);
   if (!left_centre || !right_centre) {
+    // Not on the table nor in a gripper: start_over says so rather than look again (the
+    // 2026-12-24 demo's third attempt found the t-shirt gone just as the second had).
+    garment_on_table_ = false;
     const int off_table_px = cv::countNonZero(left_seen);
     return Error{off_table_px > 0
                      ? cat("no garment on the table in the head camera (", off_table_px,
