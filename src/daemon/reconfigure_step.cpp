@@ -165,16 +165,21 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
                      std::round(match->best().overlap * 1000) / 10, "% of it (at least ",
                      kMinLaidOverlap * 100, "%)")};
   }
-  // The points are kept where grasp_from_table can take them: on the table top and in reach at
-  // one of its wrist turns (the other arm is checked there, with the order of the two grasps).
+  // The points are kept where grasp_from_table can take them: on the table top, the grasp and
+  // the lower of its approaches in reach at one of its wrist turns (the other arm is checked
+  // there, with the order of the two grasps; e2e towel seed 72: a grasp in reach whose approach
+  // was not, 3 cm short).
   plan::GraspTargetOptions grasp_options;
   grasp_options.table_top = robot_.table;
   grasp_options.reachable = [this](robot::Side side, const Eigen::Isometry3d& pose) {
     const hw::Side arm = side == robot::Side::left ? hw::Side::left : hw::Side::right;
     for (const double yaw_rad : kTableGraspYaws_rad) {
       for (const double tilt_rad : kTableGraspTilts_rad) {
-        if (robot::check_reach(robot_, side, turned_grasp(pose, arm, yaw_rad, tilt_rad), nullptr)
-                .reachable) {
+        const Eigen::Isometry3d grasp = turned_grasp(pose, arm, yaw_rad, tilt_rad);
+        Eigen::Isometry3d above = grasp;
+        above.translation().z() += kPreGraspHeight_m / 2;
+        if (robot::check_reach(robot_, side, grasp, nullptr).reachable &&
+            robot::check_reach(robot_, side, above, nullptr).reachable) {
           return true;
         }
       }

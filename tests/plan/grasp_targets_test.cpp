@@ -203,13 +203,19 @@ bool on_cloth(const vision::PinholeCamera& camera, const cv::Mat1b& observed,
   return px && observed(int(std::lround(px->y())), int(std::lround(px->x()))) != 0;
 }
 
+// The towel seen exactly as laid, and its next pair located with no table edge or reach limit.
+struct SeenAsLaid {
+  Scene scene;
+  const std::vector<std::array<int, 3>>& triangles = scene.towel.garment.mesh.triangles;
+  const vision::PinholeCamera& camera = scene.calibration.stereo.left;
+  cv::Mat1b observed = seen(camera, scene.laid.positions_m, triangles);
+  LocatedGrasps free = require(locate_grasp_targets(camera, scene.calibration.table, scene.laid,
+                                                    triangles, observed, scene.next, {}));
+};
+
 TEST(GraspTargets, AGraspPointPastTheTablesEdgeMovesOntoTheClothOnTheTableTop) {
-  const Scene scene;
-  const auto& triangles = scene.towel.garment.mesh.triangles;
-  const auto& camera = scene.calibration.stereo.left;
-  const cv::Mat1b observed = seen(camera, scene.laid.positions_m, triangles);
-  const auto free = require(locate_grasp_targets(camera, scene.calibration.table, scene.laid,
-                                                 triangles, observed, scene.next, {}));
+  const SeenAsLaid seen_as_laid;
+  const auto& [scene, triangles, camera, observed, free] = seen_as_laid;
   // A table whose far edge runs 5 mm short of both far corners (found on the cloth that hangs
   // over it, as it is seen).
   GraspTargetOptions options;
@@ -235,12 +241,8 @@ TEST(GraspTargets, AGraspPointPastTheTablesEdgeMovesOntoTheClothOnTheTableTop) {
 }
 
 TEST(GraspTargets, AGraspPointOutOfReachMovesToTheNearestClothInReachOrIsRefusedSayingSo) {
-  const Scene scene;
-  const auto& triangles = scene.towel.garment.mesh.triangles;
-  const auto& camera = scene.calibration.stereo.left;
-  const cv::Mat1b observed = seen(camera, scene.laid.positions_m, triangles);
-  const auto free = require(locate_grasp_targets(camera, scene.calibration.table, scene.laid,
-                                                 triangles, observed, scene.next, {}));
+  const SeenAsLaid seen_as_laid;
+  const auto& [scene, triangles, camera, observed, free] = seen_as_laid;
   // The left arm reaches only grasps 2 cm nearer the towel's middle than the free one.
   const Eigen::Vector2d middle = scene.laid.positions_m.rowwise().mean().head<2>();
   const double free_from_middle_m = (free.left.point_m.head<2>() - middle).norm();
