@@ -49,6 +49,9 @@ constexpr double kIntoJaws_m = 0.02;
 constexpr double kHeapHeight_m = 0.04;             // where a heap's deepest pixel is looked for
 constexpr double kBackOff_m = 0.12;                // behind an air grasp, along the approach
 constexpr double kLiftZ_m[] = {1.15, 1.05, 0.95};  // above the heap, before the back-off
+// A pick-up point moved into reach is at least this deep inside the heap's silhouette (~1.5 cm
+// at the table's distance: the jaws close on cloth, not its edge).
+constexpr float kMinHeapDepth_px = 8;
 constexpr double kGraspForce_n = 30.0;
 constexpr int kLowestPointAttempts = 3;
 constexpr double kLowestPointPitches_rad[] = {0.0, 0.4, 0.8};
@@ -668,6 +671,31 @@ Result<GarmentRunSteps::HeapSighting> GarmentRunSteps::heap_point(StepContext& c
   cv::distanceTransform(left, distance, cv::DIST_L2, 5);
   cv::Point deepest;
   cv::minMaxLoc(distance, nullptr, nullptr, nullptr, &deepest);
+  // A garment laid flat far across the table is deepest where neither arm reaches from above
+  // (e2e towel seed 72, after a failed table regrasp: (0.85, 0.10), 4.8 cm beyond the left arm,
+  // twice): then the deepest pixel of the rest, on a 4 px grid, that one of them reaches.
+  if (!heap_reachable(frame->cameras.left, Eigen::Vector2d(deepest.x, deepest.y))) {
+    struct Candidate {
+      float depth_px;
+      cv::Point px;
+    };
+    std::vector<Candidate> candidates;
+    for (int y = 0; y < distance.rows; y += 4) {
+      for (int x = 0; x < distance.cols; x += 4) {
+        if (distance(y, x) >= kMinHeapDepth_px) candidates.push_back({distance(y, x), {x, y}});
+      }
+    }
+    std::stable_sort(
+        candidates.begin(), candidates.end(),
+        [](const Candidate& a, const Candidate& b) { return a.depth_px > b.depth_px; });
+    for (const Candidate& c : candidates) {
+      if (!heap_reachable(frame->cameras.left, Eigen::Vector2d(c.px.x, c.px.y))) continue;
+      ctx.progress(cat("pick up: the heap's deepest point is out of reach; grasping ", c.depth_px,
+                       " px deep instead of ", distance(deepest.y, deepest.x)));
+      deepest = c.px;
+      break;
+    }
+  }
   const Eigen::Vector2d left_px(deepest.x, deepest.y);
   {
     // The heap as the pick-up saw it: its deepest pixel (red), the silhouette's centre (blue).
@@ -687,6 +715,26 @@ Result<GarmentRunSteps::HeapSighting> GarmentRunSteps::heap_point(StepContext& c
     heap = *on_table;
   }
   return HeapSighting{heap, frame->cameras.left.ray(left_px)};
+}
+
+bool GarmentRunSteps::heap_reachable(const vision::PinholeCamera& camera,
+                                     const Eigen::Vector2d& px) const {
+  const auto on_table = vision::table_point(camera, px, calibration_.table);
+  if (!on_table) return false;
+  const Eigen::Vector3d grasp(on_table->x(), on_table->y(), robot_.table_top_z_m() + 0.005);
+  for (const double yaw_rad : kTableGraspYaws_rad) {
+    for (const hw::Side side : {hw::Side::left, hw::Side::right}) {
+      const auto above =
+          robot::grasp_pose_from_above(grasp + Eigen::Vector3d(0, 0, kPreGraspHeight_m), yaw_rad);
+      if (robot::check_reach(robot_, robot_side(side), above, nullptr).reachable &&
+          robot::check_reach(robot_, robot_side(side), robot::grasp_pose_from_above(grasp, yaw_rad),
+                             nullptr)
+              .reachable) {
+        return true;
+      }
+    }
+  }
+  return false;
 }
 
 Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {

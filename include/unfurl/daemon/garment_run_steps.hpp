@@ -115,6 +115,9 @@ class GarmentRunSteps final : public RunSteps {
   // not.
   Result<robot::ArmJoints> reach(hw::Side side, const Eigen::Isometry3d& target,
                                  const char* what) const;
+  // Whether an arm reaches the table point seen at `px` from above, and the approach over it, at
+  // one of the pick-up's wrist turns (the other arm not checked: the pick-up swings it out).
+  bool heap_reachable(const vision::PinholeCamera& camera, const Eigen::Vector2d& px) const;
   // Lifts what `side` holds at the table straight up from `grasp_m`, as high as the arm reaches.
   Status lift_from_table(hw::Side side, const Eigen::Vector3d& grasp_m, const char* what,
                          StepContext& ctx);
