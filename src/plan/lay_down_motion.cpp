@@ -191,21 +191,19 @@ Result<SideDrag> plan_side_drag(const robot::RobotModel& robot, const Eigen::Mat
                                 int left_vertex, int right_vertex,
                                 const LayDownPlacement& placement,
                                 const LayDownMotionOptions& options) {
-  std::optional<Error> overhang;  // the first layout refused for it
+  std::optional<Error> too_near;  // the first layout refused for its cloth near the edge
   const auto with = [&](const LayDownPlacement& p) -> Result<SideDrag> {
     auto laid =
         lay_down(hanging_m, left_vertex, right_vertex, robot.table, p, LayDownWay::side_drag);
     if (!laid) return laid.error();
     const double left_in_m = in_from_near_edge_m(robot.table, laid->left_gripper_m);
-    if (left_in_m < placement.side_overhang_free_gripper_min_m &&
-        laid->near_overhang_m > placement.side_max_near_overhang_m) {
-      overhang = Error{cat("the side drag would leave cloth ", laid->near_overhang_m,
-                           " m nearer the robot than the left gripper, ", left_in_m,
-                           " m in from the near edge (side_max_near_overhang_m ",
-                           placement.side_max_near_overhang_m,
-                           " where that gripper is less than side_overhang_free_gripper_min_m ",
-                           placement.side_overhang_free_gripper_min_m, " in)")};
-      return *overhang;
+    if (left_in_m - laid->near_overhang_m < placement.side_min_near_edge_clearance_m) {
+      too_near = Error{cat("the side drag would lay cloth ", left_in_m - laid->near_overhang_m,
+                           " m in from the near edge (the left gripper ", left_in_m,
+                           " m in, the model's cloth ", laid->near_overhang_m,
+                           " m beyond it; side_min_near_edge_clearance_m ",
+                           placement.side_min_near_edge_clearance_m, ")")};
+      return *too_near;
     }
     auto motion = plan_side_drag_motion(robot, *laid, options);
     if (!motion) return motion.error();
@@ -214,18 +212,18 @@ Result<SideDrag> plan_side_drag(const robot::RobotModel& robot, const Eigen::Mat
   // Where the arms cannot make the motion so far in, as far in as they can: the layout nearest
   // the edge (the model's own overhang margin only) let a t-shirt held by its shoulders 0.20 m
   // apart slide off the table whole (side_drag_world_test), 0.05 m farther in than that kept it.
-  // The overhang does not depend on the layout: refused for it once, every layout nearer the
-  // edge is too.
+  // The layouts are tried farthest in first: one refused for its cloth near the edge, every
+  // later one would be too.
   auto clear = with(placement);
-  if (clear || overhang || !(placement.side_near_gripper_min_m > 0)) return clear;
+  if (clear || too_near || !(placement.side_near_gripper_min_m > 0)) return clear;
   const std::string refusal = clear.error().message;
   for (double inset_m = placement.side_near_gripper_min_m - kSideDragInsetStep_m;
-       inset_m > 1e-9 && !overhang; inset_m -= kSideDragInsetStep_m) {
+       inset_m > 1e-9 && !too_near; inset_m -= kSideDragInsetStep_m) {
     LayDownPlacement nearer = placement;
     nearer.side_near_gripper_min_m = inset_m;
     if (auto drag = with(nearer)) return drag;
   }
-  auto near = overhang ? Result<SideDrag>(*overhang) : with(near_edge_side_drag(placement));
+  auto near = too_near ? Result<SideDrag>(*too_near) : with(near_edge_side_drag(placement));
   if (near) return near;
   return Error{cat(refusal, "; nearer the edge: ", near.error().message)};
 }

@@ -82,10 +82,11 @@ TEST(LayDown, TheSideDragKeepsClothThatHungBeyondTheLeftGripperOnTheTable) {
   EXPECT_NEAR(laid.left_gripper_m.x(), edge + 0.02 + 0.11, 1e-9);
   EXPECT_NEAR(laid.right_gripper_m.x() - laid.left_gripper_m.x(), 0.30, 1e-9);
   EXPECT_EQ(laid.off_table_count, 0);
-  // Still 0.10 m of cloth nearer the robot than the left gripper: more than the planner side-drags
-  // (lay_down.side_max_near_overhang_m).
+  // Still 0.10 m of cloth nearer the robot than the left gripper, 3 cm in from the near edge:
+  // nearer it than plan_side_drag lays cloth (side_min_near_edge_clearance_m).
   EXPECT_NEAR(laid.near_overhang_m, 0.10, 1e-9);
-  EXPECT_GT(laid.near_overhang_m, placement.side_max_near_overhang_m);
+  EXPECT_LT(laid.left_gripper_m.x() - edge - laid.near_overhang_m,
+            placement.side_min_near_edge_clearance_m);
   // Held 0.44 m apart the right gripper is already at its reach: nothing moves, and the cloth
   // beyond the left gripper is flagged off the table.
   const auto wide =

@@ -48,6 +48,13 @@ struct SideDragged {
 // pair table's separation rule (sim/tables.hpp: the taller single hang, clipped to what the cloth
 // between the two reaches) — and lays it down along the planner's side-drag motion.
 // `left_vertex` and `right_vertex`: names of landmarks or vertex ids.
+// A placement that lays the side drag's cloth however near the near edge.
+LayDownPlacement anywhere_in() {
+  LayDownPlacement placement;
+  placement.side_min_near_edge_clearance_m = -1.0;
+  return placement;
+}
+
 SideDragged side_drag_in_world(const std::string& file, const std::string& left_vertex,
                                const std::string& right_vertex,
                                std::optional<double> separation_m = std::nullopt,
@@ -133,14 +140,12 @@ SideDragged side_drag_in_world(const std::string& file, const std::string& left_
 }
 
 // Held 0.44 m apart, the left gripper lies 2 cm in from the near edge (the right one at the
-// arm's reach) with 9 cm of the model's cloth beyond it: the planner does not side-drag such a
-// hang (LayDownPlacement::side_max_near_overhang_m; the shoulders are the goal, never laid
-// down), but the model's accuracy is measured here all the same.
+// arm's reach) with 9 cm of the model's cloth beyond it, past the edge: plan_side_drag does not
+// lay such a hang (LayDownPlacement::side_min_near_edge_clearance_m; the shoulders are the goal,
+// never laid down), but the model's accuracy is measured here all the same.
 TEST(SideDragInWorld, ATShirtByItsShouldersLandsWhereTheModelSays) {
-  LayDownPlacement any_overhang;
-  any_overhang.side_max_near_overhang_m = 1.0;
   const SideDragged shirt = side_drag_in_world("/garments/test/tshirt_m.yaml", "left_shoulder",
-                                               "right_shoulder", std::nullopt, any_overhang);
+                                               "right_shoulder", std::nullopt, anywhere_in());
   EXPECT_FALSE(shirt.drawn_back);  // 0.70 m deep: too deep to draw back
   ASSERT_FALSE(shirt.off_m.empty());
   const std::vector<double>& off_m = shirt.off_m;
@@ -244,8 +249,9 @@ TEST(SideDragInWorld, SlackHangsLaidAsFarInAsTheArmsReachStayOnTheTable) {
     const SideDragged slack = side_drag_in_world(file, left, right, separation_m);
     EXPECT_LT(slack.tautness, 0.5);
     EXPECT_GE(slack.tautness, LayDownPlacement{}.side_drag_min_tautness);
-    EXPECT_GE(in_from_near_edge_m(pr2().table, slack.predicted.left_gripper_m),
-              LayDownPlacement{}.side_overhang_free_gripper_min_m - 1e-9);
+    EXPECT_GE(in_from_near_edge_m(pr2().table, slack.predicted.left_gripper_m) -
+                  slack.predicted.near_overhang_m,
+              LayDownPlacement{}.side_min_near_edge_clearance_m - 1e-9);
     int on_table = 0;
     for (Eigen::Index v = 0; v < slack.laid_m.cols(); ++v) {
       on_table += slack.laid_m(2, v) > slack.table_top_z_m - 0.01;
@@ -254,6 +260,22 @@ TEST(SideDragInWorld, SlackHangsLaidAsFarInAsTheArmsReachStayOnTheTable) {
     ASSERT_FALSE(slack.off_m.empty());
     EXPECT_LT(slack.off_m[slack.off_m.size() / 2], 0.10);
   }
+}
+// The towel by (92, 36), 0.29 m apart and taut, hangs 0.86 m: the right gripper at its reach
+// leaves the left one 0.15 m in, with 12 cm of the model's cloth beyond it, 3 cm in from the
+// near edge. Laid so anyway, the whole towel slid off the table after the release (0 of 167
+// vertices on it; e2e towel seed 72's second lay-down, found gone), which plan_side_drag refuses.
+TEST(SideDragInWorld, ClothLaidCentimetresFromTheNearEdgePullsTheTowelOffTheTable) {
+  const SideDragged towel =
+      side_drag_in_world("/garments/test/hand_towel.yaml", "92", "36", 0.29, anywhere_in());
+  const double cloth_in_m = in_from_near_edge_m(pr2().table, towel.predicted.left_gripper_m) -
+                            towel.predicted.near_overhang_m;
+  EXPECT_LT(cloth_in_m, LayDownPlacement{}.side_min_near_edge_clearance_m);
+  int on_table = 0;
+  for (Eigen::Index v = 0; v < towel.laid_m.cols(); ++v) {
+    on_table += towel.laid_m(2, v) > towel.table_top_z_m - 0.01;
+  }
+  EXPECT_LT(on_table, towel.laid_m.cols() / 2);
 }
 
 }  // namespace

@@ -62,17 +62,17 @@ struct LayDownPlacement {
   // the near edge, and all of it slid off the table once let go (e2e towel seeds 71 and 72, and
   // tests/plan/side_drag_world_test.cpp).
   double side_near_gripper_min_m = 0.25;
-  // Side drag (plan_side_drag): no layout with the left gripper less than
-  // side_overhang_free_gripper_min_m in from the near edge where the model's cloth lies more
-  // than side_max_near_overhang_m nearer the robot than that gripper. The world's hang reaches
-  // farther out there than the model's (seed 2's (vertex 89, left hem): 26 cm against 10 cm) and
-  // what lies over the near edge pulls the garment off the table after the release (e2e t-shirt
-  // seeds 2 and 3, twice each; the t-shirt by its shoulders 0.20 m apart with the left gripper
-  // 0.12 m in, side_drag_world_test: all of it). With that gripper 0.15–0.25 m in, every hang
-  // measured stayed on the table whatever its overhang (156–171 of 171 vertices; up to 0.13 m
-  // of the model's cloth beyond the gripper).
-  double side_max_near_overhang_m = 0.05;
-  double side_overhang_free_gripper_min_m = 0.15;
+  // Side drag (plan_side_drag): no layout whose model cloth lies less than this in from the near
+  // edge (the left gripper's distance from it less the model's cloth beyond that gripper). The
+  // world's hang reaches farther out there than the model's (seed 2's (vertex 89, left hem):
+  // 26 cm past the left gripper against 10 cm; the towel by (41, 42): 20 cm against under 5),
+  // and what lies over the near edge pulls the garment off the table after the release. In the
+  // world (side_drag_world_test, e2e t-shirt seeds 2 and 3): with the model's cloth 3 cm in or
+  // less, the towel by (92, 36), the t-shirt by its shoulders 0.20 m apart and by (89, left hem)
+  // slid off whole; 6–12 cm in, the towel by its top corners and the t-shirt by its shoulders
+  // 0.20–0.24 m apart stayed (156–171 of 171 vertices). Until the twenty-third session the
+  // planner allowed at most 5 cm of cloth beyond the left gripper, wherever that was.
+  double side_min_near_edge_clearance_m = 0.05;
   // Read by the planner (regrasp_planner.hpp): the side drag only for hangs whose grippers are
   // at least this fraction of the geodesic distance between the held points apart.
   double side_drag_min_tautness = 0.3;
