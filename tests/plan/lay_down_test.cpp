@@ -72,20 +72,20 @@ TEST(LayDown, TheSideDragKeepsClothThatHungBeyondTheLeftGripperOnTheTable) {
     h.col(3) << 0, 0.0, 0.5;
     return h;
   };
-  // 2 cm, cloth 3 cm in, right gripper at most 0.46 m in; no minimum for the left gripper (the
+  // 2 cm, cloth 6 cm in, right gripper at most 0.46 m in; no minimum for the left gripper (the
   // next test).
   const LayDownPlacement placement = near_edge_side_drag({});
   const auto laid =
       require(lay_down(hang(0.15), 0, 1, pr2().table, placement, LayDownWay::side_drag));
   // Unmoved, vertex 2 would lie 0.02 + 0.15 − 0.25 = −0.08 m, before the near edge.
-  EXPECT_NEAR(laid.positions_m(0, 2), edge + 0.03, 1e-9);
-  EXPECT_NEAR(laid.left_gripper_m.x(), edge + 0.02 + 0.11, 1e-9);
+  EXPECT_NEAR(laid.positions_m(0, 2), edge + 0.06, 1e-9);
+  EXPECT_NEAR(laid.left_gripper_m.x(), edge + 0.02 + 0.14, 1e-9);
   EXPECT_NEAR(laid.right_gripper_m.x() - laid.left_gripper_m.x(), 0.30, 1e-9);
   EXPECT_EQ(laid.off_table_count, 0);
-  // Still 0.10 m of cloth nearer the robot than the left gripper, 3 cm in from the near edge:
-  // nearer it than plan_side_drag lays cloth (side_min_near_edge_clearance_m).
+  // Still 0.10 m of cloth nearer the robot than the left gripper, but 6 cm in from the near
+  // edge: farther in than plan_side_drag requires (side_min_near_edge_clearance_m).
   EXPECT_NEAR(laid.near_overhang_m, 0.10, 1e-9);
-  EXPECT_LT(laid.left_gripper_m.x() - edge - laid.near_overhang_m,
+  EXPECT_GE(laid.left_gripper_m.x() - edge - laid.near_overhang_m,
             placement.side_min_near_edge_clearance_m);
   // Held 0.44 m apart the right gripper is already at its reach: nothing moves, and the cloth
   // beyond the left gripper is flagged off the table.
@@ -94,7 +94,7 @@ TEST(LayDown, TheSideDragKeepsClothThatHungBeyondTheLeftGripperOnTheTable) {
   EXPECT_NEAR(wide.left_gripper_m.x(), edge + 0.02, 1e-9);
   EXPECT_NEAR(wide.positions_m(0, 2), edge + 0.02 - 0.10, 1e-9);
   EXPECT_EQ(wide.off_table_count, 1);
-  // Partway: 0.35 m apart leaves room for 0.09 m of the 0.115 m needed.
+  // Partway: 0.35 m apart leaves room for 0.09 m of the 0.145 m needed.
   const auto part =
       require(lay_down(hang(0.175), 0, 1, pr2().table, placement, LayDownWay::side_drag));
   EXPECT_NEAR(part.right_gripper_m.x(), edge + 0.46, 1e-9);

@@ -266,8 +266,10 @@ TEST(SideDragInWorld, SlackHangsLaidAsFarInAsTheArmsReachStayOnTheTable) {
 // near edge. Laid so anyway, the whole towel slid off the table after the release (0 of 167
 // vertices on it; e2e towel seed 72's second lay-down, found gone), which plan_side_drag refuses.
 TEST(SideDragInWorld, ClothLaidCentimetresFromTheNearEdgePullsTheTowelOffTheTable) {
+  LayDownPlacement as_laid = anywhere_in();  // as the e2e run laid it
+  as_laid.side_cloth_near_edge_margin_m = 0.03;
   const SideDragged towel =
-      side_drag_in_world("/garments/test/hand_towel.yaml", "92", "36", 0.29, anywhere_in());
+      side_drag_in_world("/garments/test/hand_towel.yaml", "92", "36", 0.29, as_laid);
   const double cloth_in_m = in_from_near_edge_m(pr2().table, towel.predicted.left_gripper_m) -
                             towel.predicted.near_overhang_m;
   EXPECT_LT(cloth_in_m, LayDownPlacement{}.side_min_near_edge_clearance_m);

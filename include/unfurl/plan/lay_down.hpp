@@ -53,7 +53,8 @@ struct LayDownPlacement {
   // from the robot until the cloth is side_cloth_near_edge_margin_m in from the near edge, but
   // not so far that the right gripper lies more than side_far_gripper_max_m in (the right arm's
   // reach over the table: a 0.44 m separation at the 2 cm margin is the largest that reached).
-  double side_cloth_near_edge_margin_m = 0.03;
+  // 6 cm, past side_min_near_edge_clearance_m (3 cm until the twenty-third session).
+  double side_cloth_near_edge_margin_m = 0.06;
   double side_far_gripper_max_m = 0.46;
   // Side drag: the left gripper at least this far in from the near edge, as far as
   // side_far_gripper_max_m leaves room. The world's cloth beside the grippers reaches farther
