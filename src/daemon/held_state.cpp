@@ -71,7 +71,10 @@ bool GarmentRunSteps::replan_from_held(plan::GraspState intended, const Frame& f
   if (pairs.empty()) {
     ctx.progress(cat("held state: no state near (", intended.left, ", ", intended.right,
                      ") agrees with ", spread_text, "; the plan's pair is taken as held"));
-    record = {{"intended", {intended.left, intended.right}}, {"agreeing", 0}};
+    record = {{"intended", {intended.left, intended.right}},
+              {"agreeing", 0},
+              {"intended_agrees", agrees_with_spread(intended)},
+              {"spread", spread_text}};
     return false;
   }
   const double separation_m = view->separation_m();

@@ -550,6 +550,15 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
   // The goal is what the camera sees, not what the plan meant: a desired pair whose hang does not
   // look like the seen one ends the attempt (the garment is held, so the next one starts at the
   // lowest-point regrasps).
+  // Nor is it a pair whose cloth the lift's spread contradicts (the 2026-12-24 demo: a t-shirt
+  // taken for the towel ended `done` holding the towel's top corners, 0.5 m apart along the
+  // cloth, where the cloth went taut 0.09 m apart).
+  if (report.goal_reached && !replanned && held_match.value("agreeing", -1) == 0 &&
+      !held_match.value("intended_agrees", true)) {
+    return Error{cat(what, ": holding (", step.to.left, ", ", step.to.right, ") by the plan, but ",
+                     held_match.value("spread", std::string("the lift's spread")),
+                     " does not fit its cloth: not taken as the desired pair")};
+  }
   if (report.goal_reached && !replanned && held_match.contains("intended_overlap")) {
     const double overlap = held_match["intended_overlap"].get<double>();
     if (overlap < kMinGoalHangOverlap) {
