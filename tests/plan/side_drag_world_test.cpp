@@ -42,6 +42,7 @@ struct SideDragged {
   Eigen::Matrix3Xd laid_m;    // the world's vertices after the side drag
   std::vector<double> off_m;  // sorted: how far each vertex the model puts on the table lies
   double table_top_z_m = 0, left_edge_y_m = 0;
+  int on_table = 0;  // the world's vertices on the table top after the side drag
 };
 
 // Holds garment `file` by landmarks `left`, `right` in the world — `separation_m` apart, or at the
@@ -125,16 +126,16 @@ SideDragged side_drag_in_world(const std::string& file, const std::string& left_
   }
   std::sort(out.off_m.begin(), out.off_m.end());
   // The figures the comments below quote.
-  int on_table = 0;
   for (Eigen::Index v = 0; v < out.laid_m.cols(); ++v) {
-    on_table += out.laid_m(2, v) > out.table_top_z_m - 0.01;
+    out.on_table += out.laid_m(2, v) > out.table_top_z_m - 0.01;
   }
   if (!out.off_m.empty()) {
     std::printf(
         "side drag of %s by (%s, %s): %d of %ld vertices on the table; from the model "
         "%.1f cm at the median, %.1f cm at the 90th percentile\n",
-        file.c_str(), left_vertex.c_str(), right_vertex.c_str(), on_table, long(out.laid_m.cols()),
-        100 * out.off_m[out.off_m.size() / 2], 100 * out.off_m[out.off_m.size() * 9 / 10]);
+        file.c_str(), left_vertex.c_str(), right_vertex.c_str(), out.on_table,
+        long(out.laid_m.cols()), 100 * out.off_m[out.off_m.size() / 2],
+        100 * out.off_m[out.off_m.size() * 9 / 10]);
   }
   return out;
 }
@@ -225,11 +226,7 @@ TEST(SideDragInWorld, ATowelHeldByTwoPointsCloseTogetherStaysOnTheTable) {
   const LayDownPlacement placement;
   // pr2.yaml's table: the near edge at x = 0.40.
   EXPECT_NEAR(towel.predicted.left_gripper_m.x(), 0.40 + placement.side_near_gripper_min_m, 1e-9);
-  int on_table = 0;
-  for (Eigen::Index v = 0; v < towel.laid_m.cols(); ++v) {
-    on_table += towel.laid_m(2, v) > towel.table_top_z_m - 0.01;
-  }
-  EXPECT_GE(on_table, towel.laid_m.cols() * 95 / 100);
+  EXPECT_GE(towel.on_table, towel.laid_m.cols() * 95 / 100);
   ASSERT_FALSE(towel.off_m.empty());
   EXPECT_LT(towel.off_m[towel.off_m.size() / 2], 0.22);
 }
@@ -252,11 +249,7 @@ TEST(SideDragInWorld, SlackHangsLaidAsFarInAsTheArmsReachStayOnTheTable) {
     EXPECT_GE(in_from_near_edge_m(pr2().table, slack.predicted.left_gripper_m) -
                   slack.predicted.near_overhang_m,
               LayDownPlacement{}.side_min_near_edge_clearance_m - 1e-9);
-    int on_table = 0;
-    for (Eigen::Index v = 0; v < slack.laid_m.cols(); ++v) {
-      on_table += slack.laid_m(2, v) > slack.table_top_z_m - 0.01;
-    }
-    EXPECT_GE(on_table, slack.laid_m.cols() * 95 / 100);
+    EXPECT_GE(slack.on_table, slack.laid_m.cols() * 95 / 100);
     ASSERT_FALSE(slack.off_m.empty());
     EXPECT_LT(slack.off_m[slack.off_m.size() / 2], 0.10);
   }
@@ -273,11 +266,7 @@ TEST(SideDragInWorld, ClothLaidCentimetresFromTheNearEdgePullsTheTowelOffTheTabl
   const double cloth_in_m = in_from_near_edge_m(pr2().table, towel.predicted.left_gripper_m) -
                             towel.predicted.near_overhang_m;
   EXPECT_LT(cloth_in_m, LayDownPlacement{}.side_min_near_edge_clearance_m);
-  int on_table = 0;
-  for (Eigen::Index v = 0; v < towel.laid_m.cols(); ++v) {
-    on_table += towel.laid_m(2, v) > towel.table_top_z_m - 0.01;
-  }
-  EXPECT_LT(on_table, towel.laid_m.cols() / 2);
+  EXPECT_LT(towel.on_table, towel.laid_m.cols() / 2);
 }
 
 }  // namespace
