@@ -724,12 +724,9 @@ bool GarmentRunSteps::heap_reachable(const vision::PinholeCamera& camera,
   const Eigen::Vector3d grasp(on_table->x(), on_table->y(), robot_.table_top_z_m() + 0.005);
   for (const double yaw_rad : kTableGraspYaws_rad) {
     for (const hw::Side side : {hw::Side::left, hw::Side::right}) {
-      const auto above =
-          robot::grasp_pose_from_above(grasp + Eigen::Vector3d(0, 0, kPreGraspHeight_m), yaw_rad);
-      if (robot::check_reach(robot_, robot_side(side), above, nullptr).reachable &&
-          robot::check_reach(robot_, robot_side(side), robot::grasp_pose_from_above(grasp, yaw_rad),
-                             nullptr)
-              .reachable) {
+      if (reaches_grasp_and_approach(robot_, robot_side(side),
+                                     robot::grasp_pose_from_above(grasp, yaw_rad),
+                                     kPreGraspHeight_m)) {
         return true;
       }
     }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 #include "unfurl/estimate/transition.hpp"
 #include "unfurl/hw/can_protocol.hpp"
 #include "unfurl/hw/stereo_frame.hpp"
+#include "unfurl/robot/reach.hpp"
 #include "unfurl/robot/robot_model.hpp"
 
 namespace unfurl::daemon::run_support {
@@ -35,6 +37,15 @@ inline constexpr double kSwingOut_rad = 0.6;
 
 inline robot::Side robot_side(hw::Side side) {
   return side == hw::Side::left ? robot::Side::left : robot::Side::right;
+}
+// Whether `side` reaches the table grasp `grasp` and the pose `approach_m` above it, the other
+// arm not checked (where the grasp point may move to: grasp targets, the pick-up's heap point).
+inline bool reaches_grasp_and_approach(const robot::RobotModel& robot, robot::Side side,
+                                       const Eigen::Isometry3d& grasp, double approach_m) {
+  Eigen::Isometry3d above = grasp;
+  above.translation().z() += approach_m;
+  return robot::check_reach(robot, side, grasp, nullptr).reachable &&
+         robot::check_reach(robot, side, above, nullptr).reachable;
 }
 inline hw::Side other(hw::Side side) {
   return side == hw::Side::left ? hw::Side::right : hw::Side::left;

@@ -175,11 +175,8 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
     const hw::Side arm = side == robot::Side::left ? hw::Side::left : hw::Side::right;
     for (const double yaw_rad : kTableGraspYaws_rad) {
       for (const double tilt_rad : kTableGraspTilts_rad) {
-        const Eigen::Isometry3d grasp = turned_grasp(pose, arm, yaw_rad, tilt_rad);
-        Eigen::Isometry3d above = grasp;
-        above.translation().z() += kPreGraspHeight_m / 2;
-        if (robot::check_reach(robot_, side, grasp, nullptr).reachable &&
-            robot::check_reach(robot_, side, above, nullptr).reachable) {
+        if (reaches_grasp_and_approach(robot_, side, turned_grasp(pose, arm, yaw_rad, tilt_rad),
+                                       kPreGraspHeight_m / 2)) {
           return true;
         }
       }
