@@ -3,13 +3,17 @@
 //   unfurl-eval disambiguation --candidates garments/test --garments garments/test --runs 40
 //       --seed 1 --out out/eval [--jobs 2] [--settings correct,variants,all] [--regrasps 2]
 //       [--tables build/tables] [--estimator firmware-config/estimator.yaml] [--record DIR]
+//       [--second-grasp lowest-point|below-holder|below-holder-edge|side-extreme]
+//       [--second-grasp-depth 0.3]
 //
 // §VII-B, Table I: each run crumples a garment of --garments in a fresh world, picks it up,
 // regrasps the lowest point, spreads it between both grippers, and the estimator identifies the
-// article and grasp state from the camera frames alone. The same world runs are scored in each
-// setting: `correct` (the true article is the only candidate), `variants` (it and four ±10 cm size
-// variants, the paper's experiment 2), `all` (every article of --candidates). The report
-// (report.md + PNGs) lists every failure with its cause and picture.
+// article and grasp state from the camera frames alone. With --second-grasp below-holder[-edge]
+// the sequence goes on as unfurld's does (the right gripper lets go, then takes the cloth below
+// the left one, and they spread again), scored at the last view and at the lowest pair's. The same
+// world runs are scored in each setting: `correct` (the true article is the only candidate),
+// `variants` (it and four ±10 cm size variants, the paper's experiment 2), `all` (every article of
+// --candidates). The report (report.md + PNGs) lists every failure with its cause and picture.
 //
 //   unfurl-eval end-to-end --garments garments/test --runs 30 --seed 1 --out out/e2e
 //       [--candidates garments/test] [--article ID ...] [--tables DIR] [--bin build/bin]
@@ -64,6 +68,8 @@ struct Args {
   std::vector<std::string> states;
   int runs = 40, jobs = 2, regrasps = 2;
   std::uint64_t seed = 1;
+  std::string second_grasp = "lowest-point";
+  double second_grasp_depth_m = 0.30;
 };
 
 std::string cat_list(const std::vector<std::string>& items) {
@@ -98,6 +104,13 @@ int run_disambiguation(const Args& args) {
   if (!loaded_settings) return fail(loaded_settings.error().message);
   eval::WorldSequenceSettings world_settings = *loaded_settings;
   world_settings.lowest_point_regrasps = args.regrasps;
+  if (args.second_grasp != "lowest-point") {
+    world_settings.below_holder = eval::BelowHolderSequence{
+        .depth_m = args.second_grasp_depth_m,
+        .aim = args.second_grasp == "below-holder"        ? eval::BelowHolderAim::under_holder
+               : args.second_grasp == "below-holder-edge" ? eval::BelowHolderAim::cloth_edge
+                                                          : eval::BelowHolderAim::side_extreme};
+  }
   auto cameras = eval::load_sequence_cameras(args.calibration, args.robot, world_settings);
   if (!cameras) return fail(cameras.error().message);
   auto truth_specs = garment::load_garment_dir(args.garments);
@@ -199,7 +212,12 @@ int run_disambiguation(const Args& args) {
   const std::string command =
       cat("unfurl-eval disambiguation --candidates ", args.candidates, " --garments ",
           args.garments, " --runs ", args.runs, " --seed ", args.seed, " --regrasps ",
-          args.regrasps, args.estimator.empty() ? "" : cat(" --estimator ", args.estimator));
+          args.regrasps, " --settings ", args.settings,
+          args.second_grasp == "lowest-point"
+              ? std::string()
+              : cat(" --second-grasp ", args.second_grasp, " --second-grasp-depth ",
+                    args.second_grasp_depth_m),
+          args.estimator.empty() ? "" : cat(" --estimator ", args.estimator));
   auto written = eval::write_disambiguation_report(args.out, results, command, parameters_note);
   if (!written) return fail(written.error().message);
   std::fprintf(stderr, "report: %s/report.md\n", args.out.c_str());
@@ -288,6 +306,19 @@ int main(int argc, char** argv) {
   dis->add_option("--settings", args.settings, "comma-separated: correct,variants,all");
   dis->add_option("--regrasps", args.regrasps, "lowest-point regrasps before the spread")
       ->check(CLI::Range(0, 10));
+  dis->add_option("--second-grasp", args.second_grasp,
+                  "after the lowest-point spread: nothing more (lowest-point, the paper's), or "
+                  "unfurld's release and below-holder grasp and spread, the right gripper closing "
+                  "under the holder (below-holder, as unfurld does) or at the cloth's edge "
+                  "(below-holder-edge), or at the hang's extreme on the right gripper's side "
+                  "(side-extreme)")
+      ->check(CLI::IsMember({"lowest-point", "below-holder", "below-holder-edge", "side-extreme"}))
+      ->capture_default_str();
+  dis->add_option("--second-grasp-depth", args.second_grasp_depth_m,
+                  "how far below the holder the below-holder grasp takes the cloth (m; "
+                  "unfurld.yaml's hang.second_grasp_depth_m)")
+      ->check(CLI::Range(0.05, 1.5))
+      ->capture_default_str();
   dis->add_option("--tables", args.tables,
                   "cache directory of the hanging tables and the views' pair simulations");
   dis->add_option("--record", args.record,

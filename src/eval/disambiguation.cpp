@@ -1,5 +1,6 @@
 #include "unfurl/eval/disambiguation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 
@@ -66,6 +67,37 @@ double mass_near_truth(const estimate::Belief& belief, int article,
   return mass;
 }
 
+namespace {
+
+GraspError map_grasp_error(const garment::GarmentMesh& mesh, const estimate::GraspState& grasp,
+                           const world::GroundTruth& truth) {
+  return grasp_error(mesh, grasp.first_vertex, grasp.second_vertex,
+                     truth.held[0].front().catalogue_uv_m, truth.held[1].front().catalogue_uv_m);
+}
+
+}  // namespace
+
+ViewScore score_view(const estimate::Belief& belief,
+                     std::span<const estimate::CandidateArticle> candidates, int true_article,
+                     const world::GroundTruth& truth) {
+  ViewScore score;
+  if (belief.phase() != estimate::GraspPhase::two_grippers || true_article < 0 ||
+      truth.held[0].empty() || truth.held[1].empty()) {
+    return score;
+  }
+  const auto best = belief.map_of_likeliest_article();
+  score.scored = true;
+  score.article_probability = belief.article_marginal()[size_t(best.article)];
+  score.article_correct = best.article == true_article;
+  score.grasp_error_m = std::numeric_limits<double>::infinity();
+  if (score.article_correct) {
+    score.grasp_error_m =
+        map_grasp_error(*candidates[size_t(true_article)].garment, best.grasp, truth).best_m;
+    score.grasp_correct = score.grasp_error_m <= kGraspToleranceM;
+  }
+  return score;
+}
+
 Disambiguation score_sequence(const WorldSequence& sequence,
                               std::span<const estimate::CandidateArticle> candidates,
                               const estimate::EstimatorParameters& parameters,
@@ -92,8 +124,17 @@ Disambiguation score_sequence(const WorldSequence& sequence,
 
   estimate::Estimator estimator(candidates, parameters, cache, pool, frame_options);
   estimator.set_progress(progress);
+  const bool below_holder =
+      std::any_of(sequence.steps.begin(), sequence.steps.end(), [](const ObservedStep& step) {
+        return step.kind == StepKind::below_holder_grasp_and_spread;
+      });
   const auto trace = [&](size_t k, BeliefUpdate update, const estimate::Estimator& e) {
     if (result.true_article < 0 || k >= sequence.truth.size()) return;
+    if (below_holder && update == BeliefUpdate::two_gripper_view &&
+        sequence.steps[k].kind == StepKind::second_grasp_and_spread) {
+      result.lowest_pair_view =
+          score_view(e.belief(), candidates, result.true_article, sequence.truth[k]);
+    }
     TruthMass step;
     step.step = k;
     step.update = update;
@@ -136,9 +177,7 @@ Disambiguation score_sequence(const WorldSequence& sequence,
       result.truth_vertices[g] = world::nearest_model_vertex(mesh, truth.held[g].front());
     }
     if (result.article_correct) {
-      const GraspError error =
-          grasp_error(mesh, best.grasp.first_vertex, best.grasp.second_vertex,
-                      truth.held[0].front().catalogue_uv_m, truth.held[1].front().catalogue_uv_m);
+      const GraspError error = map_grasp_error(mesh, best.grasp, truth);
       result.direct_grasp_error_m = error.direct_m;
       result.grasp_error_m = error.best_m;
       result.grasp_correct = result.grasp_error_m <= kGraspToleranceM;

@@ -221,6 +221,39 @@ void write_hang_comparison(std::ostringstream& md, std::span<const RunRecord> ru
   }
 }
 
+// unfurld's sequence: the same test at its lowest-pair view, before the below-holder grasp, beside
+// the last view's (the table above).
+void write_lowest_pair_scores(std::ostringstream& md, std::span<const SettingResults> settings) {
+  bool any = false;
+  for (const auto& s : settings) {
+    for (const auto& run : s.runs) any = any || run.result.lowest_pair_view.scored;
+  }
+  if (!any) return;
+  md << "\nunfurld's sequence: the lowest pair was viewed first (the paper's two-gripper view), "
+        "then the right gripper let go and took the cloth below the left one for the last view, "
+        "scored above. The same test at the lowest-pair view, the runs scored at both:\n\n"
+        "| candidate set | runs | article at the lowest pair | grasp at the lowest pair | "
+        "article at the last view | grasp at the last view |\n|---|---|---|---|---|---|\n";
+  for (const auto& s : settings) {
+    int runs = 0, pair_article = 0, pair_grasp = 0, last_article = 0, last_grasp = 0;
+    for (const auto& run : s.runs) {
+      const ViewScore& pair = run.result.lowest_pair_view;
+      if (!pair.scored || !run.result.failure.empty()) continue;
+      ++runs;
+      pair_article += pair.article_correct;
+      pair_grasp += pair.grasp_correct;
+      last_article += run.result.article_correct;
+      last_grasp += run.result.grasp_correct;
+    }
+    const bool correct_only = s.setting == "correct";
+    md << "| " << setting_title(s.setting) << " | " << runs << " | "
+       << (correct_only ? std::string("–") : percent(pair_article, runs)) << " | "
+       << percent(pair_grasp, runs) << " | "
+       << (correct_only ? std::string("–") : percent(last_article, runs)) << " | "
+       << percent(last_grasp, runs) << " |\n";
+  }
+}
+
 }  // namespace
 
 cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation& result,
@@ -260,6 +293,7 @@ Status write_disambiguation_report(const std::string& dir, std::span<const Setti
        << percent(grasp, scored) << " | " << paper.article << " | " << paper.grasp << " | "
        << scored << " | " << s.world_failures.size() << " |\n";
   }
+  write_lowest_pair_scores(md, settings);
   for (const auto& s : settings) {
     if (std::any_of(s.runs.begin(), s.runs.end(),
                     [](const RunRecord& run) { return !run.result.hangs.empty(); })) {

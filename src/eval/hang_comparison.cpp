@@ -25,7 +25,8 @@ std::vector<HangComparison> compare_hangs(const WorldSequence& sequence,
   const size_t steps = std::min(sequence.steps.size(), sequence.truth.size());
   for (size_t k = 0; k < steps; ++k) {
     const ObservedStep& step = sequence.steps[k];
-    if (step.kind == StepKind::second_grasp_and_spread) continue;
+    // The report's hangs are the pick-up's and the lowest-point regrasps'.
+    if (step.kind != StepKind::pick_up && step.kind != StepKind::lowest_point_regrasp) continue;
     const int holder = index_of(step.holding);
     const world::GroundTruth& truth = sequence.truth[k];
     if (truth.held[size_t(holder)].empty()) continue;
@@ -48,8 +49,8 @@ std::vector<HangComparison> compare_hangs(const WorldSequence& sequence,
       const ObservedStep& next = sequence.steps[k + 1];
       // A regrasp's new holder took it; at the spread the holder kept its grasp and the other
       // gripper took it.
-      const int taker = next.kind == StepKind::second_grasp_and_spread ? 1 - index_of(next.holding)
-                                                                       : index_of(next.holding);
+      const int taker =
+          is_two_gripper_view(next.kind) ? 1 - index_of(next.holding) : index_of(next.holding);
       const auto& taken = sequence.truth[k + 1].held[size_t(taker)];
       if (!taken.empty() && taker != holder) {
         hang.grasped = world::nearest_model_vertex(mesh, taken.front());

@@ -1,5 +1,6 @@
 #include "unfurl/eval/observation_file.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -22,6 +23,10 @@ const char* to_string(StepKind kind) {
       return "lowest_point_regrasp";
     case StepKind::second_grasp_and_spread:
       return "second_grasp_and_spread";
+    case StepKind::release_and_hang:
+      return "release_and_hang";
+    case StepKind::below_holder_grasp_and_spread:
+      return "below_holder_grasp_and_spread";
   }
   return "?";
 }
@@ -118,6 +123,9 @@ Status write_observations(const std::string& dir, const ObservationSequence& seq
                          {"frame", frame},
                          {"left_tool", matrix_json(step.tool_poses[0])},
                          {"right_tool", matrix_json(step.tool_poses[1])}};
+    if (step.kind == StepKind::below_holder_grasp_and_spread) {
+      entry["depth_m"] = step.below_holder_depth_m;
+    }
     if (sequence.right_camera && !step.right_frame.empty()) {
       const std::string right_frame = cat("step-", k, "-right.png");
       if (auto s = vision::write_png(cat(dir, "/", right_frame), step.right_frame); !s) return s;
@@ -168,15 +176,24 @@ Result<ObservationSequence> read_observations(const std::string& path) {
     if (!s.is_object()) return Error{cat(where, ": must be an object")};
     ObservedStep step;
     const std::string kind = s.value("kind", "");
-    if (kind == "pick_up")
-      step.kind = StepKind::pick_up;
-    else if (kind == "lowest_point_regrasp")
-      step.kind = StepKind::lowest_point_regrasp;
-    else if (kind == "second_grasp_and_spread")
-      step.kind = StepKind::second_grasp_and_spread;
-    else {
+    bool known = false;
+    for (StepKind k :
+         {StepKind::pick_up, StepKind::lowest_point_regrasp, StepKind::second_grasp_and_spread,
+          StepKind::release_and_hang, StepKind::below_holder_grasp_and_spread}) {
+      if (kind == to_string(k)) step.kind = k, known = true;
+    }
+    if (!known) {
       return Error{cat(where, ".kind: '", kind,
-                       "' (known: pick_up, lowest_point_regrasp, second_grasp_and_spread)")};
+                       "' (known: pick_up, lowest_point_regrasp, second_grasp_and_spread, "
+                       "release_and_hang, below_holder_grasp_and_spread)")};
+    }
+    if (step.kind == StepKind::below_holder_grasp_and_spread) {
+      auto depth = number(s, "depth_m", where);
+      if (!depth) return depth.error();
+      if (!(*depth > 0 && *depth < 2)) {
+        return Error{cat(where, ".depth_m: ", *depth, " (a depth below the holder, 0 to 2 m)")};
+      }
+      step.below_holder_depth_m = *depth;
     }
     const std::string holding = s.value("holding", "");
     if (holding != "left" && holding != "right") {
@@ -194,9 +211,8 @@ Result<ObservationSequence> read_observations(const std::string& path) {
     if (frame.empty() || step.frame.empty()) {
       return Error{cat(where, ".frame: '", frame, "' is not a readable image (", frame_path, ")")};
     }
-    const vision::PinholeCamera& seen_by = step.kind == StepKind::second_grasp_and_spread
-                                               ? sequence.two_gripper_camera()
-                                               : sequence.camera;
+    const vision::PinholeCamera& seen_by =
+        is_two_gripper_view(step.kind) ? sequence.two_gripper_camera() : sequence.camera;
     if (step.frame.cols != seen_by.width || step.frame.rows != seen_by.height) {
       return Error{cat(where, ".frame: ", step.frame.cols, "×", step.frame.rows, ", the camera is ",
                        seen_by.width, "×", seen_by.height)};
@@ -206,7 +222,7 @@ Result<ObservationSequence> read_observations(const std::string& path) {
       if (!sequence.right_camera) {
         return Error{cat(where, ".right_frame: given, but the file has no right_camera")};
       }
-      if (step.kind == StepKind::second_grasp_and_spread) {
+      if (is_two_gripper_view(step.kind)) {
         return Error{cat(where, ".right_frame: the two-gripper view has no right frame")};
       }
       const std::string right_name = name.is_string() ? name.get<std::string>() : "";
@@ -237,6 +253,8 @@ const char* to_string(BeliefUpdate update) {
       return "second grasp";
     case BeliefUpdate::two_gripper_view:
       return "two-gripper view";
+    case BeliefUpdate::release:
+      return "release";
   }
   return "?";
 }
@@ -256,7 +274,16 @@ Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Esti
       }
       updated(k, BeliefUpdate::lowest_point_regrasp);
     }
-    if (step.kind != StepKind::second_grasp_and_spread) {
+    if (step.kind == StepKind::release_and_hang) {
+      if (auto s =
+              estimator.release(step.holding == estimate::Gripper::left ? estimate::Gripper::right
+                                                                        : estimate::Gripper::left);
+          !s) {
+        return Error{cat("step ", k + 1, ": ", s.error().message)};
+      }
+      updated(k, BeliefUpdate::release);
+    }
+    if (!is_two_gripper_view(step.kind)) {
       const std::array<Eigen::Isometry3d, 1> other{step.tool_poses[1 - holder]};
       auto height =
           estimator.observe_height(sequence.height_frames(step), step.tool_poses[holder], other);
@@ -264,12 +291,19 @@ Result<ReplayOutcome> replay(const ObservationSequence& sequence, estimate::Esti
       updated(k, BeliefUpdate::height);
       continue;
     }
-    if (auto s = estimator.second_grasp(step.holding); !s) {
-      return Error{cat("step ", k + 1, ": ", s.error().message)};
-    }
+    const Status grasped =
+        step.kind == StepKind::second_grasp_and_spread
+            ? estimator.second_grasp(step.holding)
+            : estimator.second_grasp_below(
+                  step.holding, estimate::BelowHolderGrasp{.depth_m = step.below_holder_depth_m});
+    if (!grasped) return Error{cat("step ", k + 1, ": ", grasped.error().message)};
     updated(k, BeliefUpdate::second_grasp);
     outcome.states_before_view = estimator.belief().live_state_count();
-    if (stop_before_view) return outcome;
+    // The last view's belief is what stop_before_view hands back.
+    const bool last_view =
+        std::none_of(sequence.steps.begin() + std::ptrdiff_t(k) + 1, sequence.steps.end(),
+                     [](const ObservedStep& later) { return is_two_gripper_view(later.kind); });
+    if (stop_before_view && last_view) return outcome;
     auto stats = estimator.observe_two_gripper_view(sequence.two_gripper_camera(), step.frame,
                                                     step.tool_poses[0], step.tool_poses[1]);
     if (!stats) return Error{cat("step ", k + 1, ": two-gripper view: ", stats.error().message)};

@@ -38,7 +38,7 @@ TrainingLabels label_sequence(const WorldSequence& sequence,
   for (size_t k = 0; k < sequence.steps.size(); ++k) {
     const ObservedStep& step = sequence.steps[k];
     const int holder = index(step.holding);
-    if (step.kind != StepKind::second_grasp_and_spread) {
+    if (!is_two_gripper_view(step.kind)) {
       const double previous_hold_height_m = std::exchange(hold_height_m, NAN);
       const double previous_above_floor_m =
           std::exchange(holder_above_floor_m, std::numeric_limits<double>::infinity());

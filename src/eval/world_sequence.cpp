@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -26,6 +27,78 @@ int holder_of(const world::ClothWorld& world) {
 
 estimate::Gripper side_of(int gripper) {
   return gripper == world::kLeftGripper ? estimate::Gripper::left : estimate::Gripper::right;
+}
+
+// Where the right gripper closes for `below`: the cloth vertex nearest the point depth_m below
+// the left gripper; for the cloth's edge, of the vertices within 2 cm of that height the one
+// farthest towards the right gripper's side (against the spread axis, which points right to
+// left); for the side extreme, the same of the vertices at least 0.1 m below the left gripper.
+Result<Eigen::Vector3d> below_holder_target(const world::ClothWorld& world,
+                                            const BelowHolderSequence& below,
+                                            const world::SceneSettings& scene) {
+  constexpr double kEdgeBand_m = 0.02, kExtremeBelow_m = 0.10;
+  const Eigen::Vector3d below_point =
+      world.gripper_pose(world::kLeftGripper).translation() - Eigen::Vector3d(0, 0, below.depth_m);
+  const Eigen::Matrix3Xd x = world.positions_m();
+  const Eigen::Vector3d towards_right(-scene.spread_axis.x(), -scene.spread_axis.y(), 0);
+  Eigen::Index best = -1;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (Eigen::Index v = 0; v < x.cols(); ++v) {
+    double score = 0;
+    if (below.aim == BelowHolderAim::under_holder) {
+      score = (x.col(v) - below_point).norm();
+    } else {
+      const bool in_band = below.aim == BelowHolderAim::cloth_edge
+                               ? std::abs(x(2, v) - below_point.z()) <= kEdgeBand_m
+                               : x(2, v) <= below_point.z() + below.depth_m - kExtremeBelow_m;
+      if (!in_band) continue;
+      score = -(x.col(v) - below_point).dot(towards_right);
+    }
+    if (score < best_score) best_score = score, best = v;
+  }
+  if (best < 0) {
+    return Error{cat("no cloth within ", kEdgeBand_m * 100, " cm of ", below.depth_m,
+                     " m below the holder")};
+  }
+  return Eigen::Vector3d(x.col(best));
+}
+
+// The right gripper takes the cloth `below` the left one from the side, backing off and aiming
+// again before the last approach as the lowest-point regrasp does, three attempts at most.
+// Returns ObservedStep::below_holder_depth_m.
+Result<double> grasp_below_holder(world::ClothWorld& world, const BelowHolderSequence& below,
+                                  const world::SceneSettings& scene) {
+  constexpr int kAttempts = 3;
+  const Eigen::Vector3d back_off(0.12, 0, 0);
+  for (int attempt = 0; attempt < kAttempts; ++attempt) {
+    auto target = below_holder_target(world, below, scene);
+    if (!target) return target.error();
+    if (auto s =
+            world::move_gripper(world, world::kRightGripper,
+                                world::pose_sideways(*target - back_off), scene.move_speed_m_s);
+        !s)
+      return s.error();
+    if (auto s = world::settle_scene(world, scene); !s) return s.error();
+    target = below_holder_target(world, below, scene);
+    if (!target) return target.error();
+    if (auto s = world::move_gripper(world, world::kRightGripper, world::pose_sideways(*target),
+                                     scene.approach_speed_m_s);
+        !s)
+      return s.error();
+    if (!world.close_gripper(world::kRightGripper).vertices.empty()) {
+      return below.aim == BelowHolderAim::under_holder
+                 ? below.depth_m
+                 : (*target - world.gripper_pose(world::kLeftGripper).translation()).norm();
+    }
+    world.open_gripper(world::kRightGripper);
+    if (auto s = world::move_gripper(
+            world, world::kRightGripper,
+            world::pose_sideways(world.gripper_pose(world::kRightGripper).translation() - back_off),
+            scene.approach_speed_m_s);
+        !s)
+      return s.error();
+  }
+  return Error{cat("the right gripper closed on nothing (", kAttempts, " attempts)")};
 }
 
 }  // namespace
@@ -129,8 +202,7 @@ Result<WorldSequence> run_world_sequence(
   sequence.view_camera = cameras.view;
   uint64_t frame_seed = seed * 1000;
   const auto record = [&](StepKind kind, estimate::Gripper holding) {
-    const vision::PinholeCamera& camera =
-        kind == StepKind::second_grasp_and_spread ? cameras.view : cameras.height;
+    const vision::PinholeCamera& camera = is_two_gripper_view(kind) ? cameras.view : cameras.height;
     ObservedStep step;
     step.kind = kind;
     step.holding = holding;
@@ -139,7 +211,7 @@ Result<WorldSequence> run_world_sequence(
     const Eigen::Matrix3Xd x = world.positions_m();
     const world::RenderScene scene = world::scene_of(world, x);
     step.frame = world::render_camera_frame(camera, scene, settings.noise, ++frame_seed);
-    if (kind != StepKind::second_grasp_and_spread) {
+    if (!is_two_gripper_view(kind)) {
       step.right_frame =
           world::render_camera_frame(cameras.height_right, scene, settings.noise, ++frame_seed);
     }
@@ -173,11 +245,43 @@ Result<WorldSequence> run_world_sequence(
                            : wanted_m;
   sequence.separation_m = scene.spread_sep_m;
   const int holder = holder_of(world);
+  const double hang_z_m = scene.hang_z_m;
   if (std::isfinite(settings.spread_z_m)) scene.hang_z_m = settings.spread_z_m;
   if (auto s = world::run_step(world, world::SceneStep::spread, scene); !s) {
     return Error{cat("spread: ", s.error().message)};
   }
   record(StepKind::second_grasp_and_spread, side_of(holder));
+  if (settings.below_holder) {
+    // As unfurld after its lowest-pair view: the left gripper keeps its end and hangs it, the
+    // right one lets go and parks.
+    world.open_gripper(world::kRightGripper);
+    if (auto s = world::move_gripper(world, world::kRightGripper,
+                                     world::park_pose(world::kRightGripper), 1.0);
+        !s)
+      return Error{cat("release: ", s.error().message)};
+    world::SceneSettings hang = scene;
+    hang.hang_z_m = hang_z_m;
+    if (auto s = world::move_gripper(world, world::kLeftGripper, world::hang_pose(hang),
+                                     hang.move_speed_m_s);
+        !s)
+      return Error{cat("release: ", s.error().message)};
+    if (auto s = world::settle_scene(world, hang); !s)
+      return Error{cat("release: ", s.error().message)};
+    if (world.grasp(world::kLeftGripper).vertices.empty()) {
+      return Error{"release: the left gripper dropped the garment"};
+    }
+    record(StepKind::release_and_hang, estimate::Gripper::left);
+    auto depth_m = grasp_below_holder(world, *settings.below_holder, hang);
+    if (!depth_m) return Error{cat("below-holder grasp: ", depth_m.error().message)};
+    // unfurld spreads a below-holder pair no wider than 0.9 of the depth (the cloth between
+    // them is at least that long).
+    const double half_m = std::min(scene.spread_sep_m, 0.9 * *depth_m) / 2;
+    if (auto s = world::spread_held(world, scene, half_m); !s) {
+      return Error{cat("below-holder spread: ", s.error().message)};
+    }
+    record(StepKind::below_holder_grasp_and_spread, estimate::Gripper::left);
+    sequence.steps.back().below_holder_depth_m = *depth_m;
+  }
   sequence.garment = std::move(garment).value();
   sequence.world_wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -17,19 +17,6 @@ int holding_gripper(const ClothWorld& world) {
   return -1;
 }
 
-// `offset_m` along the spread axis (towards the left gripper's side).
-Eigen::Isometry3d hang_pose(const SceneSettings& settings, double offset_m = 0.0) {
-  const Eigen::Vector2d at =
-      Eigen::Vector2d(settings.hang_x_m, settings.hang_y_m) + offset_m * settings.spread_axis;
-  return pose_from_above({at.x(), at.y(), settings.hang_z_m});
-}
-
-Status settle(ClothWorld& world, const SceneSettings& settings) {
-  auto settled = world.settle(kSettleMax_s, settings.settle_window_s, settings.settle_tolerance_m);
-  if (!settled) return settled.error();
-  return {};
-}
-
 // The free gripper takes the lowest point from the side (the paper's lowest-point regrasp). The
 // cloth swings as the gripper comes near, so, as a robot re-reading its camera would, it takes
 // the lowest point again before the last approach and, after a miss, backs off and tries again
@@ -52,7 +39,7 @@ Result<int> grasp_lowest_with_free_gripper(ClothWorld& world, int holder,
         !s) {
       return s.error();
     }
-    if (auto s = settle(world, settings); !s) return s.error();
+    if (auto s = settle_scene(world, settings); !s) return s.error();
     if (auto s =
             move_gripper(world, free, pose_sideways(lowest_point()), settings.approach_speed_m_s);
         !s)
@@ -71,6 +58,33 @@ Result<int> grasp_lowest_with_free_gripper(ClothWorld& world, int holder,
 }
 
 }  // namespace
+
+Eigen::Isometry3d hang_pose(const SceneSettings& settings, double offset_m) {
+  const Eigen::Vector2d at =
+      Eigen::Vector2d(settings.hang_x_m, settings.hang_y_m) + offset_m * settings.spread_axis;
+  return pose_from_above({at.x(), at.y(), settings.hang_z_m});
+}
+
+Status settle_scene(ClothWorld& world, const SceneSettings& settings) {
+  auto settled = world.settle(kSettleMax_s, settings.settle_window_s, settings.settle_tolerance_m);
+  if (!settled) return settled.error();
+  return {};
+}
+
+Status spread_held(ClothWorld& world, const SceneSettings& settings, double half_m) {
+  // Two grippers on one garment move together, first level and close, then apart.
+  if (auto s = move_grippers(world, hang_pose(settings, half_m * 0.3),
+                             hang_pose(settings, -half_m * 0.3), settings.move_speed_m_s);
+      !s) {
+    return s;
+  }
+  if (auto s = move_grippers(world, hang_pose(settings, half_m), hang_pose(settings, -half_m),
+                             settings.approach_speed_m_s);
+      !s) {
+    return s;
+  }
+  return settle_scene(world, settings);
+}
 
 std::string_view to_string(SceneStep step) {
   switch (step) {
@@ -155,7 +169,7 @@ Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings
       if (auto s = move_gripper(world, kLeftGripper, hang_pose(settings), settings.move_speed_m_s);
           !s)
         return s;
-      return settle(world, settings);
+      return settle_scene(world, settings);
     }
     case SceneStep::grasp_lowest: {
       auto free = grasp_lowest_with_free_gripper(world, holder, settings);
@@ -164,24 +178,12 @@ Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings
       if (auto s = move_gripper(world, holder, park_pose(holder), 1.0); !s) return s;
       if (auto s = move_gripper(world, *free, hang_pose(settings), settings.move_speed_m_s); !s)
         return s;
-      return settle(world, settings);
+      return settle_scene(world, settings);
     }
     case SceneStep::spread: {
       auto free = grasp_lowest_with_free_gripper(world, holder, settings);
       if (!free) return free.error();
-      // Both hold the garment now: they move together, first level and close, then apart.
-      const double half_m = settings.spread_sep_m / 2;
-      if (auto s = move_grippers(world, hang_pose(settings, half_m * 0.3),
-                                 hang_pose(settings, -half_m * 0.3), settings.move_speed_m_s);
-          !s) {
-        return s;
-      }
-      if (auto s = move_grippers(world, hang_pose(settings, half_m), hang_pose(settings, -half_m),
-                                 settings.approach_speed_m_s);
-          !s) {
-        return s;
-      }
-      return settle(world, settings);
+      return spread_held(world, settings, settings.spread_sep_m / 2);
     }
     case SceneStep::lay_down: {
       // Lower onto the table while moving away from the robot, so the garment is dragged flat
@@ -209,7 +211,7 @@ Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings
           !s) {
         return s;
       }
-      return settle(world, settings);
+      return settle_scene(world, settings);
     }
   }
   return {};

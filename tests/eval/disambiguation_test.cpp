@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "unfurl/core/atomic_file.hpp"
+#include "unfurl/core/strings.hpp"
 #include "unfurl/estimate/candidate_set.hpp"
 #include "unfurl/estimate/contour_likelihood.hpp"
 #include "unfurl/estimate/estimator.hpp"
@@ -235,6 +236,85 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
   EXPECT_NE(report.find("## How the world hangs against the simulation"), std::string::npos);
   EXPECT_NE(report.find("| after regrasp 1 | 1 |"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(dir / "all-0.png"));
+  std::filesystem::remove_all(dir);
+}
+
+// unfurld's sequence (hang.second_grasp: below_holder after the lowest-pair view) in the world:
+// the right gripper lets go of the lowest point, the left keeps its end, and the right one takes
+// the cloth 0.3 m below it, at the cloth's edge. Slow like the test above.
+TEST(WorldDisambiguation, UnfurldsSequenceTakesTheClothBelowTheHolderAndIsScoredAtBothViews) {
+  const auto towel =
+      require(garment::load_garment(source_dir() + "/garments/test/hand_towel.yaml"));
+  ThreadPool pool(2);
+  estimate::CandidateOptions options;
+  options.target_triangles = 120;
+  const auto candidates = require(estimate::build_candidates(std::span(&towel, 1), pool, options));
+  const auto calibration =
+      require(vision::load_camera_calibration(source_dir() + "/firmware-config/camera.yaml"));
+  const auto robot = require(robot::load_robot_model(source_dir() + "/firmware-config/pr2.yaml"));
+  WorldSequenceSettings settings;
+  settings.lowest_point_regrasps = 1;
+  settings.below_holder = BelowHolderSequence{.depth_m = 0.30, .aim = BelowHolderAim::cloth_edge};
+  const auto cameras = require(sequence_cameras(robot, calibration.stereo, settings));
+  const auto sequences = run_world_sequences(std::span(&towel, 1), 1, 3, cameras, settings, 1);
+  ASSERT_TRUE(sequences[0]) << sequences[0].error().message;
+  const WorldSequence& sequence = *sequences[0];
+  ASSERT_EQ(sequence.steps.size(), 5u);
+  ASSERT_EQ(sequence.truth.size(), 5u);
+  EXPECT_EQ(sequence.steps[2].kind, StepKind::second_grasp_and_spread);
+  EXPECT_EQ(sequence.steps[3].kind, StepKind::release_and_hang);
+  EXPECT_EQ(sequence.steps[4].kind, StepKind::below_holder_grasp_and_spread);
+  // The straight line from the holder to the point taken at the cloth's edge 0.3 m below it
+  // (within 2 cm): at least that long, and the estimator's least length of cloth between them.
+  EXPECT_GE(sequence.steps[4].below_holder_depth_m, 0.28);
+  EXPECT_LT(sequence.steps[4].below_holder_depth_m, 0.8);
+  // After the release only the left gripper holds, the same point it held in the lowest pair.
+  const auto& pair = sequence.truth[2];
+  const auto& released = sequence.truth[3];
+  ASSERT_FALSE(pair.held[0].empty());
+  ASSERT_FALSE(released.held[0].empty());
+  EXPECT_TRUE(released.held[1].empty());
+  EXPECT_LT((released.held[0].front().catalogue_uv_m - pair.held[0].front().catalogue_uv_m).norm(),
+            0.02);
+  // Then both hold; what hung 0.3 m below the left gripper is at least about that far from it
+  // along the towel (no path is shorter than the straight line). It can be much farther: the
+  // cloth's edge at that height was 0.86 m from the corner held, the towel hanging folded.
+  const auto& last = sequence.truth[4];
+  ASSERT_FALSE(last.held[0].empty());
+  ASSERT_FALSE(last.held[1].empty());
+  const double apart_m =
+      (last.held[1].front().catalogue_uv_m - last.held[0].front().catalogue_uv_m).norm();
+  EXPECT_GT(apart_m, 0.22);
+
+  estimate::PairSimulationCache cache;
+  const estimate::EstimatorParameters parameters;
+  const Disambiguation result = score_sequence(sequence, candidates, parameters, cache, pool);
+  ASSERT_EQ(result.failure, "");
+  // Heights after the pick-up, the regrasp and the release; both views scored.
+  EXPECT_EQ(result.heights_m.size(), 3u);
+  EXPECT_TRUE(result.lowest_pair_view.scored);
+  EXPECT_TRUE(result.lowest_pair_view.article_correct);  // the only candidate
+  EXPECT_TRUE(std::isfinite(result.grasp_error_m));
+  // height, regrasp, height, second grasp, view, release, height, second grasp, view.
+  ASSERT_EQ(result.truth_trace.size(), 9u);
+  EXPECT_EQ(result.truth_trace[5].update, BeliefUpdate::release);
+  EXPECT_EQ(result.truth_trace[8].update, BeliefUpdate::two_gripper_view);
+  // Letting go learns nothing: the release's belief over the kept end is the pair's marginal, so
+  // the truth's mass near the kept end is at least the pair's near both ends.
+  EXPECT_GE(result.truth_trace[5].near_truth + 1e-9, result.truth_trace[4].near_truth);
+  EXPECT_EQ(result.truth_trace.back().held_vertex, result.truth_vertices);
+
+  // The report says how both views scored.
+  RunRecord record{result, {"hand_towel"}, alignment_picture(sequence, result, parameters)};
+  const auto dir = std::filesystem::temp_directory_path() / "unfurl-eval-below-holder-test";
+  std::filesystem::remove_all(dir);
+  const SettingResults setting{"correct", {record}, {}};
+  ASSERT_TRUE(
+      write_disambiguation_report(dir.string(), std::span(&setting, 1), "test", "defaults"));
+  const auto report = require(read_file((dir / "report.md").string()));
+  const std::string row =
+      cat("| Correct article only | 1 | – | ", result.lowest_pair_view.grasp_correct ? "100" : "0");
+  EXPECT_NE(report.find(row), std::string::npos) << report;
   std::filesystem::remove_all(dir);
 }
 

@@ -124,6 +124,46 @@ TEST(ObservationFile, BadFilesNameTheFieldAndTheProblem) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(ObservationFile, UnfurldsSequenceKeepsTheReleaseAndTheBelowHolderDepth) {
+  const auto dir = fresh_dir("unfurl-observations-below-holder");
+  ObservationSequence written = sample();
+  ObservedStep release = written.steps[0];
+  release.kind = StepKind::release_and_hang;
+  ObservedStep below = written.steps[1];
+  below.kind = StepKind::below_holder_grasp_and_spread;
+  below.below_holder_depth_m = 0.27;
+  written.steps.push_back(release);
+  written.steps.push_back(below);
+  ASSERT_TRUE(write_observations(dir.string(), written));
+  const std::string path = (dir / "observations.json").string();
+  const auto read = require(read_observations(path));
+  ASSERT_EQ(read.steps.size(), 4u);
+  EXPECT_EQ(read.steps[2].kind, StepKind::release_and_hang);
+  EXPECT_FALSE(read.steps[2].right_frame.empty());  // a height, seen by both eyes
+  EXPECT_EQ(read.steps[3].kind, StepKind::below_holder_grasp_and_spread);
+  EXPECT_DOUBLE_EQ(read.steps[3].below_holder_depth_m, 0.27);
+  EXPECT_TRUE(read.steps[3].right_frame.empty());
+  // The below-holder view was seen by the view camera, whose frame size it must have.
+  EXPECT_TRUE(is_two_gripper_view(read.steps[3].kind));
+
+  const std::string good = require(read_file(path));
+  const auto refused = [&](const std::string& from, const std::string& to) {
+    std::string text = good;
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    EXPECT_TRUE(write_file_atomic(path, text));
+    auto result = read_observations(path);
+    return result ? std::string() : result.error().message;
+  };
+  EXPECT_NE(refused("\"depth_m\": 0.27", "\"depth_m\": -0.27")
+                .find("steps[3].depth_m: -0.27 (a depth below the holder"),
+            std::string::npos);
+  EXPECT_NE(refused("\"depth_m\": 0.27", "\"depth\": 0.27").find("steps[3].depth_m: missing"),
+            std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ObservationFile, ARightFrameWithoutARightCameraIsRefused) {
   const auto dir = fresh_dir("unfurl-observations-no-right-camera");
   ASSERT_TRUE(write_observations(dir.string(), sample()));

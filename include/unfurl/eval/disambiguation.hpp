@@ -45,6 +45,15 @@ struct TruthMass {
   std::array<int, 2> pinned_count{0, 0};
 };
 
+// The paper's test on one two-gripper belief: its MAP against the truth at that view.
+struct ViewScore {
+  bool scored = false;  // false: no such view (or the true article is not a candidate)
+  bool article_correct = false;
+  bool grasp_correct = false;
+  double grasp_error_m = 0;  // +inf unless the article is right
+  double article_probability = 0;
+};
+
 struct Disambiguation {
   std::string garment_id;
   std::uint64_t seed = 0;
@@ -68,6 +77,10 @@ struct Disambiguation {
   vision::Contour map_predicted_px;    // the MAP state's predicted contour in the view
   std::vector<TruthMass> truth_trace;  // empty when the true article is not a candidate
   std::vector<HangComparison> hangs;   // the same
+  // unfurld's sequence (WorldSequenceSettings::below_holder): the same test at its first view,
+  // of the lowest pair, before the right gripper let go for the below-holder grasp. The fields
+  // above score the last view.
+  ViewScore lowest_pair_view;
 };
 
 Disambiguation score_sequence(const WorldSequence& sequence,
@@ -76,6 +89,12 @@ Disambiguation score_sequence(const WorldSequence& sequence,
                               estimate::PairSimulationCache& cache, ThreadPool& pool,
                               const estimate::FrameOptions& frame_options = {},
                               const estimate::ContourProgress& progress = {});
+
+// The paper's test on `belief` (two grippers) against `truth`, the true article at index
+// `true_article` of `candidates`.
+ViewScore score_view(const estimate::Belief& belief,
+                     std::span<const estimate::CandidateArticle> candidates, int true_article,
+                     const world::GroundTruth& truth);
 
 struct GraspError {
   double direct_m = 0;  // the larger of the two rest-shape distances

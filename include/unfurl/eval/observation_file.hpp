@@ -8,8 +8,10 @@
 //    "camera": {"width_px": 640, "height_px": 480, "fx_px": 340, "fy_px": 340, "cx_px": 319.5,
 //               "cy_px": 239.5, "world_from_camera": [16 numbers, row-major 4×4]},
 //    "view_camera": {the same fields}, "right_camera": {the same fields},
-//    "steps": [{"kind": "pick_up" | "lowest_point_regrasp" | "second_grasp_and_spread",
+//    "steps": [{"kind": "pick_up" | "lowest_point_regrasp" | "second_grasp_and_spread" |
+//                       "release_and_hang" | "below_holder_grasp_and_spread",
 //               "holding": "left" | "right", "frame": "step-0.png",
+//               "depth_m": 0.3 (below_holder_grasp_and_spread only: how far below the holder),
 //               "right_frame": "step-0-right.png",
 //               "left_tool": [16 numbers], "right_tool": [16 numbers]}, …]}
 // ("garment" and "seed" say where it came from; the estimator does not read them. "camera" saw
@@ -55,15 +57,15 @@ Status write_observations(const std::string& dir, const ObservationSequence& seq
 // name the file, the field and the value.
 Result<ObservationSequence> read_observations(const std::string& path);
 
-// Feeds the steps to `estimator` in order (height after the pick-up and each regrasp, the second
-// grasp and the contour before the view); with `stop_before_view`, all but the view's contour
-// (the belief the view would update). Errors name the step. `after_update`, where given, is called
-// after every update of the belief with the step's index and which update it was.
+// Feeds the steps to `estimator` in order (height after the pick-up, each regrasp and a release,
+// the second grasp and the contour before each view); with `stop_before_view`, all but the last
+// view's contour (the belief that view would update). Errors name the step. `after_update`, where
+// given, is called after every update of the belief with the step's index and which update it was.
 struct ReplayOutcome {
   size_t states_before_view = 0;
   std::optional<estimate::ContourUpdateStats> contour;
 };
-enum class BeliefUpdate { lowest_point_regrasp, height, second_grasp, two_gripper_view };
+enum class BeliefUpdate { lowest_point_regrasp, height, second_grasp, two_gripper_view, release };
 const char* to_string(BeliefUpdate update);
 using AfterUpdate =
     std::function<void(size_t step, BeliefUpdate update, const estimate::Estimator& estimator)>;

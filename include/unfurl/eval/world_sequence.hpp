@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -27,20 +28,55 @@
 
 namespace unfurl::eval {
 
-enum class StepKind { pick_up, lowest_point_regrasp, second_grasp_and_spread };
+// unfurld's sequence (hang.second_grasp: below_holder after its lowest-pair view) goes on after
+// the lowest-point spread: the right gripper lets go and the left one hangs the garment
+// (release_and_hang, a height), then the right gripper takes the cloth depth_m below the left
+// one and they spread (below_holder_grasp_and_spread, a two-gripper view).
+enum class StepKind {
+  pick_up,
+  lowest_point_regrasp,
+  second_grasp_and_spread,
+  release_and_hang,
+  below_holder_grasp_and_spread
+};
+
+// The steps after which both grippers hold and the view camera looks at them.
+constexpr bool is_two_gripper_view(StepKind kind) {
+  return kind == StepKind::second_grasp_and_spread ||
+         kind == StepKind::below_holder_grasp_and_spread;
+}
 
 struct ObservedStep {
   StepKind kind = StepKind::pick_up;
-  // Who holds after the step: for pick-up and regrasps the one gripper; for the spread the
-  // gripper that kept its grasp while the other took the lowest point.
+  // Who holds after the step: for pick-up, regrasps and the release the one gripper; for a
+  // spread the gripper that kept its grasp while the other took the cloth.
   estimate::Gripper holding = estimate::Gripper::left;
   cv::Mat3b frame;                              // the left head camera, after the step settled
   std::array<Eigen::Isometry3d, 2> tool_poses;  // [left, right], as forward kinematics gives them
   cv::Mat3b right_frame;  // the right head camera, for the heights (none for the two-gripper view)
+  // below_holder_grasp_and_spread: how far below the holder the cloth was taken (the robot's
+  // own choice, so the estimator may know it): BelowHolderSequence::depth_m under the holder,
+  // else the straight line from the holder to the point taken (what the head's stereo pair
+  // measures), the least length of cloth between them.
+  double below_holder_depth_m = 0;
+};
+
+// Where the free gripper closes: on the cloth depth_m below the holder, on the point straight
+// below it (unfurld's hang point: the cloth pixel nearest it on that image row) or at the
+// cloth's edge on the free gripper's side at that height; or at the hang's extreme on the free
+// gripper's side, wherever that is at least 0.1 m below the holder (depth_m unused).
+enum class BelowHolderAim { under_holder, cloth_edge, side_extreme };
+
+struct BelowHolderSequence {
+  double depth_m = 0.30;  // unfurld's hang.second_grasp_depth_m
+  BelowHolderAim aim = BelowHolderAim::under_holder;
 };
 
 struct WorldSequenceSettings {
   int lowest_point_regrasps = 2;
+  // Unset: the paper's sequence, ending at the lowest-point spread. Set: unfurld's, going on
+  // with the release and the below-holder spread (StepKind).
+  std::optional<BelowHolderSequence> below_holder;
   // The two-point view spreads the grippers by this fraction of the last measured height (the
   // paper spreads by the height itself, which leaves the cloth taut between far-apart points),
   // capped so both grippers stay in the camera's view.

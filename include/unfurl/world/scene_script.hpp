@@ -33,6 +33,15 @@ struct SceneSettings {
   double settle_tolerance_m = 0.005;
 };
 
+// The pose a held garment hangs from: above (hang_x_m, hang_y_m, hang_z_m), `offset_m` along the
+// spread axis (towards the left gripper's side).
+Eigen::Isometry3d hang_pose(const SceneSettings& settings, double offset_m = 0.0);
+// Lets the cloth settle as far as a camera needs (settle_window_s, settle_tolerance_m).
+Status settle_scene(ClothWorld& world, const SceneSettings& settings);
+// Both grippers hold the garment: they spread to half_m either side of the hang point, moving
+// together, and the cloth settles.
+Status spread_held(ClothWorld& world, const SceneSettings& settings, double half_m);
+
 // Runs one step and lets the cloth settle. Which gripper holds is read from the world: a step
 // that needs a held garment (grasp-lowest, spread, lay-down) fails without one.
 Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings = {});
