@@ -1286,7 +1286,8 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
     if (!spread) return Error{cat("plan: ", spread.error().message)};
     if (spread->taut) {
       ctx.progress(cat("plan: the cloth went taut ", std::round(spread->felt_m * 100) / 100,
-                       " m apart (pull ", std::round(spread->pull_n * 10) / 10, " N), short of (",
+                       " m apart (pull ", std::round(spread->pull_n * 10) / 10, " N, ",
+                       std::round(spread->start_pull_n * 10) / 10, " N before), short of (",
                        start.left, ", ", start.right, ")'s taut hang ",
                        std::round(planned_taut_m * 100) / 100, " m apart; held ",
                        std::round(spread->separation_m * 100) / 100, " m apart"));
@@ -1308,6 +1309,8 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
     taut_record = {{"up_to_m", std::round(planned_taut_m * 1e4) / 1e4},
                    {"taut", spread->taut},
                    {"pull_n", std::round(spread->pull_n * 1e3) / 1e3},
+                   {"start_pull_n", std::round(spread->start_pull_n * 1e3) / 1e3},
+                   {"reach_limited", spread->reach_limited},
                    {"held_m", std::round(spread->separation_m * 1e4) / 1e4}};
     if (spread->taut) {
       taut_record["felt_m"] = std::round(spread->felt_m * 1e4) / 1e4;

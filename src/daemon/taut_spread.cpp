@@ -75,20 +75,34 @@ Result<GarmentRunSteps::TautSpread> GarmentRunSteps::spread_until_taut(double up
   const double z_m = 0.5 * (left_tool->translation().z() + right_tool->translation().z());
   TautSpread out;
   out.separation_m = (left_tool->translation() - right_tool->translation()).head<2>().norm();
+  const double start_m = out.separation_m;
+  // Read once the hang has calmed after the move that brought it here. The pull is counted from
+  // this reading: a deep hang leans on grippers close together with its weight — the t-shirt by
+  // a hem corner and a cuff 0.30 m apart (0.88 m of cloth between them) pulled 2.2 N there in
+  // the 2026-12-24 demo, more than a taut towel's 1 N.
+  std::this_thread::sleep_for(std::chrono::milliseconds(hang.taut_settle_ms));
   auto pull = measured_pull_n(ctx);
   if (!pull) return pull.error();
-  out.pull_n = *pull;
+  out.pull_n = out.start_pull_n = *pull;
+  const auto taut_now = [&] { return out.pull_n - out.start_pull_n >= hang.taut_pull_n; };
   const auto move_to_separation = [&](double separation_m) -> Status {
     auto both = reach_both(hang_pose(hw::Side::left, separation_m / 2, z_m),
                            hang_pose(hw::Side::right, -separation_m / 2, z_m), "taut spread");
     if (!both) return both.error();
     return move_arms(both->first, both->second, kApproachSpeed_rad_s, ctx);
   };
-  while (out.pull_n < hang.taut_pull_n && out.separation_m + 1e-6 < up_to_m) {
+  while (!taut_now() && out.separation_m + 1e-6 < up_to_m) {
     if (ctx.stop_requested()) return Error{"taut spread: stopped"};
     const double next_m = std::min(up_to_m, out.separation_m + hang.taut_step_m);
-    if (auto s = move_to_separation(next_m); !s)
-      return Error{cat("taut spread: ", s.error().message)};
+    if (auto s = move_to_separation(next_m); !s) {
+      // As far as the arms go: a lowest pair's taut hang (a t-shirt's cuff to its hem, 0.86 m)
+      // is wider than they spread at the hang.
+      if (out.separation_m <= start_m + 1e-6) return Error{cat("taut spread: ", s.error().message)};
+      ctx.progress(cat("taut spread: the arms spread no wider than ",
+                       std::round(out.separation_m * 100) / 100, " m (", s.error().message, ")"));
+      out.reach_limited = true;
+      break;
+    }
     // The hang swings after each step; the pull is read once it has calmed.
     std::this_thread::sleep_for(std::chrono::milliseconds(hang.taut_settle_ms));
     pull = measured_pull_n(ctx);
@@ -99,14 +113,25 @@ Result<GarmentRunSteps::TautSpread> GarmentRunSteps::spread_until_taut(double up
   if (auto s = check_holding({hw::Side::left, hw::Side::right}, "during the taut spread"); !s) {
     return s.error();
   }
-  out.taut = out.pull_n >= hang.taut_pull_n;
+  out.taut = taut_now();
   if (out.taut) {
     // Back off: the pull is off the jaws again. More than a step: held one step short the cloth
     // was still all but taut (a centimetre more is newtons), and a gripper lost it in the
     // lay-down's lower in 3 of 6 lay-downs of 2026-12-24's demos.
     out.felt_m = out.separation_m;
-    out.separation_m = std::max(out.separation_m - hang.taut_backoff_m, 0.5 * out.felt_m);
-    if (auto s = move_to_separation(out.separation_m); !s) {
+    const double back_m = std::max(out.separation_m - hang.taut_backoff_m, 0.5 * out.felt_m);
+    if (auto s = move_to_separation(back_m); s) {
+      out.separation_m = back_m;
+    } else if (back_m < start_m) {
+      // Nearer than they started the wrists can collide (the 2026-12-24 demo's lift 0.15 m
+      // apart): back to where they started, which they reached.
+      ctx.progress(cat("taut spread: backing off to where the spread started, ",
+                       std::round(start_m * 100) / 100, " m (", s.error().message, ")"));
+      if (auto back = move_to_separation(start_m); !back) {
+        return Error{cat("taut spread: backing off: ", back.error().message)};
+      }
+      out.separation_m = start_m;
+    } else {
       return Error{cat("taut spread: backing off: ", s.error().message)};
     }
   }

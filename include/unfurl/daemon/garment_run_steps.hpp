@@ -239,14 +239,18 @@ class GarmentRunSteps final : public RunSteps {
   // (newtons, the mean of a few reports).
   Result<double> measured_pull_n(StepContext& ctx);
   struct TautSpread {
-    double separation_m = 0;  // where the grippers are left
-    double pull_n = 0;        // the pull read there before any back-off
-    bool taut = false;        // the pull reached hang.taut_pull_n before up_to_m
-    double felt_m = 0;        // taut: the separation it was reached at
+    double separation_m = 0;     // where the grippers are left
+    double pull_n = 0;           // the pull read there before any back-off
+    double start_pull_n = 0;     // the pull read before the spread
+    bool taut = false;           // the pull rose hang.taut_pull_n above start_pull_n before up_to_m
+    double felt_m = 0;           // taut: the separation it was reached at
+    bool reach_limited = false;  // the arms could not spread farther, short of taut and up_to_m
   };
   // Both grippers holding at a hang: they move apart hang.taut_step_m at a time, at their
-  // height, up to `up_to_m`, until the pull reaches hang.taut_pull_n; from there they move
-  // hang.taut_backoff_m back together. Already at or beyond `up_to_m`, nothing moves.
+  // height, up to `up_to_m` or as far as the arms reach, until the pull has risen
+  // hang.taut_pull_n above what it was before the spread; from there they move
+  // hang.taut_backoff_m back together (no nearer than they started where the arms cannot).
+  // Already at or beyond `up_to_m`, nothing moves.
   Result<TautSpread> spread_until_taut(double up_to_m, StepContext& ctx);
   TautSpread last_lift_spread_;  // lift_to_view's
   // Writes `image` as <ctx.pictures_dir()>/<name>.png; the path, or empty (said in the log)
