@@ -29,13 +29,17 @@ graspable:
 # the 2026-12-24 demo's hangs held at 0.32 and 0.52 could not be laid at all. Slacker hangs, clear
 # of the near edge, land as near the model: the t-shirt by its shoulders at 0.31–0.54 within
 # 5.2–9.6 cm at the median, the towel by its top corners at 0.32–0.46 within 5.1–8.2 cm.
+# 0.3 until the twenty-fourth session, when unfurld began its plan from the lowest pair (the
+# paper's two-point view, hang.second_grasp: lowest_point) held 0.30 m apart: the towel by
+# opposite corners at 0.29 landed whole, 8.3 cm from the model at the median, the t-shirt by a
+# hem corner and a cuff at 0.34, 7.2 cm.
 # The margin is 0.08 m: at 0.05 the infant pants laid by their cuffs slid off the near edge
 # (e2e seeds 18 and 19: gone from the table before the next grasp); it costs the draw back 3 cm
 # of the hang depth it reaches.
 lay_down:
   near_edge_margin_m: 0.08
   lateral_offset_m: 0.0
-  side_drag_min_tautness: 0.3
+  side_drag_min_tautness: 0.25
 
 # The grasps of the next pair, from above (robot/reach.hpp grasp_pose_from_above): the tool point
 # height_above_table_m ([0, 0.05] m) over the laid-down vertex, closing along the yaw

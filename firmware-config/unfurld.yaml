@@ -70,23 +70,29 @@ hang:
   view_z_m: 1.40
   view_look_at_m: [0.60, 0.0, 1.15]
   # What the free gripper takes for the two-point view: the lowest point (the paper's §IV-C) or
-  # the hang second_grasp_depth_m below the holding gripper. Two lowest points of a t-shirt or a
-  # towel are its extremes (cuff and hem, opposite corners), a hang no lay-down of these arms can
-  # lay; a pair 0.30 m apart along the cloth is spread taut and laid by the side drag.
-  second_grasp: below_holder
-  second_grasp_depth_m: 0.30
-  # Before the below-holder grasp: the paper's view of the holder and its lowest point, then the
-  # right gripper lets go. The lowest-point regrasps alternate between a t-shirt's cuffs and hem
+  # the hang second_grasp_depth_m below the holding gripper. The lowest pair is what the
+  # estimator identifies: in the world, 12 towel and t-shirt runs (unfurl-eval disambiguation
+  # --second-grasp below-holder, README "The second grasp") had the grasp state right in 7 at
+  # the lowest pair and in none after the below-holder grasp, whose point lands anywhere in the
+  # ring of cloth at that depth. Held 0.30 m apart, the towel's opposite corners and the
+  # t-shirt's hem corner and cuff are laid by the side drag (planner.yaml). below_holder was the
+  # default until the twenty-fourth session, while the side drag took only hangs held at least
+  # 0.55 of the cloth between the points apart.
+  second_grasp: lowest_point
+  second_grasp_depth_m: 0.30  # below_holder only
+  # below_holder only: first the paper's view of the holder and its lowest point, then the right
+  # gripper lets go. The lowest-point regrasps alternate between a t-shirt's cuffs and hem
   # corners, and which one the holder has depends on the first grasp; the lowest pair is the same
-  # two ends whichever gripper holds which (the paper's §IV-C view). Its effect on the t-shirt's
-  # identification is not measured yet (README, "The daemon in the world").
+  # two ends whichever gripper holds which (the paper's §IV-C view).
   lowest_pair_view: true
   # Before the first lay-down the grippers spread towards the identified state's taut hang
   # taut_step_m at a time (waiting taut_settle_ms after each), reading the cloth's pull on them
-  # from the arms' joint efforts, and move back taut_backoff_m from where it reaches
-  # taut_pull_n: when the grasp state is wrong its taut hang can be wider than the cloth held
-  # (README, "The taut spread"). A towel held by two corners pulls 0.15 N at the cloth's length
-  # between them, 1.7 N at 1.06 of it.
+  # from the arms' joint efforts, and move back taut_backoff_m from where it has risen
+  # taut_pull_n above what it was before the spread: when the grasp state is wrong its taut
+  # hang can be wider than the cloth held (README, "The taut spread"). A towel held by two
+  # corners pulls 0.15 N at the cloth's length between them, 1.7 N at 1.06 of it; a deep hang
+  # leans on grippers close together with its weight (a t-shirt by a hem corner and a cuff
+  # 0.30 m apart: 2.2 N).
   taut_pull_n: 1.0
   taut_step_m: 0.01
   taut_backoff_m: 0.03

@@ -86,7 +86,7 @@ TEST(DaemonConfig, HangAndIdentifySections) {
   const std::string with_hang = kGood +
                                 "hang:\n  base_travel_m: -0.4\n  point_m: [0.3, -0.1, 1.3]\n"
                                 "  spread_sep_m: 0.25\n  view_z_m: 1.3\n"
-                                "  second_grasp: lowest_point\n  second_grasp_depth_m: 0.35\n"
+                                "  second_grasp: below_holder\n  second_grasp_depth_m: 0.35\n"
                                 "  lowest_pair_view: false\n"
                                 "  taut_pull_n: 2.5\n  taut_step_m: 0.02\n  taut_backoff_m: 0.04\n"
                                 "  taut_settle_ms: 250\n"
@@ -97,9 +97,9 @@ TEST(DaemonConfig, HangAndIdentifySections) {
   EXPECT_DOUBLE_EQ(config->hang.spread_sep_m, 0.25);
   EXPECT_DOUBLE_EQ(config->hang.base_travel_m, -0.4);
   EXPECT_DOUBLE_EQ(config->hang.view_z_m, 1.3);
-  EXPECT_EQ(config->hang.second_grasp, HangPoint::lowest_point);
+  EXPECT_EQ(config->hang.second_grasp, HangPoint::below_holder);
   EXPECT_DOUBLE_EQ(config->hang.second_grasp_depth_m, 0.35);
-  EXPECT_EQ(defaults->hang.second_grasp, HangPoint::below_holder);
+  EXPECT_EQ(defaults->hang.second_grasp, HangPoint::lowest_point);
   EXPECT_FALSE(config->hang.lowest_pair_view);
   EXPECT_TRUE(defaults->hang.lowest_pair_view);
   EXPECT_DOUBLE_EQ(config->hang.view_look_at_m.z(), HangConfig{}.view_look_at_m.z());
@@ -124,7 +124,7 @@ TEST(DaemonConfig, HangAndIdentifySections) {
                  "hang.spread_sep_m: expected 0.05..1.0 m");
   expect_refused(replaced(with_hang, "base_travel_m: -0.4", "base_travel_m: 0.4"),
                  "hang.base_travel_m: expected -2..0 m (backwards from the table), got '0.4'");
-  expect_refused(replaced(with_hang, "second_grasp: lowest_point", "second_grasp: highest"),
+  expect_refused(replaced(with_hang, "second_grasp: below_holder", "second_grasp: highest"),
                  "hang.second_grasp: expected lowest_point or below_holder, got 'highest'");
   expect_refused(replaced(with_hang, "lowest_pair_view: false", "lowest_pair_view: maybe"),
                  "hang.lowest_pair_view: expected true or false, got 'maybe'");

@@ -65,9 +65,9 @@ TEST(PlannerConfig, SeparationBeyondAMetreIsRefused) {
 TEST(PlannerConfig, SideDragTautnessIsAFraction) {
   EXPECT_DOUBLE_EQ(testing::require(parse_planner_config(shipped_text(), "planner.yaml"))
                        .lay_down.side_drag_min_tautness,
-                   0.3);
+                   0.25);
   expect_refused(
-      replaced(shipped_text(), "side_drag_min_tautness: 0.3", "side_drag_min_tautness: 1.5"),
+      replaced(shipped_text(), "side_drag_min_tautness: 0.25", "side_drag_min_tautness: 1.5"),
       "lay_down.side_drag_min_tautness", "1.5");
 }
 

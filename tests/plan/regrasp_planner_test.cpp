@@ -176,15 +176,15 @@ TEST(RegraspPlanner, TheStartIsLaidDownAsItIsHeld) {
   expect_valid_plan(planner, *outcome.plan, start, {towel.top_right, towel.bottom_right}, true);
 }
 
-// The side drag lays only hangs taut enough (lay_down.side_drag_min_tautness): held 0.10 m apart,
-// a quarter of the 0.40 m between them, the towel's long side is refused by a robot that cannot
+// The side drag lays only hangs taut enough (lay_down.side_drag_min_tautness): held 0.08 m apart,
+// a fifth of the 0.40 m between them, the towel's long side is refused by a robot that cannot
 // draw back.
 TEST(RegraspPlanner, ASlackHangIsNotSideDragged) {
   const Towel towel;
   auto planner = planner_without_draw_back();
   const GraspState start{towel.top_left, towel.bottom_left};
   ASSERT_TRUE(planner.lay_down_motion(start));  // the pair table's, taut
-  ASSERT_TRUE(planner.use_held_hang(simulated_hang(towel, start, 0.10)));
+  ASSERT_TRUE(planner.use_held_hang(simulated_hang(towel, start, 0.08)));
   const auto& motion = planner.lay_down_motion(start);
   ASSERT_FALSE(motion);
   EXPECT_NE(motion.error().message.find("too slack for the side drag"), std::string::npos)

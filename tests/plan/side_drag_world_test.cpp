@@ -270,4 +270,24 @@ TEST(SideDragInWorld, ClothLaidCentimetresFromTheNearEdgePullsTheTowelOffTheTabl
 }
 
 }  // namespace
+
+// unfurld's start since the twenty-fourth session (unfurld.yaml hang.second_grasp: lowest_point,
+// the paper's): the lowest pair as the two-point view holds it, 0.30 m apart — the towel by
+// opposite corners (0.29 of the 1.03 m between them), the t-shirt by a hem corner and the other
+// cuff (0.34 of 0.88 m). Both hang deeper than the table is high and stay on it whole: measured
+// 167 of 167 vertices, 8.3 cm from the model at the median, and 171 of 171, 7.2 cm. Hence
+// planner.yaml's side_drag_min_tautness 0.25.
+TEST(SideDragInWorld, TheLowestPairsAsViewedLandOnTheTable) {
+  for (const auto& [file, left, right] :
+       {std::tuple{"/garments/test/hand_towel.yaml", "top_left", "bottom_right"},
+        std::tuple{"/garments/test/tshirt_m.yaml", "left_hem", "right_cuff"}}) {
+    const SideDragged lowest = side_drag_in_world(file, left, right, 0.30);
+    EXPECT_GE(lowest.tautness, LayDownPlacement{}.side_drag_min_tautness) << file;
+    EXPECT_LT(lowest.tautness, 0.35) << file;
+    ASSERT_FALSE(lowest.off_m.empty()) << file;
+    EXPECT_GE(lowest.on_table, int(0.97 * double(lowest.laid_m.cols()))) << file;
+    EXPECT_LT(lowest.off_m[lowest.off_m.size() / 2], 0.12) << file;
+  }
+}
+
 }  // namespace unfurl::plan

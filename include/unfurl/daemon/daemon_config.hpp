@@ -33,9 +33,11 @@ struct HangConfig {
   double view_z_m = 1.40;
   Eigen::Vector3d view_look_at_m{0.60, 0.0, 1.15};
   // What the free gripper takes for the two-point view: the lowest point (§IV-C), or the hang
-  // second_grasp_depth_m below the holding gripper (estimate::below_holder_transition: a pair
-  // that close can be laid down, a t-shirt's or towel's extremes cannot).
-  HangPoint second_grasp = HangPoint::below_holder;
+  // second_grasp_depth_m below the holding gripper (estimate::below_holder_transition). The
+  // lowest pair is the one the estimator identifies: in the world (unfurl-eval disambiguation
+  // --second-grasp) the grasp state was right in 7 of 12 towel and t-shirt runs at the lowest
+  // pair and in none after the below-holder grasp; held 0.30 m apart the side drag lays it.
+  HangPoint second_grasp = HangPoint::lowest_point;
   double second_grasp_depth_m = 0.30;
   // With a below-holder second grasp: first the paper's view of the holder and its lowest point,
   // then the right gripper lets go and the left's end is held for the below-holder grasp

@@ -75,8 +75,9 @@ struct LayDownPlacement {
   // planner allowed at most 5 cm of cloth beyond the left gripper, wherever that was.
   double side_min_near_edge_clearance_m = 0.05;
   // Read by the planner (regrasp_planner.hpp): the side drag only for hangs whose grippers are
-  // at least this fraction of the geodesic distance between the held points apart.
-  double side_drag_min_tautness = 0.3;
+  // at least this fraction of the geodesic distance between the held points apart (planner.yaml
+  // says what was measured).
+  double side_drag_min_tautness = 0.25;
 };
 
 // The placement with no side_near_gripper_min_m: the side drag's layout only as far in as the
