@@ -1,5 +1,6 @@
 #include "unfurl/estimate/taut_separation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -8,7 +9,10 @@ namespace unfurl::estimate {
 
 double taut_mismatch_sd(double cloth_between_m, double felt_m, double step_m,
                         const TautSeparationModel& model) {
-  return (cloth_between_m - (felt_m / model.onset_ratio - step_m / 2)) / model.sd_m;
+  const double longer_m = cloth_between_m - (felt_m / model.onset_ratio - step_m / 2);
+  const double sd_m =
+      longer_m > 0 ? std::max(model.sd_m, model.longer_sd_fraction * cloth_between_m) : model.sd_m;
+  return longer_m / sd_m;
 }
 
 StateProbability likeliest_state_given_taut(const Belief& belief, int article,

@@ -48,16 +48,33 @@ TEST(TautSeparation, AStrongEnoughBeliefOutweighsAnOnsetOneDeviationOff) {
 }
 
 // E2e towel seed 72: the cloth went taut 0.21 m apart (1 cm steps) where (14, 62), 0.38 m along
-// the cloth, was meant: 0.195 m expected, the meant pair 9 deviations long; a pair 0.20 m along
-// it fits.
+// the cloth, was meant: 0.195 m expected, the meant pair 3.2 deviations long (on the longer
+// side a deviation is 0.15 of the cloth); a pair 0.20 m along it fits.
 TEST(TautSeparation, TheMismatchIsInDeviationsOfTheClothExpected) {
   EXPECT_NEAR(taut_mismatch_sd(0.195, 0.21, 0.01), 0.0, 1e-9);
-  EXPECT_NEAR(taut_mismatch_sd(0.377, 0.21, 0.01), (0.377 - 0.195) / 0.02, 1e-9);
+  EXPECT_NEAR(taut_mismatch_sd(0.377, 0.21, 0.01), (0.377 - 0.195) / (0.15 * 0.377), 1e-9);
   EXPECT_GT(taut_mismatch_sd(0.377, 0.21, 0.01), 3.0);
   EXPECT_LT(std::abs(taut_mismatch_sd(0.20, 0.21, 0.01)), 3.0);
   EXPECT_LT(taut_mismatch_sd(0.10, 0.21, 0.01), -3.0);  // shorter: the cloth would have torn
-  const TautSeparationModel wider{1.05, 0.05};
+  EXPECT_NEAR(taut_mismatch_sd(0.15, 0.21, 0.01), (0.15 - 0.195) / 0.02, 1e-9);
+  const TautSeparationModel wider{1.05, 0.05, 0.15};
   EXPECT_NEAR(taut_mismatch_sd(0.295, 0.21, 0.01, wider), 2.0, 1e-9);
+}
+
+// The 2026-12-24 demo: the t-shirt held by a hem corner and the other cuff (0.88 m of cloth, the
+// state identified, 0.2 cm off) pulled 1 N more at 0.67 m, the weight below a long pair pulling
+// before its line is straight; a state 0.63 m along the cloth fits that onset, but a long pair
+// going taut short of its cloth is no evidence against it.
+TEST(TautSeparation, ALongPairThatPullsShortOfItsClothIsKept) {
+  const auto cloth_between = [](int, int j) { return j == 1 ? 0.88 : 0.63; };
+  const Belief belief = belief_of({{0, 1}, {0, 2}}, {0.9, 0.1});
+  EXPECT_LT(taut_mismatch_sd(0.88, 0.67, 0.01), 2.0);
+  EXPECT_EQ(likeliest_state_given_taut(belief, 0, cloth_between, 0.67, 0.01).grasp,
+            (GraspState{0, 1}));
+  // The other way round, cloth shorter than the onset, rules a state out as before.
+  EXPECT_EQ(likeliest_state_given_taut(belief, 0, cloth_between, 0.93, 0.01).grasp,
+            (GraspState{0, 1}));
+  EXPECT_LT(taut_mismatch_sd(0.63, 0.93, 0.01), -10.0);
 }
 
 }  // namespace

@@ -9,7 +9,13 @@
 // the cloth between the grippers, 1.7 N at 1.06;
 // ClothWorld.SpreadTautTheClothPullsTheGrippersTogether), somewhere in the last step; D is Gaussian
 // about felt_m / onset_ratio − step_m / 2 with sd_m, which covers the step, the ratio's spread and
-// the world garment's measurement noise against the catalogue (±1.5 cm).
+// the world garment's measurement noise against the catalogue (±1.5 cm). That holds for cloth
+// shorter than the onset says (it would have torn). Longer cloth can pull earlier: across a
+// wide sheet the weight hanging below a long pair pulls the grippers together as the hang between
+// them flattens, before the pair's own line is straight — the t-shirt by a hem corner and the
+// other cuff (0.88 m) pulled 1 N more at 0.67 m in the 2026-12-24 demo, the towel by two corners
+// 0.82 m apart at 0.83 m, by its top corners (0.5 m) at 1.04–1.06 of it. So on the longer side
+// the sd is longer_sd_fraction of D (at least sd_m).
 #pragma once
 
 #include <functional>
@@ -21,11 +27,12 @@ namespace unfurl::estimate {
 struct TautSeparationModel {
   double onset_ratio = 1.05;
   double sd_m = 0.02;
+  double longer_sd_fraction = 0.15;
 };
 
 // How many standard deviations the cloth between two held points, `cloth_between_m`, lies from
 // what a taut onset at `felt_m`, reached in a step of `step_m`, measures (signed: negative when
-// the cloth is shorter).
+// the cloth is shorter; the sd of each side as the model says).
 double taut_mismatch_sd(double cloth_between_m, double felt_m, double step_m,
                         const TautSeparationModel& model = {});
 
