@@ -53,6 +53,19 @@ ObservationSequence sample() {
   return s;
 }
 
+// Writes `good` with `from` replaced by `to` to `path` and reads it: the error, which it must give.
+std::string error_reading_with(const std::string& path, const std::string& good,
+                               const std::string& from, const std::string& to) {
+  std::string text = good;
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  EXPECT_TRUE(write_file_atomic(path, text));
+  auto result = read_observations(path);
+  EXPECT_FALSE(result) << "read with " << to;
+  return result ? std::string() : result.error().message;
+}
+
 TEST(ObservationFile, ReadsBackWhatItWrote) {
   const auto dir = fresh_dir("unfurl-observations-test");
   const ObservationSequence written = sample();
@@ -92,14 +105,7 @@ TEST(ObservationFile, BadFilesNameTheFieldAndTheProblem) {
   const std::string path = (dir / "observations.json").string();
   const std::string good = require(read_file(path));
   const auto with = [&](const std::string& from, const std::string& to) {
-    std::string text = good;
-    const auto at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
-    EXPECT_TRUE(write_file_atomic(path, text));
-    auto result = read_observations(path);
-    EXPECT_FALSE(result);
-    return result ? std::string() : result.error().message;
+    return error_reading_with(path, good, from, to);
   };
   EXPECT_NE(with("\"pick_up\"", "\"pick_down\"").find("steps[0].kind: 'pick_down'"),
             std::string::npos);
@@ -148,13 +154,7 @@ TEST(ObservationFile, UnfurldsSequenceKeepsTheReleaseAndTheBelowHolderDepth) {
 
   const std::string good = require(read_file(path));
   const auto refused = [&](const std::string& from, const std::string& to) {
-    std::string text = good;
-    const auto at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
-    EXPECT_TRUE(write_file_atomic(path, text));
-    auto result = read_observations(path);
-    return result ? std::string() : result.error().message;
+    return error_reading_with(path, good, from, to);
   };
   EXPECT_NE(refused("\"depth_m\": 0.27", "\"depth_m\": -0.27")
                 .find("steps[3].depth_m: -0.27 (a depth below the holder"),
