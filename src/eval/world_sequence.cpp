@@ -57,8 +57,10 @@ Result<Eigen::Vector3d> below_holder_target(const world::ClothWorld& world,
     if (score < best_score) best_score = score, best = v;
   }
   if (best < 0) {
-    return Error{cat("no cloth within ", kEdgeBand_m * 100, " cm of ", below.depth_m,
-                     " m below the holder")};
+    return Error{below.aim == BelowHolderAim::cloth_edge
+                     ? cat("no cloth within ", kEdgeBand_m * 100, " cm of ", below.depth_m,
+                           " m below the holder")
+                     : cat("no cloth ", kExtremeBelow_m, " m or more below the holder")};
   }
   return Eigen::Vector3d(x.col(best));
 }
