@@ -91,6 +91,14 @@ TEST(MassNearTruth, SumsTheStatesWithinFiveCentimetresOfThePointsHeldUpToTheMirr
   EXPECT_EQ(mass_near_truth(pairs, 0, shirt, off, estimate::Gripper::left), 0.0);
 }
 
+// The head cameras of the shipped calibration and robot model, where `settings` hang the garment.
+SequenceCameras shipped_cameras(const WorldSequenceSettings& settings) {
+  const auto calibration =
+      require(vision::load_camera_calibration(source_dir() + "/firmware-config/camera.yaml"));
+  const auto robot = require(robot::load_robot_model(source_dir() + "/firmware-config/pr2.yaml"));
+  return require(sequence_cameras(robot, calibration.stereo, settings));
+}
+
 // One whole run in the world: the hand towel among itself and a much smaller towel. Slow (the
 // MuJoCo cloth runs ~20 s); the full evaluation is `unfurl-eval disambiguation`.
 TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) {
@@ -105,12 +113,9 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
   specs[1].id = "small_towel";
   const auto candidates = require(estimate::build_candidates(specs, pool, options));
 
-  const auto calibration =
-      require(vision::load_camera_calibration(source_dir() + "/firmware-config/camera.yaml"));
-  const auto robot = require(robot::load_robot_model(source_dir() + "/firmware-config/pr2.yaml"));
   WorldSequenceSettings settings;
   settings.lowest_point_regrasps = 1;
-  const auto cameras = require(sequence_cameras(robot, calibration.stereo, settings));
+  const auto cameras = shipped_cameras(settings);
   const auto sequences = run_world_sequences(std::span(&towel, 1), 1, 3, cameras, settings, 1);
   ASSERT_EQ(sequences.size(), 1u);
   ASSERT_TRUE(sequences[0]) << sequences[0].error().message;
@@ -249,13 +254,10 @@ TEST(WorldDisambiguation, UnfurldsSequenceTakesTheClothBelowTheHolderAndIsScored
   estimate::CandidateOptions options;
   options.target_triangles = 120;
   const auto candidates = require(estimate::build_candidates(std::span(&towel, 1), pool, options));
-  const auto calibration =
-      require(vision::load_camera_calibration(source_dir() + "/firmware-config/camera.yaml"));
-  const auto robot = require(robot::load_robot_model(source_dir() + "/firmware-config/pr2.yaml"));
   WorldSequenceSettings settings;
   settings.lowest_point_regrasps = 1;
   settings.below_holder = BelowHolderSequence{.depth_m = 0.30, .aim = BelowHolderAim::cloth_edge};
-  const auto cameras = require(sequence_cameras(robot, calibration.stereo, settings));
+  const auto cameras = shipped_cameras(settings);
   const auto sequences = run_world_sequences(std::span(&towel, 1), 1, 3, cameras, settings, 1);
   ASSERT_TRUE(sequences[0]) << sequences[0].error().message;
   const WorldSequence& sequence = *sequences[0];
