@@ -79,6 +79,11 @@ cost:
 # ([0, 1000]) likeliest states of the article, less belief_penalty_per_nat ([0, 10]) per nat
 # they are less likely than the estimate. enabled: false takes the estimate as laid (the
 # paper's Fig. 8). Not fitted: the penalties are first guesses (README, twentieth session).
+# At the first lay-down also the belief_states likeliest states of each of the other_articles
+# ([0, 20]) likeliest other articles are laid down so, charged as the belief's states are; when
+# the best of them covers the seen garment better than the identified article's best by more than
+# other_article_margin ([0, 1]), unfurld plans for that article from it (the flat outline tells
+# a t-shirt from a skirt or a towel where the hang did not: README, twenty-fifth session).
 laid_match:
   enabled: true
   neighbourhood_m: 0.15
@@ -86,3 +91,5 @@ laid_match:
   offset_penalty_per_m: 0.25
   belief_states: 60
   belief_penalty_per_nat: 0.02
+  other_articles: 2
+  other_article_margin: 0.05

@@ -2,13 +2,17 @@
 // alternatives' hangs simulated at the separation the grippers held the cloth at while laying it
 // (the pair simulation cache's bucket of it: a step's alternatives cost one batch on the solver
 // pool the first time, and nothing once the cache has kept them under tables_dir).
+// At the first lay-down the articles next in the belief are laid down too (match_other_articles),
+// and the run can go on planning for one of them (plan_for_other_article).
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <utility>
 
 #include "garment_run_support.hpp"
 #include "unfurl/core/strings.hpp"
+#include "unfurl/daemon/article_planning.hpp"
 #include "unfurl/daemon/garment_run_steps.hpp"
 #include "unfurl/plan/grasp_targets.hpp"
 #include "unfurl/sim/tables.hpp"
@@ -16,6 +20,46 @@
 namespace unfurl::daemon {
 
 using namespace run_support;
+
+namespace {
+
+// The `k` likeliest live states of `article` in a two-gripper belief, most likely first.
+std::vector<std::pair<double, plan::GraspState>> likeliest_states(const estimate::Belief& belief,
+                                                                  int article, int k) {
+  std::vector<std::pair<double, int>> ranked;
+  for (int s = 0; s < belief.state_count(article); ++s) {
+    const double log_p = belief.log_probability(article, s);
+    if (std::isfinite(log_p)) ranked.emplace_back(log_p, s);
+  }
+  const size_t count = std::min(ranked.size(), size_t(std::max(k, 0)));
+  std::partial_sort(ranked.begin(), ranked.begin() + std::ptrdiff_t(count), ranked.end(),
+                    std::greater<>());
+  std::vector<std::pair<double, plan::GraspState>> out;
+  for (size_t r = 0; r < count; ++r) {
+    const estimate::GraspState g = belief.grasp_state(article, ranked[r].second);
+    out.push_back({ranked[r].first, {g.first_vertex, g.second_vertex}});
+  }
+  return out;
+}
+
+// The joint log-probability of `state` of `article`; a state the belief does not hold (never,
+// as plan() picks the estimate from it) counts as likely as the article's likeliest.
+double log_probability_of(const estimate::Belief& belief, int article, plan::GraspState state) {
+  double likeliest = -std::numeric_limits<double>::infinity();
+  for (int s = 0; s < belief.state_count(article); ++s) {
+    const estimate::GraspState g = belief.grasp_state(article, s);
+    if (g.first_vertex == state.left && g.second_vertex == state.right)
+      return belief.log_probability(article, s);
+    likeliest = std::max(likeliest, belief.log_probability(article, s));
+  }
+  return likeliest;
+}
+
+double percent(double x) {
+  return std::round(x * 1000) / 10;
+}
+
+}  // namespace
 
 void GarmentRunSteps::replace_rest_of_plan(size_t keep, plan::GraspState from, plan::Plan rest) {
   nlohmann::json rest_json = plan_to_json(*planning_, from, rest);
@@ -71,27 +115,11 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
     const estimate::Belief& belief = estimator_->belief();
     if (belief.phase() == estimate::GraspPhase::two_grippers &&
         article_index < belief.article_count()) {
-      std::vector<std::pair<double, int>> ranked;
-      double estimate_log_p = -std::numeric_limits<double>::infinity();
-      for (int s = 0; s < belief.state_count(article_index); ++s) {
-        const double log_p = belief.log_probability(article_index, s);
-        ranked.emplace_back(log_p, s);
-        const estimate::GraspState g = belief.grasp_state(article_index, s);
-        if (g.first_vertex == step.from.left && g.second_vertex == step.from.right)
-          estimate_log_p = log_p;
-      }
-      const size_t k = std::min(ranked.size(), size_t(options.belief_states));
-      std::partial_sort(ranked.begin(), ranked.begin() + std::ptrdiff_t(k), ranked.end(),
-                        std::greater<>());
-      // An estimate the belief does not hold (never, as plan() picks it) is as likely as its MAP.
-      if (!std::isfinite(estimate_log_p) && k > 0) estimate_log_p = ranked.front().first;
-      for (size_t r = 0; r < k; ++r) {
-        const estimate::GraspState g = belief.grasp_state(article_index, ranked[r].second);
-        if (!std::isfinite(ranked[r].first)) break;
-        also.push_back(
-            {{g.first_vertex, g.second_vertex},
-             options.belief_penalty_per_nat * std::max(0.0, estimate_log_p - ranked[r].first)});
-        pairs.emplace_back(g.first_vertex, g.second_vertex);
+      const double estimate_log_p = log_probability_of(belief, article_index, step.from);
+      for (const auto& [log_p, g] :
+           likeliest_states(belief, article_index, options.belief_states)) {
+        also.push_back({g, options.belief_penalty_per_nat * std::max(0.0, estimate_log_p - log_p)});
+        pairs.emplace_back(g.left, g.right);
       }
     }
   }
@@ -110,7 +138,6 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
     return std::nullopt;
   }
   const plan::LaidStateCandidate& best = match->best();
-  const auto percent = [](double x) { return std::round(x * 1000) / 10; };
   const bool moved = best.state != step.from;
   ctx.progress(cat("laid state: (", step.from.left, ", ", step.from.right, ")'s layout covers ",
                    percent(match->estimate_overlap),
@@ -169,6 +196,113 @@ std::optional<plan::Plan> GarmentRunSteps::plan_from_laid(
   record["replanned"] = {{"steps", outcome.plan->steps.size()},
                          {"next", {first.to.left, first.to.right}}};
   return std::move(*outcome.plan);
+}
+
+std::optional<GarmentRunSteps::OtherArticleLayout> GarmentRunSteps::match_other_articles(
+    const plan::PlanStep& step, const plan::LaidDown& laid, double planned_score,
+    const vision::PinholeCamera& camera, const cv::Mat1b& mask,
+    std::span<const vision::MaskRegion> exclude, StepContext& ctx, nlohmann::json& record) {
+  const plan::LaidStateMatchOptions& options = planner_config_.laid_match;
+  int planned_index = -1;
+  if (options.other_articles == 0 || options.belief_states == 0 || !estimator_ ||
+      !planned_candidate(&planned_index)) {
+    return std::nullopt;
+  }
+  const estimate::Belief& belief = estimator_->belief();
+  if (belief.phase() != estimate::GraspPhase::two_grippers ||
+      planned_index >= belief.article_count()) {
+    return std::nullopt;
+  }
+  const double estimate_log_p = log_probability_of(belief, planned_index, step.from);
+  const std::vector<double> marginal = belief.article_marginal();
+  std::vector<int> others;
+  for (int a = 0; a < belief.article_count() && size_t(a) < candidates_.size(); ++a) {
+    const estimate::CandidateArticle& c = candidates_[size_t(a)];
+    if (a != planned_index && marginal[size_t(a)] > 0 && c.model && c.garment) others.push_back(a);
+  }
+  std::stable_sort(others.begin(), others.end(),
+                   [&](int a, int b) { return marginal[size_t(a)] > marginal[size_t(b)]; });
+  if (others.size() > size_t(options.other_articles)) others.resize(size_t(options.other_articles));
+
+  std::optional<OtherArticleLayout> best;
+  nlohmann::json tried = nlohmann::json::array();
+  for (const int a : others) {
+    const estimate::CandidateArticle& article = candidates_[size_t(a)];
+    std::vector<plan::PriorState> states;
+    std::vector<std::pair<int, int>> pairs;
+    for (const auto& [log_p, g] : likeliest_states(belief, a, options.belief_states)) {
+      states.push_back({g, options.belief_penalty_per_nat * std::max(0.0, estimate_log_p - log_p)});
+      pairs.emplace_back(g.left, g.right);
+    }
+    const auto [bucket, simulated] = fill_pair_cache(article, pairs, laid.separation_m, ctx);
+    const plan::HangOf hang_of = [&](plan::GraspState s) -> std::optional<Eigen::Matrix3Xd> {
+      const auto hang = cache_->find(article, s.left, s.right, bucket);
+      if (!hang || hang->status != sim::SolveStatus::optimal) return std::nullopt;
+      return hang->positions_m.cast<double>();
+    };
+    const std::vector<plan::LaidStateCandidate> laid_states = plan::lay_states_as_planned(
+        camera, planning_->robot_at_table.table, planner_config_.lay_down, laid,
+        article.vertex_count(), article.garment->mesh.triangles, mask, hang_of, states, exclude);
+    nlohmann::json entry = {{"article", article.id},
+                            {"marginal", marginal[size_t(a)]},
+                            {"states", laid_states.size()},
+                            {"simulated", simulated}};
+    if (laid_states.empty()) {
+      ctx.progress(cat("laid state: none of ", article.id, "'s ", states.size(),
+                       " likeliest states could be laid down as the garment was"));
+      tried.push_back(std::move(entry));
+      continue;
+    }
+    const plan::LaidStateCandidate& top = laid_states.front();
+    ctx.progress(cat("laid state: ", article.id,
+                     " (p = ", std::round(marginal[size_t(a)] * 1000) / 1000, "): (",
+                     top.state.left, ", ", top.state.right, ") covers ", percent(top.overlap),
+                     "% (penalty ", std::round(top.penalty * 1000) / 1000, "), the best of ",
+                     laid_states.size(), " of its states laid"));
+    entry["best"] = {top.state.left, top.state.right};
+    entry["best_overlap"] = std::round(top.overlap * 1e4) / 1e4;
+    entry["best_penalty"] = std::round(top.penalty * 1e4) / 1e4;
+    tried.push_back(std::move(entry));
+    if (!best || top.score > best->laid.score) best = OtherArticleLayout{a, top};
+  }
+  record["other_articles"] = std::move(tried);
+  if (!best || best->laid.score <= planned_score + options.other_article_margin)
+    return std::nullopt;
+  return best;
+}
+
+std::optional<plan::GraspState> GarmentRunSteps::plan_for_other_article(
+    const OtherArticleLayout& other, size_t index, const vision::PinholeCamera& camera,
+    std::span<const vision::MaskRegion> exclude, StepContext& ctx, nlohmann::json& record) {
+  const estimate::CandidateArticle& article = candidates_.at(size_t(other.article));
+  ctx.progress(cat("laid state: ", article.id, "'s (", other.laid.state.left, ", ",
+                   other.laid.state.right, ") covers the seen garment better than ",
+                   planning_->article_id, "'s states: planning for ", article.id));
+  record["article"] = {{"from", planning_->article_id}, {"to", article.id}};
+  ctx.check_in();
+  auto planning =
+      prepare_article_planning(article, robot_, planner_config_, config_.tables_dir,
+                               ctx.solver_pool(), [&](size_t done, size_t total) {
+                                 ctx.check_in();
+                                 ctx.progress(cat("laid state: pair table of ", article.id, ": ",
+                                                  done, "/", total, " pairs"));
+                               });
+  if (!planning) {
+    ctx.progress(cat("laid state: ", planning.error().message, "; planning for ",
+                     planning_->article_id, " still"));
+    record["article"]["error"] = planning.error().message;
+    return std::nullopt;
+  }
+  std::unique_ptr<ArticlePlanning> identified = std::exchange(planning_, std::move(*planning));
+  auto replanned = plan_from_laid(other.laid, camera, exclude, ctx, record);
+  if (!replanned) {
+    planning_ = std::move(identified);
+    ctx.progress(cat("laid state: planning for ", planning_->article_id, " still"));
+    return std::nullopt;
+  }
+  const plan::GraspState next = replanned->steps.front().to;
+  replace_rest_of_plan(index, other.laid.state, std::move(*replanned));
+  return next;
 }
 
 }  // namespace unfurl::daemon

@@ -155,16 +155,6 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
   if (planner_config_.match_laid_state) {
     match = match_laid(step, index, laid, frame->cameras.left, mask, exclude, ctx, laid_match);
   }
-  // Covering almost none of the seen garment, no state near the estimate lies where it was laid:
-  // the cloth slid or fell on the way down (the towel at e2e seed 71, 47–57 cm from the plan and
-  // partly over the table's edge), and an alignment to it would send the jaws anywhere.
-  if (match && match->best().overlap < kMinLaidOverlap) {
-    save_picture(ctx, cat("step-", index + 1, "-laid"), image);
-    return Error{cat("the garment seen on the table is not where it was laid: no state near (",
-                     step.from.left, ", ", step.from.right, ") covers more than ",
-                     std::round(match->best().overlap * 1000) / 10, "% of it (at least ",
-                     kMinLaidOverlap * 100, "%)")};
-  }
   // The points are kept where grasp_from_table can take them: on the table top, the grasp and
   // the lower of its approaches in reach at one of its wrist turns (the other arm is checked
   // there, with the order of the two grasps; e2e towel seed 72: a grasp in reach whose approach
@@ -188,6 +178,38 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
                                       planning_->garment->mesh.triangles, mask, next,
                                       planner_config_.grasp, grasp_options, exclude);
   };
+  // The identified article can be wrong (the t-shirt taken for the skirt or the towel in about
+  // half the demos): at the first lay-down the likeliest states of the articles next in the
+  // belief are laid down too, and one that covers the seen garment clearly better is planned
+  // for instead. Before the overlap floor below: a wrong article's layouts can all miss.
+  if (match && index == 0) {
+    if (auto other = match_other_articles(step, laid, match->best().score, frame->cameras.left,
+                                          mask, exclude, ctx, laid_match)) {
+      auto next = plan_for_other_article(*other, size_t(index), frame->cameras.left, exclude, ctx,
+                                         laid_match);
+      if (next) {
+        laid_match["used"] = "other_article";
+        auto on_other = locate_on(other->laid.laid, *next);
+        if (!on_other) {
+          save_picture(ctx, cat("step-", index + 1, "-laid"), image);
+          return on_other.error();
+        }
+        save_picture(ctx, cat("step-", index + 1, "-alignment"),
+                     plan::draw_located_grasps(image, *on_other));
+        return on_other;
+      }
+    }
+  }
+  // Covering almost none of the seen garment, no state near the estimate lies where it was laid:
+  // the cloth slid or fell on the way down (the towel at e2e seed 71, 47–57 cm from the plan and
+  // partly over the table's edge), and an alignment to it would send the jaws anywhere.
+  if (match && match->best().overlap < kMinLaidOverlap) {
+    save_picture(ctx, cat("step-", index + 1, "-laid"), image);
+    return Error{cat("the garment seen on the table is not where it was laid: no state near (",
+                     step.from.left, ", ", step.from.right, ") covers more than ",
+                     std::round(match->best().overlap * 1000) / 10, "% of it (at least ",
+                     kMinLaidOverlap * 100, "%)")};
+  }
   const bool matched_other = match && match->best().state != step.from;
   // The plan's next pair was chosen on the estimate's layout; on another state's, the planner
   // chooses again among what that layout shows (the towel at e2e seed 71: the better-covering
@@ -565,8 +587,15 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
                        "%): not taken as the desired pair")};
     }
   }
+  // The laid garment's outline took the plan to another article (match_other_articles).
+  const std::string switched =
+      laid_match.is_object() && laid_match.value("used", std::string()) == "other_article"
+          ? cat(" of ", planning_->article_id, " (not ",
+                laid_match["article"].value("from", std::string("?")),
+                ": its layout on the table fitted better)")
+          : std::string();
   report.summary =
-      cat(what, ": now holding (", step.to.left, ", ", step.to.right, ")",
+      cat(what, ": now holding (", step.to.left, ", ", step.to.right, ")", switched,
           report.goal_reached ? ", the desired pair" : "",
           replanned ? cat(" by the plan; by its hang (", held_match["best"][0].get<int>(), ", ",
                           held_match["best"][1].get<int>(), "), planned again")

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <opencv2/core.hpp>
+#include <set>
 
 #include "unfurl/core/strings.hpp"
 #include "unfurl/vision/silhouette.hpp"
@@ -25,6 +26,38 @@ std::vector<int> near_vertices(const Eigen::MatrixXd& geodesic_m, int vertex,
   if (int(near.size()) > options.max_neighbours) near.resize(size_t(options.max_neighbours));
   near.insert(near.begin(), vertex);
   return near;
+}
+
+LaidStateCandidate scored_candidate(PriorState prior, LaidDown laid,
+                                    const vision::PinholeCamera& camera,
+                                    std::span<const std::array<int, 3>> triangles,
+                                    const cv::Mat1b& observed_mask,
+                                    std::span<const vision::MaskRegion> exclude) {
+  LaidStateCandidate candidate;
+  candidate.state = prior.state;
+  candidate.penalty = prior.penalty;
+  candidate.laid = std::move(laid);
+  candidate.overlap =
+      silhouette_overlap(camera, candidate.laid.positions_m, triangles, observed_mask, exclude);
+  candidate.score = candidate.overlap - candidate.penalty;
+  return candidate;
+}
+
+// `prior`'s hang laid down the way `planned` was, its grippers letting go where the robot's did;
+// nothing when it has no hang of `vertex_count` vertices or lay_down refuses it.
+std::optional<LaidStateCandidate> laid_as_planned(
+    PriorState prior, int vertex_count, const vision::PinholeCamera& camera,
+    const robot::OrientedBox& table, const LayDownPlacement& placement, const LaidDown& planned,
+    std::span<const std::array<int, 3>> triangles, const cv::Mat1b& observed_mask,
+    const HangOf& hang_of, std::span<const vision::MaskRegion> exclude) {
+  const GraspState state = prior.state;
+  const std::optional<Eigen::Matrix3Xd> hang = hang_of(state);
+  if (!hang || hang->cols() != vertex_count) return std::nullopt;
+  auto laid = lay_down(*hang, state.left, state.right, table, placement, planned.way);
+  if (!laid) return std::nullopt;
+  const Eigen::Vector3d release_mid_m = (planned.left_gripper_m + planned.right_gripper_m) / 2;
+  return scored_candidate(prior, moved_to_release(std::move(*laid), release_mid_m, table), camera,
+                          triangles, observed_mask, exclude);
 }
 
 }  // namespace
@@ -88,7 +121,6 @@ Result<LaidStateMatch> match_laid_state(
                      " vertices, the geodesics ", n)};
   }
   if (cv::countNonZero(observed_mask) == 0) return Error{"laid state: no garment seen"};
-  const Eigen::Vector3d release_mid_m = (planned.left_gripper_m + planned.right_gripper_m) / 2;
   // Each state once, at the smaller of its penalties; the estimate first.
   std::vector<PriorState> scored;
   std::map<std::pair<int, int>, size_t> index_of;
@@ -111,28 +143,42 @@ Result<LaidStateMatch> match_laid_state(
   }
   LaidStateMatch out;
   for (const auto& [state, penalty] : scored) {
-    LaidStateCandidate candidate;
-    candidate.state = state;
-    candidate.penalty = penalty;
+    std::optional<LaidStateCandidate> candidate;
     if (state == estimate) {
-      candidate.laid = planned;
+      candidate =
+          scored_candidate({state, penalty}, planned, camera, triangles, observed_mask, exclude);
     } else {
-      const std::optional<Eigen::Matrix3Xd> hang = hang_of(state);
-      if (!hang || hang->cols() != n) continue;
-      auto laid = lay_down(*hang, state.left, state.right, table, placement, planned.way);
-      if (!laid) continue;
-      candidate.laid = moved_to_release(std::move(*laid), release_mid_m, table);
+      candidate = laid_as_planned({state, penalty}, n, camera, table, placement, planned, triangles,
+                                  observed_mask, hang_of, exclude);
     }
-    candidate.overlap =
-        silhouette_overlap(camera, candidate.laid.positions_m, triangles, observed_mask, exclude);
-    candidate.offset_m =
+    if (!candidate) continue;
+    candidate->offset_m =
         geodesic_m(estimate.left, state.left) + geodesic_m(estimate.right, state.right);
-    candidate.score = candidate.overlap - candidate.penalty;
-    if (state == estimate) out.estimate_overlap = candidate.overlap;
-    out.candidates.push_back(std::move(candidate));
+    if (state == estimate) out.estimate_overlap = candidate->overlap;
+    out.candidates.push_back(std::move(*candidate));
   }
   // The estimate is always a candidate, so the list is never empty; ties keep the estimate.
   std::stable_sort(out.candidates.begin(), out.candidates.end(),
+                   [](const auto& a, const auto& b) { return a.score > b.score; });
+  return out;
+}
+
+std::vector<LaidStateCandidate> lay_states_as_planned(
+    const vision::PinholeCamera& camera, const robot::OrientedBox& table,
+    const LayDownPlacement& placement, const LaidDown& planned, int vertex_count,
+    std::span<const std::array<int, 3>> triangles, const cv::Mat1b& observed_mask,
+    const HangOf& hang_of, std::span<const PriorState> states,
+    std::span<const vision::MaskRegion> exclude) {
+  std::vector<LaidStateCandidate> out;
+  std::set<std::pair<int, int>> seen;
+  for (const PriorState& prior : states) {
+    if (!prior.state.is_pair_of(vertex_count)) continue;
+    if (!seen.insert({prior.state.left, prior.state.right}).second) continue;
+    auto candidate = laid_as_planned(prior, vertex_count, camera, table, placement, planned,
+                                     triangles, observed_mask, hang_of, exclude);
+    if (candidate) out.push_back(std::move(*candidate));
+  }
+  std::stable_sort(out.begin(), out.end(),
                    [](const auto& a, const auto& b) { return a.score > b.score; });
   return out;
 }

@@ -179,10 +179,10 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
 
   // Optional: a file without it matches as the defaults say.
   if (root["laid_match"]) {
-    auto match =
-        reader.section(root, "laid_match",
-                       {"enabled", "neighbourhood_m", "max_neighbours", "offset_penalty_per_m",
-                        "belief_states", "belief_penalty_per_nat"});
+    auto match = reader.section(
+        root, "laid_match",
+        {"enabled", "neighbourhood_m", "max_neighbours", "offset_penalty_per_m", "belief_states",
+         "belief_penalty_per_nat", "other_articles", "other_article_margin"});
     if (!match) return match.error();
     if (auto s = reader.read_bool(*match, "laid_match", "enabled", config.match_laid_state); !s) {
       return s.error();
@@ -194,7 +194,8 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
     }
     for (auto [key, most, out] : {std::tuple<const char*, int, int*>{
                                       "max_neighbours", 64, &config.laid_match.max_neighbours},
-                                  {"belief_states", 1000, &config.laid_match.belief_states}}) {
+                                  {"belief_states", 1000, &config.laid_match.belief_states},
+                                  {"other_articles", 20, &config.laid_match.other_articles}}) {
       double count = 0;
       const std::string range = cat("a whole number in [0, ", most, "]");
       if (auto s = reader.read(*match, "laid_match", key, 0, most, range.c_str(), count); !s) {
@@ -213,6 +214,11 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
     }
     if (auto s = reader.read(*match, "laid_match", "offset_penalty_per_m", 0, 100, "in [0, 100] /m",
                              config.laid_match.offset_penalty_per_m);
+        !s) {
+      return s.error();
+    }
+    if (auto s = reader.read(*match, "laid_match", "other_article_margin", 0, 1, "in [0, 1]",
+                             config.laid_match.other_article_margin);
         !s) {
       return s.error();
     }

@@ -7,10 +7,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <iostream>
+#include <memory>
 #include <set>
 
 #include "test_articles.hpp"
 #include "test_meshes.hpp"
+#include "unfurl/core/thread_pool.hpp"
+#include "unfurl/garment/garment_spec.hpp"
+#include "unfurl/garment/geodesic.hpp"
 #include "unfurl/plan/grasp_targets.hpp"
 #include "unfurl/plan/regrasp_planner.hpp"
 #include "unfurl/sim/cloth_model.hpp"
@@ -249,6 +254,138 @@ TEST_F(LaidStateMatchInWorld, TheRightEstimateStandsOrGivesWayToANearNeighbour) 
       << "best (" << m.best().state.left << ", " << m.best().state.right << ") overlap "
       << m.best().overlap << ", the estimate's " << m.estimate_overlap;
   EXPECT_GT(m.estimate_overlap, 0.7);
+}
+
+// The small t-shirt the cross-article tests lay beside the towel: the catalogue's t-shirt cut to
+// about the small towel's size (0.30 m across the chest, 0.42 m long, 0.12 m sleeves), its
+// geodesics, no tables.
+struct OtherArticle {
+  garment::GarmentMesh garment;
+  Eigen::MatrixXd geodesic_m;
+  std::unique_ptr<sim::ClothModel> model;
+};
+
+const OtherArticle& small_tshirt() {
+  static const OtherArticle cached = [] {
+    auto spec =
+        require(garment::load_garment(testing::source_dir() + "/garments/test/tshirt_m.yaml"));
+    // In steps: the catalogue checks the sleeve against the chest at each.
+    spec = require(garment::make_variant(spec, "sleeve_length_m", -0.04));
+    spec = require(garment::make_variant(spec, "chest_width_m", -0.22));
+    spec = require(garment::make_variant(spec, "sleeve_length_m", -0.04));
+    spec = require(garment::make_variant(spec, "body_length_m", -0.30));
+    OtherArticle out;
+    out.garment = require(garment::build_garment_mesh_near(spec, 100));
+    ThreadPool pool(2);
+    out.geodesic_m = require(garment::geodesic_distances(out.garment.mesh, &pool));
+    out.model = std::make_unique<sim::ClothModel>(
+        require(sim::ClothModel::create(out.garment.mesh, 1.03, spec.id)));
+    return out;
+  }();
+  return cached;
+}
+
+// The t-shirt's states that a taut spread could not tell from the towel's held pair: every pair
+// whose cloth between lies within 4 cm of the towel's, up to `most`, nearest first.
+std::vector<PriorState> tshirt_states_as_long_as(double between_m, size_t most) {
+  const Eigen::MatrixXd& g = small_tshirt().geodesic_m;
+  std::vector<std::pair<double, GraspState>> near;
+  for (int i = 0; i < int(g.rows()); ++i) {
+    for (int j = 0; j < int(g.rows()); ++j) {
+      if (i != j && std::abs(g(i, j) - between_m) < 0.04)
+        near.push_back({std::abs(g(i, j) - between_m), {i, j}});
+    }
+  }
+  std::stable_sort(near.begin(), near.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<PriorState> out;
+  for (size_t k = 0; k < near.size() && k < most; ++k) out.push_back({near[k].second, 0.0});
+  return out;
+}
+
+// unfurld's first lay-down lays the likeliest states of the articles next in the belief as the
+// robot laid the identified one (lay_states_as_planned). The world's towel lies on the table:
+// the towel's true state covers it better than any t-shirt state as long along the cloth.
+TEST_F(LaidStateMatchInWorld, AnotherArticlesStatesCoverTheLaidTowelWorseThanItsOwn) {
+  const auto& towel = small_towel();
+  const robot::RobotModel& robot = pr2();
+  const OtherArticle& tshirt = small_tshirt();
+  const double separation_m = towel.record(truth_.left, truth_.right).separation_m;
+  sim::IpmSolver solver(*tshirt.model);
+  const HangOf tshirt_hang = [&](GraspState s) -> std::optional<Eigen::Matrix3Xd> {
+    const sim::PairRecord r = sim::simulate_pair(solver, s.left, s.right, separation_m);
+    if (r.status != sim::SolveStatus::optimal) return std::nullopt;
+    return Eigen::Map<const Eigen::Matrix3Xf>(r.positions_m.data(), 3,
+                                              Eigen::Index(r.positions_m.size() / 3))
+        .cast<double>();
+  };
+  const cv::Mat1b mask = vision::segment_garment(laid_->frame, {}, {});
+  const LaidDown planned = moved_to_release(
+      laid_->predicted, (laid_->predicted.left_gripper_m + laid_->predicted.right_gripper_m) / 2,
+      robot.table);
+  const std::vector<PriorState> states =
+      tshirt_states_as_long_as(towel.geodesic_m(truth_.left, truth_.right), 40);
+  ASSERT_GE(states.size(), 20u);
+  const std::vector<LaidStateCandidate> laid_tshirts =
+      lay_states_as_planned(laid_->camera, robot.table, {}, planned, int(tshirt.geodesic_m.rows()),
+                            tshirt.garment.mesh.triangles, mask, tshirt_hang, states);
+  ASSERT_GE(laid_tshirts.size(), states.size() / 2) << "most t-shirt states lay down";
+  for (size_t k = 1; k < laid_tshirts.size(); ++k) {
+    EXPECT_GE(laid_tshirts[k - 1].score, laid_tshirts[k].score);
+  }
+  const LaidStateMatch own = match(truth_);
+  // Measured: the towel's best 0.87, the t-shirt's best 0.79 (the test prints them).
+  const LaidStateCandidate& tshirt_best = laid_tshirts.front();
+  EXPECT_GT(own.best().overlap, tshirt_best.overlap + LaidStateMatchOptions{}.other_article_margin)
+      << "the t-shirt's (" << tshirt_best.state.left << ", " << tshirt_best.state.right
+      << ") covers " << tshirt_best.overlap << ", the towel's best " << own.best().overlap;
+  std::cout << "[ figures  ] the towel's best covers " << own.best().overlap << ", the best of "
+            << laid_tshirts.size() << " t-shirt states " << tshirt_best.overlap << "\n";
+}
+
+TEST(LaidStateMatch, StatesLaidAsPlannedAreChargedTheirPenaltyAndLeaveOutWhatCannotLie) {
+  const auto& towel = small_towel();
+  const robot::RobotModel& robot = pr2();
+  const GraspState held{towel.landmark("top_left"), towel.landmark("top_right")};
+  const LaidDown planned = require(lay_down(towel.record(held.left, held.right).positions_m,
+                                            held.left, held.right, robot.table, {}));
+  const auto calibration = require(
+      vision::load_camera_calibration(testing::source_dir() + "/firmware-config/camera.yaml"));
+  vision::PinholeCamera camera = calibration.stereo.left;
+  const auto angles = require(
+      robot.head_angles_to_look_at(planned.positions_m.rowwise().mean(), robot::StereoEye::left));
+  camera.world_from_camera =
+      robot.head_camera_pose(angles.pan_rad, angles.tilt_rad, robot::StereoEye::left);
+  const auto& triangles = towel.garment.mesh.triangles;
+  const cv::Mat1b seen = vision::render_silhouette(camera, planned.positions_m, triangles);
+  const int n = int(towel.geodesic_m.rows());
+  const GraspState bottom{towel.landmark("bottom_left"), towel.landmark("bottom_right")};
+  const GraspState no_hang{towel.landmark("top_left"), towel.landmark("bottom_left")};
+  const HangOf hang_of = [&](GraspState s) -> std::optional<Eigen::Matrix3Xd> {
+    if (s == no_hang) return std::nullopt;
+    const sim::PairRecord& r = towel.record(s.left, s.right);
+    return Eigen::Map<const Eigen::Matrix3Xf>(r.positions_m.data(), 3, Eigen::Index(n))
+        .cast<double>();
+  };
+  const PriorState states[] = {{bottom, 0.3},  {held, 0.1},   {held, 0.0},
+                               {no_hang, 0.0}, {{0, n}, 0.0}, {{3, 3}, 0.0}};
+  const std::vector<LaidStateCandidate> laid =
+      lay_states_as_planned(camera, robot.table, {}, planned, n, triangles, seen, hang_of, states);
+  // The held pair once (its first entry), the bottom corners; not the one without a hang, a
+  // vertex out of range or one vertex twice.
+  ASSERT_EQ(laid.size(), 2u);
+  EXPECT_EQ(laid[0].state, held);
+  EXPECT_DOUBLE_EQ(laid[0].penalty, 0.1);
+  EXPECT_NEAR(laid[0].overlap, 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(laid[0].score, laid[0].overlap - 0.1);
+  EXPECT_EQ(laid[1].state, bottom);
+  EXPECT_DOUBLE_EQ(laid[1].score, laid[1].overlap - 0.3);
+  EXPECT_DOUBLE_EQ(laid[1].offset_m, 0.0);
+  // Let go where the planned lay-down let go.
+  EXPECT_LT(((laid[1].laid.left_gripper_m + laid[1].laid.right_gripper_m) / 2 -
+             (planned.left_gripper_m + planned.right_gripper_m) / 2)
+                .norm(),
+            1e-9);
 }
 
 }  // namespace

@@ -80,6 +80,8 @@ TEST(PlannerConfig, TheLaidStateMatchIsOptionalAndChecked) {
   EXPECT_DOUBLE_EQ(shipped.laid_match.offset_penalty_per_m, 0.25);
   EXPECT_EQ(shipped.laid_match.belief_states, 60);
   EXPECT_DOUBLE_EQ(shipped.laid_match.belief_penalty_per_nat, 0.02);
+  EXPECT_EQ(shipped.laid_match.other_articles, 2);
+  EXPECT_DOUBLE_EQ(shipped.laid_match.other_article_margin, 0.05);
   const std::string without = shipped_text().substr(0, shipped_text().find("\nlaid_match:"));
   const PlannerConfig older = testing::require(parse_planner_config(without, "planner.yaml"));
   EXPECT_TRUE(older.match_laid_state);
@@ -97,6 +99,11 @@ TEST(PlannerConfig, TheLaidStateMatchIsOptionalAndChecked) {
   expect_refused(
       replaced(shipped_text(), "belief_penalty_per_nat: 0.02", "belief_penalty_per_nat: -0.1"),
       "laid_match.belief_penalty_per_nat", "-0.1");
+  expect_refused(replaced(shipped_text(), "other_articles: 2", "other_articles: 21"),
+                 "laid_match.other_articles", "21");
+  expect_refused(
+      replaced(shipped_text(), "other_article_margin: 0.05", "other_article_margin: 1.5"),
+      "laid_match.other_article_margin", "1.5");
   expect_refused(replaced(shipped_text(), "neighbourhood_m: 0.15", "neighbourhood_m: -1"),
                  "laid_match.neighbourhood_m", "-1");
   expect_refused(replaced(shipped_text(), "offset_penalty_per_m:", "offset_penalty:"),

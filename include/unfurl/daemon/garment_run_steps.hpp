@@ -197,6 +197,25 @@ class GarmentRunSteps final : public RunSteps {
                                                  const cv::Mat1b& mask,
                                                  std::span<const vision::MaskRegion> exclude,
                                                  StepContext& ctx, nlohmann::json& record);
+  // The first lay-down's other articles (plan::LaidStateMatchOptions::other_articles, by their
+  // marginal): the belief's likeliest states of each laid as `laid` was (laid_state.cpp), each
+  // charged per nat below the estimate's joint probability. The best of them when its score
+  // beats `planned_score` (the identified article's best) by other_article_margin; nothing
+  // otherwise. Said in the progress and in `record["other_articles"]`.
+  struct OtherArticleLayout {
+    int article = -1;  // index into candidates_
+    plan::LaidStateCandidate laid;
+  };
+  std::optional<OtherArticleLayout> match_other_articles(
+      const plan::PlanStep& step, const plan::LaidDown& laid, double planned_score,
+      const vision::PinholeCamera& camera, const cv::Mat1b& mask,
+      std::span<const vision::MaskRegion> exclude, StepContext& ctx, nlohmann::json& record);
+  // planning_ for `article` instead, the rest of the plan made from `laid` as it lies
+  // (plan_from_laid) and put in place from step `index`: its next pair, or nothing with
+  // planning_ unchanged (said in the progress and in `record`).
+  std::optional<plan::GraspState> plan_for_other_article(
+      const OtherArticleLayout& other, size_t index, const vision::PinholeCamera& camera,
+      std::span<const vision::MaskRegion> exclude, StepContext& ctx, nlohmann::json& record);
   // plan_ keeps its first `keep` steps and goes on with `rest`, planned from `from` at step
   // `keep` + 1 (a state seen on the table or in the grippers); unfurlctl plan shows it
   // (laid_state.cpp).

@@ -90,4 +90,17 @@ Result<LaidStateMatch> match_laid_state(const vision::PinholeCamera& camera,
                                         std::span<const vision::MaskRegion> exclude = {},
                                         std::span<const PriorState> also = {});
 
+// Another article's states laid as the robot laid `planned` (its way, the grippers letting go
+// where the robot's did), each scored overlap − its PriorState's penalty, best first (offset_m
+// 0). unfurld's first lay-down asks this of the articles the belief holds beside the identified
+// one: a garment's flat outline on the table tells a t-shirt from a skirt where its hang did not.
+// States out of range, repeated, without a hang of `vertex_count` vertices or refused by
+// lay_down are left out, so the list can be empty.
+std::vector<LaidStateCandidate> lay_states_as_planned(
+    const vision::PinholeCamera& camera, const robot::OrientedBox& table,
+    const LayDownPlacement& placement, const LaidDown& planned, int vertex_count,
+    std::span<const std::array<int, 3>> triangles, const cv::Mat1b& observed_mask,
+    const HangOf& hang_of, std::span<const PriorState> states,
+    std::span<const vision::MaskRegion> exclude = {});
+
 }  // namespace unfurl::plan

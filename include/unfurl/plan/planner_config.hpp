@@ -51,6 +51,12 @@ struct LaidStateMatchOptions {
   // no belief (the held pair is what the table regrasp took).
   int belief_states = 60;
   double belief_penalty_per_nat = 0.02;
+  // There also, the belief_states likeliest states of each of the other_articles likeliest other
+  // articles, charged as the belief's are (per nat below the estimate's joint probability): when
+  // one covers the seen garment better than the identified article's best by more than
+  // other_article_margin, unfurld plans for that article from it.
+  int other_articles = 2;
+  double other_article_margin = 0.05;
 };
 
 struct PlannerConfig {
