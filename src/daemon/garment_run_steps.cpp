@@ -1338,6 +1338,7 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
                      plan::to_string(outcome.reason), "): ", outcome.explanation)};
   }
   plan_ = *outcome.plan;
+  goal_retakes_ = 0;
   nlohmann::json summary = plan_to_json(*planning_, start, *plan_);
   summary["states_expanded"] = outcome.states_expanded;
   summary["searches"] = outcome.searches;

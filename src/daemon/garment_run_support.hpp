@@ -32,6 +32,8 @@ inline constexpr double kPreGraspHeight_m = 0.12;  // above a table grasp
 // turned (the demo's restart heap at (0.77, 0.28): 3 mm off at yaw 0; a t-shirt regrasp at
 // (0.74, 0.36) by the right arm: 5 mm off at 0 and ±0.5).
 inline constexpr double kTableGraspYaws_rad[] = {0.0, 0.5, -0.5, 1.0, -1.0};
+// The paper's success test: both grasp points within 5 cm (on the garment) of the meant ones.
+inline constexpr double kSameGrasp_m = 0.05;
 // How much further out than its park pose an arm swings to clear the other's way (shoulder pan).
 inline constexpr double kSwingOut_rad = 0.6;
 

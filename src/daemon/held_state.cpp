@@ -21,8 +21,6 @@ using namespace run_support;
 
 namespace {
 
-// The paper's success test: both grasp points within 5 cm (on the garment) of the meant ones.
-constexpr double kSameGrasp_m = 0.05;
 // A state whose cloth between the held points the lift's spread contradicts by more than this
 // many standard deviations (estimate/taut_separation.hpp) is not a candidate.
 constexpr double kTautMismatchSd = 3.0;

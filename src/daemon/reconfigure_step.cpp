@@ -43,6 +43,12 @@ constexpr double kMinLaidOverlap = 0.1;
 // state was within 14 cm of the pair meant covered 0.65–0.80; seed 72's last, which ended done
 // with the grippers 86 cm from the desired pair, 0.43. A first choice, not fitted.
 constexpr double kMinGoalHangOverlap = 0.5;
+// The desired pair by the plan is doubted when another state more than kSameGrasp_m off it
+// covers the seen hang better by this much (the 2026-12-24 demo: the shoulders' hang 74%, a state
+// 13.9 cm off 83.5%; the world held a point 9.8 cm from a shoulder). A first choice, not fitted.
+constexpr double kGoalDoubtMargin = 0.05;
+// Retakes of a doubted desired pair per plan.
+constexpr int kMaxGoalRetakes = 2;
 // Tilts of a table grasp's tool about the world's x axis (each leaning inwards, grasp_from_table).
 constexpr double kTableGraspTilts_rad[] = {0.0, 0.3, 0.5};
 
@@ -462,6 +468,44 @@ Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
   return {};
 }
 
+std::optional<plan::PlanStep> GarmentRunSteps::retake_step(plan::GraspState goal,
+                                                           StepContext& ctx) {
+  plan::RegraspPlanner& planner = *planning_->planner;
+  const std::string pair = cat("(", goal.left, ", ", goal.right, ")");
+  // Taut short of its pair-table hang, it is laid down from the hang as held (as any next
+  // lay-down after a lift, below in reconfigure_step).
+  if (last_lift_spread_.taut && planning_->model) {
+    sim::IpmSolver solver(*planning_->model);
+    sim::PairRecord held =
+        sim::simulate_pair(solver, goal.left, goal.right, last_lift_spread_.separation_m);
+    if (held.status == sim::SolveStatus::optimal) (void)planner.use_held_hang(std::move(held));
+  }
+  const Result<plan::LayDownMotion>& motion = planner.lay_down_motion(goal);
+  if (!motion) {
+    ctx.progress(cat("held state: ", pair, " is not laid down again: ", motion.error().message));
+    return std::nullopt;
+  }
+  auto laid = planner.laid_down(goal);
+  if (!laid) {
+    ctx.progress(cat("held state: ", pair, " is not laid down again: ", laid.error().message));
+    return std::nullopt;
+  }
+  plan::PlanStep step;
+  step.from = step.to = goal;
+  step.lay_down = *motion;
+  step.left = planner.target(*laid, goal.left, robot::Side::left);
+  step.right = planner.target(*laid, goal.right, robot::Side::right, &step.left.reach.q);
+  for (const plan::GraspTarget* t : {&step.left, &step.right}) {
+    if (!t->reach.reachable) {
+      ctx.progress(cat("held state: ", pair, " is not laid down again: vertex ", t->vertex,
+                       " laid out of reach: ", t->reach.reason));
+      return std::nullopt;
+    }
+  }
+  step.cost = planner.config().cost.per_regrasp;
+  return step;
+}
+
 Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index) {
   if (!plan_ || !planning_) return Error{"reconfigure: no plan"};
   if (plan_->steps.empty()) {
@@ -537,9 +581,29 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
   const bool replanned =
       planner_config_.match_laid_state && replan_from_held(step.to, *frame, index, ctx, held_match);
   if (replanned) count = plan_->steps.size();
+  // The desired pair by the plan, but another state fits the hang clearly better and no plan
+  // starts from it as held (replan_from_held; in the demo its hang could not be laid down): the
+  // desired pair is laid down as the plan holds it and taken again from the table, where the
+  // laid-state match sees what really lies there and plans from it.
+  bool retaking = false;
+  if (!replanned && size_t(index) + 1 == count && held_match.is_object() &&
+      held_match.value("best_off_m", 0.0) > kSameGrasp_m &&
+      held_match.value("best_overlap", 0.0) >=
+          held_match.value("intended_overlap", 1.0) + kGoalDoubtMargin &&
+      goal_retakes_ < kMaxGoalRetakes) {
+    if (auto retake = retake_step(step.to, ctx)) {
+      ++goal_retakes_;
+      plan::Plan rest;
+      rest.cost = retake->cost;
+      rest.steps.push_back(std::move(*retake));
+      replace_rest_of_plan(count, step.to, std::move(rest));
+      count = plan_->steps.size();
+      retaking = true;
+    }
+  }
   // Taut short of the pair table's hang, the pair meant still held: the next lay-down is planned
   // again from the hang as held.
-  if (!replanned && last_lift_spread_.taut && size_t(index) + 1 < count) {
+  if (!replanned && !retaking && last_lift_spread_.taut && size_t(index) + 1 < count) {
     ctx.progress(cat(what, ": the cloth went taut ",
                      std::round(last_lift_spread_.felt_m * 100) / 100, " m apart, short of ",
                      std::round(separation_m * 100) / 100,
@@ -599,7 +663,11 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
           report.goal_reached ? ", the desired pair" : "",
           replanned ? cat(" by the plan; by its hang (", held_match["best"][0].get<int>(), ", ",
                           held_match["best"][1].get<int>(), "), planned again")
-                    : std::string());
+                    : std::string(),
+          retaking ? cat(", the desired pair by the plan; by its hang (",
+                         held_match["best"][0].get<int>(), ", ", held_match["best"][1].get<int>(),
+                         "): laid down to be taken again")
+                   : std::string());
   const auto grasp_json = [](const plan::LocatedGrasp& g, const plan::GraspTarget& planned) {
     return nlohmann::json{
         {"vertex", g.vertex},

@@ -242,6 +242,11 @@ class GarmentRunSteps final : public RunSteps {
   // as held; true when the plan changed. Said in the progress and in `record`.
   bool replan_from_held(plan::GraspState intended, const Frame& frame, int index, StepContext& ctx,
                         nlohmann::json& record);
+  // A step that lays `goal` down as the plan holds it and takes the same pair again from the
+  // table (reconfigure_step.cpp): the targets on its predicted layout, each in reach; nothing
+  // (said in the progress) when the arms cannot lay it down or reach them.
+  std::optional<plan::PlanStep> retake_step(plan::GraspState goal, StepContext& ctx);
+  int goal_retakes_ = 0;  // retake_step()s added since plan()
   Status grasp_from_table(const plan::LocatedGrasps& located, StepContext& ctx);
   // IK for both arms at once: the left against the right where it is, the right against the
   // left's solution; the error says which arm and why.
