@@ -300,7 +300,7 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
   // (an attempt's, kept when a later attempt stops before identifying: the record's estimate is
   // still that attempt's); pending: the current attempt's is still to be taken.
   bool timed_out = false, identify_truth_kept = false, identify_truth_pending = true;
-  int last_attempt = 0;
+  int last_attempt = 0, last_steps_kept = 0;
   while (true) {
     std::this_thread::sleep_for(std::chrono::seconds(2));
     auto status = status_of(*client);
@@ -323,11 +323,24 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
     if (const int attempt = (*status).value("attempt", 0); attempt != last_attempt) {
       last_attempt = attempt;
       identify_truth_pending = true;
+      last_steps_kept = 0;
     }
     if (identify_truth_pending && (state == "Plan" || state == "Reconfigure" || state == "Done")) {
       if (auto text = read_file(dir + "/truth.json"); text) {
         identify_truth_kept = write_file_atomic(dir + "/truth-at-identify.json", *text).ok();
         identify_truth_pending = !identify_truth_kept;
+      }
+    }
+    // What each reconfigure step left in the grippers (truth-after-step-<attempt>-<N>.json), for
+    // scoring the held-state match's answers against the world afterwards (unfurl-eval
+    // grasp-error): the truth as the next step starts.
+    if (const int steps = (*status).value("reconfigure_steps", 0);
+        state == "Reconfigure" && steps > last_steps_kept) {
+      if (auto text = read_file(dir + "/truth.json"); text) {
+        if (write_file_atomic(cat(dir, "/truth-after-step-", last_attempt, "-", steps, ".json"),
+                              *text)
+                .ok())
+          last_steps_kept = steps;
       }
     }
     if (state == "Idle" && status->contains("last_result") && !run_id.empty()) break;
