@@ -184,6 +184,16 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
                                       planning_->garment->mesh.triangles, mask, next,
                                       planner_config_.grasp, grasp_options, exclude);
   };
+  // What was found goes beside the run record: the alignment, or the laid garment it failed on.
+  const auto pictured = [&](Result<plan::LocatedGrasps> found) -> Result<plan::LocatedGrasps> {
+    if (!found) {
+      save_picture(ctx, cat("step-", index + 1, "-laid"), image);
+      return found.error();
+    }
+    save_picture(ctx, cat("step-", index + 1, "-alignment"),
+                 plan::draw_located_grasps(image, *found));
+    return found;
+  };
   // The identified article can be wrong (the t-shirt taken for the skirt or the towel in about
   // half the demos): at the first lay-down the likeliest states of the articles next in the
   // belief are laid down too, and one that covers the seen garment clearly better is planned
@@ -195,14 +205,7 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
                                          laid_match);
       if (next) {
         laid_match["used"] = "other_article";
-        auto on_other = locate_on(other->laid.laid, *next);
-        if (!on_other) {
-          save_picture(ctx, cat("step-", index + 1, "-laid"), image);
-          return on_other.error();
-        }
-        save_picture(ctx, cat("step-", index + 1, "-alignment"),
-                     plan::draw_located_grasps(image, *on_other));
-        return on_other;
+        return pictured(locate_on(other->laid.laid, *next));
       }
     }
   }
@@ -228,9 +231,7 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
       if (on_best) {
         replace_rest_of_plan(size_t(index), match->best().state, std::move(*replanned));
         laid_match["used"] = "replanned";
-        save_picture(ctx, cat("step-", index + 1, "-alignment"),
-                     plan::draw_located_grasps(image, *on_best));
-        return on_best;
+        return pictured(std::move(on_best));
       }
       ctx.progress(cat("laid state: the new plan's next pair on (", match->best().state.left, ", ",
                        match->best().state.right, ")'s layout: ", on_best.error().message));
@@ -248,13 +249,7 @@ Result<plan::LocatedGrasps> GarmentRunSteps::locate_next_grasps(const plan::Plan
   } else if (matched_other) {
     laid_match["used"] = "best";
   }
-  if (!located) {
-    save_picture(ctx, cat("step-", index + 1, "-laid"), image);
-    return located.error();
-  }
-  save_picture(ctx, cat("step-", index + 1, "-alignment"),
-               plan::draw_located_grasps(image, *located));
-  return located;
+  return pictured(std::move(located));
 }
 
 Status GarmentRunSteps::grasp_from_table(const plan::LocatedGrasps& located, StepContext& ctx) {

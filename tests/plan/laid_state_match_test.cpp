@@ -111,6 +111,17 @@ TEST(LaidStateMatch, SilhouetteOverlapIsOneForItselfAndFallsWithTheShift) {
   EXPECT_DOUBLE_EQ(silhouette_overlap(camera, away, triangles, cv::Mat1b::zeros(seen.size())), 0.0);
 }
 
+// Each state's two-point hang `separation_m` apart, simulated by `solver` (which must outlive it).
+HangOf simulated_hangs(sim::IpmSolver& solver, double separation_m) {
+  return [&solver, separation_m](GraspState s) -> std::optional<Eigen::Matrix3Xd> {
+    const sim::PairRecord r = sim::simulate_pair(solver, s.left, s.right, separation_m);
+    if (r.status != sim::SolveStatus::optimal) return std::nullopt;
+    return Eigen::Map<const Eigen::Matrix3Xf>(r.positions_m.data(), 3,
+                                              Eigen::Index(r.positions_m.size() / 3))
+        .cast<double>();
+  };
+}
+
 // The world's towel held by its top corners, laid down; the match starts from an estimate that
 // takes the left corner for a vertex ~10 cm down the side, and from the truth.
 class LaidStateMatchInWorld : public ::testing::Test {
@@ -133,13 +144,7 @@ class LaidStateMatchInWorld : public ::testing::Test {
     const robot::RobotModel& robot = pr2();
     const double separation_m = towel.record(truth_.left, truth_.right).separation_m;
     sim::IpmSolver solver(*model_);
-    const HangOf hang_of = [&](GraspState s) -> std::optional<Eigen::Matrix3Xd> {
-      const sim::PairRecord r = sim::simulate_pair(solver, s.left, s.right, separation_m);
-      if (r.status != sim::SolveStatus::optimal) return std::nullopt;
-      return Eigen::Map<const Eigen::Matrix3Xf>(r.positions_m.data(), 3,
-                                                Eigen::Index(r.positions_m.size() / 3))
-          .cast<double>();
-    };
+    const HangOf hang_of = simulated_hangs(solver, separation_m);
     // The estimate's own lay-down, its grippers letting go where the world's did.
     const auto hang = hang_of(estimate);
     EXPECT_TRUE(hang.has_value());
@@ -312,13 +317,7 @@ TEST_F(LaidStateMatchInWorld, AnotherArticlesStatesCoverTheLaidTowelWorseThanIts
   const OtherArticle& tshirt = small_tshirt();
   const double separation_m = towel.record(truth_.left, truth_.right).separation_m;
   sim::IpmSolver solver(*tshirt.model);
-  const HangOf tshirt_hang = [&](GraspState s) -> std::optional<Eigen::Matrix3Xd> {
-    const sim::PairRecord r = sim::simulate_pair(solver, s.left, s.right, separation_m);
-    if (r.status != sim::SolveStatus::optimal) return std::nullopt;
-    return Eigen::Map<const Eigen::Matrix3Xf>(r.positions_m.data(), 3,
-                                              Eigen::Index(r.positions_m.size() / 3))
-        .cast<double>();
-  };
+  const HangOf tshirt_hang = simulated_hangs(solver, separation_m);
   const cv::Mat1b mask = vision::segment_garment(laid_->frame, {}, {});
   const LaidDown planned = moved_to_release(
       laid_->predicted, (laid_->predicted.left_gripper_m + laid_->predicted.right_gripper_m) / 2,
