@@ -148,6 +148,40 @@ Result<json> status_of(daemon::ControlClient& client) {
 }
 
 // The identify and plan observations of a run record, and its last state.
+// The reconfigure steps of the record, each with its attempt, the pair meant and the held-state
+// match's best (errors left to score_steps).
+std::vector<StepAgainstTruth> recorded_steps(const std::string& path) {
+  std::vector<StepAgainstTruth> steps;
+  std::ifstream in(path);
+  std::string text;
+  int attempt = 1;
+  const auto pair_of = [](const json& j, std::array<int, 2>& out) {
+    if (!j.is_array() || j.size() != 2 || !j[0].is_number_integer() || !j[1].is_number_integer())
+      return false;
+    out = {j[0].get<int>(), j[1].get<int>()};
+    return true;
+  };
+  while (std::getline(in, text)) {
+    const json line = json::parse(text, nullptr, false);
+    if (line.is_discarded() || !line.is_object() || !line.contains("data")) continue;
+    const json& data = line["data"];
+    if (line.value("type", "") == "retry" && data.is_object())
+      attempt = data.value("attempt", attempt + 1);
+    if (!data.is_object() || !data.contains("observation")) continue;
+    const json& o = data["observation"];
+    if (!o.is_object() || o.value("kind", "") != "reconfigure_step") continue;
+    StepAgainstTruth step;
+    step.attempt = attempt;
+    step.step = o.value("step", 0);
+    if (!pair_of(o.value("to", json()), step.meant)) continue;
+    step.best = step.meant;
+    if (o.contains("held_match") && o["held_match"].is_object())
+      (void)pair_of(o["held_match"].value("best", json()), step.best);
+    steps.push_back(step);
+  }
+  return steps;
+}
+
 void read_record(const std::string& path, EndToEndRun& run, int& map_left, int& map_right) {
   std::vector<std::string> problems;
   const daemon::RunSummary summary = daemon::read_run(path, problems);
@@ -185,6 +219,31 @@ std::array<std::vector<Eigen::Vector2d>, 2> held_points(const std::string& truth
 }
 
 }  // namespace
+
+std::vector<StepAgainstTruth> steps_against_truth(
+    const std::string& record_path, const std::string& run_dir, const garment::GarmentMesh& mesh,
+    const std::array<std::vector<Eigen::Vector2d>, 2>& held_at_end) {
+  std::vector<StepAgainstTruth> steps = recorded_steps(record_path);
+  const int n = mesh.mesh.vertex_count();
+  for (size_t k = 0; k < steps.size(); ++k) {
+    StepAgainstTruth& step = steps[k];
+    const std::string after =
+        cat(run_dir, "/truth-after-step-", step.attempt, "-", step.step, ".json");
+    std::array<std::vector<Eigen::Vector2d>, 2> truth;
+    if (std::filesystem::exists(after)) {
+      truth = held_points(after);
+    } else if (k + 1 == steps.size()) {
+      truth = held_at_end;
+    }
+    if (truth[0].empty() || truth[1].empty()) continue;
+    for (auto [pair, error] : {std::pair{step.meant, &step.meant_error_m},
+                               std::pair{step.best, &step.best_error_m}}) {
+      if (pair[0] < 0 || pair[1] < 0 || pair[0] >= n || pair[1] >= n) continue;
+      *error = grasp_error(mesh, pair[0], pair[1], truth[0].front(), truth[1].front()).best_m;
+    }
+  }
+  return steps;
+}
 
 Result<std::array<std::vector<Eigen::Vector2d>, 2>> read_held_points(
     const std::string& truth_path) {
@@ -410,6 +469,9 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
     run.goal_error_m = std::min(grasp_error(*mesh, a, b, held[0].front(), held[1].front()).best_m,
                                 grasp_error(*mesh, b, a, held[0].front(), held[1].front()).best_m);
     run.goal_correct = run.goal_error_m <= kGraspToleranceM;
+  }
+  if (mesh && run.article_correct && !run.record_path.empty()) {
+    run.steps = steps_against_truth(run.record_path, dir, *mesh, held);
   }
   if (run.result == "done" && !run.goal_correct && run.reason.empty()) {
     run.reason = std::isfinite(run.goal_error_m)

@@ -418,6 +418,20 @@ Status write_run_report(const std::string& dir, const EndToEndRun& run,
             estimate_section);
   }
   if (!plan_section.empty()) md += cat("\n## The plan\n\n", plan_section);
+  if (!run.steps.empty()) {
+    md += cat(
+        "\n## Each step against the truth\n\nWhat each reconfigure step left in the grippers, "
+        "from the world's truth after it: the pair the step meant to take and the state unfurld's "
+        "held-state match fitted best to the hang (the same when none fitted better), each "
+        "against the points really held (up to symmetries; the paper's test: both within 5 "
+        "cm).\n\n| attempt | step | pair meant | its error | best fit of the hang | its error "
+        "|\n|---|---|---|---|---|---|\n");
+    for (const StepAgainstTruth& s : run.steps) {
+      md += cat("| ", s.attempt, " | ", s.step, " | (", s.meant[0], ", ", s.meant[1], ") | ",
+                centimetres(s.meant_error_m), " | (", s.best[0], ", ", s.best[1], ") | ",
+                centimetres(s.best_error_m), " |\n");
+    }
+  }
   if (!daemon_pictures.empty()) {
     md +=
         cat("\n## unfurld's pictures, in the order it took them\n\nThe camera's views (the heap "

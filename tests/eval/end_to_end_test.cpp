@@ -5,9 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
+
+#include "../support/test_support.hpp"
+#include "unfurl/garment/garment_spec.hpp"
 
 namespace unfurl::eval {
 namespace {
@@ -113,6 +119,63 @@ TEST(EndToEnd, HeldPointsAreReadFromATruthFileOrTheErrorSaysWhereItIsWrong) {
   refused(R"({"held":{"left":[]}})", "held.right: not a list");
   refused(R"({"held":{"left":[{"uv_m":[0.1]}],"right":[]}})", "held.left[0].uv_m");
   EXPECT_FALSE(read_held_points(dir + "/missing.json").ok());
+  std::filesystem::remove_all(dir);
+}
+
+// Each reconfigure step of a record against the truth after it: the pair meant and the held
+// match's best, the truth of the attempt's own step file, the last step's from the end.
+TEST(EndToEnd, EachStepIsScoredAgainstTheTruthAfterIt) {
+  const std::string dir = ::testing::TempDir() + "/steps_against_truth_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto spec =
+      garment::load_garment(testing_support::source_dir() + "/garments/test/hand_towel.yaml");
+  ASSERT_TRUE(spec.ok());
+  const auto built = garment::build_garment_mesh_near(*spec, 300);
+  ASSERT_TRUE(built.ok());
+  const garment::GarmentMesh& mesh = *built;
+  const int top_left = mesh.landmarks.at("top_left"), top_right = mesh.landmarks.at("top_right");
+  const int bottom_left = mesh.landmarks.at("bottom_left");
+  const int bottom_right = mesh.landmarks.at("bottom_right");
+  const auto uv = [&](int v) {
+    return nlohmann::json::array({mesh.rest_uv_m(0, v), mesh.rest_uv_m(1, v)});
+  };
+  const auto truth = [&](int left, int right) {
+    return nlohmann::json{{"held",
+                           {{"left", {{{"sheet", "outline"}, {"uv_m", uv(left)}}}},
+                            {"right", {{{"sheet", "outline"}, {"uv_m", uv(right)}}}}}}};
+  };
+  const auto step = [](int number, std::array<int, 2> to, std::optional<std::array<int, 2>> best) {
+    nlohmann::json o = {{"kind", "reconfigure_step"}, {"step", number}, {"to", to}};
+    if (best) o["held_match"] = {{"best", *best}};
+    return nlohmann::json{{"type", "observation"}, {"data", {{"observation", o}}}}.dump();
+  };
+  {
+    std::ofstream record(dir + "/run.jsonl");
+    record << step(1, {top_left, top_right}, std::array{top_left, bottom_left}) << "\n"
+           << "{ cut short\n"
+           << nlohmann::json{{"type", "retry"}, {"data", {{"attempt", 2}}}}.dump() << "\n"
+           << step(1, {bottom_left, top_right}, std::nullopt) << "\n"
+           << step(2, {bottom_left, bottom_right}, std::nullopt) << "\n";
+  }
+  // Attempt 1's step held the pair it meant; attempt 2's first step has no truth kept, its
+  // second (the last) ends holding the top corners.
+  std::ofstream(dir + "/truth-after-step-1-1.json") << truth(top_left, top_right).dump();
+  const std::array<std::vector<Eigen::Vector2d>, 2> end = {
+      {{mesh.rest_uv_m.col(top_left)}, {mesh.rest_uv_m.col(top_right)}}};
+  const auto steps = steps_against_truth(dir + "/run.jsonl", dir, mesh, end);
+  ASSERT_EQ(steps.size(), 3u);
+  EXPECT_EQ(steps[0].attempt, 1);
+  EXPECT_LT(steps[0].meant_error_m, 1e-6);
+  EXPECT_EQ(steps[0].best, (std::array{top_left, bottom_left}));
+  EXPECT_GT(steps[0].best_error_m, 0.3);  // the left side's corners for the top ones
+  EXPECT_EQ(steps[1].attempt, 2);
+  EXPECT_EQ(steps[1].best, steps[1].meant);
+  EXPECT_TRUE(std::isinf(steps[1].meant_error_m));
+  EXPECT_EQ(steps[2].step, 2);
+  // The bottom corners for the top ones: a towel turned over, no error up to its symmetries.
+  EXPECT_LT(steps[2].meant_error_m, 1e-6);
+  EXPECT_EQ(steps[2].meant_error_m, steps[2].best_error_m);
   std::filesystem::remove_all(dir);
 }
 

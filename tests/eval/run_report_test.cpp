@@ -110,6 +110,12 @@ TEST_F(RunReport, DrawsEveryBeliefTheEstimateAndThePlanAndKeepsWhatFailed) {
   run.held_at_identify_uv_m = {{{Eigen::Vector2d(0.0, 0.0)}, {Eigen::Vector2d(0.5, 0.0)}}};
   run.held_at_end_uv_m = run.held_at_identify_uv_m;
   run.plan_steps = 1;
+  StepAgainstTruth step;
+  step.step = 1;
+  step.meant = {7, 9};
+  step.best = {7, 12};
+  step.meant_error_m = 0.123;
+  run.steps = {step};
   run.cause = classify_end_to_end(run);
   const std::string out = dir_ + "/report";
   // A picture of an earlier report there goes; what is not the report's own stays.
@@ -133,6 +139,9 @@ TEST_F(RunReport, DrawsEveryBeliefTheEstimateAndThePlanAndKeepsWhatFailed) {
       << md;
   EXPECT_NE(md.find("run-000001.jsonl:5: not a JSON object"), std::string::npos) << md;
   EXPECT_NE(md.find("[simulator.md](simulator.md)"), std::string::npos) << md;
+  // Each step against the truth: its pair meant and the best fit, a missing truth as "-".
+  EXPECT_NE(md.find("## Each step against the truth"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 1 | 1 | (7, 9) | 12.3 cm | (7, 12) | - |"), std::string::npos) << md;
   // The estimate is drawn: its picture holds the MAP's magenta marker and the truth's green one.
   const cv::Mat3b estimate = cv::imread(out + "/estimate.png");
   int magenta = 0, green = 0;

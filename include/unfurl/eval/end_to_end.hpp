@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "unfurl/core/result.hpp"
+#include "unfurl/garment/garment_mesh.hpp"
 
 namespace unfurl::eval {
 
@@ -32,6 +33,16 @@ struct EndToEndSetup {
   std::string tables_dir;             // hanging and pair tables, shared by the runs
   std::string work_dir;               // one directory per run: sockets, state, logs, truth
   int run_timeout_s = 1800;
+};
+
+// One reconfigure step against the world's truth after it (truth-after-step-<attempt>-<N>.json,
+// or the end's truth for the run's last step): the pair the step meant to take, and the state
+// the held-state match put first (equal to it when none fitted better), each up to symmetries.
+struct StepAgainstTruth {
+  int attempt = 1, step = 0;
+  std::array<int, 2> meant{-1, -1}, best{-1, -1};
+  double meant_error_m = std::numeric_limits<double>::infinity();
+  double best_error_m = std::numeric_limits<double>::infinity();
 };
 
 struct EndToEndRun {
@@ -60,7 +71,8 @@ struct EndToEndRun {
   // the truth; the paper's success test.
   double goal_error_m = std::numeric_limits<double>::infinity();
   bool goal_correct = false;
-  bool multi_point_grasp = false;  // at the end, from the truth
+  bool multi_point_grasp = false;       // at the end, from the truth
+  std::vector<StepAgainstTruth> steps;  // the identified article's; empty when it was wrong
   bool success() const { return result == "done" && goal_correct; }
 };
 
@@ -69,6 +81,14 @@ struct EndToEndRun {
 Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string& garment_file,
                                    std::uint64_t seed,
                                    const std::function<void(const std::string&)>& progress = {});
+
+// The reconfigure steps of a run record (`record_path`), each scored against the world's truth
+// after it in `run_dir` (truth-after-step-<attempt>-<N>.json; the run's last step, when it has
+// none, against `held_at_end`) on the identified article's `mesh`. A step without a truth keeps
+// infinite errors.
+std::vector<StepAgainstTruth> steps_against_truth(
+    const std::string& record_path, const std::string& run_dir, const garment::GarmentMesh& mesh,
+    const std::array<std::vector<Eigen::Vector2d>, 2>& held_at_end);
 
 // Per gripper (left, right), the rest-shape points (world::HeldPoint's uv_m) the world's grippers
 // held, from a truth file it wrote (truth.json, truth-at-identify.json). An Error naming the file
