@@ -80,7 +80,8 @@ cost:
 # they are less likely than the estimate. enabled: false takes the estimate as laid (the
 # paper's Fig. 8). Not fitted: the penalties are first guesses (README, twentieth session).
 # At the first lay-down also the belief_states likeliest states of each of the other_articles
-# ([0, 20]) likeliest other articles are laid down so, charged as the belief's states are; when
+# ([0, 20]) likeliest other articles are laid down so, charged belief_penalty_per_nat per nat
+# below the identified article's likeliest state (or the estimate, if more likely); when
 # the best of them covers the seen garment better than the identified article's best by more than
 # other_article_margin ([0, 1]), unfurld plans for that article from it (the flat outline tells
 # a t-shirt from a skirt or a towel where the hang did not: README, twenty-fifth session).

@@ -213,7 +213,12 @@ std::optional<GarmentRunSteps::OtherArticleLayout> GarmentRunSteps::match_other_
       planned_index >= belief.article_count()) {
     return std::nullopt;
   }
-  const double estimate_log_p = log_probability_of(belief, planned_index, step.from);
+  // Charged from the identified article's likeliest state where the estimate is less likely (a
+  // taut spread can plan from a state the belief gave 7e-4, 2026-12-24 demo): another article
+  // wins on its outline, not on a start the belief doubted.
+  double reference_log_p = log_probability_of(belief, planned_index, step.from);
+  for (int s = 0; s < belief.state_count(planned_index); ++s)
+    reference_log_p = std::max(reference_log_p, belief.log_probability(planned_index, s));
   const std::vector<double> marginal = belief.article_marginal();
   std::vector<int> others;
   for (int a = 0; a < belief.article_count() && size_t(a) < candidates_.size(); ++a) {
@@ -231,7 +236,8 @@ std::optional<GarmentRunSteps::OtherArticleLayout> GarmentRunSteps::match_other_
     std::vector<plan::PriorState> states;
     std::vector<std::pair<int, int>> pairs;
     for (const auto& [log_p, g] : likeliest_states(belief, a, options.belief_states)) {
-      states.push_back({g, options.belief_penalty_per_nat * std::max(0.0, estimate_log_p - log_p)});
+      states.push_back(
+          {g, options.belief_penalty_per_nat * std::max(0.0, reference_log_p - log_p)});
       pairs.emplace_back(g.left, g.right);
     }
     const auto [bucket, simulated] = fill_pair_cache(article, pairs, laid.separation_m, ctx);

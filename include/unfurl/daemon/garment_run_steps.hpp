@@ -199,7 +199,8 @@ class GarmentRunSteps final : public RunSteps {
                                                  StepContext& ctx, nlohmann::json& record);
   // The first lay-down's other articles (plan::LaidStateMatchOptions::other_articles, by their
   // marginal): the belief's likeliest states of each laid as `laid` was (laid_state.cpp), each
-  // charged per nat below the estimate's joint probability. The best of them when its score
+  // charged per nat below the identified article's likeliest state (or the estimate, when more
+  // likely). The best of them when its score
   // beats `planned_score` (the identified article's best) by other_article_margin; nothing
   // otherwise. Said in the progress and in `record["other_articles"]`.
   struct OtherArticleLayout {

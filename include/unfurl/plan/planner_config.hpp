@@ -52,7 +52,8 @@ struct LaidStateMatchOptions {
   int belief_states = 60;
   double belief_penalty_per_nat = 0.02;
   // There also, the belief_states likeliest states of each of the other_articles likeliest other
-  // articles, charged as the belief's are (per nat below the estimate's joint probability): when
+  // articles, charged as the belief's are (per nat below the joint probability of the estimate or
+  // the identified article's likeliest state, the more likely of the two): when
   // one covers the seen garment better than the identified article's best by more than
   // other_article_margin, unfurld plans for that article from it.
   int other_articles = 2;
