@@ -149,7 +149,7 @@ Result<json> status_of(daemon::ControlClient& client) {
 
 // The identify and plan observations of a run record, and its last state.
 // The reconfigure steps of the record, each with its attempt, the pair meant and the held-state
-// match's best (errors left to score_steps).
+// match's best (steps_against_truth scores them).
 std::vector<StepAgainstTruth> recorded_steps(const std::string& path) {
   std::vector<StepAgainstTruth> steps;
   std::ifstream in(path);
@@ -236,8 +236,8 @@ std::vector<StepAgainstTruth> steps_against_truth(
       truth = held_at_end;
     }
     if (truth[0].empty() || truth[1].empty()) continue;
-    for (auto [pair, error] : {std::pair{step.meant, &step.meant_error_m},
-                               std::pair{step.best, &step.best_error_m}}) {
+    for (auto [pair, error] :
+         {std::pair{step.meant, &step.meant_error_m}, std::pair{step.best, &step.best_error_m}}) {
       if (pair[0] < 0 || pair[1] < 0 || pair[0] >= n || pair[1] >= n) continue;
       *error = grasp_error(mesh, pair[0], pair[1], truth[0].front(), truth[1].front()).best_m;
     }
@@ -391,8 +391,8 @@ Result<EndToEndRun> run_end_to_end(const EndToEndSetup& setup, const std::string
       }
     }
     // What each reconfigure step left in the grippers (truth-after-step-<attempt>-<N>.json), for
-    // scoring the held-state match's answers against the world afterwards (unfurl-eval
-    // grasp-error): the truth as the next step starts.
+    // scoring the held-state match's answers against the world afterwards
+    // (steps_against_truth, the report's table): the truth as the next step starts.
     if (const int steps = (*status).value("reconfigure_steps", 0);
         state == "Reconfigure" && steps > last_steps_kept) {
       if (auto text = read_file(dir + "/truth.json"); text) {
