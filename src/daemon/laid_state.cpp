@@ -217,8 +217,8 @@ std::optional<GarmentRunSteps::OtherArticleLayout> GarmentRunSteps::match_other_
   // taut spread can plan from a state the belief gave 7e-4, 2026-12-24 demo): another article
   // wins on its outline, not on a start the belief doubted.
   double reference_log_p = log_probability_of(belief, planned_index, step.from);
-  for (int s = 0; s < belief.state_count(planned_index); ++s)
-    reference_log_p = std::max(reference_log_p, belief.log_probability(planned_index, s));
+  for (const auto& [log_p, likeliest] : likeliest_states(belief, planned_index, 1))
+    reference_log_p = std::max(reference_log_p, log_p);
   const std::vector<double> marginal = belief.article_marginal();
   std::vector<int> others;
   for (int a = 0; a < belief.article_count() && size_t(a) < candidates_.size(); ++a) {

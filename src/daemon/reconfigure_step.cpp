@@ -463,18 +463,27 @@ Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
   return {};
 }
 
+Status GarmentRunSteps::use_lift_hang(plan::GraspState held) {
+  if (!planning_->model) {
+    return Error{cat("no model of ", planning_->article_id, " to simulate the hang")};
+  }
+  sim::IpmSolver solver(*planning_->model);
+  sim::PairRecord hang =
+      sim::simulate_pair(solver, held.left, held.right, last_lift_spread_.separation_m);
+  if (hang.status != sim::SolveStatus::optimal) {
+    return Error{cat("the hang held ", last_lift_spread_.separation_m,
+                     " m apart: ", sim::to_string(hang.status))};
+  }
+  return planning_->planner->use_held_hang(std::move(hang));
+}
+
 std::optional<plan::PlanStep> GarmentRunSteps::retake_step(plan::GraspState goal,
                                                            StepContext& ctx) {
   plan::RegraspPlanner& planner = *planning_->planner;
   const std::string pair = cat("(", goal.left, ", ", goal.right, ")");
   // Taut short of its pair-table hang, it is laid down from the hang as held (as any next
   // lay-down after a lift, below in reconfigure_step).
-  if (last_lift_spread_.taut && planning_->model) {
-    sim::IpmSolver solver(*planning_->model);
-    sim::PairRecord held =
-        sim::simulate_pair(solver, goal.left, goal.right, last_lift_spread_.separation_m);
-    if (held.status == sim::SolveStatus::optimal) (void)planner.use_held_hang(std::move(held));
-  }
+  if (last_lift_spread_.taut) (void)use_lift_hang(goal);
   const Result<plan::LayDownMotion>& motion = planner.lay_down_motion(goal);
   if (!motion) {
     ctx.progress(cat("held state: ", pair, " is not laid down again: ", motion.error().message));
@@ -604,17 +613,7 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
                      std::round(separation_m * 100) / 100,
                      " m: the next lay-down from the hang held ",
                      std::round(last_lift_spread_.separation_m * 100) / 100, " m apart"));
-    if (!planning_->model) {
-      return Error{cat(what, ": no model of ", planning_->article_id, " to simulate the hang")};
-    }
-    sim::IpmSolver solver(*planning_->model);
-    sim::PairRecord held =
-        sim::simulate_pair(solver, step.to.left, step.to.right, last_lift_spread_.separation_m);
-    if (held.status != sim::SolveStatus::optimal) {
-      return Error{cat(what, ": the hang held ", last_lift_spread_.separation_m,
-                       " m apart: ", sim::to_string(held.status))};
-    }
-    if (auto s = planning_->planner->use_held_hang(std::move(held)); !s) return s.error();
+    if (auto s = use_lift_hang(step.to); !s) return Error{cat(what, ": ", s.error().message)};
     const Result<plan::LayDownMotion>& motion = planning_->planner->lay_down_motion(step.to);
     if (!motion) {
       return Error{cat(what, ": the hang held ", last_lift_spread_.separation_m,
