@@ -109,54 +109,77 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
     pairs.emplace_back(s.left, s.right);
   }
   // The first lay-down's start is the belief's estimate: its likeliest states too, charged by
-  // how much less likely than the estimate they are.
+  // how much less likely than the estimate they are, up to belief_penalty_max.
   std::vector<plan::PriorState> also;
-  if (index == 0 && estimator_ && options.belief_states > 0) {
-    const estimate::Belief& belief = estimator_->belief();
-    if (belief.phase() == estimate::GraspPhase::two_grippers &&
-        article_index < belief.article_count()) {
-      const double estimate_log_p = log_probability_of(belief, article_index, step.from);
-      for (const auto& [log_p, g] :
-           likeliest_states(belief, article_index, options.belief_states)) {
-        also.push_back({g, options.belief_penalty_per_nat * std::max(0.0, estimate_log_p - log_p)});
-        pairs.emplace_back(g.left, g.right);
-      }
+  const estimate::Belief* belief = nullptr;
+  double estimate_log_p = 0;
+  if (index == 0 && estimator_ &&
+      estimator_->belief().phase() == estimate::GraspPhase::two_grippers &&
+      article_index < estimator_->belief().article_count()) {
+    belief = &estimator_->belief();
+    estimate_log_p = log_probability_of(*belief, article_index, step.from);
+  }
+  const auto belief_penalty = [&](double log_p) {
+    return std::min(options.belief_penalty_max,
+                    options.belief_penalty_per_nat * std::max(0.0, estimate_log_p - log_p));
+  };
+  if (belief) {
+    for (const auto& [log_p, g] : likeliest_states(*belief, article_index, options.belief_states)) {
+      also.push_back({g, belief_penalty(log_p)});
+      pairs.emplace_back(g.left, g.right);
     }
   }
+  const size_t likeliest = also.size();
   const auto [bucket, simulated] = fill_pair_cache(*article, pairs, laid.separation_m, ctx);
+  // And every other live state whose hang the cache holds at this separation (at the two-point
+  // view's, the whole pair table): the belief at Identify holds the right state about half the
+  // time, and a state 30 nats down can be what lies there; a silhouette each, no simulation.
+  if (belief && options.cached_states) {
+    for (int s = 0; s < belief->state_count(article_index); ++s) {
+      const double log_p = belief->log_probability(article_index, s);
+      if (!std::isfinite(log_p)) continue;
+      const estimate::GraspState g = belief->grasp_state(article_index, s);
+      const auto hang = cache_->find(*article, g.first_vertex, g.second_vertex, bucket);
+      if (hang && hang->status == sim::SolveStatus::optimal)
+        also.push_back({{g.first_vertex, g.second_vertex}, belief_penalty(log_p)});
+    }
+    ctx.check_in();
+  }
   const plan::HangOf hang_of = [&](plan::GraspState s) -> std::optional<Eigen::Matrix3Xd> {
     const auto hang = cache_->find(*article, s.left, s.right, bucket);
     if (!hang || hang->status != sim::SolveStatus::optimal) return std::nullopt;
     return hang->positions_m.cast<double>();
   };
-  auto match = plan::match_laid_state(camera, planning_->robot_at_table.table,
-                                      planner_config_.lay_down, laid, step.from,
-                                      planning_->geodesic_m, planning_->garment->mesh.triangles,
-                                      mask, hang_of, options, exclude, also);
+  auto match = plan::match_laid_state(
+      camera, planning_->robot_at_table.table, planner_config_.lay_down, laid, step.from,
+      planning_->geodesic_m, planning_->garment->mesh.triangles, mask, hang_of, options, exclude,
+      also, [&ctx] { ctx.check_in(); });
   if (!match) {
     ctx.progress(cat("laid state: ", match.error().message, "; the estimate's layout is used"));
     return std::nullopt;
   }
   const plan::LaidStateCandidate& best = match->best();
   const bool moved = best.state != step.from;
-  ctx.progress(cat("laid state: (", step.from.left, ", ", step.from.right, ")'s layout covers ",
-                   percent(match->estimate_overlap),
-                   "% of the seen garment's and its own (intersection over union), ",
-                   match->candidates.size(), " states laid (", also.size(),
-                   " of them the belief's likeliest; ", simulated, " simulated ",
-                   std::round(bucket * cache_->bucket_width_m() * 100), " cm apart)",
-                   moved ? cat("; (", best.state.left, ", ", best.state.right, "), ",
-                               std::round(best.offset_m * 1000) / 10, " cm off (penalty ",
-                               std::round(best.penalty * 1000) / 1000, "), covers ",
-                               percent(best.overlap), "%: its layout locates the next grasps")
-                         : std::string("; none covers it better")));
+  ctx.progress(cat(
+      "laid state: (", step.from.left, ", ", step.from.right, ")'s layout covers ",
+      percent(match->estimate_overlap),
+      "% of the seen garment's and its own (intersection over union), ", match->candidates.size(),
+      " states laid (the neighbourhood, the belief's ", likeliest, " likeliest",
+      also.size() > likeliest ? " and every other state the tables held" : "", "; ", simulated,
+      " simulated ", std::round(bucket * cache_->bucket_width_m() * 100), " cm apart)",
+      moved ? cat("; (", best.state.left, ", ", best.state.right, "), ",
+                  std::round(best.offset_m * 1000) / 10, " cm off (penalty ",
+                  std::round(best.penalty * 1000) / 1000, "), covers ", percent(best.overlap),
+                  "%: its layout locates the next grasps")
+            : std::string("; none covers it better")));
   record = {{"estimate", {step.from.left, step.from.right}},
             {"estimate_overlap", std::round(match->estimate_overlap * 1e4) / 1e4},
             {"best", {best.state.left, best.state.right}},
             {"best_overlap", std::round(best.overlap * 1e4) / 1e4},
             {"best_offset_m", std::round(best.offset_m * 1e4) / 1e4},
             {"best_penalty", std::round(best.penalty * 1e4) / 1e4},
-            {"belief_states", also.size()},
+            {"belief_states", likeliest},
+            {"cached_states", also.size() - likeliest},
             {"states", match->candidates.size()},
             {"simulated", simulated}};
   return std::move(*match);

@@ -110,7 +110,8 @@ Result<LaidStateMatch> match_laid_state(
     const LayDownPlacement& placement, const LaidDown& planned, GraspState estimate,
     const Eigen::MatrixXd& geodesic_m, std::span<const std::array<int, 3>> triangles,
     const cv::Mat1b& observed_mask, const HangOf& hang_of, const LaidStateMatchOptions& options,
-    std::span<const vision::MaskRegion> exclude, std::span<const PriorState> also) {
+    std::span<const vision::MaskRegion> exclude, std::span<const PriorState> also,
+    const std::function<void()>& laid_one) {
   const int n = int(geodesic_m.rows());
   if (!estimate.is_pair_of(n)) {
     return Error{cat("laid state: the estimate (", estimate.left, ", ", estimate.right,
@@ -151,6 +152,7 @@ Result<LaidStateMatch> match_laid_state(
       candidate = laid_as_planned({state, penalty}, n, camera, table, placement, planned, triangles,
                                   observed_mask, hang_of, exclude);
     }
+    if (laid_one) laid_one();
     if (!candidate) continue;
     candidate->offset_m =
         geodesic_m(estimate.left, state.left) + geodesic_m(estimate.right, state.right);

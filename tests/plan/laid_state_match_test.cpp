@@ -14,6 +14,7 @@
 #include "test_articles.hpp"
 #include "test_meshes.hpp"
 #include "unfurl/core/thread_pool.hpp"
+#include "unfurl/eval/disambiguation.hpp"
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/garment/geodesic.hpp"
 #include "unfurl/plan/grasp_targets.hpp"
@@ -259,6 +260,73 @@ TEST_F(LaidStateMatchInWorld, TheRightEstimateStandsOrGivesWayToANearNeighbour) 
       << "best (" << m.best().state.left << ", " << m.best().state.right << ") overlap "
       << m.best().overlap << ", the estimate's " << m.estimate_overlap;
   EXPECT_GT(m.estimate_overlap, 0.7);
+}
+
+// unfurld's first lay-down also lays every state whose hang the tables hold (the whole article
+// at the two-point view's separation), each charged no more than belief_penalty_max. From an
+// estimate whose right gripper is half the towel away, that search finds what the world held
+// (up to the towel's symmetries), where the neighbourhood alone did not (the test above).
+TEST_F(LaidStateMatchInWorld, TheWholeArticleChargedAtMostTheBeliefCapFindsWhatWasHeld) {
+  const auto& towel = small_towel();
+  const robot::RobotModel& robot = pr2();
+  const int n = int(towel.geodesic_m.rows());
+  const double separation_m = towel.record(truth_.left, truth_.right).separation_m;
+  // The whole table at the world's separation, one simulation per unordered pair, as unfurld's
+  // pair cache holds it.
+  std::vector<std::pair<int, int>> pairs;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) pairs.emplace_back(i, j);
+  }
+  std::vector<std::optional<Eigen::Matrix3Xd>> hangs(pairs.size());
+  {
+    ThreadPool pool(2);
+    std::vector<std::unique_ptr<sim::IpmSolver>> solvers;
+    for (size_t w = 0; w < pool.size(); ++w)
+      solvers.push_back(std::make_unique<sim::IpmSolver>(*model_));
+    pool.parallel_for(pairs.size(), [&](size_t k, size_t worker) {
+      hangs[k] = simulated_hangs(*solvers[worker], separation_m)({pairs[k].first, pairs[k].second});
+    });
+  }
+  const HangOf hang_of = [&](GraspState s) -> std::optional<Eigen::Matrix3Xd> {
+    const auto at =
+        std::lower_bound(pairs.begin(), pairs.end(),
+                         std::pair(std::min(s.left, s.right), std::max(s.left, s.right)));
+    return hangs[size_t(at - pairs.begin())];
+  };
+  const GraspState estimate{towel.landmark("top_left"), towel.landmark("bottom_left")};
+  const double cap = LaidStateMatchOptions{}.belief_penalty_max;
+  std::vector<PriorState> every;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (i != j) every.push_back({{i, j}, cap});
+    }
+  }
+  const auto planned_hang = hang_of(estimate);
+  ASSERT_TRUE(planned_hang.has_value());
+  const LaidDown planned = moved_to_release(
+      require(lay_down(*planned_hang, estimate.left, estimate.right, robot.table, {})),
+      (laid_->predicted.left_gripper_m + laid_->predicted.right_gripper_m) / 2, robot.table);
+  const cv::Mat1b mask = vision::segment_garment(laid_->frame, {}, {});
+  size_t laid_count = 0;
+  const LaidStateMatch m = require(match_laid_state(
+      laid_->camera, robot.table, {}, planned, estimate, towel.geodesic_m,
+      towel.garment.mesh.triangles, mask, hang_of, {}, {}, every, [&] { ++laid_count; }));
+  EXPECT_GE(laid_count, every.size()) << "every state is scored once, the estimate with them";
+  // Measured 896 of 2352: the rest hang too deep or too wide for lay_down's placement.
+  EXPECT_GT(m.candidates.size(), every.size() / 3) << "a search of many states, not a few";
+  const auto& uv = towel.garment.rest_uv_m;
+  const eval::GraspError error =
+      eval::grasp_error(towel.garment, m.best().state.left, m.best().state.right,
+                        uv.col(truth_.left), uv.col(truth_.right));
+  // Measured: see the closing note (the test prints it).
+  EXPECT_LT(error.best_m, eval::kGraspToleranceM)
+      << "best (" << m.best().state.left << ", " << m.best().state.right << ") overlap "
+      << m.best().overlap << ", the estimate's " << m.estimate_overlap;
+  std::cout << "[ figures  ] " << m.candidates.size() << " states laid; the best ("
+            << m.best().state.left << ", " << m.best().state.right << ") covers "
+            << m.best().overlap << ", " << error.best_m * 100
+            << " cm from what was held (up to symmetries); the estimate covers "
+            << m.estimate_overlap << "\n";
 }
 
 // The small t-shirt the cross-article tests lay beside the towel: the catalogue's t-shirt cut to

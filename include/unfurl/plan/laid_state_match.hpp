@@ -78,17 +78,17 @@ using HangOf = std::function<std::optional<Eigen::Matrix3Xd>(GraspState)>;
 // `planned`: the estimate's laid configuration, as the robot laid it down (its way and where the
 // grippers let go are the robot's). The candidates: nearby_states, each charged
 // offset_penalty_per_m × offset_m, and `also` (out-of-range or one-vertex states ignored).
-// Alternatives without a hang, or that lay_down refuses, are left out. Errors: an empty observed
-// mask, an estimate that is not a pair of the mesh's vertices.
-Result<LaidStateMatch> match_laid_state(const vision::PinholeCamera& camera,
-                                        const robot::OrientedBox& table,
-                                        const LayDownPlacement& placement, const LaidDown& planned,
-                                        GraspState estimate, const Eigen::MatrixXd& geodesic_m,
-                                        std::span<const std::array<int, 3>> triangles,
-                                        const cv::Mat1b& observed_mask, const HangOf& hang_of,
-                                        const LaidStateMatchOptions& options = {},
-                                        std::span<const vision::MaskRegion> exclude = {},
-                                        std::span<const PriorState> also = {});
+// Alternatives without a hang, or that lay_down refuses, are left out. `laid_one` (may be empty)
+// is called after each state scored: a whole article's states take seconds (unfurld checks in
+// with its watchdog). Errors: an empty observed mask, an estimate that is not a pair of the
+// mesh's vertices.
+Result<LaidStateMatch> match_laid_state(
+    const vision::PinholeCamera& camera, const robot::OrientedBox& table,
+    const LayDownPlacement& placement, const LaidDown& planned, GraspState estimate,
+    const Eigen::MatrixXd& geodesic_m, std::span<const std::array<int, 3>> triangles,
+    const cv::Mat1b& observed_mask, const HangOf& hang_of,
+    const LaidStateMatchOptions& options = {}, std::span<const vision::MaskRegion> exclude = {},
+    std::span<const PriorState> also = {}, const std::function<void()>& laid_one = {});
 
 // Another article's states laid as the robot laid `planned` (its way, the grippers letting go
 // where the robot's did), each scored overlap − its PriorState's penalty, best first (offset_m
