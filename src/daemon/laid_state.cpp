@@ -109,7 +109,7 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
     pairs.emplace_back(s.left, s.right);
   }
   // The first lay-down's start is the belief's estimate: its likeliest states too, charged by
-  // how much less likely than the estimate they are, up to belief_penalty_max.
+  // how much less likely than the estimate they are.
   std::vector<plan::PriorState> also;
   const estimate::Belief* belief = nullptr;
   double estimate_log_p = 0;
@@ -120,8 +120,7 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
     estimate_log_p = log_probability_of(*belief, article_index, step.from);
   }
   const auto belief_penalty = [&](double log_p) {
-    return std::min(options.belief_penalty_max,
-                    options.belief_penalty_per_nat * std::max(0.0, estimate_log_p - log_p));
+    return options.belief_penalty_per_nat * std::max(0.0, estimate_log_p - log_p);
   };
   if (belief) {
     for (const auto& [log_p, g] : likeliest_states(*belief, article_index, options.belief_states)) {
@@ -132,8 +131,9 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
   const size_t likeliest = also.size();
   const auto [bucket, simulated] = fill_pair_cache(*article, pairs, laid.separation_m, ctx);
   // And every other live state whose hang the cache holds at this separation (at the two-point
-  // view's, the whole pair table): the belief at Identify holds the right state about half the
-  // time, and a state 30 nats down can be what lies there; a silhouette each, no simulation.
+  // view's, the whole pair table): the belief's likeliest 60 lie within a few nats of the
+  // estimate, the truth of the twenty-sixth session's demos 5–8 nats down; a silhouette each, no
+  // simulation.
   if (belief && options.cached_states) {
     for (int s = 0; s < belief->state_count(article_index); ++s) {
       const double log_p = belief->log_probability(article_index, s);

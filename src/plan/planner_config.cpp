@@ -179,11 +179,10 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
 
   // Optional: a file without it matches as the defaults say.
   if (root["laid_match"]) {
-    auto match =
-        reader.section(root, "laid_match",
-                       {"enabled", "neighbourhood_m", "max_neighbours", "offset_penalty_per_m",
-                        "belief_states", "belief_penalty_per_nat", "belief_penalty_max",
-                        "cached_states", "other_articles", "other_article_margin"});
+    auto match = reader.section(
+        root, "laid_match",
+        {"enabled", "neighbourhood_m", "max_neighbours", "offset_penalty_per_m", "belief_states",
+         "belief_penalty_per_nat", "cached_states", "other_articles", "other_article_margin"});
     if (!match) return match.error();
     if (auto s = reader.read_bool(*match, "laid_match", "enabled", config.match_laid_state); !s) {
       return s.error();
@@ -210,11 +209,6 @@ Result<PlannerConfig> parse_planner_config(const std::string& yaml_text,
     }
     if (auto s = reader.read(*match, "laid_match", "belief_penalty_per_nat", 0, 10,
                              "in [0, 10] per nat", config.laid_match.belief_penalty_per_nat);
-        !s) {
-      return s.error();
-    }
-    if (auto s = reader.read(*match, "laid_match", "belief_penalty_max", 0, 1, "in [0, 1]",
-                             config.laid_match.belief_penalty_max);
         !s) {
       return s.error();
     }

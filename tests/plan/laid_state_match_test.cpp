@@ -263,10 +263,11 @@ TEST_F(LaidStateMatchInWorld, TheRightEstimateStandsOrGivesWayToANearNeighbour) 
 }
 
 // unfurld's first lay-down also lays every state whose hang the tables hold (the whole article
-// at the two-point view's separation), each charged no more than belief_penalty_max. From an
-// estimate whose right gripper is half the towel away, that search finds what the world held
-// (up to the towel's symmetries), where the neighbourhood alone did not (the test above).
-TEST_F(LaidStateMatchInWorld, TheWholeArticleChargedAtMostTheBeliefCapFindsWhatWasHeld) {
+// at the two-point view's separation), each charged by the belief. From an estimate whose right
+// gripper is half the towel away, that search finds what the world held (up to the towel's
+// symmetries), where the neighbourhood alone did not (the test above), every other state
+// charged as one 5 nats down.
+TEST_F(LaidStateMatchInWorld, TheWholeArticleSearchFindsWhatWasHeldFromAFarEstimate) {
   const auto& towel = small_towel();
   const robot::RobotModel& robot = pr2();
   const int n = int(towel.geodesic_m.rows());
@@ -294,11 +295,11 @@ TEST_F(LaidStateMatchInWorld, TheWholeArticleChargedAtMostTheBeliefCapFindsWhatW
     return hangs[size_t(at - pairs.begin())];
   };
   const GraspState estimate{towel.landmark("top_left"), towel.landmark("bottom_left")};
-  const double cap = LaidStateMatchOptions{}.belief_penalty_max;
+  const double charge = 5 * LaidStateMatchOptions{}.belief_penalty_per_nat;
   std::vector<PriorState> every;
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
-      if (i != j) every.push_back({{i, j}, cap});
+      if (i != j) every.push_back({{i, j}, charge});
     }
   }
   const auto planned_hang = hang_of(estimate);

@@ -80,7 +80,6 @@ TEST(PlannerConfig, TheLaidStateMatchIsOptionalAndChecked) {
   EXPECT_DOUBLE_EQ(shipped.laid_match.offset_penalty_per_m, 0.25);
   EXPECT_EQ(shipped.laid_match.belief_states, 60);
   EXPECT_DOUBLE_EQ(shipped.laid_match.belief_penalty_per_nat, 0.02);
-  EXPECT_DOUBLE_EQ(shipped.laid_match.belief_penalty_max, 0.1);
   EXPECT_TRUE(shipped.laid_match.cached_states);
   EXPECT_EQ(shipped.laid_match.other_articles, 2);
   EXPECT_DOUBLE_EQ(shipped.laid_match.other_article_margin, 0.05);
@@ -101,8 +100,6 @@ TEST(PlannerConfig, TheLaidStateMatchIsOptionalAndChecked) {
   expect_refused(
       replaced(shipped_text(), "belief_penalty_per_nat: 0.02", "belief_penalty_per_nat: -0.1"),
       "laid_match.belief_penalty_per_nat", "-0.1");
-  expect_refused(replaced(shipped_text(), "belief_penalty_max: 0.1", "belief_penalty_max: 2"),
-                 "laid_match.belief_penalty_max", "2");
   expect_refused(replaced(shipped_text(), "cached_states: true", "cached_states: all"),
                  "laid_match.cached_states", "all");
   EXPECT_FALSE(testing::require(parse_planner_config(replaced(shipped_text(), "cached_states: true",
