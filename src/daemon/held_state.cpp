@@ -4,6 +4,9 @@
 // grippers' separation, as the laid-state match's do (laid_state.cpp).
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "garment_run_support.hpp"
 #include "unfurl/core/strings.hpp"
@@ -117,41 +120,57 @@ bool GarmentRunSteps::replan_from_held(plan::GraspState intended, const Frame& f
                 std::round(off_m * 1000) / 10, " cm off, covers ", percent(best.overlap), "%")));
   if (best.state == intended || off_m <= kSameGrasp_m) return false;
 
-  // Held so, the next lay-down is of this state at this separation.
-  sim::IpmSolver solver(*planning_->model);
-  sim::PairRecord hang =
-      sim::simulate_pair(solver, best.state.left, best.state.right, separation_m);
-  if (hang.status != sim::SolveStatus::optimal) {
-    ctx.progress(cat("held state: (", best.state.left, ", ", best.state.right, ") held ",
-                     separation_m, " m apart: ", sim::to_string(hang.status),
-                     "; the plan goes on"));
-    record["replanned"] = "not simulated";
-    return false;
-  }
+  // Held so, the next lay-down is of this state at this separation; too deep to lay down so (the
+  // t-shirt's hangs 0.6–0.74 m deep held 0.28–0.44 m apart, twenty-sixth session's demos), held as
+  // close as for the two-point view, as Plan falls back to (the lay-down's first move brings the
+  // grippers together).
+  std::vector<double> separations{separation_m};
+  if (config_.hang.spread_sep_m < separation_m - 0.01)  // a pair cache bucket narrower
+    separations.push_back(config_.hang.spread_sep_m);
   // The plan goes on with the held hang it had (the lift's, for the next lay-down of `intended`)
   // when no plan starts from this one.
   const std::optional<sim::PairRecord> planned_hang = planning_->planner->held_hang();
-  if (auto s = planning_->planner->use_held_hang(std::move(hang)); !s) {
-    ctx.progress(cat("held state: ", s.error().message, "; the plan goes on"));
-    return false;
+  sim::IpmSolver solver(*planning_->model);
+  std::optional<plan::PlanOutcome> outcome;
+  std::string why;
+  for (const double held_m : separations) {
+    sim::PairRecord hang = sim::simulate_pair(solver, best.state.left, best.state.right, held_m);
+    if (hang.status != sim::SolveStatus::optimal) {
+      why = cat("(", best.state.left, ", ", best.state.right, ") held ", held_m,
+                " m apart: ", sim::to_string(hang.status));
+      continue;
+    }
+    if (auto s = planning_->planner->use_held_hang(std::move(hang)); !s) {
+      why = s.error().message;
+      continue;
+    }
+    ctx.check_in();
+    outcome = planning_->planner->plan(best.state, planning_->garment->desired);
+    ctx.check_in();
+    if (outcome->ok()) {
+      if (held_m != separation_m) {
+        ctx.progress(cat("held state: (", best.state.left, ", ", best.state.right,
+                         ") cannot be laid down as held; held ", held_m, " m apart it can"));
+      }
+      break;
+    }
+    why = cat(why.empty() ? "" : cat(why, "; "), "no plan from (", best.state.left, ", ",
+              best.state.right, ") held ", std::round(held_m * 100) / 100, " m apart (",
+              plan::to_string(outcome->reason), "): ", outcome->explanation);
+    if (outcome->reason != plan::NoPlanReason::start_cannot_be_laid) break;
   }
-  ctx.check_in();
-  plan::PlanOutcome outcome = planning_->planner->plan(best.state, planning_->garment->desired);
-  ctx.check_in();
-  if (!outcome.ok()) {
+  if (!outcome || !outcome->ok()) {
     if (planned_hang) (void)planning_->planner->use_held_hang(*planned_hang);
-    const std::string why = cat("no plan from (", best.state.left, ", ", best.state.right, ") (",
-                                plan::to_string(outcome.reason), "): ", outcome.explanation);
     ctx.progress(cat("held state: ", why, "; the plan goes on"));
     record["replanned"] = why;
     return false;
   }
-  const size_t more = outcome.plan->steps.size();
+  const size_t more = outcome->plan->steps.size();
   ctx.progress(cat("held state: planned again from (", best.state.left, ", ", best.state.right,
                    ") as held: ", more, " more step", more == 1 ? "" : "s"));
   record["replanned"] = {{"steps", more}};
   plan_->steps[size_t(index)].to = best.state;
-  replace_rest_of_plan(size_t(index) + 1, best.state, std::move(*outcome.plan));
+  replace_rest_of_plan(size_t(index) + 1, best.state, std::move(*outcome->plan));
   return true;
 }
 

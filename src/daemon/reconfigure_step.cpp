@@ -463,16 +463,14 @@ Status GarmentRunSteps::lift_to_view(double separation_m, StepContext& ctx) {
   return {};
 }
 
-Status GarmentRunSteps::use_lift_hang(plan::GraspState held) {
+Status GarmentRunSteps::use_hang_at(plan::GraspState held, double separation_m) {
   if (!planning_->model) {
     return Error{cat("no model of ", planning_->article_id, " to simulate the hang")};
   }
   sim::IpmSolver solver(*planning_->model);
-  sim::PairRecord hang =
-      sim::simulate_pair(solver, held.left, held.right, last_lift_spread_.separation_m);
+  sim::PairRecord hang = sim::simulate_pair(solver, held.left, held.right, separation_m);
   if (hang.status != sim::SolveStatus::optimal) {
-    return Error{cat("the hang held ", last_lift_spread_.separation_m,
-                     " m apart: ", sim::to_string(hang.status))};
+    return Error{cat("the hang held ", separation_m, " m apart: ", sim::to_string(hang.status))};
   }
   return planning_->planner->use_held_hang(std::move(hang));
 }
@@ -484,11 +482,24 @@ std::optional<plan::PlanStep> GarmentRunSteps::retake_step(plan::GraspState goal
   // Taut short of its pair-table hang, it is laid down from the hang as held (as any next
   // lay-down after a lift, below in reconfigure_step).
   if (last_lift_spread_.taut) (void)use_lift_hang(goal);
-  const Result<plan::LayDownMotion>& motion = planner.lay_down_motion(goal);
-  if (!motion) {
-    ctx.progress(cat("held state: ", pair, " is not laid down again: ", motion.error().message));
-    return std::nullopt;
+  if (!planner.lay_down_motion(goal)) {
+    const std::string as_held = planner.lay_down_motion(goal).error().message;
+    // Too deep to lay down so (the t-shirt's shoulders hang 0.70 m deep 0.44 m apart): held as
+    // close as for the two-point view, as the first lay-down falls back to (Plan), the lay-down's
+    // first move bringing the grippers together.
+    const double view_m = config_.hang.spread_sep_m;
+    const Status narrower = use_hang_at(goal, view_m);
+    if (!narrower || !planner.lay_down_motion(goal)) {
+      ctx.progress(
+          cat("held state: ", pair, " is not laid down again: ", as_held, "; nor held ", view_m,
+              " m apart: ",
+              narrower ? planner.lay_down_motion(goal).error().message : narrower.error().message));
+      return std::nullopt;
+    }
+    ctx.progress(cat("held state: ", pair, " cannot be laid down as held; held ", view_m,
+                     " m apart it can"));
   }
+  const Result<plan::LayDownMotion>& motion = planner.lay_down_motion(goal);
   auto laid = planner.laid_down(goal);
   if (!laid) {
     ctx.progress(cat("held state: ", pair, " is not laid down again: ", laid.error().message));

@@ -243,9 +243,13 @@ class GarmentRunSteps final : public RunSteps {
   // as held; true when the plan changed. Said in the progress and in `record`.
   bool replan_from_held(plan::GraspState intended, const Frame& frame, int index, StepContext& ctx,
                         nlohmann::json& record);
-  // `held`'s hang simulated at the separation the last lift's spread left the grippers at, for
-  // its next lay-down (plan::RegraspPlanner::use_held_hang); why not, when it cannot be.
-  Status use_lift_hang(plan::GraspState held);
+  // `held`'s hang simulated `separation_m` apart, for its next lay-down
+  // (plan::RegraspPlanner::use_held_hang); why not, when it cannot be.
+  Status use_hang_at(plan::GraspState held, double separation_m);
+  // At the separation the last lift's spread left the grippers at.
+  Status use_lift_hang(plan::GraspState held) {
+    return use_hang_at(held, last_lift_spread_.separation_m);
+  }
   // A step that lays `goal` down as the plan holds it and takes the same pair again from the
   // table (reconfigure_step.cpp): the targets on its predicted layout, each in reach; nothing
   // (said in the progress) when the arms cannot lay it down or reach them.
