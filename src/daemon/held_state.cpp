@@ -15,7 +15,6 @@
 #include "unfurl/estimate/taut_separation.hpp"
 #include "unfurl/plan/held_state_match.hpp"
 #include "unfurl/plan/laid_state_match.hpp"
-#include "unfurl/sim/ipm_solver.hpp"
 #include "unfurl/vision/segmentation.hpp"
 
 namespace unfurl::daemon {
@@ -130,18 +129,11 @@ bool GarmentRunSteps::replan_from_held(plan::GraspState intended, const Frame& f
   // The plan goes on with the held hang it had (the lift's, for the next lay-down of `intended`)
   // when no plan starts from this one.
   const std::optional<sim::PairRecord> planned_hang = planning_->planner->held_hang();
-  sim::IpmSolver solver(*planning_->model);
   std::optional<plan::PlanOutcome> outcome;
   std::string why;
   for (const double held_m : separations) {
-    sim::PairRecord hang = sim::simulate_pair(solver, best.state.left, best.state.right, held_m);
-    if (hang.status != sim::SolveStatus::optimal) {
-      why = cat("(", best.state.left, ", ", best.state.right, ") held ", held_m,
-                " m apart: ", sim::to_string(hang.status));
-      continue;
-    }
-    if (auto s = planning_->planner->use_held_hang(std::move(hang)); !s) {
-      why = s.error().message;
+    if (auto s = use_hang_at(best.state, held_m); !s) {
+      why = cat("(", best.state.left, ", ", best.state.right, "): ", s.error().message);
       continue;
     }
     ctx.check_in();
