@@ -77,9 +77,11 @@ cost:
 # metre of geodesic offset from the estimate; the best one's layout locates the next grasps.
 # At unfurld's first lay-down, whose estimate is the belief's, also the belief_states
 # ([0, 1000]) likeliest states of the article, less belief_penalty_per_nat ([0, 10]) per nat
-# they are less likely than the estimate; with cached_states (true/false) every other state of the article whose hang the tables hold at the
-# lay-down's separation too, charged so (a whole-article search without a simulation: README,
-# twenty-sixth session). enabled: false takes the estimate as laid (the paper's Fig. 8). Not fitted: the penalties are first guesses (README, twentieth session).
+# they are less likely than the estimate; with cached_states (true/false) also every other
+# state of the article whose hang the tables hold at the lay-down's separation, charged so (a
+# whole-article search without a simulation: README, twenty-sixth session). enabled: false
+# takes the estimate as laid (the paper's Fig. 8). Not fitted: the penalties are first guesses
+# (README, twentieth session).
 # At the first lay-down also the belief_states likeliest states of each of the other_articles
 # ([0, 20]) likeliest other articles are laid down so, charged belief_penalty_per_nat per nat
 # below the identified article's likeliest state (or the estimate, if more likely); when

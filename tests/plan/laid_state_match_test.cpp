@@ -319,7 +319,8 @@ TEST_F(LaidStateMatchInWorld, TheWholeArticleSearchFindsWhatWasHeldFromAFarEstim
   const eval::GraspError error =
       eval::grasp_error(towel.garment, m.best().state.left, m.best().state.right,
                         uv.col(truth_.left), uv.col(truth_.right));
-  // Measured: see the closing note (the test prints it).
+  // Measured: the best (0, 15), 0 cm from the held pair up to symmetries, covers 0.874; the
+  // estimate 0.459 (the test prints them).
   EXPECT_LT(error.best_m, eval::kGraspToleranceM)
       << "best (" << m.best().state.left << ", " << m.best().state.right << ") overlap "
       << m.best().overlap << ", the estimate's " << m.estimate_overlap;
