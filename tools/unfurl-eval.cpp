@@ -4,7 +4,7 @@
 //       --seed 1 --out out/eval [--jobs 2] [--settings correct,variants,all] [--regrasps 2]
 //       [--tables build/tables] [--estimator firmware-config/estimator.yaml] [--record DIR]
 //       [--second-grasp lowest-point|below-holder|below-holder-edge|side-extreme]
-//       [--second-grasp-depth 0.3]
+//       [--second-grasp-depth 0.3] [--shake N [--shake-amplitude 0.05] [--shake-frequency 2]]
 //
 // §VII-B, Table I: each run crumples a garment of --garments in a fresh world, picks it up,
 // regrasps the lowest point, spreads it between both grippers, and the estimator identifies the
@@ -70,6 +70,7 @@ struct Args {
   std::uint64_t seed = 1;
   std::string second_grasp = "lowest-point";
   double second_grasp_depth_m = 0.30;
+  world::ShakeSettings shake;
 };
 
 std::string cat_list(const std::vector<std::string>& items) {
@@ -104,6 +105,7 @@ int run_disambiguation(const Args& args) {
   if (!loaded_settings) return fail(loaded_settings.error().message);
   eval::WorldSequenceSettings world_settings = *loaded_settings;
   world_settings.lowest_point_regrasps = args.regrasps;
+  world_settings.scene.shake = args.shake;
   if (args.second_grasp != "lowest-point") {
     world_settings.below_holder = eval::BelowHolderSequence{
         .depth_m = args.second_grasp_depth_m,
@@ -217,6 +219,10 @@ int run_disambiguation(const Args& args) {
               ? std::string()
               : cat(" --second-grasp ", args.second_grasp, " --second-grasp-depth ",
                     args.second_grasp_depth_m),
+          args.shake.cycles == 0
+              ? std::string()
+              : cat(" --shake ", args.shake.cycles, " --shake-amplitude ", args.shake.amplitude_m,
+                    " --shake-frequency ", args.shake.frequency_hz),
           args.estimator.empty() ? "" : cat(" --estimator ", args.estimator));
   auto written = eval::write_disambiguation_report(args.out, results, command, parameters_note);
   if (!written) return fail(written.error().message);
@@ -318,6 +324,17 @@ int main(int argc, char** argv) {
                   "how far below the holder the below-holder grasp takes the cloth (m; "
                   "unfurld.yaml's hang.second_grasp_depth_m)")
       ->check(CLI::Range(0.05, 1.5))
+      ->capture_default_str();
+  dis->add_option("--shake", args.shake.cycles,
+                  "the holder shakes each one-gripper hang up and down this many cycles before "
+                  "it settles (beyond the paper; 0: the paper's hang)")
+      ->check(CLI::Range(0, 20))
+      ->capture_default_str();
+  dis->add_option("--shake-amplitude", args.shake.amplitude_m, "the shake's amplitude (m)")
+      ->check(CLI::Range(0.005, 0.3))
+      ->capture_default_str();
+  dis->add_option("--shake-frequency", args.shake.frequency_hz, "the shake's frequency (Hz)")
+      ->check(CLI::Range(0.2, 10.0))
       ->capture_default_str();
   dis->add_option("--tables", args.tables,
                   "cache directory of the hanging tables and the views' pair simulations");

@@ -1,6 +1,8 @@
 #include "unfurl/world/scene_script.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 
 #include "unfurl/core/strings.hpp"
 #include "unfurl/world/motion.hpp"
@@ -68,6 +70,25 @@ Eigen::Isometry3d hang_pose(const SceneSettings& settings, double offset_m) {
 Status settle_scene(ClothWorld& world, const SceneSettings& settings) {
   auto settled = world.settle(kSettleMax_s, settings.settle_window_s, settings.settle_tolerance_m);
   if (!settled) return settled.error();
+  return {};
+}
+
+Status shake_held(ClothWorld& world, int gripper, const ShakeSettings& shake) {
+  if (shake.cycles <= 0) return {};
+  if (!(shake.amplitude_m > 0) || !(shake.frequency_hz > 0)) {
+    return Error{cat("shake: amplitude ", shake.amplitude_m, " m, frequency ", shake.frequency_hz,
+                     " Hz (both must be positive)")};
+  }
+  constexpr double kStep_s = 0.01;
+  const Eigen::Isometry3d start = world.gripper_pose(gripper);
+  const int steps = int(std::lround(shake.cycles / shake.frequency_hz / kStep_s));
+  for (int k = 1; k <= steps; ++k) {
+    Eigen::Isometry3d pose = start;
+    pose.translation().z() +=
+        shake.amplitude_m * std::sin(2 * std::numbers::pi * shake.frequency_hz * k * kStep_s);
+    world.set_gripper_pose(gripper, k == steps ? start : pose);
+    if (auto s = world.advance(kStep_s); !s) return s;
+  }
   return {};
 }
 
@@ -169,6 +190,7 @@ Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings
       if (auto s = move_gripper(world, kLeftGripper, hang_pose(settings), settings.move_speed_m_s);
           !s)
         return s;
+      if (auto s = shake_held(world, kLeftGripper, settings.shake); !s) return s;
       return settle_scene(world, settings);
     }
     case SceneStep::grasp_lowest: {
@@ -178,6 +200,7 @@ Status run_step(ClothWorld& world, SceneStep step, const SceneSettings& settings
       if (auto s = move_gripper(world, holder, park_pose(holder), 1.0); !s) return s;
       if (auto s = move_gripper(world, *free, hang_pose(settings), settings.move_speed_m_s); !s)
         return s;
+      if (auto s = shake_held(world, *free, settings.shake); !s) return s;
       return settle_scene(world, settings);
     }
     case SceneStep::spread: {

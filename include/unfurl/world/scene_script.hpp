@@ -18,6 +18,15 @@ std::string_view to_string(SceneStep step);
 // "pick-up,grasp-lowest,spread,lay-down": the error names the bad token and its position.
 Result<std::vector<SceneStep>> parse_script(std::string_view text);
 
+// Beyond the paper: the holding gripper shakes a one-gripper hang up and down before it settles,
+// so that cloth bunched by friction can fall open (the world's crumpled garments often hang short
+// and bunched where the simulation hangs them straight: README "The folded hang").
+struct ShakeSettings {
+  int cycles = 0;  // none: the paper's hang
+  double amplitude_m = 0.05;
+  double frequency_hz = 2.0;
+};
+
 struct SceneSettings {
   double hang_x_m = 0.45;  // where a held garment hangs: in front of the table's edge
   double hang_y_m = 0.0;
@@ -31,6 +40,8 @@ struct SceneSettings {
   // Settled: no vertex moved more than this over the window (what a camera needs, not rest).
   double settle_window_s = 0.3;
   double settle_tolerance_m = 0.005;
+  // After the pick-up's hang and each lowest-point regrasp's hang.
+  ShakeSettings shake = {};
 };
 
 // The pose a held garment hangs from: above (hang_x_m, hang_y_m, hang_z_m), `offset_m` along the
@@ -38,6 +49,9 @@ struct SceneSettings {
 Eigen::Isometry3d hang_pose(const SceneSettings& settings, double offset_m = 0.0);
 // Lets the cloth settle as far as a camera needs (settle_window_s, settle_tolerance_m).
 Status settle_scene(ClothWorld& world, const SceneSettings& settings);
+// The gripper moves up and down about where it is, z(t) = z₀ + A·sin(2πft), for `shake.cycles`
+// cycles, stepping the physics every 10 ms, and ends where it started; nothing without cycles.
+Status shake_held(ClothWorld& world, int gripper, const ShakeSettings& shake);
 // Both grippers hold the garment: they spread to half_m either side of the hang point, moving
 // together, and the cloth settles.
 Status spread_held(ClothWorld& world, const SceneSettings& settings, double half_m);
