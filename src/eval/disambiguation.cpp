@@ -4,6 +4,7 @@
 #include <chrono>
 #include <limits>
 
+#include "unfurl/align/dtw.hpp"
 #include "unfurl/core/strings.hpp"
 #include "unfurl/estimate/view_picture.hpp"
 #include "unfurl/eval/observation_file.hpp"
@@ -184,9 +185,26 @@ Disambiguation score_sequence(const WorldSequence& sequence,
     }
   }
   if (result.view) {
+    const align::ContourFeatures observed =
+        align::compute_features(result.view->observed_px, parameters.feature_weights);
+    align::DtwOptions dtw;
+    dtw.band = parameters.dtw_band;
+    const auto cost_of = [&](const vision::Contour& predicted) {
+      return align::dtw_cost(align::compute_features(predicted, parameters.feature_weights),
+                             observed, dtw);
+    };
     if (auto predicted = estimate::cached_state_contour(candidates[best.article], best.grasp,
                                                         *result.view, cache, parameters)) {
       result.map_predicted_px = std::move(predicted).value();
+      result.map_cost = cost_of(result.map_predicted_px);
+    }
+    if (result.truth_vertices[0] >= 0 && result.truth_vertices[1] >= 0) {
+      const estimate::GraspState truth_state{result.truth_vertices[0], result.truth_vertices[1]};
+      if (auto predicted = estimate::cached_state_contour(
+              candidates[result.true_article], truth_state, *result.view, cache, parameters)) {
+        result.truth_predicted_px = std::move(predicted).value();
+        result.truth_cost = cost_of(result.truth_predicted_px);
+      }
     }
   }
   return finish("");

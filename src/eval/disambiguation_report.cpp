@@ -254,14 +254,27 @@ void write_lowest_pair_scores(std::ostringstream& md, std::span<const SettingRes
   }
 }
 
+std::string cost_text(double cost) {
+  return std::isfinite(cost) ? std::to_string(std::lround(cost)) : std::string("–");
+}
+
 }  // namespace
 
 cv::Mat3b alignment_picture(const WorldSequence& sequence, const Disambiguation& result,
                             const estimate::EstimatorParameters& parameters) {
   if (sequence.steps.empty()) return {};
   if (!result.view) return sequence.steps.back().frame.clone();
-  return estimate::draw_view_alignment(sequence.steps.back().frame, result.view->observed_px,
-                                       result.map_predicted_px, parameters.feature_weights);
+  cv::Mat3b picture =
+      estimate::draw_view_alignment(sequence.steps.back().frame, result.view->observed_px,
+                                    result.map_predicted_px, parameters.feature_weights);
+  if (result.truth_predicted_px.size() > 1) {
+    std::vector<cv::Point> line;
+    for (const Eigen::Vector2d& p : result.truth_predicted_px) {
+      line.emplace_back(int(std::lround(p.x())), int(std::lround(p.y())));
+    }
+    cv::polylines(picture, line, false, cv::Scalar(255, 255, 0), 1, cv::LINE_AA);
+  }
+  return picture;
 }
 
 Status write_disambiguation_report(const std::string& dir, std::span<const SettingResults> settings,
@@ -277,7 +290,10 @@ Status write_disambiguation_report(const std::string& dir, std::span<const Setti
         "the rendered camera frames and the grippers' poses. Success: the MAP article is the "
         "true one and both MAP grasp points lie within 5 cm (rest shape, up to the garment's "
         "mirror symmetry) of the points really held. Pictures: observed contour green, the MAP "
-        "state's predicted contour magenta, DTW correspondences yellow.\n\n"
+        "state's predicted contour magenta, DTW correspondences yellow, the true state's "
+        "predicted contour cyan (where it was live at the view). DTW costs: of the MAP state's "
+        "and the true state's predicted contours against the observed one — the truth's above "
+        "the MAP's is the contour preferring a wrong state.\n\n"
      << "| candidate set | correct article (ours) | correct grasp, 5 cm (ours) | paper: article "
         "| paper: grasp | runs | world failures |\n|---|---|---|---|---|---|---|\n";
   for (const auto& s : settings) {
@@ -305,8 +321,9 @@ Status write_disambiguation_report(const std::string& dir, std::span<const Setti
     md << "\n## " << setting_title(s.setting) << "\n\n";
     for (const auto& w : s.world_failures) md << "- world failure (not scored): " << w << "\n";
     md << "\n| run | garment | seed | result | MAP | grasp error (m) | held vertices (L/R) | "
-          "live states at the view | simulations | estimator s | picture |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "live states at the view | simulations | DTW cost: MAP / truth | estimator s | picture "
+          "|\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (size_t k = 0; k < s.runs.size(); ++k) {
       const auto& run = s.runs[k];
       const auto& r = run.result;
@@ -323,7 +340,8 @@ Status write_disambiguation_report(const std::string& dir, std::span<const Setti
       md << "| " << k << " | " << r.garment_id << " | " << r.seed << " | " << outcome << " | "
          << verdict(r, run.candidate_ids) << " | " << r.grasp_error_m << " | "
          << r.held_vertex_count[0] << "/" << r.held_vertex_count[1] << " | " << r.states_before_view
-         << " | " << r.contour.simulated << " | " << r.estimator_wall_s << " | "
+         << " | " << r.contour.simulated << " | " << cost_text(r.map_cost) << " / "
+         << cost_text(r.truth_cost) << " | " << r.estimator_wall_s << " | "
          << (run.picture.empty() ? "" : cat("![](", png, ")")) << " |\n";
     }
     write_truth_trace(md, s.runs);

@@ -140,6 +140,16 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
   EXPECT_TRUE(result.view.has_value());
   EXPECT_FALSE(result.map_predicted_px.empty());
   EXPECT_GE(result.truth_vertices[0], 0);
+  // Both states' predicted contours are scored against the observed one; the same state, the
+  // same cost.
+  EXPECT_TRUE(std::isfinite(result.map_cost));
+  ASSERT_FALSE(result.truth_predicted_px.empty());
+  EXPECT_TRUE(std::isfinite(result.truth_cost));
+  EXPECT_GT(result.truth_cost, 0.0);
+  if (result.map_grasp ==
+      estimate::GraspState{result.truth_vertices[0], result.truth_vertices[1]}) {
+    EXPECT_DOUBLE_EQ(result.map_cost, result.truth_cost);
+  }
   // The pick-up's hang and the regrasp's, each against the towel's simulation; the regrasp's
   // holder is the vertex the pick-up's hang was regrasped at.
   ASSERT_EQ(result.hangs.size(), 2u);
@@ -240,6 +250,11 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
   EXPECT_NE(report.find("all-0.png"), std::string::npos);
   EXPECT_NE(report.find("## How the world hangs against the simulation"), std::string::npos);
   EXPECT_NE(report.find("| after regrasp 1 | 1 |"), std::string::npos);
+  // The run's row names both DTW costs, rounded.
+  EXPECT_NE(report.find(cat(" | ", std::lround(result.map_cost), " / ",
+                            std::lround(result.truth_cost), " | ")),
+            std::string::npos)
+      << report;
   EXPECT_TRUE(std::filesystem::exists(dir / "all-0.png"));
   std::filesystem::remove_all(dir);
 }

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -74,7 +75,15 @@ struct Disambiguation {
   estimate::ContourUpdateStats contour;
   double estimator_wall_s = 0;
   std::optional<estimate::TwoGripperView> view;
-  vision::Contour map_predicted_px;    // the MAP state's predicted contour in the view
+  vision::Contour map_predicted_px;  // the MAP state's predicted contour in the view
+  // The true state's (truth_vertices on the true article), where it was still live at the view
+  // and its simulation solved; empty otherwise.
+  vision::Contour truth_predicted_px;
+  // Their DTW costs against the observed contour at the estimator's feature weights (NaN where
+  // there is no contour): a truth cost above the MAP's is the contour model preferring a wrong
+  // state, not the prior.
+  double map_cost = std::numeric_limits<double>::quiet_NaN();
+  double truth_cost = std::numeric_limits<double>::quiet_NaN();
   std::vector<TruthMass> truth_trace;  // empty when the true article is not a candidate
   std::vector<HangComparison> hangs;   // the same
   // unfurld's sequence (WorldSequenceSettings::below_holder): the same test at its first view,
