@@ -69,6 +69,16 @@ hang:
   spread_sep_m: 0.30
   view_z_m: 1.40
   view_look_at_m: [0.60, 0.0, 1.15]
+  # Beyond the paper: after the pick-up and each lowest-point regrasp the holder shakes the hang
+  # up and down, shake_cycles times by ±shake_amplitude_m at shake_frequency_hz, before the head
+  # looks at it (peak acceleration (2πf)²·A = 14 m/s², faster than the cloth falls; ±6 cm would
+  # need 2.6 rad/s of a shoulder, past its 2.08): in the world a crumpled garment held by one
+  # point often stays bunched where the simulation hangs it straight. The t-shirt alone, 12 runs
+  # (unfurl-eval disambiguation --settings all, seeds 1 and 2): grasp state right in 3 with this
+  # shake, 4 at ±6 cm, 1 without (README "The shake"). 0 cycles: the paper's hang.
+  shake_cycles: 4
+  shake_amplitude_m: 0.04
+  shake_frequency_hz: 3.0
   # What the free gripper takes for the two-point view: the lowest point (the paper's §IV-C) or
   # the hang second_grasp_depth_m below the holding gripper. The lowest pair is what the
   # estimator identifies: in the world, 12 towel and t-shirt runs (unfurl-eval disambiguation

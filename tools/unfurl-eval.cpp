@@ -70,7 +70,9 @@ struct Args {
   std::uint64_t seed = 1;
   std::string second_grasp = "lowest-point";
   double second_grasp_depth_m = 0.30;
-  world::ShakeSettings shake;
+  // Unset (negative or 0): as --daemon-config's hang says (for --hang unfurld), else none.
+  int shake_cycles = -1;
+  double shake_amplitude_m = 0, shake_frequency_hz = 0;
 };
 
 std::string cat_list(const std::vector<std::string>& items) {
@@ -105,7 +107,10 @@ int run_disambiguation(const Args& args) {
   if (!loaded_settings) return fail(loaded_settings.error().message);
   eval::WorldSequenceSettings world_settings = *loaded_settings;
   world_settings.lowest_point_regrasps = args.regrasps;
-  world_settings.scene.shake = args.shake;
+  world::ShakeSettings& shake = world_settings.scene.shake;
+  if (args.shake_cycles >= 0) shake.cycles = args.shake_cycles;
+  if (args.shake_amplitude_m > 0) shake.amplitude_m = args.shake_amplitude_m;
+  if (args.shake_frequency_hz > 0) shake.frequency_hz = args.shake_frequency_hz;
   if (args.second_grasp != "lowest-point") {
     world_settings.below_holder = eval::BelowHolderSequence{
         .depth_m = args.second_grasp_depth_m,
@@ -219,10 +224,9 @@ int run_disambiguation(const Args& args) {
               ? std::string()
               : cat(" --second-grasp ", args.second_grasp, " --second-grasp-depth ",
                     args.second_grasp_depth_m),
-          args.shake.cycles == 0
-              ? std::string()
-              : cat(" --shake ", args.shake.cycles, " --shake-amplitude ", args.shake.amplitude_m,
-                    " --shake-frequency ", args.shake.frequency_hz),
+          shake.cycles == 0 ? std::string(" --shake 0")
+                            : cat(" --shake ", shake.cycles, " --shake-amplitude ",
+                                  shake.amplitude_m, " --shake-frequency ", shake.frequency_hz),
           args.estimator.empty() ? "" : cat(" --estimator ", args.estimator));
   auto written = eval::write_disambiguation_report(args.out, results, command, parameters_note);
   if (!written) return fail(written.error().message);
@@ -325,17 +329,17 @@ int main(int argc, char** argv) {
                   "unfurld.yaml's hang.second_grasp_depth_m)")
       ->check(CLI::Range(0.05, 1.5))
       ->capture_default_str();
-  dis->add_option("--shake", args.shake.cycles,
+  dis->add_option("--shake", args.shake_cycles,
                   "the holder shakes each one-gripper hang up and down this many cycles before "
-                  "it settles (beyond the paper; 0: the paper's hang)")
-      ->check(CLI::Range(0, 20))
-      ->capture_default_str();
-  dis->add_option("--shake-amplitude", args.shake.amplitude_m, "the shake's amplitude (m)")
-      ->check(CLI::Range(0.005, 0.3))
-      ->capture_default_str();
-  dis->add_option("--shake-frequency", args.shake.frequency_hz, "the shake's frequency (Hz)")
-      ->check(CLI::Range(0.2, 10.0))
-      ->capture_default_str();
+                  "it settles (beyond the paper; 0: the paper's hang; default: as unfurld.yaml's "
+                  "hang.shake_cycles for --hang unfurld)")
+      ->check(CLI::Range(0, 20));
+  dis->add_option("--shake-amplitude", args.shake_amplitude_m,
+                  "the shake's amplitude (m; default: hang.shake_amplitude_m)")
+      ->check(CLI::Range(0.005, 0.3));
+  dis->add_option("--shake-frequency", args.shake_frequency_hz,
+                  "the shake's frequency (Hz; default: hang.shake_frequency_hz)")
+      ->check(CLI::Range(0.2, 10.0));
   dis->add_option("--tables", args.tables,
                   "cache directory of the hanging tables and the views' pair simulations");
   dis->add_option("--record", args.record,

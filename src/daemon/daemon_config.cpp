@@ -234,7 +234,8 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
             hang, "hang",
             {"base_travel_m", "point_m", "look_at_m", "spread_sep_m", "view_z_m", "view_look_at_m",
              "second_grasp", "second_grasp_depth_m", "lowest_pair_view", "taut_pull_n",
-             "taut_step_m", "taut_backoff_m", "taut_settle_ms"});
+             "taut_step_m", "taut_backoff_m", "taut_settle_ms", "shake_cycles", "shake_amplitude_m",
+             "shake_frequency_hz"});
         !s) {
       return s.error();
     }
@@ -254,7 +255,9 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
           Ranged{"second_grasp_depth_m", &c.hang.second_grasp_depth_m, 0.1, 0.6, "0.1..0.6 m"},
           Ranged{"taut_pull_n", &c.hang.taut_pull_n, 0.1, 15.0, "0.1..15 N"},
           Ranged{"taut_step_m", &c.hang.taut_step_m, 0.002, 0.05, "0.002..0.05 m"},
-          Ranged{"taut_backoff_m", &c.hang.taut_backoff_m, 0.0, 0.1, "0..0.1 m"}}) {
+          Ranged{"taut_backoff_m", &c.hang.taut_backoff_m, 0.0, 0.1, "0..0.1 m"},
+          Ranged{"shake_amplitude_m", &c.hang.shake_amplitude_m, 0.005, 0.15, "0.005..0.15 m"},
+          Ranged{"shake_frequency_hz", &c.hang.shake_frequency_hz, 0.2, 5.0, "0.2..5 Hz"}}) {
       if (const YAML::Node node = hang[f.key]; node) {
         const std::string field = cat("hang.", f.key);
         auto value = r.number(node, field);
@@ -268,6 +271,9 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
     auto settle = p.integer(hang, "hang", "taut_settle_ms", c.hang.taut_settle_ms, 0, 10'000);
     if (!settle) return settle.error();
     c.hang.taut_settle_ms = *settle;
+    auto shakes = p.integer(hang, "hang", "shake_cycles", c.hang.shake_cycles, 0, 20);
+    if (!shakes) return shakes.error();
+    c.hang.shake_cycles = *shakes;
     auto second = p.text(hang, "hang", "second_grasp", false, false);
     if (!second) return second.error();
     if (*second == "lowest_point") {

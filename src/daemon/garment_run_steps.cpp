@@ -839,6 +839,7 @@ Result<StepReport> GarmentRunSteps::pick_up(StepContext& ctx) {
     return Error{cat("pick up: ", s.error().message)};
   if (auto s = move_to(side, hang_pose(side), kCarrySpeed_rad_s, "pick up (to the hang)", ctx); !s)
     return s.error();
+  if (auto s = shake_hang(side, ctx); !s) return Error{cat("pick up: ", s.error().message)};
   height_pending_ = true;
   StepReport report;
   report.summary = cat("picked up with the ", name_of(side), " gripper, hanging at the hang pose");
@@ -1001,6 +1002,8 @@ Result<StepReport> GarmentRunSteps::lowest_point_regrasp(StepContext& ctx, int i
                        "lowest-point regrasp (to the hang)", ctx);
       !s)
     return s.error();
+  if (auto s = shake_hang(free, ctx); !s)
+    return Error{cat("lowest-point regrasp ", index + 1, ": ", s.error().message)};
   height_pending_ = true;
   report.summary = cat("lowest point regrasped: the ", name_of(free), " gripper holds");
   observations.push_back({{"kind", "lowest_point_regrasp"}, {"holding", name_of(free)}});

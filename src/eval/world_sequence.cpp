@@ -133,6 +133,9 @@ WorldSequenceSettings settings_at_daemon_hang(const daemon::HangConfig& hang,
   settings.separation_step_m = 0;
   settings.min_separation_m = settings.max_separation_m = hang.spread_sep_m;
   settings.base_travel_m = hang.base_travel_m;
+  settings.scene.shake = {.cycles = hang.shake_cycles,
+                          .amplitude_m = hang.shake_amplitude_m,
+                          .frequency_hz = hang.shake_frequency_hz};
   return settings;
 }
 

@@ -90,6 +90,8 @@ TEST(DaemonConfig, HangAndIdentifySections) {
                                 "  lowest_pair_view: false\n"
                                 "  taut_pull_n: 2.5\n  taut_step_m: 0.02\n  taut_backoff_m: 0.04\n"
                                 "  taut_settle_ms: 250\n"
+                                "  shake_cycles: 3\n  shake_amplitude_m: 0.04\n"
+                                "  shake_frequency_hz: 2.5\n"
                                 "identify:\n  min_probability: 0.8\nsettle_frames: 4\n";
   auto config = parse_daemon_config(with_hang, "unfurld.yaml", "/etc/unfurl");
   ASSERT_TRUE(config) << config.error().message;
@@ -110,6 +112,16 @@ TEST(DaemonConfig, HangAndIdentifySections) {
   EXPECT_EQ(config->hang.taut_settle_ms, 250);
   EXPECT_DOUBLE_EQ(config->hang.taut_backoff_m, 0.04);
   EXPECT_DOUBLE_EQ(defaults->hang.taut_pull_n, HangConfig{}.taut_pull_n);
+  EXPECT_EQ(config->hang.shake_cycles, 3);
+  EXPECT_DOUBLE_EQ(config->hang.shake_amplitude_m, 0.04);
+  EXPECT_DOUBLE_EQ(config->hang.shake_frequency_hz, 2.5);
+  EXPECT_EQ(defaults->hang.shake_cycles, 0);
+  expect_refused(replaced(with_hang, "shake_cycles: 3", "shake_cycles: -1"),
+                 "hang.shake_cycles: expected an integer in 0..20, got '-1'");
+  expect_refused(replaced(with_hang, "shake_amplitude_m: 0.04", "shake_amplitude_m: 0.5"),
+                 "hang.shake_amplitude_m: expected 0.005..0.15 m, got '0.5'");
+  expect_refused(replaced(with_hang, "shake_frequency_hz: 2.5", "shake_frequency_hz: 0"),
+                 "hang.shake_frequency_hz: expected 0.2..5 Hz, got '0'");
   EXPECT_DOUBLE_EQ(config->identify_min_probability, 0.8);
   EXPECT_EQ(config->settle_frames, 4);
   expect_refused(replaced(with_hang, "taut_pull_n: 2.5", "taut_pull_n: 0"),

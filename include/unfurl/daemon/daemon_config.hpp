@@ -52,6 +52,13 @@ struct HangConfig {
   // taut_backoff_m from where it reaches taut_pull_n (daemon/taut_spread.cpp): a wrong grasp
   // state's taut hang can be wider than the cloth really held.
   double taut_pull_n = 1.0;
+  // Beyond the paper: after the pick-up and each lowest-point regrasp the holder shakes the hang
+  // shake_cycles times up and down by ±shake_amplitude_m at shake_frequency_hz before it is looked
+  // at (daemon/hang_shake.cpp), so that cloth bunched by friction falls open; 0 cycles: the
+  // paper's hang.
+  int shake_cycles = 0;
+  double shake_amplitude_m = 0.06;
+  double shake_frequency_hz = 3.0;
   double taut_step_m = 0.01;
   double taut_backoff_m = 0.03;
   int taut_settle_ms = 400;

@@ -123,6 +123,9 @@ class GarmentRunSteps final : public RunSteps {
                          StepContext& ctx);
   Status move_to(hw::Side side, const Eigen::Isometry3d& target, double speed_rad_s,
                  const char* what, StepContext& ctx);
+  // Shakes what `side` holds alone up and down (unfurld.yaml hang.shake_*; hang_shake.cpp) and
+  // brings it back where it was; where the arm cannot follow the shake, says so and does not.
+  Status shake_hang(hw::Side side, StepContext& ctx);
   // held-probability-N.png: the belief over the likeliest article's rest shape, `after` what.
   void save_belief_picture(StepContext& ctx, const std::string& after);
   // config.park_rad of `side`.
