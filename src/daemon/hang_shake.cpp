@@ -51,8 +51,10 @@ Status GarmentRunSteps::shake_hang(hw::Side side, StepContext& ctx) {
       return {};
     }
     const robot::ArmJoints& previous = path.empty() ? *start_q : path.back();
+    // IK may give a continuous joint (the rolls) a whole turn away: the same pose.
+    const robot::ArmJoints q = robot_.nearest_turn(robot_side(side), answer.q, previous);
     for (int j = 0; j < robot::kArmDof; ++j) {
-      const double needed_rad_s = std::abs(answer.q[j] - previous[j]) / kSample_s;
+      const double needed_rad_s = std::abs(q[j] - previous[j]) / kSample_s;
       if (needed_rad_s > arm.joints[j].velocity_rad_s) {
         ctx.progress(cat("no shake: ", arm.joints[j].name, " would need ",
                          std::round(needed_rad_s * 100) / 100, " rad/s, beyond its ",
@@ -60,8 +62,8 @@ Status GarmentRunSteps::shake_hang(hw::Side side, StepContext& ctx) {
         return {};
       }
     }
-    options.first_seed = answer.q;
-    path.push_back(answer.q);
+    options.first_seed = q;
+    path.push_back(q);
   }
   ctx.progress(cat("shaking the hang: ", hang.shake_cycles, " cycles of ±",
                    std::round(hang.shake_amplitude_m * 100), " cm at ", hang.shake_frequency_hz,

@@ -220,7 +220,8 @@ class UnfurldSystemTest : public ::testing::Test {
         "garments_dir: " + source_ + "/garments/test\n" + "tables_dir: " + dir_ + "/tables\n" +
         "park:\n  left_rad: [0.6, 1.0, 1.5, -1.8, 0.0, -0.8, 0.0]\n"
         "  right_rad: [-0.6, 1.0, -1.5, -1.8, 0.0, -0.8, 0.0]\n"
-        "timeouts_ms:\n  bring_up: 60000\n  park: 60000\n";
+        "timeouts_ms:\n  bring_up: 60000\n  park: 60000\n"
+        "hang:\n  shake_cycles: 2\n";
     ASSERT_TRUE(write_file_atomic(dir_ + "/unfurld.yaml", config));
   }
 
@@ -315,6 +316,11 @@ TEST_F(UnfurldSystemTest, SocketActivatedDaemonNotifiesSystemdAndAnswersUnfurlct
   auto truth = read_truth();
   ASSERT_FALSE(truth.is_discarded());
   EXPECT_TRUE(!truth["held"]["left"].empty() || !truth["held"]["right"].empty()) << truth.dump();
+  // The hang was shaken (hang.shake_cycles above) through the drives, and still held after it.
+  const auto log = read_file(dir_ + "/unfurld.log");
+  ASSERT_TRUE(log);
+  EXPECT_NE(log->find("shaking the hang: 2 cycles"), std::string::npos) << *log;
+  EXPECT_EQ(log->find("no shake"), std::string::npos) << *log;
   ASSERT_EQ(run_tool({ctl, "--socket", control, "cancel"}).exit_code, 0);
   ASSERT_TRUE(wait_for_notification("STATUS=idle", 60'000)) << "the run never ended";
   ToolResult listed = run_tool({ctl, "--socket", control, "--json", "runs", "--last", "1"});

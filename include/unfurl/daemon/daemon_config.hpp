@@ -57,7 +57,7 @@ struct HangConfig {
   // at (daemon/hang_shake.cpp), so that cloth bunched by friction falls open; 0 cycles: the
   // paper's hang.
   int shake_cycles = 0;
-  double shake_amplitude_m = 0.06;
+  double shake_amplitude_m = 0.04;
   double shake_frequency_hz = 3.0;
   double taut_step_m = 0.01;
   double taut_backoff_m = 0.03;
