@@ -75,7 +75,7 @@ hang:
   # need 2.6 rad/s of a shoulder, past its 2.08): in the world a crumpled garment held by one
   # point often stays bunched where the simulation hangs it straight. The t-shirt alone, 12 runs
   # (unfurl-eval disambiguation --settings all, seeds 1 and 2): grasp state right in 3 with this
-  # shake, 4 at ±6 cm, 1 without (README "The shake"). 0 cycles: the paper's hang.
+  # shake, 5 at ±6 cm, 1 without (README "The shake"). 0 cycles: the paper's hang.
   shake_cycles: 4
   shake_amplitude_m: 0.04
   shake_frequency_hz: 3.0
