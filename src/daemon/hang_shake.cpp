@@ -81,7 +81,7 @@ Status GarmentRunSteps::shake_hang(hw::Side side, StepContext& ctx) {
     ctx.check_in();
     std::this_thread::sleep_until(started + std::chrono::duration<double>(kSample_s * (k + 1)));
   }
-  // The last sample is where it started; wait until the arm is there.
+  // The last sample is within a sample's motion of the start; end exactly there.
   return move_arm(side, *start_q, kCarrySpeed_rad_s, ctx);
 }
 
