@@ -8,6 +8,7 @@
 #include "unfurl/core/strings.hpp"
 #include "unfurl/estimate/view_picture.hpp"
 #include "unfurl/eval/observation_file.hpp"
+#include "unfurl/sim/tables.hpp"
 #include "unfurl/world/cloth_world.hpp"
 
 namespace unfurl::eval {
@@ -200,6 +201,11 @@ Disambiguation score_sequence(const WorldSequence& sequence,
     }
     if (result.truth_vertices[0] >= 0 && result.truth_vertices[1] >= 0) {
       const estimate::GraspState truth_state{result.truth_vertices[0], result.truth_vertices[1]};
+      // A true state the belief had lost before the view was not simulated for it: one more.
+      const std::pair<int, int> truth_pair{
+          std::minmax(truth_state.first_vertex, truth_state.second_vertex)};
+      cache.fill(pool, candidates[result.true_article], std::span(&truth_pair, 1),
+                 cache.bucket_of(result.view->separation_m()), sim::ipm_solver_factory());
       if (auto predicted = estimate::cached_state_contour(
               candidates[result.true_article], truth_state, *result.view, cache, parameters)) {
         result.truth_predicted_px = std::move(predicted).value();

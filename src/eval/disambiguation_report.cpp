@@ -291,7 +291,7 @@ Status write_disambiguation_report(const std::string& dir, std::span<const Setti
         "true one and both MAP grasp points lie within 5 cm (rest shape, up to the garment's "
         "mirror symmetry) of the points really held. Pictures: observed contour green, the MAP "
         "state's predicted contour magenta, DTW correspondences yellow, the true state's "
-        "predicted contour cyan (where it was live at the view). DTW costs: of the MAP state's "
+        "predicted contour cyan. DTW costs: of the MAP state's "
         "and the true state's predicted contours against the observed one — the truth's above "
         "the MAP's is the contour preferring a wrong state.\n\n"
      << "| candidate set | correct article (ours) | correct grasp, 5 cm (ours) | paper: article "

@@ -76,8 +76,8 @@ struct Disambiguation {
   double estimator_wall_s = 0;
   std::optional<estimate::TwoGripperView> view;
   vision::Contour map_predicted_px;  // the MAP state's predicted contour in the view
-  // The true state's (truth_vertices on the true article), where it was still live at the view
-  // and its simulation solved; empty otherwise.
+  // The true state's (truth_vertices on the true article; simulated for it where the belief had
+  // lost it before the view), where its simulation solved; empty otherwise.
   vision::Contour truth_predicted_px;
   // Their DTW costs against the observed contour at the estimator's feature weights (NaN where
   // there is no contour): a truth cost above the MAP's is the contour model preferring a wrong
