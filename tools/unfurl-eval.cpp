@@ -4,7 +4,8 @@
 //       --seed 1 --out out/eval [--jobs 2] [--settings correct,variants,all] [--regrasps 2]
 //       [--tables build/tables] [--estimator firmware-config/estimator.yaml] [--record DIR]
 //       [--second-grasp lowest-point|below-holder|below-holder-edge|side-extreme]
-//       [--second-grasp-depth 0.3] [--shake N [--shake-amplitude 0.05] [--shake-frequency 2]]
+//       [--second-grasp-depth 0.3] [--shake N] [--shake-amplitude M] [--shake-frequency HZ]
+//       (the shake's defaults: --daemon-config's hang.shake_*, for --hang unfurld)
 //
 // §VII-B, Table I: each run crumples a garment of --garments in a fresh world, picks it up,
 // regrasps the lowest point, spreads it between both grippers, and the estimator identifies the
