@@ -78,8 +78,8 @@ cost:
 # At unfurld's first lay-down, whose estimate is the belief's, also the belief_states
 # ([0, 1000]) likeliest states of the article, less belief_penalty_per_nat ([0, 10]) per nat
 # they are less likely than the estimate; with cached_states (true/false) also every other
-# state of the article whose hang the tables hold at the lay-down's separation, charged so (a
-# whole-article search without a simulation: README, twenty-sixth session). enabled: false
+# live state of the article, its hang simulated at the lay-down's separation once and kept
+# under tables_dir, charged so (a whole-article search: README, twenty-sixth session). enabled: false
 # takes the estimate as laid (the paper's Fig. 8). Not fitted: the penalties are first guesses
 # (README, twentieth session).
 # At the first lay-down also the belief_states likeliest states of each of the other_articles

@@ -64,9 +64,22 @@ hang:
   base_travel_m: -0.5
   point_m: [0.60, 0.0, 1.50]
   look_at_m: [0.60, 0.0, 0.95]
-  # The two-point view: the grippers this far apart at view_z_m, the head looking higher than for
-  # a one-gripper hang so that both grippers are in the image.
-  spread_sep_m: 0.30
+  # The two-point view: the grippers view_sep_per_height times the last one-gripper hang's height
+  # apart (the paper's §IV-C: "roughly h"), within view_sep_min_m..view_sep_max_m (0.60 m apart
+  # the grippers are near the head camera's image corners; the arms reach farther), floored to a
+  # multiple of view_sep_step_m so that runs share the pair simulation cache's buckets, at
+  # view_z_m, the head looking higher than for a one-gripper hang so that both grippers are in
+  # the image. Held 0.30 m apart the world's t-shirt hangs as a narrow V or a wad where every
+  # simulated state is a wide U; 0.60 m apart the grasp state was right in 5 of 12 runs, 0.30 m
+  # apart in 3 (README, "The view's separation").
+  view_sep_per_height: 0.8
+  view_sep_min_m: 0.30
+  view_sep_max_m: 0.60
+  view_sep_step_m: 0.05
+  # A hang the arms cannot lay down taut (nor as held for the view) is laid down this far apart:
+  # its hang simulated so, the lay-down's first move brings the grippers together (the side drag
+  # lays at most 0.44 m apart, planner.yaml).
+  lay_down_sep_m: 0.30
   view_z_m: 1.40
   view_look_at_m: [0.60, 0.0, 1.15]
   # Beyond the paper: after the pick-up and each lowest-point regrasp the holder shakes the hang

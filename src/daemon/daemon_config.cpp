@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "unfurl/core/atomic_file.hpp"
@@ -9,6 +10,14 @@
 #include "unfurl/core/yaml_reader.hpp"
 
 namespace unfurl::daemon {
+
+double ViewSeparation::at_height_m(double height_m) const {
+  const double wanted_m = std::clamp(per_height * height_m, min_m, max_m);
+  if (!(step_m > 0)) return wanted_m;
+  // 1e-9: a height at a step's edge in binary floating point stays in the step.
+  return std::max(min_m, std::floor(wanted_m / step_m + 1e-9) * step_m);
+}
+
 namespace {
 
 class ConfigParser {
@@ -230,12 +239,20 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
     *target = value->empty() ? base_dir + "/" + file : *value;
   }
   if (const YAML::Node hang = root["hang"]; hang) {
+    // Before 2026-12-25 one separation served the view and the lay-downs.
+    if (const YAML::Node old = hang["spread_sep_m"]; old) {
+      return r.error(old, "hang.spread_sep_m",
+                     "no longer read: the two-point view's separation follows the hang's height "
+                     "(view_sep_per_height, view_sep_min_m, view_sep_max_m, view_sep_step_m) and "
+                     "a hang too deep to lay down taut is laid down lay_down_sep_m apart");
+    }
     if (auto s = r.known_keys(
             hang, "hang",
-            {"base_travel_m", "point_m", "look_at_m", "spread_sep_m", "view_z_m", "view_look_at_m",
-             "second_grasp", "second_grasp_depth_m", "lowest_pair_view", "taut_pull_n",
-             "taut_step_m", "taut_backoff_m", "taut_settle_ms", "shake_cycles", "shake_amplitude_m",
-             "shake_frequency_hz"});
+            {"base_travel_m",    "point_m",        "look_at_m",         "view_sep_per_height",
+             "view_sep_min_m",   "view_sep_max_m", "view_sep_step_m",   "lay_down_sep_m",
+             "view_z_m",         "view_look_at_m", "second_grasp",      "second_grasp_depth_m",
+             "lowest_pair_view", "taut_pull_n",    "taut_step_m",       "taut_backoff_m",
+             "taut_settle_ms",   "shake_cycles",   "shake_amplitude_m", "shake_frequency_hz"});
         !s) {
       return s.error();
     }
@@ -250,7 +267,11 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
     for (const Ranged& f :
          {Ranged{"base_travel_m", &c.hang.base_travel_m, -2.0, 0.0,
                  "-2..0 m (backwards from the table)"},
-          Ranged{"spread_sep_m", &c.hang.spread_sep_m, 0.05, 1.0, "0.05..1.0 m"},
+          Ranged{"view_sep_per_height", &c.hang.view_sep.per_height, 0.0, 1.5, "0..1.5"},
+          Ranged{"view_sep_min_m", &c.hang.view_sep.min_m, 0.05, 1.0, "0.05..1.0 m"},
+          Ranged{"view_sep_max_m", &c.hang.view_sep.max_m, 0.05, 1.0, "0.05..1.0 m"},
+          Ranged{"view_sep_step_m", &c.hang.view_sep.step_m, 0.0, 0.2, "0..0.2 m"},
+          Ranged{"lay_down_sep_m", &c.hang.lay_down_sep_m, 0.05, 1.0, "0.05..1.0 m"},
           Ranged{"view_z_m", &c.hang.view_z_m, 0.8, 2.0, "0.8..2.0 m"},
           Ranged{"second_grasp_depth_m", &c.hang.second_grasp_depth_m, 0.1, 0.6, "0.1..0.6 m"},
           Ranged{"taut_pull_n", &c.hang.taut_pull_n, 0.1, 15.0, "0.1..15 N"},
@@ -267,6 +288,12 @@ Result<DaemonConfig> parse_daemon_config(const std::string& yaml_text, const std
         }
         *f.target = *value;
       }
+    }
+    if (c.hang.view_sep.max_m < c.hang.view_sep.min_m) {
+      return r.error(hang["view_sep_max_m"] ? hang["view_sep_max_m"] : hang["view_sep_min_m"],
+                     "hang.view_sep_max_m",
+                     cat("expected at least view_sep_min_m (", c.hang.view_sep.min_m, " m), got ",
+                         c.hang.view_sep.max_m, " m"));
     }
     auto settle = p.integer(hang, "hang", "taut_settle_ms", c.hang.taut_settle_ms, 0, 10'000);
     if (!settle) return settle.error();

@@ -117,6 +117,7 @@ void GarmentRunSteps::reset_belief(StepContext& ctx) {
   holder_.reset();
   garment_on_table_ = true;
   height_pending_ = false;
+  last_height_m_.reset();
   last_lowest_view_.release();
   lowest_points_caught_ = 0;
   belief_pictures_ = 0;
@@ -607,6 +608,7 @@ Result<nlohmann::json> GarmentRunSteps::observe_pending_height(StepContext& ctx)
     return Error{cat("height: ", s.error().message)};
   }
   const bool applies = estimate::height_reading_applies(*reading, parameters_);
+  last_height_m_ = height_m;
   if (applies) {
     const Status applied = estimator_->observe_height_m(height_m);
     snapshot_belief();
@@ -1121,6 +1123,13 @@ Result<GarmentRunSteps::ViewDone> GarmentRunSteps::spread_and_view(double half_m
   return done;
 }
 
+double GarmentRunSteps::view_separation_m() const {
+  // Without a height (none was read) the narrowest: the cloth between the two ends is at least
+  // that long for every garment the view is configured for.
+  return last_height_m_ ? config_.hang.view_sep.at_height_m(*last_height_m_)
+                        : config_.hang.view_sep.min_m;
+}
+
 Result<nlohmann::json> GarmentRunSteps::lowest_pair_view(StepContext& ctx) {
   const hw::Side holder = *holder_, free = other(holder);
   if (auto s = grasp_hang_point(free, HangPoint::lowest_point, ctx); !s) {
@@ -1128,7 +1137,7 @@ Result<nlohmann::json> GarmentRunSteps::lowest_pair_view(StepContext& ctx) {
   }
   if (auto s = estimator_->second_grasp(estimator_side(holder)); !s) return s.error();
   snapshot_belief();
-  auto viewed = spread_and_view(config_.hang.spread_sep_m / 2, "lowest-pair view", ctx);
+  auto viewed = spread_and_view(view_separation_m() / 2, "lowest-pair view", ctx);
   if (!viewed) return viewed.error();
   save_belief_picture(ctx, "after the lowest-pair view");
   // The left gripper keeps its end, whichever it is (the below-holder pair is laid with the
@@ -1198,8 +1207,8 @@ Result<StepReport> GarmentRunSteps::two_point_view(StepContext& ctx) {
   // is shorter than the straight line): spread no wider than 0.9 of it.
   const double half_m =
       (second == HangPoint::lowest_point
-           ? config_.hang.spread_sep_m
-           : std::min(config_.hang.spread_sep_m, 0.9 * config_.hang.second_grasp_depth_m)) /
+           ? view_separation_m()
+           : std::min(view_separation_m(), 0.9 * config_.hang.second_grasp_depth_m)) /
       2;
   auto viewed = spread_and_view(half_m, "two-point view", ctx);
   if (!viewed) return viewed.error();
@@ -1269,8 +1278,9 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
   // The start spread taut, at the pair table's clip 0.95·σ·D (the lay-down's first move spreads
   // the grippers so) or backed off from where the real cloth went taut before that
   // (spread_until_taut: a wrong state's taut hang can be wider than the pair held), or, when the
-  // arms cannot lay it down so, as it was held for the two-point view: its hang simulated at that
-  // separation (plan::RegraspPlanner::use_held_hang).
+  // arms cannot lay it down so, as it was held for the two-point view, or else
+  // hang.lay_down_sep_m apart (the view can be wider than the side drag lays): its hang
+  // simulated at that separation (plan::RegraspPlanner::use_held_hang).
   auto left_tool = measured_tool(hw::Side::left);
   if (!left_tool) return left_tool.error();
   auto right_tool = measured_tool(hw::Side::right);
@@ -1320,7 +1330,10 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
       taut_record["state"] = {start.left, start.right};
     }
     sim::IpmSolver solver(*article.model);
-    for (const double separation_m : {taut_separation_m, held_separation_m}) {
+    std::vector<double> separations{taut_separation_m, held_separation_m};
+    if (config_.hang.lay_down_sep_m < held_separation_m - 0.01)  // a pair cache bucket narrower
+      separations.push_back(config_.hang.lay_down_sep_m);
+    for (const double separation_m : separations) {
       sim::PairRecord held = sim::simulate_pair(solver, start.left, start.right, separation_m);
       if (held.status != sim::SolveStatus::optimal) {
         ctx.progress(cat("plan: the start's hang ", separation_m,
@@ -1330,7 +1343,10 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
       if (auto s = planning_->planner->use_held_hang(std::move(held)); !s) return s.error();
       const bool layable = planning_->planner->lay_down_motion(start).ok();
       ctx.progress(cat("plan: the start's hang simulated ", std::round(separation_m * 100) / 100,
-                       " m apart", separation_m == held_separation_m ? " (as held)" : " (taut)",
+                       " m apart",
+                       separation_m == taut_separation_m   ? " (taut)"
+                       : separation_m == held_separation_m ? " (as held)"
+                                                           : " (hang.lay_down_sep_m)",
                        layable ? "" : ": the arms cannot lay it down so"));
       if (layable) break;
     }

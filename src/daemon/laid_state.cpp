@@ -129,22 +129,27 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
     }
   }
   const size_t likeliest = also.size();
-  const auto [bucket, simulated] = fill_pair_cache(*article, pairs, laid.separation_m, ctx);
-  // And every other live state whose hang the cache holds at this separation (at the two-point
-  // view's, the whole pair table): the belief's likeliest 60 lie within a few nats of the
-  // estimate, the truth of the twenty-sixth session's demos 5–8 nats down; a silhouette each, no
-  // simulation.
+  // And every other live state: the belief's likeliest 60 lie within a few nats of the estimate,
+  // the truth of the twenty-sixth session's demos 5–8 nats down. Each is simulated at this
+  // separation once (the cache keeps it under tables_dir; the two-point view's bucket holds them
+  // all when the view was held this far apart), a silhouette each after that.
+  std::vector<std::pair<double, plan::GraspState>> live;
   if (belief && options.cached_states) {
     for (int s = 0; s < belief->state_count(article_index); ++s) {
       const double log_p = belief->log_probability(article_index, s);
       if (!std::isfinite(log_p)) continue;
       const estimate::GraspState g = belief->grasp_state(article_index, s);
-      const auto hang = cache_->find(*article, g.first_vertex, g.second_vertex, bucket);
-      if (hang && hang->status == sim::SolveStatus::optimal)
-        also.push_back({{g.first_vertex, g.second_vertex}, belief_penalty(log_p)});
+      live.push_back({log_p, {g.first_vertex, g.second_vertex}});
+      pairs.emplace_back(g.first_vertex, g.second_vertex);
     }
-    ctx.check_in();
   }
+  const auto [bucket, simulated] = fill_pair_cache(*article, pairs, laid.separation_m, ctx);
+  for (const auto& [log_p, g] : live) {
+    const auto hang = cache_->find(*article, g.left, g.right, bucket);
+    if (hang && hang->status == sim::SolveStatus::optimal)
+      also.push_back({g, belief_penalty(log_p)});
+  }
+  ctx.check_in();
   const plan::HangOf hang_of = [&](plan::GraspState s) -> std::optional<Eigen::Matrix3Xd> {
     const auto hang = cache_->find(*article, s.left, s.right, bucket);
     if (!hang || hang->status != sim::SolveStatus::optimal) return std::nullopt;
@@ -160,18 +165,18 @@ std::optional<plan::LaidStateMatch> GarmentRunSteps::match_laid(
   }
   const plan::LaidStateCandidate& best = match->best();
   const bool moved = best.state != step.from;
-  ctx.progress(cat(
-      "laid state: (", step.from.left, ", ", step.from.right, ")'s layout covers ",
-      percent(match->estimate_overlap),
-      "% of the seen garment's and its own (intersection over union), ", match->candidates.size(),
-      " states laid (the neighbourhood, the belief's ", likeliest, " likeliest",
-      also.size() > likeliest ? " and every other state the tables held" : "", "; ", simulated,
-      " simulated ", std::round(bucket * cache_->bucket_width_m() * 100), " cm apart)",
-      moved ? cat("; (", best.state.left, ", ", best.state.right, "), ",
-                  std::round(best.offset_m * 1000) / 10, " cm off (penalty ",
-                  std::round(best.penalty * 1000) / 1000, "), covers ", percent(best.overlap),
-                  "%: its layout locates the next grasps")
-            : std::string("; none covers it better")));
+  ctx.progress(cat("laid state: (", step.from.left, ", ", step.from.right, ")'s layout covers ",
+                   percent(match->estimate_overlap),
+                   "% of the seen garment's and its own (intersection over union), ",
+                   match->candidates.size(), " states laid (the neighbourhood, the belief's ",
+                   likeliest, " likeliest",
+                   also.size() > likeliest ? " and every other live state" : "", "; ", simulated,
+                   " simulated ", std::round(bucket * cache_->bucket_width_m() * 100), " cm apart)",
+                   moved ? cat("; (", best.state.left, ", ", best.state.right, "), ",
+                               std::round(best.offset_m * 1000) / 10, " cm off (penalty ",
+                               std::round(best.penalty * 1000) / 1000, "), covers ",
+                               percent(best.overlap), "%: its layout locates the next grasps")
+                         : std::string("; none covers it better")));
   record = {{"estimate", {step.from.left, step.from.right}},
             {"estimate_overlap", std::round(match->estimate_overlap * 1e4) / 1e4},
             {"best", {best.state.left, best.state.right}},

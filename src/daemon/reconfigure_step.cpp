@@ -484,19 +484,19 @@ std::optional<plan::PlanStep> GarmentRunSteps::retake_step(plan::GraspState goal
   if (last_lift_spread_.taut) (void)use_lift_hang(goal);
   if (!planner.lay_down_motion(goal)) {
     const std::string as_held = planner.lay_down_motion(goal).error().message;
-    // Too deep to lay down so (the t-shirt's shoulders hang 0.70 m deep 0.44 m apart): held as
-    // close as for the two-point view, as the first lay-down falls back to (Plan), the lay-down's
-    // first move bringing the grippers together.
-    const double view_m = config_.hang.spread_sep_m;
-    const Status narrower = use_hang_at(goal, view_m);
+    // Too deep to lay down so (the t-shirt's shoulders hang 0.70 m deep 0.44 m apart): held
+    // hang.lay_down_sep_m apart, as the first lay-down falls back to (Plan), the lay-down's first
+    // move bringing the grippers together.
+    const double closer_m = config_.hang.lay_down_sep_m;
+    const Status narrower = use_hang_at(goal, closer_m);
     if (!narrower || !planner.lay_down_motion(goal)) {
       ctx.progress(
-          cat("held state: ", pair, " is not laid down again: ", as_held, "; nor held ", view_m,
+          cat("held state: ", pair, " is not laid down again: ", as_held, "; nor held ", closer_m,
               " m apart: ",
               narrower ? planner.lay_down_motion(goal).error().message : narrower.error().message));
       return std::nullopt;
     }
-    ctx.progress(cat("held state: ", pair, " cannot be laid down as held; held ", view_m,
+    ctx.progress(cat("held state: ", pair, " cannot be laid down as held; held ", closer_m,
                      " m apart it can"));
   }
   const Result<plan::LayDownMotion>& motion = planner.lay_down_motion(goal);
@@ -577,7 +577,7 @@ Result<StepReport> GarmentRunSteps::reconfigure_step(StepContext& ctx, int index
 
   // The next lay-down's carry holds the new pair at its pair-table separation; the last one
   // hangs so too (as the paper's desired configuration is defined: the pair's two-point hang).
-  double separation_m = config_.hang.spread_sep_m;
+  double separation_m = config_.hang.lay_down_sep_m;
   if (auto next = planning_->planner->laid_down(step.to); next) separation_m = next->separation_m;
   if (auto s = lift_to_view(separation_m, ctx); !s) {
     return Error{cat(what, ": lift: ", s.error().message)};

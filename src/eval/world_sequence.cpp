@@ -130,8 +130,7 @@ WorldSequenceSettings settings_at_daemon_hang(const daemon::HangConfig& hang,
   settings.view_target_m = base * hang.look_at_m;
   settings.spread_z_m = hang.view_z_m;
   settings.spread_view_target_m = base * hang.view_look_at_m;
-  settings.separation_step_m = 0;
-  settings.min_separation_m = settings.max_separation_m = hang.spread_sep_m;
+  settings.view_separation = hang.view_sep;
   settings.base_travel_m = hang.base_travel_m;
   settings.scene.shake = {.cycles = hang.shake_cycles,
                           .amplitude_m = hang.shake_amplitude_m,
@@ -241,13 +240,7 @@ Result<WorldSequence> run_world_sequence(
   }
   auto height = measure_height(sequence.steps.back());
   if (!height) return Error{cat("height before the spread: ", height.error().message)};
-  const double wanted_m = std::clamp(settings.separation_per_height * *height,
-                                     settings.min_separation_m, settings.max_separation_m);
-  scene.spread_sep_m = settings.separation_step_m > 0
-                           ? std::max(settings.min_separation_m,
-                                      std::floor(wanted_m / settings.separation_step_m + 1e-9) *
-                                          settings.separation_step_m)
-                           : wanted_m;
+  scene.spread_sep_m = settings.view_separation.at_height_m(*height);
   sequence.separation_m = scene.spread_sep_m;
   const int holder = holder_of(world);
   const double hang_z_m = scene.hang_z_m;

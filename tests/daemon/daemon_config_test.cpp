@@ -85,7 +85,9 @@ TEST(DaemonConfig, HangAndIdentifySections) {
   EXPECT_EQ(defaults->planner_config, "/etc/unfurl/planner.yaml");
   const std::string with_hang = kGood +
                                 "hang:\n  base_travel_m: -0.4\n  point_m: [0.3, -0.1, 1.3]\n"
-                                "  spread_sep_m: 0.25\n  view_z_m: 1.3\n"
+                                "  view_sep_per_height: 0.7\n  view_sep_min_m: 0.25\n"
+                                "  view_sep_max_m: 0.5\n  view_sep_step_m: 0.1\n"
+                                "  lay_down_sep_m: 0.2\n  view_z_m: 1.3\n"
                                 "  second_grasp: below_holder\n  second_grasp_depth_m: 0.35\n"
                                 "  lowest_pair_view: false\n"
                                 "  taut_pull_n: 2.5\n  taut_step_m: 0.02\n  taut_backoff_m: 0.04\n"
@@ -96,7 +98,12 @@ TEST(DaemonConfig, HangAndIdentifySections) {
   auto config = parse_daemon_config(with_hang, "unfurld.yaml", "/etc/unfurl");
   ASSERT_TRUE(config) << config.error().message;
   EXPECT_DOUBLE_EQ(config->hang.point_m.y(), -0.1);
-  EXPECT_DOUBLE_EQ(config->hang.spread_sep_m, 0.25);
+  EXPECT_DOUBLE_EQ(config->hang.view_sep.per_height, 0.7);
+  EXPECT_DOUBLE_EQ(config->hang.view_sep.min_m, 0.25);
+  EXPECT_DOUBLE_EQ(config->hang.view_sep.max_m, 0.5);
+  EXPECT_DOUBLE_EQ(config->hang.view_sep.step_m, 0.1);
+  EXPECT_DOUBLE_EQ(config->hang.lay_down_sep_m, 0.2);
+  EXPECT_DOUBLE_EQ(defaults->hang.lay_down_sep_m, HangConfig{}.lay_down_sep_m);
   EXPECT_DOUBLE_EQ(config->hang.base_travel_m, -0.4);
   EXPECT_DOUBLE_EQ(config->hang.view_z_m, 1.3);
   EXPECT_EQ(config->hang.second_grasp, HangPoint::below_holder);
@@ -132,8 +139,17 @@ TEST(DaemonConfig, HangAndIdentifySections) {
                  "hang.taut_backoff_m: expected 0..0.1 m, got '-0.01'");
   expect_refused(replaced(with_hang, "taut_settle_ms: 250", "taut_settle_ms: 2.5"),
                  "hang.taut_settle_ms: expected an integer in 0..10000, got '2.5'");
-  expect_refused(replaced(with_hang, "spread_sep_m: 0.25", "spread_sep_m: 3"),
-                 "hang.spread_sep_m: expected 0.05..1.0 m");
+  expect_refused(replaced(with_hang, "view_sep_min_m: 0.25", "view_sep_min_m: 3"),
+                 "hang.view_sep_min_m: expected 0.05..1.0 m, got '3'");
+  expect_refused(replaced(with_hang, "view_sep_per_height: 0.7", "view_sep_per_height: -1"),
+                 "hang.view_sep_per_height: expected 0..1.5, got '-1'");
+  expect_refused(replaced(with_hang, "view_sep_max_m: 0.5", "view_sep_max_m: 0.2"),
+                 "hang.view_sep_max_m: expected at least view_sep_min_m (0.25 m), got 0.2 m");
+  expect_refused(replaced(with_hang, "lay_down_sep_m: 0.2", "lay_down_sep_m: 0"),
+                 "hang.lay_down_sep_m: expected 0.05..1.0 m, got '0'");
+  // A file from before the view followed the height says what replaced the field.
+  expect_refused(replaced(with_hang, "lay_down_sep_m: 0.2", "spread_sep_m: 0.3"),
+                 "hang.spread_sep_m: no longer read");
   expect_refused(replaced(with_hang, "base_travel_m: -0.4", "base_travel_m: 0.4"),
                  "hang.base_travel_m: expected -2..0 m (backwards from the table), got '0.4'");
   expect_refused(replaced(with_hang, "second_grasp: below_holder", "second_grasp: highest"),
@@ -148,7 +164,7 @@ TEST(DaemonConfig, HangAndIdentifySections) {
                  "identify.min_probability: expected a probability in (0, 1]");
   expect_refused(replaced(with_hang, "point_m: [0.3, -0.1, 1.3]", "point_m: [0.3]"),
                  "hang.point_m");
-  expect_refused(replaced(with_hang, "  spread_sep_m", "  spread_m"),
+  expect_refused(replaced(with_hang, "  lay_down_sep_m", "  spread_m"),
                  "hang.spread_m: unknown field");
 }
 

@@ -124,7 +124,7 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
   ASSERT_EQ(sequence.truth.size(), 3u);
   EXPECT_EQ(sequence.steps[2].kind, StepKind::second_grasp_and_spread);
   // The separation is on the ladder.
-  EXPECT_NEAR(std::fmod(sequence.separation_m + 1e-9, settings.separation_step_m), 0.0, 1e-6);
+  EXPECT_NEAR(std::fmod(sequence.separation_m + 1e-9, settings.view_separation.step_m), 0.0, 1e-6);
   // After the spread both grippers hold.
   EXPECT_FALSE(sequence.truth[2].held[0].empty());
   EXPECT_FALSE(sequence.truth[2].held[1].empty());

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "../support/test_support.hpp"
 #include "unfurl/daemon/daemon_config.hpp"
 #include "unfurl/estimate/observation.hpp"
@@ -24,7 +26,7 @@ double off_axis_m(const vision::PinholeCamera& camera, const Eigen::Vector3d& ta
 // The estimator is fitted where unfurld measures (unfurl-fit --hang unfurld): the world hangs the
 // garment at unfurld.yaml's hang point with the base backed off, the head looks at the hang's
 // look_at_m for the heights and at view_look_at_m for the two-point view, which spreads the
-// lowest pair spread_sep_m apart at view_z_m.
+// lowest pair hang.view_sep apart (from the last height) at view_z_m.
 TEST(WorldSequence, AtTheDaemonsHangTheWorldHangsAndTheHeadLooksWhereUnfurldDoes) {
   const auto config =
       require(daemon::load_daemon_config(source_dir() + "/firmware-config/unfurld.yaml"));
@@ -60,7 +62,10 @@ TEST(WorldSequence, AtTheDaemonsHangTheWorldHangsAndTheHeadLooksWhereUnfurldDoes
   ASSERT_TRUE(sequences[0]) << sequences[0].error().message;
   const WorldSequence& sequence = *sequences[0];
   ASSERT_EQ(sequence.steps.size(), 3u);
-  EXPECT_DOUBLE_EQ(sequence.separation_m, config.hang.spread_sep_m);
+  // The separation from the last height, as unfurld's (a height read by the world's camera here).
+  EXPECT_GE(sequence.separation_m, config.hang.view_sep.min_m - 1e-9);
+  EXPECT_LE(sequence.separation_m, config.hang.view_sep.max_m + 1e-9);
+  EXPECT_NEAR(std::fmod(sequence.separation_m + 1e-9, config.hang.view_sep.step_m), 0.0, 1e-6);
   const ObservedStep& regrasp = sequence.steps[1];
   const int holder = regrasp.holding == estimate::Gripper::left ? 0 : 1;
   EXPECT_LT((regrasp.tool_poses[size_t(holder)].translation() - hang).norm(), 0.02);
@@ -69,7 +74,7 @@ TEST(WorldSequence, AtTheDaemonsHangTheWorldHangsAndTheHeadLooksWhereUnfurldDoes
     EXPECT_NEAR(tool.translation().z(), config.hang.view_z_m, 0.02);
   }
   EXPECT_NEAR((view.tool_poses[0].translation() - view.tool_poses[1].translation()).norm(),
-              config.hang.spread_sep_m, 0.02);
+              sequence.separation_m, 0.02);
   // The left gripper on the robot's left (+y), as unfurld spreads.
   EXPECT_GT(view.tool_poses[0].translation().y(), view.tool_poses[1].translation().y());
   EXPECT_TRUE(sequence.view_camera.world_from_camera.isApprox(cameras.view.world_from_camera));

@@ -23,13 +23,28 @@ enum class CanTransportKind { loopback, socketcan };
 enum class HangPoint { lowest_point, below_holder };
 const char* to_string(HangPoint point);
 
+// The two-point view's separation. The paper's §IV-C holds the grippers "separated by a distance
+// of roughly h_{t-1}", the height of the last one-gripper hang, so that the cloth between the
+// two ends hangs nearly straight and its shape tells the garments apart; held closer, the slack
+// folds in between the grippers, as the world's cloth does and the simulation's does not
+// (README, "The view's separation"). per_height·h clamped to [min_m, max_m] (the arms' reach at
+// the view) and floored to a multiple of step_m, so that runs share the pair simulation cache's
+// buckets; per_height 0: min_m whatever the height.
+struct ViewSeparation {
+  double per_height = 0.8;
+  double min_m = 0.30;
+  double max_m = 0.60;
+  double step_m = 0.05;
+  double at_height_m(double height_m) const;
+};
+
 struct HangConfig {
   double base_travel_m = -0.5;
   Eigen::Vector3d point_m{0.60, 0.0, 1.50};
   Eigen::Vector3d look_at_m{0.60, 0.0, 0.95};
-  // The two-point view: the grippers spread_sep_m apart at view_z_m, the head looking at
+  // The two-point view: the grippers view_sep apart at view_z_m, the head looking at
   // view_look_at_m (higher than look_at_m: the grippers must be in the image).
-  double spread_sep_m = 0.30;
+  ViewSeparation view_sep;
   double view_z_m = 1.40;
   Eigen::Vector3d view_look_at_m{0.60, 0.0, 1.15};
   // What the free gripper takes for the two-point view: the lowest point (§IV-C), or the hang
@@ -52,6 +67,10 @@ struct HangConfig {
   // taut_backoff_m from where it reaches taut_pull_n (daemon/taut_spread.cpp): a wrong grasp
   // state's taut hang can be wider than the cloth really held.
   double taut_pull_n = 1.0;
+  // A hang whose taut one the arms cannot lay down is laid down from this separation (the side
+  // drag lays at most 0.44 m apart, planner.yaml): its hang simulated so, the lay-down's first
+  // move brings the grippers to it.
+  double lay_down_sep_m = 0.30;
   // Beyond the paper: after the pick-up and each lowest-point regrasp the holder shakes the hang
   // shake_cycles times up and down by ±shake_amplitude_m at shake_frequency_hz before it is looked
   // at (daemon/hang_shake.cpp), so that cloth bunched by friction falls open; 0 cycles: the

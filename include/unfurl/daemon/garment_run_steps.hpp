@@ -173,6 +173,9 @@ class GarmentRunSteps final : public RunSteps {
     nlohmann::json observation;  // the view's record, its picture's path included
   };
   Result<ViewDone> spread_and_view(double half_m, const std::string& name, StepContext& ctx);
+  // How far apart the two-point view holds the grippers: config.hang.view_sep at the last
+  // one-gripper hang's height.
+  double view_separation_m() const;
   // config.hang.lowest_pair_view: the free gripper takes the lowest point, the pair is viewed,
   // the right gripper lets go (Estimator::release), the left carries the hang back to the hang
   // pose and its height is observed. Returns the view's record.
@@ -309,6 +312,9 @@ class GarmentRunSteps final : public RunSteps {
   // the pick-up backs off, and from a lay-down's release until the next lift backs off.
   bool garment_on_table_ = false;
   bool height_pending_ = false;
+  // The last one-gripper hang's height observed: the two-point view's separation follows it
+  // (HangConfig::view_sep).
+  std::optional<double> last_height_m_;
   std::string last_lowest_;  // how hang_point() found its answer, for the progress line
   Eigen::Vector2d spread_axis_ = Eigen::Vector2d::UnitY();
 

@@ -77,15 +77,10 @@ struct WorldSequenceSettings {
   // Unset: the paper's sequence, ending at the lowest-point spread. Set: unfurld's, going on
   // with the release and the below-holder spread (StepKind).
   std::optional<BelowHolderSequence> below_holder;
-  // The two-point view spreads the grippers by this fraction of the last measured height (the
-  // paper spreads by the height itself, which leaves the cloth taut between far-apart points),
-  // capped so both grippers stay in the camera's view.
-  double separation_per_height = 0.8;
-  double max_separation_m = 0.45;
-  double min_separation_m = 0.15;
-  // Rounded down to a multiple of this, so that runs share separations and with them the
-  // estimator's cached simulations (a daemon can precompute those few in the background).
-  double separation_step_m = 0.05;
+  // The two-point view's separation from the last measured height (unfurld's, the same rule):
+  // here 0.8 of it, capped so that both grippers stay in the camera's view beside the table.
+  daemon::ViewSeparation view_separation{
+      .per_height = 0.8, .min_m = 0.15, .max_m = 0.45, .step_m = 0.05};
   // Where the garment hangs: beside the table (which spans y ±0.6 from x 0.6 on), about a metre
   // from the head, so that a garment hanging a metre below the grippers fits the camera's 70°
   // vertical view; in front of the table the head is ~0.3 m away and sees it foreshortened. The
@@ -105,7 +100,8 @@ struct WorldSequenceSettings {
 
 // Where unfurld hangs a garment and looks at it (unfurld.yaml's hang: section, in the base frame
 // at hang.base_travel_m): the heights the estimator reads there, and its two-point view at
-// hang.spread_sep_m, the paper's second grasp of the lowest point (unfurld's lowest_pair_view).
+// hang.view_sep_* from the height, the paper's second grasp of the lowest point (unfurld's
+// lowest_pair_view).
 // The estimator must be fitted where it measures: the head looks down at this hang (~0.6 m in
 // front of it), and the single camera's height reads longer than beside the table
 // (bench/height_bench).

@@ -51,12 +51,12 @@ struct LaidStateMatchOptions {
   // no belief (the held pair is what the table regrasp took).
   int belief_states = 60;
   double belief_penalty_per_nat = 0.02;
-  // There also, beyond the likeliest, every other state of the article whose hang the tables
-  // already hold at the lay-down's separation (the pair table's, at the two-point view's), charged
-  // as the belief's are: a search of the whole article for the price of a silhouette each
-  // (~0.5 ms), no simulation. The belief's 60 likeliest t-shirt states lie within a few nats of
-  // the estimate, what the world held 5–8 nats down (README, twenty-sixth session). Off, only
-  // belief_states and the neighbourhood are laid.
+  // There also, beyond the likeliest, every other live state of the article, charged as the
+  // belief's are: a search of the whole article for a silhouette each (~0.5 ms) and, the first
+  // time the pair simulation cache meets the lay-down's separation, a simulation each on the
+  // solver pool. The belief's 60 likeliest t-shirt states lie within a few nats of the estimate,
+  // what the world held 5–8 nats down (README, twenty-sixth session). Off, only belief_states and
+  // the neighbourhood are laid.
   bool cached_states = true;
   // There also, the belief_states likeliest states of each of the other_articles likeliest other
   // articles, charged as the belief's are (per nat below the joint probability of the estimate or
