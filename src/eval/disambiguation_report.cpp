@@ -321,9 +321,9 @@ Status write_disambiguation_report(const std::string& dir, std::span<const Setti
     md << "\n## " << setting_title(s.setting) << "\n\n";
     for (const auto& w : s.world_failures) md << "- world failure (not scored): " << w << "\n";
     md << "\n| run | garment | seed | result | MAP | grasp error (m) | held vertices (L/R) | "
-          "live states at the view | simulations | DTW cost: MAP / truth | estimator s | picture "
-          "|\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "live states at the view | simulations | view m apart | DTW cost: MAP / truth | "
+          "estimator s | picture |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (size_t k = 0; k < s.runs.size(); ++k) {
       const auto& run = s.runs[k];
       const auto& r = run.result;
@@ -340,9 +340,10 @@ Status write_disambiguation_report(const std::string& dir, std::span<const Setti
       md << "| " << k << " | " << r.garment_id << " | " << r.seed << " | " << outcome << " | "
          << verdict(r, run.candidate_ids) << " | " << r.grasp_error_m << " | "
          << r.held_vertex_count[0] << "/" << r.held_vertex_count[1] << " | " << r.states_before_view
-         << " | " << r.contour.simulated << " | " << cost_text(r.map_cost) << " / "
-         << cost_text(r.truth_cost) << " | " << r.estimator_wall_s << " | "
-         << (run.picture.empty() ? "" : cat("![](", png, ")")) << " |\n";
+         << " | " << r.contour.simulated << " | " << std::round(r.contour.separation_m * 100) / 100
+         << " | " << cost_text(r.map_cost) << " / " << cost_text(r.truth_cost) << " | "
+         << r.estimator_wall_s << " | " << (run.picture.empty() ? "" : cat("![](", png, ")"))
+         << " |\n";
     }
     write_truth_trace(md, s.runs);
   }

@@ -250,10 +250,11 @@ TEST(WorldDisambiguation, IdentifiesTheTowelFromRenderedFramesAndWritesAReport) 
   EXPECT_NE(report.find("all-0.png"), std::string::npos);
   EXPECT_NE(report.find("## How the world hangs against the simulation"), std::string::npos);
   EXPECT_NE(report.find("| after regrasp 1 | 1 |"), std::string::npos);
-  // The run's row names both DTW costs, rounded.
-  EXPECT_NE(report.find(cat(" | ", std::lround(result.map_cost), " / ",
-                            std::lround(result.truth_cost), " | ")),
-            std::string::npos)
+  // The run's row names the view's separation and both DTW costs, rounded.
+  EXPECT_NE(
+      report.find(cat(" | ", std::round(sequence.separation_m * 100) / 100, " | ",
+                      std::lround(result.map_cost), " / ", std::lround(result.truth_cost), " | ")),
+      std::string::npos)
       << report;
   EXPECT_TRUE(std::filesystem::exists(dir / "all-0.png"));
   std::filesystem::remove_all(dir);
