@@ -70,8 +70,9 @@ hang:
   # multiple of view_sep_step_m so that runs share the pair simulation cache's buckets, at
   # view_z_m, the head looking higher than for a one-gripper hang so that both grippers are in
   # the image. Held 0.30 m apart the world's t-shirt hangs as a narrow V or a wad where every
-  # simulated state is a wide U; 0.60 m apart the grasp state was right in 5 of 12 runs, 0.30 m
-  # apart in 3 (README, "The view's separation").
+  # simulated state is a wide U. All seven test articles, 14 runs (unfurl-eval disambiguation
+  # --seed 3): article right in 13, grasp state in 8 with this rule; 9 and 5 at a fixed 0.30 m
+  # (view_sep_per_height: 0) (README, "The view's separation").
   view_sep_per_height: 0.8
   view_sep_min_m: 0.30
   view_sep_max_m: 0.60

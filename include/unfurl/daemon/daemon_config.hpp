@@ -27,9 +27,9 @@ const char* to_string(HangPoint point);
 // of roughly h_{t-1}", the height of the last one-gripper hang, so that the cloth between the
 // two ends hangs nearly straight and its shape tells the garments apart; held closer, the slack
 // folds in between the grippers, as the world's cloth does and the simulation's does not
-// (README, "The view's separation"). per_height·h clamped to [min_m, max_m] (the arms' reach at
-// the view) and floored to a multiple of step_m, so that runs share the pair simulation cache's
-// buckets; per_height 0: min_m whatever the height.
+// (README, "The view's separation"). per_height·h clamped to [min_m, max_m] (0.60 m apart the
+// grippers are near the head camera's image corners) and floored to a multiple of step_m, so
+// that runs share the pair simulation cache's buckets; per_height 0: min_m whatever the height.
 struct ViewSeparation {
   double per_height = 0.8;
   double min_m = 0.30;
