@@ -1130,6 +1130,13 @@ double GarmentRunSteps::view_separation_m() const {
                         : config_.hang.view_sep.min_m;
 }
 
+std::vector<double> GarmentRunSteps::lay_down_separations(double held_m) const {
+  std::vector<double> separations{held_m};
+  if (config_.hang.lay_down_sep_m < held_m - 0.01)
+    separations.push_back(config_.hang.lay_down_sep_m);
+  return separations;
+}
+
 Result<nlohmann::json> GarmentRunSteps::lowest_pair_view(StepContext& ctx) {
   const hw::Side holder = *holder_, free = other(holder);
   if (auto s = grasp_hang_point(free, HangPoint::lowest_point, ctx); !s) {
@@ -1330,9 +1337,8 @@ Result<StepReport> GarmentRunSteps::plan(StepContext& ctx) {
       taut_record["state"] = {start.left, start.right};
     }
     sim::IpmSolver solver(*article.model);
-    std::vector<double> separations{taut_separation_m, held_separation_m};
-    if (config_.hang.lay_down_sep_m < held_separation_m - 0.01)  // a pair cache bucket narrower
-      separations.push_back(config_.hang.lay_down_sep_m);
+    std::vector<double> separations = lay_down_separations(held_separation_m);
+    separations.insert(separations.begin(), taut_separation_m);
     for (const double separation_m : separations) {
       sim::PairRecord held = sim::simulate_pair(solver, start.left, start.right, separation_m);
       if (held.status != sim::SolveStatus::optimal) {

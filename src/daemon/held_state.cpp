@@ -123,9 +123,7 @@ bool GarmentRunSteps::replan_from_held(plan::GraspState intended, const Frame& f
   // t-shirt's hangs 0.6–0.74 m deep held 0.28–0.44 m apart, twenty-sixth session's demos), held
   // hang.lay_down_sep_m apart, as Plan falls back to (the lay-down's first move brings the
   // grippers together).
-  std::vector<double> separations{separation_m};
-  if (config_.hang.lay_down_sep_m < separation_m - 0.01)  // a pair cache bucket narrower
-    separations.push_back(config_.hang.lay_down_sep_m);
+  const std::vector<double> separations = lay_down_separations(separation_m);
   // The plan goes on with the held hang it had (the lift's, for the next lay-down of `intended`)
   // when no plan starts from this one.
   const std::optional<sim::PairRecord> planned_hang = planning_->planner->held_hang();

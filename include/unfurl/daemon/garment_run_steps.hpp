@@ -176,6 +176,10 @@ class GarmentRunSteps final : public RunSteps {
   // How far apart the two-point view holds the grippers: config.hang.view_sep at the last
   // one-gripper hang's height.
   double view_separation_m() const;
+  // The separations a hang held `held_m` apart is tried laid down from: `held_m`, then
+  // hang.lay_down_sep_m when that is a pair cache bucket narrower (the lay-down's first move
+  // brings the grippers together).
+  std::vector<double> lay_down_separations(double held_m) const;
   // config.hang.lowest_pair_view: the free gripper takes the lowest point, the pair is viewed,
   // the right gripper lets go (Estimator::release), the left carries the hang back to the hang
   // pose and its height is observed. Returns the view's record.
