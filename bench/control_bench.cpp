@@ -6,9 +6,18 @@
 //
 //   build/bench/control_bench [--clients 50] [--requests 200] [--no-nice]
 //
-// Printed: p50/p99/max for 1 client (the reference) and for N clients, measured in the same
-// run, and their p99 ratio.
+// The N clients are driven two ways: a thread per client (each blocks in ControlClient::call),
+// and all N connections from one thread that polls them, as load generators such as wrk do. On
+// two cores the first measures the client threads' own scheduling as much as the server (52
+// runnable threads share the cores); the second keeps N requests in flight on N connections
+// with one client thread, so the tail is the server's.
+//
+// Printed: p50/p99/max for 1 client (the reference) and for N clients both ways, measured in
+// the same run, and the p99 ratios.
+#include <poll.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -106,6 +115,93 @@ Percentiles measure(const std::string& path, int clients, int requests) {
   return p;
 }
 
+// N connections driven from one thread: each sends `status`, and on its reply line sends the
+// next, until it has had `requests` replies.
+Percentiles measure_multiplexed(const std::string& path, int clients, int requests) {
+  struct Connection {
+    int fd = -1;
+    std::string buffer;
+    Clock::time_point sent;
+    int replies = 0;
+  };
+  Request status;
+  status.command = Command::status;
+  const std::string line = encode_request(status);
+  std::vector<Connection> connections(clients);
+  std::vector<double> all;
+  Percentiles p;
+  for (auto& c : connections) {
+    c.fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::snprintf(address.sun_path, sizeof address.sun_path, "%s", path.c_str());
+    if (c.fd < 0 || ::connect(c.fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+      p.failures += requests;
+      c.replies = requests;
+      continue;
+    }
+  }
+  const auto send_status = [&](Connection& c) {
+    c.sent = Clock::now();
+    // A status line is far smaller than the socket buffer: it goes whole or not at all.
+    if (::send(c.fd, line.data(), line.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(line.size())) {
+      p.failures += requests - c.replies;
+      c.replies = requests;
+    }
+  };
+  for (auto& c : connections) {
+    if (c.replies < requests) send_status(c);
+  }
+  std::vector<pollfd> fds;
+  std::vector<Connection*> polled;
+  char chunk[4096];
+  for (;;) {
+    fds.clear();
+    polled.clear();
+    for (auto& c : connections) {
+      if (c.replies >= requests) continue;
+      fds.push_back({c.fd, POLLIN, 0});
+      polled.push_back(&c);
+    }
+    if (fds.empty()) break;
+    if (::poll(fds.data(), fds.size(), 2000) <= 0) {
+      for (Connection* c : polled) p.failures += requests - c->replies;
+      break;
+    }
+    for (size_t k = 0; k < fds.size(); ++k) {
+      if (!(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      Connection& c = *polled[k];
+      const ssize_t n = ::recv(c.fd, chunk, sizeof chunk, 0);
+      if (n <= 0) {
+        p.failures += requests - c.replies;
+        c.replies = requests;
+        continue;
+      }
+      c.buffer.append(chunk, static_cast<size_t>(n));
+      for (size_t end; (end = c.buffer.find('\n')) != std::string::npos;) {
+        auto reply = parse_reply(std::string_view(c.buffer).substr(0, end));
+        c.buffer.erase(0, end + 1);
+        if (reply && reply->is_event) continue;
+        if (!reply || !reply->ok) {
+          ++p.failures;
+        } else {
+          all.push_back(std::chrono::duration<double, std::milli>(Clock::now() - c.sent).count());
+        }
+        if (++c.replies < requests) send_status(c);
+      }
+    }
+  }
+  for (auto& c : connections) {
+    if (c.fd >= 0) ::close(c.fd);
+  }
+  if (all.empty()) return p;
+  std::sort(all.begin(), all.end());
+  p.p50_ms = all[all.size() / 2];
+  p.p99_ms = all[std::min(all.size() - 1, all.size() * 99 / 100)];
+  p.max_ms = all.back();
+  return p;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -144,6 +240,7 @@ int main(int argc, char** argv) {
 
   const Percentiles one = measure(path, 1, requests);
   const Percentiles many = measure(path, clients, requests);
+  const Percentiles polled = measure_multiplexed(path, clients, requests);
   (void)machine.request_cancel("bench");
   machine.stop();
   server.stop();
@@ -152,13 +249,23 @@ int main(int argc, char** argv) {
   std::printf("status over the control socket, run in progress, solver pool (2 threads) busy%s\n\n",
               niced ? " at nice +5 (make_solver_pool)" : " at normal priority (--no-nice)");
   std::printf(
-      "| clients | requests | p50 ms | p99 ms | max ms | failures |\n|---|---|---|---|---|---|\n");
-  std::printf("| 1 | %d | %.3f | %.3f | %.3f | %zu |\n", requests, one.p50_ms, one.p99_ms,
-              one.max_ms, one.failures);
-  std::printf("| %d | %d | %.3f | %.3f | %.3f | %zu |\n", clients, clients * requests, many.p50_ms,
-              many.p99_ms, many.max_ms, many.failures);
-  std::printf("\np99 with %d clients / p99 with 1: %.1fx; target p99 <= 5 ms: %s\n", clients,
-              one.p99_ms > 0 ? many.p99_ms / one.p99_ms : 0.0,
-              many.p99_ms <= 5.0 ? "met" : "NOT met");
+      "| clients | driven by | requests | p50 ms | p99 ms | max ms | failures |\n"
+      "|---|---|---|---|---|---|---|\n");
+  const auto row = [&](int n, const char* driver, const Percentiles& q) {
+    std::printf("| %d | %s | %d | %.3f | %.3f | %.3f | %zu |\n", n, driver, n * requests, q.p50_ms,
+                q.p99_ms, q.max_ms, q.failures);
+  };
+  row(1, "1 thread", one);
+  row(clients, "a thread each", many);
+  row(clients, "1 polling thread", polled);
+  const auto verdict = [](const Percentiles& q) {
+    return q.failures == 0 && q.p99_ms <= 5.0 ? "met" : "NOT met";
+  };
+  std::printf(
+      "\np99 with %d clients / p99 with 1: %.1fx (a thread each), %.1fx (1 polling thread)\n",
+      clients, one.p99_ms > 0 ? many.p99_ms / one.p99_ms : 0.0,
+      one.p99_ms > 0 ? polled.p99_ms / one.p99_ms : 0.0);
+  std::printf("target p99 <= 5 ms with %d clients: %s (a thread each), %s (1 polling thread)\n",
+              clients, verdict(many), verdict(polled));
   return 0;
 }
