@@ -4,6 +4,7 @@
 // simulated seconds per wall second.
 //
 //   build/bench/world_bench [--runs 7] [--garments garments/test] [--timestep-ms 2]
+//                           [--iterations 30]
 //
 // A run fails when MuJoCo becomes unstable or a step cannot be made (a grasp closing on nothing);
 // both are counted and listed, never hidden.
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
       runs = std::atoi(argv[i + 1]);
     } else if (flag == "--garments") {
       dir = argv[i + 1];
+    } else if (flag == "--iterations") {
+      parameters.solver_iterations = std::atoi(argv[i + 1]);
     } else if (flag == "--timestep-ms") {
       parameters.timestep_s = std::atof(argv[i + 1]) / 1000;
     } else {
@@ -96,13 +99,25 @@ int main(int argc, char** argv) {
     crumple_wall_s.push_back(seconds_since(crumple_start));
     const double sim_start_s = world.time_s();
     const auto start = std::chrono::steady_clock::now();
-    std::string failure;
+    std::string failure, hang_depths;
     for (SceneStep step : sequence) {
       if (auto s = run_step(world, step); !s) {
         failure = std::string(to_string(step)) + ": " + s.error().message;
         break;
       }
       worst_stretch = std::max(worst_stretch, world.max_stretch());
+      if (step != SceneStep::spread) {
+        // How far the one-gripper hang reaches below its gripper: cloth caught in its own folds
+        // hangs shorter.
+        for (int g : {kLeftGripper, kRightGripper}) {
+          if (world.grasp(g).vertices.empty()) continue;
+          const double depth_m =
+              world.gripper_pose(g).translation().z() - world.positions_m().row(2).minCoeff();
+          char text[16];
+          std::snprintf(text, sizeof text, " %.2f", depth_m);
+          hang_depths += text;
+        }
+      }
     }
     slipped_vertices += world.slipped_count(kLeftGripper) + world.slipped_count(kRightGripper);
     const double wall_s = seconds_since(start);
@@ -117,9 +132,9 @@ int main(int argc, char** argv) {
     simulated_s.push_back(world.time_s() - sim_start_s);
     std::printf(
         "run %d %-16s %3d vertices: sequence %.1f s simulated in %.1f s wall (%.2fx real "
-        "time), stretch %.3f\n",
+        "time), stretch %.3f, one-gripper hangs%s m deep\n",
         run, spec.id.c_str(), world.mesh().vertex_count(), simulated_s.back(), wall_s,
-        simulated_s.back() / wall_s, world.max_stretch());
+        simulated_s.back() / wall_s, world.max_stretch(), hang_depths.c_str());
     std::fflush(stdout);
   }
   double total_sim = 0, total_wall = 0;

@@ -203,7 +203,8 @@ Result<std::unique_ptr<ClothWorld>> ClothWorld::create(const garment::Mesh& mesh
   std::ostringstream xml;
   xml << "<mujoco model=\"cloth\">\n"
       << "<option timestep=\"" << num(parameters.timestep_s)
-      << "\" solver=\"CG\" jacobian=\"sparse\" iterations=\"30\" tolerance=\"1e-7\""
+      << "\" solver=\"CG\" jacobian=\"sparse\" iterations=\"" << parameters.solver_iterations
+      << "\" tolerance=\"1e-7\""
       << " gravity=\"0 0 -9.81\"/>\n"
       // Sizes from MEASURED.md (≈ 2 × edges + 6 × vertices), with room for crumpled contact.
       << "<size njmax=\"" << 4 * world->edges_.size() + 12 * n << "\" nconmax=\"" << 6 * n

@@ -55,6 +55,7 @@ struct ClothParameters {
   // of 7 test grasps in the world, 6 of 7 at 0.3). Woven cotton on cotton is about 0.3–0.6.
   double friction = 0.3;
   double timestep_s = 0.002;
+  int solver_iterations = 30;  // MuJoCo's CG iterations per step (it rarely stops earlier)
   // A pinned vertex whose constraint force exceeds this slips out of the jaws (fingertip friction
   // on one vertex's patch of cloth): a garment yanked hard, or spread wider than it is, pulls out
   // of a gripper as a real one does. Hanging weight (a few newtons over the pinned vertices)
