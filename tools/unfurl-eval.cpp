@@ -6,6 +6,7 @@
 //       [--second-grasp lowest-point|below-holder|below-holder-edge|side-extreme]
 //       [--second-grasp-depth 0.3] [--shake N] [--shake-amplitude M] [--shake-frequency HZ]
 //       (the shake's defaults: --daemon-config's hang.shake_*, for --hang unfurld)
+//       [--world-iterations 30] (MuJoCo's CG iterations per step in the world)
 //
 // §VII-B, Table I: each run crumples a garment of --garments in a fresh world, picks it up,
 // regrasps the lowest point, spreads it between both grippers, and the estimator identifies the
@@ -52,6 +53,7 @@
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
+#include "unfurl/world/cloth_world.hpp"
 
 namespace {
 
@@ -73,6 +75,7 @@ struct Args {
   double second_grasp_depth_m = 0.30;
   // Unset (negative or 0): as --daemon-config's hang says (for --hang unfurld), else none.
   int shake_cycles = -1;
+  int world_iterations = world::ClothParameters{}.solver_iterations;
   double shake_amplitude_m = 0, shake_frequency_hz = 0;
 };
 
@@ -112,6 +115,7 @@ int run_disambiguation(const Args& args) {
   if (args.shake_cycles >= 0) shake.cycles = args.shake_cycles;
   if (args.shake_amplitude_m > 0) shake.amplitude_m = args.shake_amplitude_m;
   if (args.shake_frequency_hz > 0) shake.frequency_hz = args.shake_frequency_hz;
+  world_settings.cloth.solver_iterations = args.world_iterations;
   if (args.second_grasp != "lowest-point") {
     world_settings.below_holder = eval::BelowHolderSequence{
         .depth_m = args.second_grasp_depth_m,
@@ -228,6 +232,9 @@ int run_disambiguation(const Args& args) {
           shake.cycles == 0 ? std::string(" --shake 0")
                             : cat(" --shake ", shake.cycles, " --shake-amplitude ",
                                   shake.amplitude_m, " --shake-frequency ", shake.frequency_hz),
+          args.world_iterations == world::ClothParameters{}.solver_iterations
+              ? std::string()
+              : cat(" --world-iterations ", args.world_iterations),
           args.estimator.empty() ? "" : cat(" --estimator ", args.estimator));
   auto written = eval::write_disambiguation_report(args.out, results, command, parameters_note);
   if (!written) return fail(written.error().message);
@@ -341,6 +348,10 @@ int main(int argc, char** argv) {
   dis->add_option("--shake-frequency", args.shake_frequency_hz,
                   "the shake's frequency (Hz; default: hang.shake_frequency_hz)")
       ->check(CLI::Range(0.2, 10.0));
+  dis->add_option("--world-iterations", args.world_iterations,
+                  "MuJoCo's CG iterations per step in the world (it rarely stops earlier)")
+      ->check(CLI::Range(5, 500))
+      ->capture_default_str();
   dis->add_option("--tables", args.tables,
                   "cache directory of the hanging tables and the views' pair simulations");
   dis->add_option("--record", args.record,

@@ -180,7 +180,7 @@ Result<WorldSequence> run_world_sequence(
   const auto started = std::chrono::steady_clock::now();
   auto garment = world::make_world_garment(spec, seed);
   if (!garment) return garment.error();
-  const world::ClothParameters parameters;
+  const world::ClothParameters& parameters = settings.cloth;
   const world::TableBox table;
   const double radius_m =
       parameters.sphere_radius_per_edge * world::mean_edge_length_m(garment->mesh.mesh);

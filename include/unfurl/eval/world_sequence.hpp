@@ -23,6 +23,7 @@
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
 #include "unfurl/world/camera_render.hpp"
+#include "unfurl/world/cloth_world.hpp"
 #include "unfurl/world/ground_truth.hpp"
 #include "unfurl/world/scene_script.hpp"
 
@@ -96,6 +97,7 @@ struct WorldSequenceSettings {
   // and with it the cameras, move with it.
   double base_travel_m = 0;
   world::CameraNoise noise;
+  world::ClothParameters cloth;  // the world's cloth and its MuJoCo solver
 };
 
 // Where unfurld hangs a garment and looks at it (unfurld.yaml's hang: section, in the base frame
