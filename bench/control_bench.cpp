@@ -77,6 +77,16 @@ struct Percentiles {
   size_t failures = 0;
 };
 
+// p with the percentiles of the latencies `all_ms` filled in (none: left at 0).
+Percentiles with_latencies(Percentiles p, std::vector<double> all_ms) {
+  if (all_ms.empty()) return p;
+  std::sort(all_ms.begin(), all_ms.end());
+  p.p50_ms = all_ms[all_ms.size() / 2];
+  p.p99_ms = all_ms[std::min(all_ms.size() - 1, all_ms.size() * 99 / 100)];
+  p.max_ms = all_ms.back();
+  return p;
+}
+
 Percentiles measure(const std::string& path, int clients, int requests) {
   std::vector<std::vector<double>> per_client(clients);
   std::atomic<size_t> failures{0};
@@ -107,12 +117,7 @@ Percentiles measure(const std::string& path, int clients, int requests) {
   for (auto& v : per_client) all.insert(all.end(), v.begin(), v.end());
   Percentiles p;
   p.failures = failures;
-  if (all.empty()) return p;
-  std::sort(all.begin(), all.end());
-  p.p50_ms = all[all.size() / 2];
-  p.p99_ms = all[std::min(all.size() - 1, all.size() * 99 / 100)];
-  p.max_ms = all.back();
-  return p;
+  return with_latencies(p, std::move(all));
 }
 
 // N connections driven from one thread: each sends `status`, and on its reply line sends the
@@ -194,12 +199,7 @@ Percentiles measure_multiplexed(const std::string& path, int clients, int reques
   for (auto& c : connections) {
     if (c.fd >= 0) ::close(c.fd);
   }
-  if (all.empty()) return p;
-  std::sort(all.begin(), all.end());
-  p.p50_ms = all[all.size() / 2];
-  p.p99_ms = all[std::min(all.size() - 1, all.size() * 99 / 100)];
-  p.max_ms = all.back();
-  return p;
+  return with_latencies(p, std::move(all));
 }
 
 }  // namespace
