@@ -75,8 +75,9 @@ struct Args {
   double second_grasp_depth_m = 0.30;
   // Unset (negative or 0): as --daemon-config's hang says (for --hang unfurld), else none.
   int shake_cycles = -1;
-  int world_iterations = world::ClothParameters{}.solver_iterations;
   double shake_amplitude_m = 0, shake_frequency_hz = 0;
+  // MuJoCo's CG iterations per step in the world (the world's default unless given).
+  int world_iterations = world::ClothParameters{}.solver_iterations;
 };
 
 std::string cat_list(const std::vector<std::string>& items) {
