@@ -4,7 +4,7 @@
 //   unfurl-fit --train garments/train --runs 36 --out firmware-config/estimator.yaml
 //       [--test garments/test] [--seed 7] [--jobs 2] [--tables DIR] [--regrasps 2]
 //       [--labels LABELS.json] [--paper-model] [--contour-fit decisions|true-states]
-//       [--weights fit|defaults] [--fold off|fit]
+//       [--weights fit|defaults] [--fold off|fit] [--world-iterations 30]
 //
 // Refuses a training set that shares a garment with the test set (same id, or same type and
 // measurements within 5 mm): parameters fitted on test garments would make the evaluation
@@ -39,6 +39,7 @@
 #include "unfurl/garment/garment_spec.hpp"
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
+#include "unfurl/world/cloth_world.hpp"
 
 namespace {
 
@@ -54,6 +55,8 @@ struct Args {
   std::string weights = "fit";
   std::string fold = "off";
   int runs = 36, jobs = 2, regrasps = 2;
+  // MuJoCo's CG iterations per step in the world (the world's default unless given).
+  int world_iterations = world::ClothParameters{}.solver_iterations;
   bool paper_model = false;
   std::uint64_t seed = 7;
 };
@@ -123,6 +126,7 @@ int run(const Args& args) {
   if (!loaded_settings) return fail(loaded_settings.error().message);
   eval::WorldSequenceSettings world_settings = *loaded_settings;
   world_settings.lowest_point_regrasps = args.regrasps;
+  world_settings.cloth.solver_iterations = args.world_iterations;
   auto cameras = eval::load_sequence_cameras(args.calibration, args.robot, world_settings);
   if (!cameras) return fail(cameras.error().message);
 
@@ -301,7 +305,10 @@ int run(const Args& args) {
       args.paper_model ? " --paper-model" : "",
       args.contour_fit == "decisions" ? "" : " --contour-fit true-states",
       args.contour_fit == "decisions" && args.weights == "defaults" ? " --weights defaults" : "",
-      args.fold == "fit" && !args.paper_model ? " --fold fit" : "");
+      args.fold == "fit" && !args.paper_model ? " --fold fit" : "",
+      args.world_iterations == world::ClothParameters{}.solver_iterations
+          ? std::string()
+          : cat(" --world-iterations ", args.world_iterations));
   const std::string summary = cat(
       "Maximum-likelihood fit on the training garments in the world (never the test set).\n",
       "Regenerate: ", config.fitted_by, "\n", "lambda",
@@ -390,6 +397,10 @@ int main(int argc, char** argv) {
                  "the transition's fold part (a hold read short hangs folded: "
                  "estimate::fit_lambda_with_fold) fitted, or left out")
       ->check(CLI::IsMember({"off", "fit"}))
+      ->capture_default_str();
+  app.add_option("--world-iterations", args.world_iterations,
+                 "MuJoCo's CG iterations per step in the world (it rarely stops earlier)")
+      ->check(CLI::Range(5, 500))
       ->capture_default_str();
   app.add_option("--calibration", args.calibration, "camera calibration (YAML)");
   app.add_option("--hang", args.hang,
