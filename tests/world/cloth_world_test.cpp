@@ -13,6 +13,7 @@
 #include "unfurl/garment/geodesic.hpp"
 #include "unfurl/world/ground_truth.hpp"
 #include "unfurl/world/motion.hpp"
+#include "unfurl/world/scene_script.hpp"
 #include "unfurl/world/world_garment.hpp"
 
 namespace unfurl::world {
@@ -28,13 +29,13 @@ struct Scene {
   std::unique_ptr<ClothWorld> cloth;
 };
 
-Scene make_scene(const std::string& name, std::uint64_t seed, double yaw_rad = 1.8) {
+Scene make_scene(const std::string& name, std::uint64_t seed, double yaw_rad = 1.8,
+                 const ClothParameters& parameters = {}) {
   auto spec = garment::load_garment(garment_path(name));
   EXPECT_TRUE(spec.ok()) << spec.error().message;
   auto garment = make_world_garment(*spec, seed);
   EXPECT_TRUE(garment.ok()) << garment.error().message;
   TableBox table;
-  ClothParameters parameters;
   const double radius_m =
       parameters.sphere_radius_per_edge * mean_edge_length_m(garment->mesh.mesh);
   auto layout = layout_flat(garment->mesh, table, radius_m, table.centre_m.head<2>(), yaw_rad);
@@ -401,6 +402,29 @@ TEST(ClothWorld, SpreadWiderThanTheClothItSlipsOutOfAGripper) {
   EXPECT_GT(cloth.slipped_count(kLeftGripper) + cloth.slipped_count(kRightGripper), 0)
       << "the towel stretched instead of slipping; max stretch " << cloth.max_stretch();
   EXPECT_LT(cloth.max_stretch(), 1.1);
+}
+
+// MuJoCo's CG stops at its iteration cap in every step of the world (it never reaches its
+// tolerance), so the edges' length limits hold only as well as the cap allows: the jeans hung
+// by the waist and shaken as unfurld shakes a hang (2026-12-25: worst edge 1.105 of its rest
+// length at 30 iterations, 1.031 at 60) stretch measurably less with more iterations.
+TEST(ClothWorld, MoreSolverIterationsStretchAShakenHangLess) {
+  const auto shaken_stretch = [](int iterations) {
+    ClothParameters parameters;
+    parameters.solver_iterations = iterations;
+    auto scene = make_scene("jeans_32x32", 4, 1.8, parameters);
+    auto& cloth = *scene.cloth;
+    pick_up_and_hang(cloth, scene.garment.mesh.desired[0]);
+    EXPECT_TRUE(cloth.settle(3.0).ok());
+    EXPECT_TRUE(
+        shake_held(cloth, kLeftGripper, {.cycles = 4, .amplitude_m = 0.04, .frequency_hz = 3.0})
+            .ok());
+    EXPECT_EQ(cloth.slipped_count(kLeftGripper), 0);
+    return cloth.max_stretch();
+  };
+  const double at_30 = shaken_stretch(30), at_60 = shaken_stretch(60);
+  EXPECT_LT(at_60, 1.05);
+  EXPECT_GT(at_30, at_60 + 0.03);
 }
 
 }  // namespace
