@@ -88,12 +88,17 @@ int main(int argc, char** argv) {
       return 1;
     }
     ClothWorld& world = **cloth;
+    // The cloth's spheres keep it from passing through itself, and make each layer as thick as
+    // they are across.
+    char cloth_size[64];
+    std::snprintf(cloth_size, sizeof cloth_size, "%d vertices (spheres %.1f cm across)",
+                  world.mesh().vertex_count(), 200 * world.sphere_radius_m());
     for (int g : {kLeftGripper, kRightGripper}) world.set_gripper_pose(g, park_pose(g));
     const auto crumple_start = std::chrono::steady_clock::now();
     if (auto s = crumple(world, seed); !s) {
       ++unstable;
-      std::printf("run %d %s seed %llu: crumpling failed: %s\n", run, spec.id.c_str(),
-                  static_cast<unsigned long long>(seed), s.error().message.c_str());
+      std::printf("run %d %s %s seed %llu: crumpling failed: %s\n", run, spec.id.c_str(),
+                  cloth_size, static_cast<unsigned long long>(seed), s.error().message.c_str());
       continue;
     }
     crumple_wall_s.push_back(seconds_since(crumple_start));
@@ -124,17 +129,17 @@ int main(int argc, char** argv) {
     if (!failure.empty()) {
       const bool physics = failure.find("unstable") != std::string::npos;
       (physics ? unstable : step_failures) += 1;
-      std::printf("run %d %s seed %llu: %s\n", run, spec.id.c_str(),
+      std::printf("run %d %s %s seed %llu: %s\n", run, spec.id.c_str(), cloth_size,
                   static_cast<unsigned long long>(seed), failure.c_str());
       continue;
     }
     sequence_wall_s.push_back(wall_s);
     simulated_s.push_back(world.time_s() - sim_start_s);
     std::printf(
-        "run %d %-16s %3d vertices: sequence %.1f s simulated in %.1f s wall (%.2fx real "
-        "time), stretch %.3f, one-gripper hangs%s m deep\n",
-        run, spec.id.c_str(), world.mesh().vertex_count(), simulated_s.back(), wall_s,
-        simulated_s.back() / wall_s, world.max_stretch(), hang_depths.c_str());
+        "run %d %-16s %s: sequence %.1f s simulated in %.1f s wall (%.2fx real time), stretch "
+        "%.3f, one-gripper hangs%s m deep\n",
+        run, spec.id.c_str(), cloth_size, simulated_s.back(), wall_s, simulated_s.back() / wall_s,
+        world.max_stretch(), hang_depths.c_str());
     std::fflush(stdout);
   }
   double total_sim = 0, total_wall = 0;
