@@ -21,6 +21,9 @@ namespace {
 
 // At most this many vertices are pinned by one gripper (the nearest to the tool point).
 constexpr int kGraspSlots = 32;
+// The constraint rows MuJoCo is given (njmax) at most: 4 × edges + 12 × vertices of a
+// 370-vertex cloth.
+constexpr size_t kMaxConstraintRows = 9000;
 
 std::vector<std::array<int, 2>> unique_edges(const garment::Mesh& mesh) {
   std::set<std::array<int, 2>> edges;
@@ -206,9 +209,11 @@ Result<std::unique_ptr<ClothWorld>> ClothWorld::create(const garment::Mesh& mesh
       << "\" solver=\"CG\" jacobian=\"sparse\" iterations=\"" << parameters.solver_iterations
       << "\" tolerance=\"1e-7\""
       << " gravity=\"0 0 -9.81\"/>\n"
-      // Sizes from MEASURED.md (≈ 2 × edges + 6 × vertices), with room for crumpled contact.
-      << "<size njmax=\"" << 4 * world->edges_.size() + 12 * n << "\" nconmax=\"" << 6 * n
-      << "\"/>\n"
+      // Sizes from MEASURED.md (≈ 2 × edges + 6 × vertices), with room for crumpled contact; but
+      // MuJoCo 2.2.2 cannot make the data of a ~650-vertex cloth with that room (its arena grows
+      // with the square of njmax), so the rows stop at what a ~370-vertex cloth is given.
+      << "<size njmax=\"" << std::min<size_t>(4 * world->edges_.size() + 12 * n, kMaxConstraintRows)
+      << "\" nconmax=\"" << 6 * n << "\"/>\n"
       << "<default><joint type=\"slide\" damping=\"" << num(parameters.air_damping_n_s_m)
       << "\"/><geom type=\"sphere\" size=\"" << num(radius_m) << "\" friction=\""
       << num(parameters.friction)
