@@ -7,6 +7,7 @@
 //       [--second-grasp-depth 0.3] [--shake N] [--shake-amplitude M] [--shake-frequency HZ]
 //       (the shake's defaults: --daemon-config's hang.shake_*, for --hang unfurld)
 //       [--world-iterations 30] (MuJoCo's CG iterations per step in the world)
+//       [--world-triangles 600] (the world's mesh of each garment: finer is thinner cloth)
 //
 // §VII-B, Table I: each run crumples a garment of --garments in a fresh world, picks it up,
 // regrasps the lowest point, spreads it between both grippers, and the estimator identifies the
@@ -54,6 +55,7 @@
 #include "unfurl/robot/robot_model.hpp"
 #include "unfurl/vision/camera_model.hpp"
 #include "unfurl/world/cloth_world.hpp"
+#include "unfurl/world/world_garment.hpp"
 
 namespace {
 
@@ -78,6 +80,8 @@ struct Args {
   double shake_amplitude_m = 0, shake_frequency_hz = 0;
   // MuJoCo's CG iterations per step in the world (the world's default unless given).
   int world_iterations = world::ClothParameters{}.solver_iterations;
+  // Triangles of the world's mesh of each garment (the world's default unless given).
+  int world_triangles = world::WorldGarmentOptions{}.target_triangles;
 };
 
 std::string cat_list(const std::vector<std::string>& items) {
@@ -117,6 +121,7 @@ int run_disambiguation(const Args& args) {
   if (args.shake_amplitude_m > 0) shake.amplitude_m = args.shake_amplitude_m;
   if (args.shake_frequency_hz > 0) shake.frequency_hz = args.shake_frequency_hz;
   world_settings.cloth.solver_iterations = args.world_iterations;
+  world_settings.garment.target_triangles = args.world_triangles;
   if (args.second_grasp != "lowest-point") {
     world_settings.below_holder = eval::BelowHolderSequence{
         .depth_m = args.second_grasp_depth_m,
@@ -236,6 +241,9 @@ int run_disambiguation(const Args& args) {
           args.world_iterations == world::ClothParameters{}.solver_iterations
               ? std::string()
               : cat(" --world-iterations ", args.world_iterations),
+          args.world_triangles == world::WorldGarmentOptions{}.target_triangles
+              ? std::string()
+              : cat(" --world-triangles ", args.world_triangles),
           args.estimator.empty() ? "" : cat(" --estimator ", args.estimator));
   auto written = eval::write_disambiguation_report(args.out, results, command, parameters_note);
   if (!written) return fail(written.error().message);
@@ -352,6 +360,11 @@ int main(int argc, char** argv) {
   dis->add_option("--world-iterations", args.world_iterations,
                   "MuJoCo's CG iterations per step in the world (it rarely stops earlier)")
       ->check(CLI::Range(5, 500))
+      ->capture_default_str();
+  dis->add_option("--world-triangles", args.world_triangles,
+                  "triangles of the world's mesh of each garment (two-sided); its spheres, and so "
+                  "each layer of cloth, are two thirds of an edge thick")
+      ->check(CLI::Range(100, 4000))
       ->capture_default_str();
   dis->add_option("--tables", args.tables,
                   "cache directory of the hanging tables and the views' pair simulations");

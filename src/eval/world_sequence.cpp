@@ -178,7 +178,7 @@ Result<WorldSequence> run_world_sequence(
     const WorldSequenceSettings& settings,
     const std::function<Result<double>(const ObservedStep&)>& measure_height) {
   const auto started = std::chrono::steady_clock::now();
-  auto garment = world::make_world_garment(spec, seed);
+  auto garment = world::make_world_garment(spec, seed, settings.garment);
   if (!garment) return garment.error();
   const world::ClothParameters& parameters = settings.cloth;
   const world::TableBox table;

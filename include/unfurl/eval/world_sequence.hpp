@@ -26,6 +26,7 @@
 #include "unfurl/world/cloth_world.hpp"
 #include "unfurl/world/ground_truth.hpp"
 #include "unfurl/world/scene_script.hpp"
+#include "unfurl/world/world_garment.hpp"
 
 namespace unfurl::eval {
 
@@ -97,7 +98,8 @@ struct WorldSequenceSettings {
   // and with it the cameras, move with it.
   double base_travel_m = 0;
   world::CameraNoise noise;
-  world::ClothParameters cloth;  // the world's cloth and its MuJoCo solver
+  world::ClothParameters cloth;        // the world's cloth and its MuJoCo solver
+  world::WorldGarmentOptions garment;  // the world's copy of the garment (noise, mesh size)
 };
 
 // Where unfurld hangs a garment and looks at it (unfurld.yaml's hang: section, in the base frame
