@@ -210,8 +210,9 @@ Result<std::unique_ptr<ClothWorld>> ClothWorld::create(const garment::Mesh& mesh
       << "\" tolerance=\"1e-7\""
       << " gravity=\"0 0 -9.81\"/>\n"
       // Sizes from MEASURED.md (≈ 2 × edges + 6 × vertices), with room for crumpled contact; but
-      // MuJoCo 2.2.2 cannot make the data of a ~650-vertex cloth with that room (its arena grows
-      // with the square of njmax), so the rows stop at what a ~370-vertex cloth is given.
+      // MuJoCo 2.2.2 could not make the data of a ~650-vertex cloth with that room ("could not
+      // create mjData", the t-shirt at 1200 triangles), so the rows stop at what a ~370-vertex
+      // cloth is given.
       << "<size njmax=\"" << std::min<size_t>(4 * world->edges_.size() + 12 * n, kMaxConstraintRows)
       << "\" nconmax=\"" << 6 * n << "\"/>\n"
       << "<default><joint type=\"slide\" damping=\"" << num(parameters.air_damping_n_s_m)
